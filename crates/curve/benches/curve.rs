@@ -1,0 +1,125 @@
+//! Benchmarks of the curve core: fitting, evaluation, arc length.
+//!
+//! `cargo bench -p kinema-curve` (add `-- fit` etc. to filter).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::{DVec3, Vec3A};
+use kinema_curve::{ArcLengthTable, LengthCursor, UniformBSpline, solve};
+
+fn data(n: usize) -> Vec<DVec3> {
+    (0..n)
+        .map(|i| {
+            let x = i as f64;
+            DVec3::new((x * 0.1).sin() * 10.0 + x * 0.01, (x * 0.037).cos() * 7.0, (x * 0.013).sin())
+        })
+        .collect()
+}
+
+/// A cheap deterministic pseudo-random sequence in [0, 1).
+fn uniform(n: usize) -> Vec<f64> {
+    let mut x = 0x9E37_79B9_7F4A_7C15u64;
+    (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        })
+        .collect()
+}
+
+fn fit(c: &mut Criterion) {
+    let mut g = c.benchmark_group("fit");
+    g.sample_size(20).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    for n in [1_000, 100_000, 1_000_000] {
+        let d64 = data(n);
+        let d32: Vec<Vec3A> = d64.iter().map(|p| p.as_vec3a()).collect();
+        let mut out64 = vec![DVec3::ZERO; n + 3];
+        let mut out32 = vec![Vec3A::ZERO; n + 3];
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::new("solve_open_dvec3", n), &n, |b, _| {
+            b.iter(|| solve::fit_open_into(black_box(&d64), &mut out64[..n + 2]).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("solve_closed_dvec3", n), &n, |b, _| {
+            b.iter(|| solve::fit_closed_into(black_box(&d64), &mut out64).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("solve_open_vec3a", n), &n, |b, _| {
+            b.iter(|| solve::fit_open_into(black_box(&d32), &mut out32[..n + 2]).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("solve_closed_vec3a", n), &n, |b, _| {
+            b.iter(|| solve::fit_closed_into(black_box(&d32), &mut out32).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("curve_open_dvec3", n), &n, |b, _| {
+            b.iter(|| UniformBSpline::fit(black_box(&d64)).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("curve_open_vec3a", n), &n, |b, _| {
+            b.iter(|| UniformBSpline::fit(black_box(&d32)).unwrap())
+        });
+    }
+    g.finish();
+}
+
+fn evaluate(c: &mut Criterion) {
+    let mut g = c.benchmark_group("evaluate");
+    g.sample_size(10).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    let d: Vec<Vec3A> = data(1001).iter().map(|p| p.as_vec3a()).collect();
+    let curve = UniformBSpline::fit(&d).unwrap();
+    let count = 10_000_000;
+    let sorted: Vec<f32> = (0..count).map(|k| (k as f64 * 1000.0 / count as f64) as f32).collect();
+    let random: Vec<f32> = uniform(count).iter().map(|x| (x * 1000.0) as f32).collect();
+    let mut out = vec![Vec3A::ZERO; count];
+    g.throughput(Throughput::Elements(count as u64));
+    g.bench_function("positions_sorted_vec3a_1000seg", |b| {
+        b.iter(|| curve.positions_into(black_box(&sorted), &mut out))
+    });
+    g.bench_function("positions_random_vec3a_1000seg", |b| {
+        b.iter(|| curve.positions_into(black_box(&random), &mut out))
+    });
+    let d64 = data(1001);
+    let curve64 = UniformBSpline::fit(&d64).unwrap();
+    let sorted64: Vec<f64> = (0..count).map(|k| k as f64 * 1000.0 / count as f64).collect();
+    let mut out64 = vec![DVec3::ZERO; count];
+    g.bench_function("positions_sorted_dvec3_1000seg", |b| {
+        b.iter(|| curve64.positions_into(black_box(&sorted64), &mut out64))
+    });
+    g.finish();
+}
+
+fn arc_length(c: &mut Criterion) {
+    let mut g = c.benchmark_group("arc_length");
+    g.sample_size(10).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    let big = UniformBSpline::fit(&data(100_001)).unwrap();
+    g.throughput(Throughput::Elements(100_000));
+    for acc in [1e-3, 1e-6] {
+        g.bench_function(format!("table_build_100k_segments_acc{acc:e}"), |b| {
+            b.iter(|| ArcLengthTable::new(black_box(&big), acc).unwrap())
+        });
+    }
+    let curve = UniformBSpline::fit(&data(1001)).unwrap();
+    let table = ArcLengthTable::new(&curve, 1e-6).unwrap();
+    let queries: Vec<f64> = uniform(100_000).iter().map(|x| x * table.length()).collect();
+    let mut sorted = queries.clone();
+    sorted.sort_by(f64::total_cmp);
+    g.throughput(Throughput::Elements(queries.len() as u64));
+    g.bench_function("param_at_length_random_1000seg", |b| {
+        b.iter(|| queries.iter().map(|&s| table.param_at_length(black_box(s))).sum::<f64>())
+    });
+    g.bench_function("param_at_length_sorted_cursor_1000seg", |b| {
+        b.iter(|| {
+            let mut cursor = LengthCursor::default();
+            sorted.iter().map(|&s| table.param_at_length_cached(black_box(s), &mut cursor)).sum::<f64>()
+        })
+    });
+    g.bench_function("length_at_random_1000seg", |b| {
+        b.iter(|| {
+            queries.iter().map(|&s| table.length_at(black_box(s / table.length() * 1000.0))).sum::<f64>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, fit, evaluate, arc_length);
+criterion_main!(benches);

@@ -1,0 +1,400 @@
+//! Arc length `s(u) = ∫_0^u |S'(v)| dv` and its inverse, tabulated once per curve.
+//!
+//! [`ArcLengthTable::new`] cuts every segment adaptively into *pieces* `[t0, t1]` on which
+//!
+//! 1. the length is known to within the accuracy: the 8-point Gauss–Legendre rule on the
+//!    piece agrees with the rule on its two halves to `accuracy / 2` times the piece's share of
+//!    the parameter domain, so the accumulated length has error below `accuracy / 2`;
+//! 2. the inverse `u(s)` is a monotone cubic: the Hermite cubic in `σ = (s - s0) / L` through
+//!    `(0, t0)` and `(1, t1)` with slopes `dt/ds = 1 / |S'|` at both ends. Its end slopes
+//!    satisfy the Fritsch–Carlson condition `α² + β² <= 9`, which makes it monotone, and its
+//!    error at the midpoint — where the Hermite remainder `f⁗(ξ) σ²(1-σ)²/4!` peaks — is below
+//!    `accuracy / 4` in length, i.e. `|S'| · |Δu| <= accuracy / 4`.
+//!
+//! Pieces next to a point where the speed vanishes (a cusp, a stop) never meet condition 2;
+//! below `2^-16` of a segment they are kept and inverted exactly instead (bisection guarded
+//! Newton on the quadrature). A query finds its piece through a uniform bucket index over
+//! length (O(1) expected, O(log n) worst case) and evaluates one cubic.
+
+use crate::bspline::{UniformBSpline, locate};
+use crate::error::CurveError;
+use crate::quadrature::SpeedQuartic;
+use crate::vector::Vector;
+
+/// Deepest bisection of a segment into pieces (`2^-16` of a segment).
+const MAX_DEPTH: u32 = 16;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Piece {
+    /// Arc length at the start of the piece.
+    s0: f64,
+    /// Arc length of the piece.
+    len: f64,
+    /// `1 / len` (0 for a piece of zero length).
+    inv_len: f64,
+    /// Curve parameter at the start of the piece.
+    u0: f64,
+    /// Parameter width of the piece.
+    du: f64,
+    /// Inverse cubic `h(σ) = σ (h1 + σ (h2 + σ h3))`, `u = u0 + du · h(σ)`.
+    h: [f64; 3],
+    /// Inverted exactly instead of by `h`.
+    exact: bool,
+}
+
+/// The arc-length parametrisation of one curve: lengths at any `u` and the parameter at any
+/// length, to a stated absolute accuracy.
+///
+/// ```
+/// use glam::DVec2;
+/// use kinema_curve::{ArcLengthTable, UniformBSpline};
+///
+/// let line = UniformBSpline::fit(&[DVec2::ZERO, DVec2::new(3.0, 4.0)])?;
+/// let table = ArcLengthTable::new(&line, 1e-9)?;
+/// assert!((table.length() - 5.0).abs() < 1e-9);
+/// assert!((table.param_at_length(2.5) - 0.5).abs() < 1e-9);
+/// # Ok::<(), kinema_curve::CurveError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArcLengthTable {
+    closed: bool,
+    accuracy: f64,
+    total: f64,
+    quartics: Vec<SpeedQuartic>,
+    pieces: Vec<Piece>,
+    /// First piece of each segment; `segments + 1` entries.
+    seg_first: Vec<u32>,
+    /// `buckets[k]`: the piece holding length `k · total / B`; `B + 1` entries.
+    buckets: Vec<u32>,
+    bucket_scale: f64,
+}
+
+/// A per-caller hint for [`ArcLengthTable::param_at_length_cached`]: the last piece found, so
+/// steady playback finds the next one in one or two comparisons.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LengthCursor(u32);
+
+impl ArcLengthTable {
+    /// Builds the table of `curve` with absolute `accuracy` in the curve's length units:
+    /// [`length_at`](Self::length_at) is within `accuracy` of the true length and
+    /// [`param_at_length`](Self::param_at_length) returns a `u` whose true length is within
+    /// `accuracy` of the request. Accuracies below the rounding error of the lengths
+    /// themselves (about `1e-15` of the total) cannot be delivered.
+    pub fn new<V: Vector>(curve: &UniformBSpline<V>, accuracy: f64) -> Result<Self, CurveError> {
+        if !(accuracy > 0.0 && accuracy.is_finite()) {
+            return Err(CurveError::InvalidAccuracy { accuracy });
+        }
+        let n = curve.segment_count();
+        let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
+        let mut table = Self {
+            closed: curve.is_closed(),
+            accuracy,
+            total: 0.0,
+            quartics,
+            pieces: Vec::with_capacity(n + n / 2),
+            seg_first: Vec::with_capacity(n + 1),
+            buckets: Vec::new(),
+            bucket_scale: 0.0,
+        };
+        let quad_tol = 0.5 * accuracy / n as f64;
+        let inv_tol = 0.25 * accuracy;
+        let mut s = 0.0;
+        for i in 0..n {
+            table.seg_first.push(table.pieces.len() as u32);
+            let q = table.quartics[i];
+            s = split(&q, i as f64, 0.0, 1.0, q.gauss8(0.0, 1.0), s, quad_tol, inv_tol, 0, &mut table.pieces);
+        }
+        table.seg_first.push(table.pieces.len() as u32);
+        table.total = s;
+        table.build_buckets();
+        Ok(table)
+    }
+
+    fn build_buckets(&mut self) {
+        let count = self.pieces.len().max(1);
+        self.bucket_scale = if self.total > 0.0 { count as f64 / self.total } else { 0.0 };
+        self.buckets = Vec::with_capacity(count + 1);
+        let mut p = 0usize;
+        for k in 0..=count {
+            let s = k as f64 * self.total / count as f64;
+            while p + 1 < self.pieces.len() && self.pieces[p + 1].s0 <= s {
+                p += 1;
+            }
+            self.buckets.push(p as u32);
+        }
+    }
+
+    /// Total length of the curve over `[0, n]`.
+    pub fn length(&self) -> f64 {
+        self.total
+    }
+
+    /// The accuracy the table was built for.
+    pub fn accuracy(&self) -> f64 {
+        self.accuracy
+    }
+
+    /// Number of pieces the segments were cut into (a measure of the table's size).
+    pub fn piece_count(&self) -> usize {
+        self.pieces.len()
+    }
+
+    /// Arc length from `u = 0` to `u` (clamped or wrapped like the curve; a closed curve's
+    /// length is the length within the current lap, in `[0, length())`).
+    pub fn length_at(&self, u: f64) -> f64 {
+        let n = self.quartics.len();
+        let (i, t) = locate(u, n, self.closed);
+        let (a, b) = (self.seg_first[i] as usize, self.seg_first[i + 1] as usize);
+        let u = i as f64 + t;
+        let k = a + self.pieces[a..b].partition_point(|p| p.u0 <= u).saturating_sub(1);
+        let p = &self.pieces[k];
+        let t0 = p.u0 - i as f64;
+        p.s0 + self.quartics[i].gauss8(t0, t)
+    }
+
+    /// The parameter `u` at arc length `s`: `length_at(param_at_length(s)) ≈ s` within the
+    /// accuracy, monotone in `s`. An open curve clamps `s` to `[0, length()]`; a closed curve
+    /// wraps it. A curve of zero length answers 0.
+    pub fn param_at_length(&self, s: f64) -> f64 {
+        let mut cursor = LengthCursor::default();
+        self.param_at_length_cached(s, &mut cursor)
+    }
+
+    /// [`param_at_length`](Self::param_at_length) with a cursor remembered between calls:
+    /// when `s` lies in the cursor's piece or the next one, no search is made.
+    #[inline]
+    pub fn param_at_length_cached(&self, s: f64, cursor: &mut LengthCursor) -> f64 {
+        let s = self.wrap(s);
+        let c = cursor.0 as usize;
+        let k = match self.pieces.get(c) {
+            Some(p) if p.s0 <= s && s <= p.s0 + p.len => c,
+            _ => match self.pieces.get(c + 1) {
+                Some(p) if p.s0 <= s && s <= p.s0 + p.len => c + 1,
+                _ => self.find_piece(s),
+            },
+        };
+        cursor.0 = k as u32;
+        self.invert(&self.pieces[k], s)
+    }
+
+    #[inline]
+    fn wrap(&self, s: f64) -> f64 {
+        if s >= 0.0 && s <= self.total {
+            s
+        } else if self.closed && s.is_finite() && self.total > 0.0 {
+            s.rem_euclid(self.total).min(self.total)
+        } else if s > self.total {
+            self.total
+        } else {
+            0.0
+        }
+    }
+
+    fn find_piece(&self, s: f64) -> usize {
+        let b = ((s * self.bucket_scale) as usize).min(self.buckets.len() - 2);
+        let (lo, hi) = (self.buckets[b] as usize, self.buckets[b + 1] as usize);
+        lo + self.pieces[lo..=hi].partition_point(|p| p.s0 <= s).saturating_sub(1)
+    }
+
+    #[inline]
+    fn invert(&self, p: &Piece, s: f64) -> f64 {
+        if p.exact {
+            return self.invert_exact(p, s);
+        }
+        let sigma = ((s - p.s0) * p.inv_len).clamp(0.0, 1.0);
+        let [h1, h2, h3] = p.h;
+        p.u0 + p.du * (sigma * (h1 + sigma * (h2 + sigma * h3)))
+    }
+
+    #[cold]
+    fn invert_exact(&self, p: &Piece, s: f64) -> f64 {
+        let i = (p.u0 as usize).min(self.quartics.len() - 1);
+        let q = &self.quartics[i];
+        let t0 = p.u0 - i as f64;
+        let target = s - p.s0;
+        let (mut lo, mut hi) = (t0, t0 + p.du);
+        let mut t = t0 + p.du * ((target * p.inv_len).clamp(0.0, 1.0));
+        for _ in 0..100 {
+            let f = q.gauss8(t0, t) - target;
+            if f.abs() <= 0.25 * self.accuracy {
+                break;
+            }
+            if f > 0.0 {
+                hi = t;
+            } else {
+                lo = t;
+            }
+            let v = q.speed(t);
+            let newton = t - f / v;
+            t = if v > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            if hi - lo <= f64::EPSILON * (1.0 + hi.abs()) {
+                break;
+            }
+        }
+        i as f64 + t
+    }
+}
+
+/// Cuts `[ta, tb]` of segment `seg` into accepted pieces, appended to `out` in order; returns
+/// the arc length at `tb`.
+#[allow(clippy::too_many_arguments)]
+fn split(
+    q: &SpeedQuartic,
+    seg: f64,
+    ta: f64,
+    tb: f64,
+    whole: f64,
+    s0: f64,
+    quad_tol: f64,
+    inv_tol: f64,
+    depth: u32,
+    out: &mut Vec<Piece>,
+) -> f64 {
+    let dt = tb - ta;
+    let tm = 0.5 * (ta + tb);
+    let (l, r) = (q.gauss8(ta, tm), q.gauss8(tm, tb));
+    let len = l + r;
+    let quad_ok = (len - whole).abs() <= quad_tol * dt.max(1e-300) || len <= 1e-300;
+    let mut piece = Piece {
+        s0,
+        len,
+        inv_len: if len > 0.0 { 1.0 / len } else { 0.0 },
+        u0: seg + ta,
+        du: dt,
+        h: [1.0, 0.0, 0.0],
+        exact: false,
+    };
+    let inv_ok = len <= 1e-300 || {
+        let (va, vb) = (q.speed(ta), q.speed(tb));
+        let alpha = len / (dt * va);
+        let beta = len / (dt * vb);
+        if alpha.is_finite() && beta.is_finite() && alpha * alpha + beta * beta <= 9.0 {
+            piece.h = [alpha, 3.0 - 2.0 * alpha - beta, alpha + beta - 2.0];
+            // Midpoint check: the true s(tm) is l; the cubic's σ there is l / len.
+            let sigma = l / len;
+            let [h1, h2, h3] = piece.h;
+            let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
+            (t_est - tm).abs() * q.speed(tm) <= inv_tol
+        } else {
+            false
+        }
+    };
+    if quad_ok && inv_ok {
+        out.push(piece);
+        return s0 + len;
+    }
+    if depth >= MAX_DEPTH {
+        piece.exact = !inv_ok;
+        out.push(piece);
+        return s0 + len;
+    }
+    let sm = split(q, seg, ta, tm, l, s0, quad_tol, inv_tol, depth + 1, out);
+    split(q, seg, tm, tb, r, sm, quad_tol, inv_tol, depth + 1, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DVec2, DVec3, Vec3A};
+
+    #[test]
+    fn issue_reference_lengths() {
+        let d =
+            [DVec3::ZERO, DVec3::new(1.0, 2.0, 0.0), DVec3::new(3.0, 3.0, 1.0), DVec3::new(4.0, 0.0, 2.0)];
+        let t = ArcLengthTable::new(&UniformBSpline::fit(&d).unwrap(), 1e-10).unwrap();
+        assert!((t.length() - 8.261_722_4).abs() < 1e-7, "{}", t.length());
+        let d = [DVec3::X, DVec3::Y, -DVec3::X, -DVec3::Y];
+        let t = ArcLengthTable::new(&UniformBSpline::fit_closed(&d).unwrap(), 1e-10).unwrap();
+        assert!((t.length() - 6.195_472_0).abs() < 1e-7, "{}", t.length());
+    }
+
+    #[test]
+    fn circle_sampled_densely_approaches_two_pi() {
+        let n = 256;
+        let d: Vec<DVec2> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        let t = ArcLengthTable::new(&UniformBSpline::fit_closed(&d).unwrap(), 1e-12).unwrap();
+        // The periodic spline through 256 points of a circle deviates by O(h^4) ≈ 4e-9.
+        assert!((t.length() - std::f64::consts::TAU).abs() < 1e-8, "{}", t.length());
+    }
+
+    #[test]
+    fn inverse_inverts_and_is_monotone() {
+        let d: Vec<DVec3> = (0..40)
+            .map(|i| {
+                let x = i as f64;
+                DVec3::new(x.cos() * 3.0, (x * 0.7).sin() * 2.0, x * 0.2)
+            })
+            .collect();
+        for closed in [false, true] {
+            let c = if closed { UniformBSpline::fit_closed(&d) } else { UniformBSpline::fit(&d) }.unwrap();
+            let acc = 1e-7;
+            let t = ArcLengthTable::new(&c, acc).unwrap();
+            let l = t.length();
+            // Independent reference length by a very fine quadrature.
+            let reference: f64 =
+                c.segments().iter().map(|s| SpeedQuartic::new(s).integrate(0.0, 1.0, 1e-14)).sum();
+            assert!((l - reference).abs() < acc, "{l} vs {reference}");
+            let mut prev = -1.0;
+            let mut cursor = LengthCursor::default();
+            for k in 0..=5000 {
+                let s = l * k as f64 / 5000.0;
+                let u = t.param_at_length(s);
+                assert_eq!(u, t.param_at_length_cached(s, &mut cursor));
+                assert!(u >= prev, "not monotone at s = {s}");
+                prev = u;
+                let back = t.length_at(u);
+                assert!(
+                    (back - s).abs() <= acc || (closed && (back - (s - l)).abs() <= acc),
+                    "s = {s}: {back}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn stops_and_degenerate_curves_stay_finite() {
+        // Repeated point: the curve stops (zero speed) near the repeat.
+        let d = [DVec3::ZERO, DVec3::X, DVec3::X, DVec3::new(2.0, 1.0, 0.0), DVec3::Y];
+        let c = UniformBSpline::fit(&d).unwrap();
+        let t = ArcLengthTable::new(&c, 1e-8).unwrap();
+        for k in 0..=1000 {
+            let s = t.length() * k as f64 / 1000.0;
+            let u = t.param_at_length(s);
+            assert!(u.is_finite());
+            assert!((t.length_at(u) - s).abs() < 1e-8, "k = {k}");
+        }
+        // All points coincide: (almost) zero length, every query answers a finite parameter.
+        let c = UniformBSpline::fit_closed(&[Vec3A::ONE; 5]).unwrap();
+        let t = ArcLengthTable::new(&c, 1e-6).unwrap();
+        assert!(t.length() < 1e-5, "{}", t.length());
+        assert!(t.param_at_length(1.0).is_finite());
+        assert!(t.length_at(2.5) < 1e-5);
+        let c = UniformBSpline::fit(&[DVec2::splat(3.0); 4]).unwrap();
+        let t = ArcLengthTable::new(&c, 1e-6).unwrap();
+        assert_eq!(t.length(), 0.0);
+        assert_eq!(t.param_at_length(1.0), 0.0);
+    }
+
+    #[test]
+    fn outside_and_bad_accuracy() {
+        let c = UniformBSpline::fit(&[DVec2::ZERO, DVec2::new(3.0, 4.0), DVec2::new(6.0, 8.0)]).unwrap();
+        let t = ArcLengthTable::new(&c, 1e-9).unwrap();
+        assert_eq!(t.param_at_length(-3.0), 0.0);
+        assert!((t.param_at_length(99.0) - 2.0).abs() < 1e-12);
+        assert_eq!(t.param_at_length(f64::NAN), 0.0);
+        assert!((t.length_at(5.0) - 10.0).abs() < 1e-9);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(ArcLengthTable::new(&c, bad), Err(CurveError::InvalidAccuracy { .. })));
+        }
+        let closed = UniformBSpline::fit_closed(&[DVec2::X, DVec2::Y, -DVec2::X, -DVec2::Y]).unwrap();
+        let t = ArcLengthTable::new(&closed, 1e-9).unwrap();
+        let u = t.param_at_length(t.length() * 2.25);
+        assert!((u - t.param_at_length(t.length() * 0.25)).abs() < 1e-12);
+        assert!((u - 1.0).abs() < 1e-6, "by symmetry a quarter of the loop is one segment: {u}");
+    }
+}

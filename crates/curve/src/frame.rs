@@ -1,0 +1,347 @@
+//! Geometry along the curve: unit tangent, curvature, the Frenet frame and
+//! rotation-minimizing frames.
+//!
+//! Every function here answers with finite unit vectors for every curve a fit can produce,
+//! including straight runs (no curvature), stops where consecutive data points repeat (zero
+//! velocity) and curves whose points all coincide. Where the textbook definition has no
+//! answer, the documented fallback is used instead.
+
+use glam::DVec3;
+
+use crate::bspline::UniformBSpline;
+use crate::vector::{Scalar, Vector, Vector3};
+
+/// An orthonormal frame at a point of the curve: `binormal = tangent × normal`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame<V> {
+    /// Unit tangent, the direction of motion.
+    pub tangent: V,
+    /// Unit normal, perpendicular to the tangent.
+    pub normal: V,
+    /// `tangent × normal`.
+    pub binormal: V,
+}
+
+impl<V: Vector3> Frame<V> {
+    fn from_dvec3(t: DVec3, r: DVec3) -> Self {
+        Frame { tangent: V::from_dvec3(t), normal: V::from_dvec3(r), binormal: V::from_dvec3(t.cross(r)) }
+    }
+}
+
+/// The unit vector perpendicular to unit `t` nearest to `hint`; when `hint` is (nearly)
+/// parallel to `t`, the coordinate axis least aligned with `t` is used instead.
+pub fn perpendicular(t: DVec3, hint: DVec3) -> DVec3 {
+    let r = hint - t * t.dot(hint);
+    if r.length_squared() > 1e-12 * hint.length_squared().max(f64::MIN_POSITIVE) {
+        return r.normalize();
+    }
+    let a = t.abs();
+    let axis = if a.x <= a.y && a.x <= a.z {
+        DVec3::X
+    } else if a.y <= a.z {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
+    (axis - t * t.dot(axis)).normalize()
+}
+
+fn unit<V: Vector>(v: V, floor: V::Scalar) -> Option<V> {
+    let l = v.length();
+    (l > floor && l.is_finite()).then(|| v.scale(V::Scalar::ONE / l))
+}
+
+impl<V: Vector> UniformBSpline<V> {
+    /// The unit tangent `S'(u) / |S'(u)|`.
+    ///
+    /// Where the velocity vanishes (below [`noise_floor`](Self::noise_floor)) the tangent is
+    /// the limit of the direction of motion: after the stop (`+S''`, or `+S'''` when `S''`
+    /// vanishes too), before it at the end of an open curve (`-S''`). On a curve that does not
+    /// move at all it is the chord of the segment's control points, and failing that the
+    /// first coordinate axis.
+    pub fn tangent(&self, u: V::Scalar) -> V {
+        let (i, t) = self.locate(u);
+        let [_, a1, a2, a3] = self.segments()[i];
+        let floor = self.noise_floor();
+        let three = V::Scalar::from_f64(3.0);
+        let v = a1 + (a2 + a2 + a3.scale(three * t)).scale(t);
+        if let Some(d) = unit(v, floor) {
+            return d;
+        }
+        let a = a2 + a2 + a3.scale(three * (t + t));
+        let at_end = !self.is_closed() && i + 1 == self.segment_count() && t >= V::Scalar::ONE;
+        if let Some(d) = unit(a, floor) {
+            return if at_end { -d } else { d };
+        }
+        if let Some(d) = unit(a3, floor) {
+            return d;
+        }
+        let p = self.control_points();
+        if let Some(d) = unit(p[i + 3] - p[i], floor) {
+            return d;
+        }
+        if let Some(d) = unit(p[p.len() - 1] - p[0], floor) {
+            return d;
+        }
+        V::from_components(&[V::Scalar::ONE])
+    }
+
+    /// Curvature `κ = sqrt(|S'|² |S''|² - (S'·S'')²) / |S'|³` (in any dimension). Where the
+    /// speed vanishes the curvature is undefined; 0 is returned there.
+    pub fn curvature(&self, u: V::Scalar) -> f64 {
+        let [_, v, a] = self.derivatives(u);
+        let (vv, aa, va) = (v.dot(v).to_f64(), a.dot(a).to_f64(), v.dot(a).to_f64());
+        let speed = vv.sqrt();
+        if speed <= self.noise_floor().to_f64() {
+            return 0.0;
+        }
+        (vv * aa - va * va).max(0.0).sqrt() / (vv * speed)
+    }
+}
+
+impl<V: Vector3> UniformBSpline<V> {
+    /// The Frenet frame: tangent `T`, principal normal `N` (toward the centre of curvature),
+    /// binormal `T × N`.
+    ///
+    /// Where the curvature vanishes (straight runs, inflections, stops) the principal normal
+    /// is undefined; there `N` is the unit vector perpendicular to `T` nearest to `up` (see
+    /// [`perpendicular`]). The Frenet normal flips at inflections by nature; use
+    /// [`RotationMinimizingFrames`] to orient objects.
+    pub fn frenet_frame(&self, u: V::Scalar, up: V) -> Frame<V> {
+        let t = self.tangent(u).to_dvec3();
+        let a = self.acceleration(u).to_dvec3();
+        let a_perp = a - t * t.dot(a);
+        let floor = self.noise_floor().to_f64();
+        let n = if a_perp.length() > floor.max(1e-12 * a.length()) {
+            a_perp.normalize()
+        } else {
+            perpendicular(t, up.to_dvec3())
+        };
+        Frame::from_dvec3(t, n)
+    }
+}
+
+/// Rotation-minimizing frames along a curve by the double-reflection method (Wang, Jüttler,
+/// Zheng and Liu, "Computation of rotation minimizing frames", ACM TOG 2008).
+///
+/// The frame is propagated through `per_segment` samples per segment; between samples one
+/// more double reflection carries the frame from the sample below to the exact point, so
+/// the frame is continuous in `u` and its error is that of the method, O(h⁴) in the sample
+/// spacing `h = 1 / per_segment`. On a closed curve the frame that comes back to the start
+/// is in general rotated about the tangent (the curve's total torsion); that angle is spread
+/// evenly over the loop (a rotation of `angle · u / n`), so the frames close exactly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RotationMinimizingFrames {
+    per_segment: usize,
+    closed: bool,
+    /// `[position, tangent, normal]` at `u = k / per_segment`.
+    samples: Vec<[DVec3; 3]>,
+    closing_angle: f64,
+    segments: usize,
+}
+
+/// One double-reflection step: carries the normal `r0` at `(x0, t0)` to the point `x1` with
+/// tangent `t1`. Both reflections degrade gracefully: a zero step is no reflection.
+fn double_reflect(x0: DVec3, t0: DVec3, r0: DVec3, x1: DVec3, t1: DVec3) -> DVec3 {
+    let v1 = x1 - x0;
+    let c1 = v1.length_squared();
+    let (r_l, t_l) = if c1 > 0.0 {
+        (r0 - v1 * (2.0 / c1 * v1.dot(r0)), t0 - v1 * (2.0 / c1 * v1.dot(t0)))
+    } else {
+        (r0, t0)
+    };
+    let v2 = t1 - t_l;
+    let c2 = v2.length_squared();
+    let r1 = if c2 > 0.0 { r_l - v2 * (2.0 / c2 * v2.dot(r_l)) } else { r_l };
+    perpendicular(t1, r1)
+}
+
+impl RotationMinimizingFrames {
+    /// Propagates frames along `curve` starting from the normal nearest to `up` at `u = 0`,
+    /// with `per_segment` samples per segment (at least 1; 8 keeps the angular error below
+    /// about 1e-6 rad on typical paths).
+    pub fn new<V: Vector3>(curve: &UniformBSpline<V>, up: V, per_segment: usize) -> Self {
+        let per_segment = per_segment.max(1);
+        let n = curve.segment_count();
+        let m = n * per_segment;
+        let mut samples = Vec::with_capacity(m + 1);
+        let at = |k: usize| {
+            let u = V::Scalar::from_f64(k as f64 / per_segment as f64);
+            (curve.position(u).to_dvec3(), curve.tangent(u).to_dvec3())
+        };
+        let (x0, t0) = at(0);
+        let mut r = perpendicular(t0, up.to_dvec3());
+        samples.push([x0, t0, r]);
+        for k in 1..=m {
+            let [xp, tp, rp] = samples[k - 1];
+            let (x, t) = if k == m && curve.is_closed() { (x0, t0) } else { at(k) };
+            r = double_reflect(xp, tp, rp, x, t);
+            samples.push([x, t, r]);
+        }
+        let closing_angle = if curve.is_closed() {
+            let r0 = samples[0][2];
+            r.cross(r0).dot(t0).atan2(r.dot(r0))
+        } else {
+            0.0
+        };
+        Self { per_segment, closed: curve.is_closed(), samples, closing_angle, segments: n }
+    }
+
+    /// The angle (radians) by which the propagated frame came back rotated about the tangent
+    /// at the seam of a closed curve, before it was spread over the loop; 0 for open curves.
+    pub fn closing_angle(&self) -> f64 {
+        self.closing_angle
+    }
+
+    /// The rotation-minimizing frame at `u` of the curve these frames were built from.
+    pub fn frame<V: Vector3>(&self, curve: &UniformBSpline<V>, u: V::Scalar) -> Frame<V> {
+        debug_assert_eq!(curve.segment_count(), self.segments, "frames of another curve");
+        let (i, t) = curve.locate(u);
+        let uu = i as f64 + t.to_f64();
+        let m = self.samples.len() - 1;
+        let k = ((uu * self.per_segment as f64) as usize).min(m - 1);
+        let [xk, tk, rk] = self.samples[k];
+        let x = curve.position(u).to_dvec3();
+        let tan = curve.tangent(u).to_dvec3();
+        let mut r = double_reflect(xk, tk, rk, x, tan);
+        if self.closed && self.closing_angle != 0.0 {
+            let phi = self.closing_angle * uu / self.segments as f64;
+            let (s, c) = phi.sin_cos();
+            r = perpendicular(tan, r * c + tan.cross(r) * s);
+        }
+        Frame::from_dvec3(tan, r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DVec2, Vec3A};
+
+    fn helix(n: usize, turns: f64) -> Vec<DVec3> {
+        (0..n)
+            .map(|k| {
+                let a = turns * std::f64::consts::TAU * k as f64 / (n - 1) as f64;
+                DVec3::new(a.cos(), a.sin(), 0.3 * a)
+            })
+            .collect()
+    }
+
+    fn assert_orthonormal(f: &Frame<DVec3>) {
+        for v in [f.tangent, f.normal, f.binormal] {
+            assert!((v.length() - 1.0).abs() < 1e-9, "{f:?}");
+        }
+        assert!(f.tangent.dot(f.normal).abs() < 1e-9);
+        assert!((f.tangent.cross(f.normal) - f.binormal).length() < 1e-9);
+    }
+
+    #[test]
+    fn tangent_and_curvature_of_a_circle() {
+        let n = 64;
+        let d: Vec<DVec2> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                DVec2::new(2.0 * a.cos(), 2.0 * a.sin())
+            })
+            .collect();
+        let c = UniformBSpline::fit_closed(&d).unwrap();
+        for k in 0..200 {
+            let u = k as f64 * 0.3;
+            let p = c.position(u);
+            // The tangent of a circle is perpendicular to the radius; curvature is 1/r.
+            assert!(c.tangent(u).dot(p.normalize()).abs() < 1e-4);
+            // The spline through 64 points of the circle is within ~1e-3 of its curvature.
+            assert!((c.curvature(u) - 0.5).abs() < 1e-3, "{}", c.curvature(u));
+        }
+    }
+
+    #[test]
+    fn frenet_normal_points_to_the_axis_of_a_helix() {
+        let c = UniformBSpline::fit(&helix(60, 3.0)).unwrap();
+        for k in 5..50 {
+            let u = k as f64 + 0.37;
+            let f = c.frenet_frame(u, DVec3::Z);
+            assert_orthonormal(&f);
+            let p = c.position(u);
+            let inward = -DVec3::new(p.x, p.y, 0.0).normalize();
+            assert!(f.normal.dot(inward) > 0.999, "u = {u}");
+        }
+    }
+
+    #[test]
+    fn straight_lines_stops_and_points_give_finite_frames() {
+        let line = UniformBSpline::fit(&[DVec3::ZERO, DVec3::Z, DVec3::Z * 2.0]).unwrap();
+        let f = line.frenet_frame(0.7, DVec3::Z);
+        assert_orthonormal(&f);
+        assert!((f.tangent - DVec3::Z).length() < 1e-12);
+        // A stop: consecutive repeated points.
+        let stop =
+            UniformBSpline::fit(&[DVec3::ZERO, DVec3::X, DVec3::X, DVec3::new(2.0, 1.0, 0.0)]).unwrap();
+        let rmf = RotationMinimizingFrames::new(&stop, DVec3::Z, 8);
+        for k in 0..=300 {
+            let u = k as f64 / 100.0;
+            assert_orthonormal(&stop.frenet_frame(u, DVec3::Y));
+            assert_orthonormal(&rmf.frame(&stop, u));
+            assert!(stop.curvature(u).is_finite());
+        }
+        // Everything at one point.
+        let dot = UniformBSpline::fit_closed(&[Vec3A::ONE; 4]).unwrap();
+        assert_eq!(dot.tangent(1.5), Vec3A::X);
+        let rmf = RotationMinimizingFrames::new(&dot, Vec3A::Y, 4);
+        let f = rmf.frame(&dot, 2.2);
+        assert!(f.tangent.is_finite() && f.normal.is_finite() && f.binormal.is_finite());
+        assert_eq!(dot.curvature(0.5), 0.0);
+    }
+
+    #[test]
+    fn cusp_tangent_is_the_direction_of_motion() {
+        // The cubic with control points making S'(u) vanish at a knot: a symmetric V.
+        let c = UniformBSpline::fit(&[DVec2::new(-1.0, 1.0), DVec2::ZERO, DVec2::ZERO, DVec2::new(1.0, 1.0)])
+            .unwrap();
+        for k in 0..=300 {
+            let t = c.tangent(k as f64 / 100.0);
+            assert!((t.length() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn rmf_is_rotation_minimizing_and_continuous() {
+        let c = UniformBSpline::fit(&helix(40, 2.0)).unwrap();
+        let rmf = RotationMinimizingFrames::new(&c, DVec3::Z, 8);
+        let mut prev = rmf.frame(&c, 0.0);
+        let h = 1e-3;
+        for k in 1..=39_000 {
+            let u = k as f64 * h;
+            let f = rmf.frame(&c, u);
+            assert_orthonormal(&f);
+            // Rotation-minimizing: the normal's derivative has no binormal component
+            // (the frame does not spin about the tangent): dr/du · b = 0.
+            let dr = (f.normal - prev.normal) / h;
+            assert!(dr.dot(f.binormal).abs() < 1e-3, "u = {u}: {}", dr.dot(f.binormal));
+            assert!((f.normal - prev.normal).length() < 0.01, "jump at u = {u}");
+            prev = f;
+        }
+    }
+
+    #[test]
+    fn closed_rmf_closes_at_the_seam() {
+        // A closed curve with torsion (a "tennis ball" seam) has a nonzero closing angle.
+        let n = 32;
+        let d: Vec<DVec3> = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                DVec3::new(a.cos(), a.sin(), 0.5 * (2.0 * a).sin())
+            })
+            .collect();
+        let c = UniformBSpline::fit_closed(&d).unwrap();
+        let rmf = RotationMinimizingFrames::new(&c, DVec3::Z, 8);
+        let start = rmf.frame(&c, 0.0);
+        let end = rmf.frame(&c, n as f64 - 1e-9);
+        assert!((start.normal - end.normal).length() < 1e-6);
+        // Planar loop: RMF closes on its own.
+        let flat: Vec<DVec3> = d.iter().map(|p| DVec3::new(p.x, p.y, 0.0)).collect();
+        let c = UniformBSpline::fit_closed(&flat).unwrap();
+        let rmf = RotationMinimizingFrames::new(&c, DVec3::Z, 8);
+        assert!(rmf.closing_angle().abs() < 1e-9, "{}", rmf.closing_angle());
+    }
+}

@@ -1,0 +1,146 @@
+//! End-to-end tests of the `kinema` command line: output contract and error handling.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn kinema(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("kinema-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn asset(rel: &str) -> String {
+    format!("{}/assets/{rel}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn fit_prints_the_design_json() {
+    let p = scratch("seed.csv", "x,y,z\n0,0,0\n1,2,0\n3,3,1\n4,0,2\n");
+    let out = kinema(&["fit", p.to_str().unwrap(), "--at", "0.5", "--samples", "4"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["closed"], false);
+    assert_eq!(v["control_points"].as_array().unwrap().len(), 6);
+    let s = v["samples"].as_array().unwrap();
+    assert_eq!(s.len(), 5);
+    let pos: Vec<f64> = s[0]["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    for (a, b) in pos.iter().zip([0.375, 1.0, -0.1]) {
+        assert!((a - b).abs() < 1e-12, "{pos:?}");
+    }
+    assert_eq!(s[4]["u"], 3.0);
+    assert_eq!(s[1]["acceleration"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn fit_closed_2d_lists_n_plus_3_control_points() {
+    let out = kinema(&["fit", &asset("data/seed_open.csv"), "--closed"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cps = v["control_points"].as_array().unwrap();
+    assert_eq!(cps.len(), 9, "6 distinct points: n = 6, n + 3 control points");
+    assert_eq!(cps[0], cps[6]);
+    assert_eq!(cps[2], cps[8]);
+    assert_eq!(cps[0].as_array().unwrap().len(), 2, "2-D input gives 2-D output");
+    let json = scratch("loop.json", "[[1,0],[0,1],[-1,0],[0,-1],[1,0]]");
+    let out = kinema(&["fit", json.to_str().unwrap(), "--closed", "--at", "0.5"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for x in v["samples"][0]["position"].as_array().unwrap() {
+        assert!((x.as_f64().unwrap() - 0.6875).abs() < 1e-14, "{x}");
+    }
+}
+
+#[test]
+fn plot_writes_an_svg() {
+    let dir = std::env::temp_dir().join(format!("kinema-cli-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("seed.svg");
+    let out = kinema(&["plot", &asset("data/loop.csv"), "--closed", "-o", svg.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    assert_eq!(text.matches("<circle").count(), 8, "the repeated closing point is drawn once");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn bad_input_exits_2_with_one_located_line() {
+    let bad_row = scratch("bad.csv", "0,0\n1,oops\n");
+    let one = scratch("one.csv", "1,2\n");
+    let mixed = scratch("mixed.json", "[[0,0],\n[1,2,3]]");
+    let input = scratch("in.csv", "0,0\n1,1\n");
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["fit", bad_row.to_str().unwrap()],
+            format!("error: {}:2:3: expected a number, found `oops`", bad_row.display()),
+        ),
+        (
+            vec!["fit", one.to_str().unwrap()],
+            format!("error: {}: open curve: too few points, need at least 2, got 1", one.display()),
+        ),
+        (
+            vec!["fit", mixed.to_str().unwrap()],
+            format!("error: {}:2:1: point 1 has 3 coordinates, the points before it have 2", mixed.display()),
+        ),
+        (
+            vec!["fit", "/nonexistent/x.csv"],
+            "error: /nonexistent/x.csv: No such file or directory (os error 2)".into(),
+        ),
+        (
+            vec!["fit", input.to_str().unwrap(), "--at", "inf"],
+            "error: --at: inf is not a finite parameter".into(),
+        ),
+        (
+            vec!["plot", input.to_str().unwrap(), "-o", input.to_str().unwrap()],
+            format!("error: {0}: refusing to overwrite the input file {0}", input.display()),
+        ),
+        (
+            vec!["fit", input.to_str().unwrap(), "--closed"],
+            format!("error: {}: closed curve: too few points, need at least 3, got 2", input.display()),
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = kinema(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.trim_end(), expected, "{args:?}");
+        assert!(!err.contains("panicked") && !err.contains("backtrace"));
+    }
+    assert_eq!(std::fs::read_to_string(&input).unwrap(), "0,0\n1,1\n", "the input is untouched");
+    // Usage errors are clap's, also exit 2.
+    assert_eq!(kinema(&["fit"]).status.code(), Some(2));
+    assert_eq!(kinema(&["frobnicate"]).status.code(), Some(2));
+}
+
+#[test]
+fn committed_figures_are_reproducible() {
+    // The README's figures are made by `kinema plot`; regenerating them must give the same bytes.
+    let dir = std::env::temp_dir().join(format!("kinema-cli-fig-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (data, closed, figure) in [
+        ("data/seed_open.csv", false, "figures/seed_open.svg"),
+        ("data/loop.csv", true, "figures/loop_closed.svg"),
+    ] {
+        let out = dir.join("fig.svg");
+        let mut args = vec!["plot", &asset(data), "-o", out.to_str().unwrap()]
+            .into_iter()
+            .map(String::from)
+            .collect::<Vec<_>>();
+        if closed {
+            args.push("--closed".into());
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        assert!(kinema(&args).status.success());
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            std::fs::read(asset(figure)).unwrap(),
+            "{figure} is stale: regenerate it"
+        );
+    }
+}
