@@ -144,3 +144,49 @@ fn committed_figures_are_reproducible() {
         );
     }
 }
+
+#[test]
+fn sample_prints_world_transforms() {
+    let out = kinema(&["sample", &asset("scenes/seed_open.ron"), "--times", "0:2:0.5"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let cube = v["objects"]["cube"].as_array().unwrap();
+    assert_eq!(cube.len(), 5);
+    assert_eq!(cube[2]["time"], 1.0);
+    assert_eq!(cube[2]["translation"], serde_json::json!([1.0, 2.5, 0.0]));
+    assert_eq!(cube[2]["rotation"].as_array().unwrap().len(), 4);
+    assert_eq!(cube[2]["scale"], serde_json::json!([0.3, 0.3, 0.3]));
+    let out = kinema(&["sample", &asset("scenes/timing.ron"), "--times", "1,-2"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let names: Vec<&String> = v["objects"].as_object().unwrap().keys().collect();
+    assert_eq!(
+        names,
+        ["keyed", "keyed_linear", "constant_speed", "ease_sine", "ease_parabolic"],
+        "scene order"
+    );
+}
+
+#[test]
+fn sample_errors_exit_2() {
+    let scene = asset("scenes/seed_open.ron");
+    for (times, msg) in [
+        ("0,x", "error: --times: `x` is not a number"),
+        ("0:1", "error: --times: a range is START:END:STEP, got `0:1`"),
+        ("1:0:0.1", "error: --times: a range needs STEP > 0 and END >= START, got `1:0:0.1`"),
+        (
+            "0:1e12:1e-6",
+            "error: --times: the range `0:1e12:1e-6` has 1000000000000000001 times; at most 10^7",
+        ),
+    ] {
+        let out = kinema(&["sample", &scene, "--times", times]);
+        assert_eq!(out.status.code(), Some(2), "{times}");
+        assert_eq!(String::from_utf8_lossy(&out.stderr).trim_end(), msg);
+    }
+    let bad = scratch("bad.ron", "(objects: [(name: \"a\", path: (keys: [(time: 0, position: (0,0,0))]))])");
+    let out = kinema(&["sample", bad.to_str().unwrap(), "--times", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).trim_end(),
+        format!("error: {}: objects[0].path.keys: a path needs at least 2 keys, got 1", bad.display())
+    );
+}

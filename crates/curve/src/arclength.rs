@@ -8,8 +8,10 @@
 //! 2. the inverse `u(s)` is a monotone cubic: the Hermite cubic in `σ = (s - s0) / L` through
 //!    `(0, t0)` and `(1, t1)` with slopes `dt/ds = 1 / |S'|` at both ends. Its end slopes
 //!    satisfy the Fritsch–Carlson condition `α² + β² <= 9`, which makes it monotone, and its
-//!    error at the midpoint — where the Hermite remainder `f⁗(ξ) σ²(1-σ)²/4!` peaks — is below
-//!    `accuracy / 4` in length, i.e. `|S'| · |Δu| <= accuracy / 4`.
+//!    error at the quarter points and the midpoint (where the Hermite remainder
+//!    `f⁗(ξ) σ²(1-σ)²/4!` peaks when `f⁗` keeps its sign) is below `accuracy / 4` in length,
+//!    i.e. `|S'| · |Δu| <= accuracy / 4`. This is a check at three points, not a proof for
+//!    every `s`; the tests measure the worst error over dense samples of random curves.
 //!
 //! Pieces next to a point where the speed vanishes (a cusp, a stop) never meet condition 2;
 //! below `2^-16` of a segment they are kept and inverted exactly instead (bisection guarded
@@ -270,11 +272,17 @@ fn split(
         let beta = len / (dt * vb);
         if alpha.is_finite() && beta.is_finite() && alpha * alpha + beta * beta <= 9.0 {
             piece.h = [alpha, 3.0 - 2.0 * alpha - beta, alpha + beta - 2.0];
-            // Midpoint check: the true s(tm) is l; the cubic's σ there is l / len.
-            let sigma = l / len;
+            // Check the cubic where the true length is known: at the quarter points and the
+            // midpoint (s(tm) = l). Where the speed's variation changes the remainder's sign
+            // inside the piece, the midpoint alone can sit near a zero of the error.
+            let (t1, t3) = (ta + 0.25 * dt, tm + 0.25 * dt);
+            let checks = [(t1, q.gauss8(ta, t1)), (tm, l), (t3, l + q.gauss8(tm, t3))];
             let [h1, h2, h3] = piece.h;
-            let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
-            (t_est - tm).abs() * q.speed(tm) <= inv_tol
+            checks.iter().all(|&(tk, sk)| {
+                let sigma = sk / len;
+                let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
+                (t_est - tk).abs() * q.speed(tk) <= inv_tol
+            })
         } else {
             false
         }

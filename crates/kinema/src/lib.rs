@@ -5,10 +5,12 @@
 //! shares with library users.
 //!
 //! - [`curve`] (`kinema-curve`): the curve fit, evaluation, arc length and frames.
+//! - [`anim`] (`kinema-anim`): timing, orientation, playback, RON scenes.
 //! - [`points`]: reading point lists from CSV, JSON or RON files with located errors.
 //! - [`plot`]: SVG figures of a fit.
 //! - [`output`]: atomic writes that never clobber an input.
 
+pub use kinema_anim as anim;
 pub use kinema_curve as curve;
 
 pub mod output;

@@ -38,6 +38,14 @@ enum Command {
         #[arg(long, value_name = "N")]
         samples: Option<usize>,
     },
+    /// Print each object's world transform at the given times as JSON.
+    Sample {
+        /// A scene (.ron).
+        file: PathBuf,
+        /// Times in seconds: a comma-separated list (`0,0.5,2`) or a range `START:END:STEP`.
+        #[arg(long, allow_negative_numbers = true, value_name = "T1,T2,...|A:B:STEP")]
+        times: String,
+    },
     /// Draw the data points, control polygon and fitted curve as SVG.
     Plot {
         /// Points file (as for `fit`).
@@ -82,6 +90,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Some(Command::Fit { points, closed, at, samples }) => fit(&points, closed, &at, samples),
+        Some(Command::Sample { file, times }) => sample(&file, &times),
         Some(Command::Plot { points, closed, output, samples }) => plot(&points, closed, &output, samples),
     };
     match result {
@@ -168,5 +177,66 @@ fn plot(path: &Path, closed: bool, output: &Path, samples: Option<usize>) -> Res
     let svg = plot_svg(&PlotInput { data, curve: &curve, samples, title });
     output::write_atomic(output, svg.as_bytes(), &[path])?;
     eprintln!("wrote {}", output.display());
+    Ok(())
+}
+
+/// Parses `--times`: `T1,T2,...` or `START:END:STEP` (inclusive of END within rounding).
+fn parse_times(text: &str) -> Result<Vec<f64>, Failure> {
+    let bad = |m: String| Failure::input(anyhow::anyhow!("--times: {m}"));
+    let num = |s: &str| -> Result<f64, Failure> {
+        let v: f64 = s.trim().parse().map_err(|_| bad(format!("`{}` is not a number", s.trim())))?;
+        if v.is_finite() { Ok(v) } else { Err(bad(format!("`{}` is not a finite number", s.trim()))) }
+    };
+    if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        let [a, b, step] = parts[..] else {
+            return Err(bad(format!("a range is START:END:STEP, got `{text}`")));
+        };
+        let (a, b, step) = (num(a)?, num(b)?, num(step)?);
+        if step <= 0.0 || b < a {
+            return Err(bad(format!("a range needs STEP > 0 and END >= START, got `{text}`")));
+        }
+        let count = ((b - a) / step + 1e-9).floor() as u64 + 1;
+        if count > 10_000_000 {
+            return Err(bad(format!("the range `{text}` has {count} times; at most 10^7")));
+        }
+        return Ok((0..count).map(|k| a + k as f64 * step).collect());
+    }
+    text.split(',').map(num).collect()
+}
+
+#[derive(Serialize)]
+struct SampledPose {
+    time: f64,
+    translation: [f64; 3],
+    rotation: [f64; 4],
+    scale: [f64; 3],
+}
+
+fn sample(file: &Path, times: &str) -> Result<(), Failure> {
+    let times = parse_times(times)?;
+    let mut scene = kinema::anim::Scene::load(file).map_err(Failure::input)?;
+    let mut poses = vec![kinema::anim::Pose::default(); scene.objects.len()];
+    let mut tracks: Vec<Vec<SampledPose>> =
+        (0..poses.len()).map(|_| Vec::with_capacity(times.len())).collect();
+    for &t in &times {
+        scene.poses(t, &mut poses);
+        for (track, p) in tracks.iter_mut().zip(&poses) {
+            track.push(SampledPose {
+                time: t,
+                translation: p.translation.to_array(),
+                rotation: p.rotation.to_array(),
+                scale: p.scale.to_array(),
+            });
+        }
+    }
+    let mut objects = serde_json::Map::new();
+    for (info, track) in scene.objects.iter().zip(tracks) {
+        objects.insert(
+            info.name.clone(),
+            serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?,
+        );
+    }
+    println!("{}", serde_json::json!({ "objects": objects }));
     Ok(())
 }

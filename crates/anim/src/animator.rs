@@ -1,0 +1,255 @@
+//! Batch evaluation: many objects on shared paths, one pose each per frame.
+//!
+//! Layout in the spirit of ozz-animation's sampling jobs: validated, immutable runtime data
+//! (paths, per-track time maps and orientations) separate from the small mutable per-track
+//! cache (a [`TimeCursor`] each), so evaluation is a linear walk over tracks that writes into
+//! the caller's slice and never allocates. Steady forward playback finds each track's
+//! interval from its cursor in O(1).
+
+use glam::{Affine3A, DQuat, DVec3, Quat, Vec3};
+
+use crate::error::Problem;
+use crate::orientation::{OrientMap, Orientation, TargetRef};
+use crate::path::Path;
+use crate::playback::Playback;
+use crate::timing::{TimeCursor, TimeMap, Timing};
+
+/// A transform: translation, rotation, scale (applied scale, then rotation, then
+/// translation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// World position.
+    pub translation: DVec3,
+    /// Unit quaternion.
+    pub rotation: DQuat,
+    /// Per-axis scale.
+    pub scale: DVec3,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Pose { translation: DVec3::ZERO, rotation: DQuat::IDENTITY, scale: DVec3::ONE }
+    }
+}
+
+impl Pose {
+    /// As an `f32` affine transform.
+    #[inline]
+    pub fn to_affine(&self) -> Affine3A {
+        Affine3A::from_scale_rotation_translation(
+            self.scale.as_vec3(),
+            Quat::from_xyzw(
+                self.rotation.x as f32,
+                self.rotation.y as f32,
+                self.rotation.z as f32,
+                self.rotation.w as f32,
+            ),
+            self.translation.as_vec3(),
+        )
+    }
+}
+
+/// What to add as a track: timing, orientation, playback and scale.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackSpec {
+    /// Time → u.
+    pub timing: Timing,
+    /// Rotation.
+    pub orientation: Orientation,
+    /// Wall time → clip time.
+    pub playback: Playback,
+    /// Per-axis scale (zero is replaced by one).
+    pub scale: DVec3,
+}
+
+/// One animated object: which path, how time maps to it, how it turns, how it plays.
+#[derive(Clone, Debug)]
+pub struct Track {
+    path: usize,
+    timing: TimeMap,
+    orientation: OrientMap,
+    playback: Playback,
+    scale: DVec3,
+}
+
+impl Track {
+    /// The index of the track's path.
+    pub fn path(&self) -> usize {
+        self.path
+    }
+    /// Its playback settings.
+    pub fn playback(&self) -> &Playback {
+        &self.playback
+    }
+}
+
+/// Paths and the tracks that move along them.
+#[derive(Clone, Debug, Default)]
+pub struct Animator {
+    paths: Vec<Path>,
+    tracks: Vec<Track>,
+    cursors: Vec<TimeCursor>,
+    /// Tracks that look at another object: evaluated after the others.
+    deferred: Vec<usize>,
+}
+
+impl Animator {
+    /// An empty animator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a path; returns its index.
+    pub fn add_path(&mut self, path: Path) -> usize {
+        self.paths.push(path);
+        self.paths.len() - 1
+    }
+
+    /// The paths.
+    pub fn paths(&self) -> &[Path] {
+        &self.paths
+    }
+
+    /// The tracks.
+    pub fn tracks(&self) -> &[Track] {
+        &self.tracks
+    }
+
+    /// Number of tracks.
+    pub fn len(&self) -> usize {
+        self.tracks.len()
+    }
+
+    /// `true` with no tracks.
+    pub fn is_empty(&self) -> bool {
+        self.tracks.is_empty()
+    }
+
+    /// Adds a track on path `path`. `resolve` maps object names (for `LookAt` an object) to
+    /// track indices; `at` prefixes problem paths.
+    pub fn add_track(
+        &mut self,
+        path: usize,
+        spec: &TrackSpec,
+        at: &str,
+        resolve: &dyn Fn(&str) -> Option<usize>,
+    ) -> Result<usize, Vec<Problem>> {
+        let TrackSpec { timing, orientation, playback, scale } = spec;
+        let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
+        let mut problems = Vec::new();
+        if path >= self.paths.len() {
+            problems.push(Problem { at: at.to_string(), message: format!("no path {path}") });
+        }
+        if !(playback.speed.is_finite() && playback.offset.is_finite()) {
+            problems.push(Problem {
+                at: format!("{at}.playback"),
+                message: "speed and offset must be finite".into(),
+            });
+        }
+        if !scale.is_finite() {
+            problems.push(Problem { at: format!("{at}.scale"), message: "not finite".into() });
+        }
+        let timing = timing.build(&format!("{at}.timing")).map_err(|p| problems.extend(p)).ok();
+        let orientation =
+            orientation.build(&format!("{at}.orientation"), resolve).map_err(|p| problems.extend(p)).ok();
+        let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
+            return Err(problems);
+        };
+        let index = self.tracks.len();
+        if matches!(orientation, OrientMap::LookAt { target: TargetRef::Object(_), .. }) {
+            self.deferred.push(index);
+        }
+        self.tracks.push(Track { path, timing, orientation, playback, scale });
+        self.cursors.push(TimeCursor::default());
+        Ok(index)
+    }
+
+    /// Clip time, `u` and `du/dt` of track `i` at wall time `wall`.
+    #[inline]
+    fn param(track: &Track, path: &Path, wall: f64, cursor: &mut TimeCursor) -> (f64, f64, f64) {
+        let clip = track.playback.clip_time(wall, path.start(), path.end());
+        let (u, du) = track.timing.eval(path, clip, cursor);
+        // Playing backwards reverses the velocity, which matters for banking only by sign².
+        (clip, u, du * track.playback.speed.abs())
+    }
+
+    #[inline]
+    fn pose_of(
+        &self,
+        i: usize,
+        wall: f64,
+        cursor: &mut TimeCursor,
+        positions: &dyn Fn(usize) -> DVec3,
+    ) -> Pose {
+        let track = &self.tracks[i];
+        let path = &self.paths[track.path];
+        let (clip, u, du) = Self::param(track, path, wall, cursor);
+        let translation = path.curve().position(u);
+        let rotation = track.orientation.eval(path, clip, u, du, translation, positions);
+        Pose { translation, rotation, scale: track.scale }
+    }
+
+    /// The world position of track `i` at wall time `wall` (no cursor state is changed).
+    pub fn position(&self, i: usize, wall: f64) -> DVec3 {
+        let track = &self.tracks[i];
+        let path = &self.paths[track.path];
+        let mut cursor = self.cursors[i];
+        let (_, u, _) = Self::param(track, path, wall, &mut cursor);
+        path.curve().position(u)
+    }
+
+    /// Every track's pose at wall time `wall`, into `out` (one per track). No allocation.
+    ///
+    /// # Panics
+    /// If `out.len() != self.len()`.
+    pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
+        assert_eq!(out.len(), self.tracks.len(), "poses: one output per track");
+        let mut cursors = std::mem::take(&mut self.cursors);
+        for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
+            *o = self.pose_of(i, wall, c, &|_| DVec3::ZERO);
+        }
+        for &i in &self.deferred {
+            let mut c = cursors[i];
+            let p = self.pose_of(i, wall, &mut c, &|j| out[j].translation);
+            out[i] = p;
+        }
+        self.cursors = cursors;
+    }
+
+    /// Every track's transform at wall time `wall`, as `f32` affine matrices. No allocation.
+    ///
+    /// # Panics
+    /// If `out.len() != self.len()`.
+    pub fn evaluate(&mut self, wall: f64, out: &mut [Affine3A]) {
+        assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
+        let mut cursors = std::mem::take(&mut self.cursors);
+        for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
+            *o = self.pose_of(i, wall, c, &|_| DVec3::ZERO).to_affine();
+        }
+        self.finish_deferred(wall, out, &mut cursors);
+        self.cursors = cursors;
+    }
+
+    fn finish_deferred(&self, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
+        for &i in &self.deferred {
+            let p = self.pose_of(i, wall, &mut cursors[i], &|j| Vec3::from(out[j].translation).as_dvec3());
+            out[i] = p.to_affine();
+        }
+    }
+
+    /// [`evaluate`](Self::evaluate) split over rayon's thread pool.
+    #[cfg(feature = "rayon")]
+    pub fn evaluate_par(&mut self, wall: f64, out: &mut [Affine3A]) {
+        use rayon::prelude::*;
+        assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
+        let mut cursors = std::mem::take(&mut self.cursors);
+        let this = &*self;
+        out.par_chunks_mut(4096).zip(cursors.par_chunks_mut(4096)).enumerate().for_each(|(chunk, (o, c))| {
+            for (k, (o, c)) in o.iter_mut().zip(c.iter_mut()).enumerate() {
+                *o = this.pose_of(chunk * 4096 + k, wall, c, &|_| DVec3::ZERO).to_affine();
+            }
+        });
+        self.finish_deferred(wall, out, &mut cursors);
+        self.cursors = cursors;
+    }
+}

@@ -1,0 +1,55 @@
+//! Errors of scene loading and path building.
+
+use std::fmt;
+
+use thiserror::Error;
+
+/// One problem found while validating a scene, with the path to the offending value
+/// (`objects[2].path.keys[3].time`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// Where, as a path into the scene.
+    pub at: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.at, self.message)
+    }
+}
+
+/// Why a scene or a path could not be built.
+#[derive(Debug, Error)]
+pub enum AnimError {
+    /// The scene file could not be read.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file.
+        file: String,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// RON syntax or type error at a line and column.
+    #[error("{file}:{line}:{col}: {message}")]
+    Syntax {
+        /// The file.
+        file: String,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        col: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The scene parsed but is invalid; every problem is listed.
+    #[error("{file}: {}", problems.iter().map(|p| p.to_string()).collect::<Vec<_>>().join("; "))]
+    Invalid {
+        /// The file (or `<scene>` for scenes built in code).
+        file: String,
+        /// All problems found.
+        problems: Vec<Problem>,
+    },
+}

@@ -1,0 +1,43 @@
+//! # kinema-anim
+//!
+//! Keyframes to motion. A [`Path`] is built once from keys `(time, position)`: the uniform
+//! cubic B-spline through the positions (from `kinema-curve`), its arc-length table and
+//! rotation-minimizing frames. Per object, a [`Timing`] maps clip time to the curve parameter
+//! `u`, an [`Orientation`] gives the rotation, and a [`Playback`] maps wall time to clip time.
+//! An [`Animator`] evaluates many objects per frame into a caller's slice without
+//! allocating; a [`Scene`] is the same loaded from RON with a camera and a light.
+//!
+//! ```
+//! use glam::DVec3;
+//! use kinema_anim::{Animator, Path, Pose, Timing, TrackSpec};
+//!
+//! let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 1.0)), (3.0, DVec3::new(4.0, 1.0, 0.0))];
+//! let mut animator = Animator::new();
+//! let path = animator.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+//! let spec = TrackSpec { timing: Timing::Keyed, ..TrackSpec::default() };
+//! animator.add_track(path, &spec, "track", &|_| None).unwrap();
+//! let mut poses = [Pose::default()];
+//! animator.poses(1.0, &mut poses);
+//! assert!((poses[0].translation - keys[1].1).length() < 1e-12); // keyed: at D_1 at t_1
+//! ```
+
+mod animator;
+mod error;
+mod monotone;
+mod orientation;
+mod path;
+mod playback;
+mod scene;
+mod timing;
+
+pub use animator::{Animator, Pose, Track, TrackSpec};
+pub use error::{AnimError, Problem};
+pub use monotone::MonotoneCubic;
+pub use orientation::{Bank, FrameKind, Orientation, Target};
+pub use path::Path;
+pub use playback::{LoopMode, Playback, Player};
+pub use scene::{
+    CameraPose, CameraSpec, KeySpec, LightSpec, Model, ObjectInfo, ObjectSpec, PathSpec, Scene, SceneSpec,
+    Shape, parse_scene,
+};
+pub use timing::{TimeCursor, Timing};

@@ -1,0 +1,418 @@
+//! Orientation: the rotation of an object at a point of its path.
+//!
+//! Every mode yields a unit quaternion for every input — also on vertical tangents parallel
+//! to `up`, straight runs, stops at repeated keys and closed seams (the frames underneath
+//! come from `kinema-curve`, which never returns a NaN frame).
+//!
+//! Models are authored facing different ways: `forward` and `model_up` name the model's
+//! own axes (glTF models face `+Z` with `+Y` up, the defaults), and the rotation maps them
+//! onto the path's frame.
+
+use glam::{DMat3, DQuat, DVec3};
+use kinema_curve::perpendicular;
+use serde::{Deserialize, Serialize};
+
+use crate::error::Problem;
+use crate::path::Path;
+
+fn y() -> DVec3 {
+    DVec3::Y
+}
+fn z() -> DVec3 {
+    DVec3::Z
+}
+
+/// Which frame a following object uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrameKind {
+    /// Rotation-minimizing frames (no twist about the tangent; the default).
+    #[default]
+    RotationMinimizing,
+    /// The Frenet frame: the model's up axis points to the centre of curvature, and flips at
+    /// inflections (shown for comparison).
+    Frenet,
+}
+
+/// Banking into turns: a roll about the tangent of `atan(a_lat / g)` scaled by `strength`,
+/// where `a_lat` is the lateral acceleration of the motion, limited to `max_deg`. The lateral
+/// acceleration is averaged over a short window of the path to smooth the roll.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bank {
+    /// The largest roll, in degrees.
+    pub max_deg: f64,
+    /// Scale of the physical roll angle (1 = a coordinated turn at g = 9.81).
+    #[serde(default = "one")]
+    pub strength: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// What a `LookAt` object looks at.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Target {
+    /// A fixed point.
+    Point(DVec3),
+    /// Another object of the scene, by name.
+    Object(String),
+}
+
+/// How an object is oriented.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Orientation {
+    /// A fixed rotation, quaternion `(x, y, z, w)` (normalised on load).
+    Fixed(DQuat),
+    /// Rotation keys `(time, quaternion)`: slerp on the shortest arc, or with `smooth` the C1
+    /// spherical spline `squad`.
+    Keyed {
+        /// Keys with increasing times.
+        keys: Vec<(f64, DQuat)>,
+        /// Use squad instead of slerp.
+        #[serde(default)]
+        smooth: bool,
+    },
+    /// Face along the path.
+    Follow {
+        /// World up, used to seed the frames and where the tangent is vertical.
+        #[serde(default = "y")]
+        up: DVec3,
+        /// Rotation-minimizing (default) or Frenet.
+        #[serde(default)]
+        frame: FrameKind,
+        /// Optional banking into turns.
+        #[serde(default)]
+        bank: Option<Bank>,
+        /// The model's forward axis (default `+Z`).
+        #[serde(default = "z")]
+        forward: DVec3,
+        /// The model's up axis (default `+Y`).
+        #[serde(default = "y")]
+        model_up: DVec3,
+    },
+    /// Face a point or another object (a centre of interest).
+    LookAt {
+        /// What to look at.
+        target: Target,
+        /// World up.
+        #[serde(default = "y")]
+        up: DVec3,
+        /// The model's forward axis (default `+Z`).
+        #[serde(default = "z")]
+        forward: DVec3,
+        /// The model's up axis (default `+Y`).
+        #[serde(default = "y")]
+        model_up: DVec3,
+    },
+}
+
+impl Default for Orientation {
+    fn default() -> Self {
+        Orientation::Follow {
+            up: DVec3::Y,
+            frame: FrameKind::default(),
+            bank: None,
+            forward: DVec3::Z,
+            model_up: DVec3::Y,
+        }
+    }
+}
+
+/// The validated form of an [`Orientation`]; `LookAt` targets resolved to object indices.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum OrientMap {
+    Fixed(DQuat),
+    Keyed { times: Vec<f64>, quats: Vec<DQuat>, controls: Option<Vec<DQuat>> },
+    Follow { up: DVec3, frame: FrameKind, bank: Option<(f64, f64)>, model_t: DMat3 },
+    LookAt { target: TargetRef, up: DVec3, model_t: DMat3 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum TargetRef {
+    Point(DVec3),
+    Object(usize),
+}
+
+/// The transpose of the model basis `[forward, up, forward × up]` (orthonormalised).
+fn model_basis(forward: DVec3, up: DVec3, at: &str, problems: &mut Vec<Problem>) -> DMat3 {
+    let f = forward.normalize_or_zero();
+    let u = up - f * f.dot(up);
+    if f == DVec3::ZERO || !f.is_finite() || u.length() < 1e-6 * up.length().max(1e-300) || !u.is_finite() {
+        problems.push(Problem {
+            at: at.to_string(),
+            message: format!("forward {forward} and model_up {up} must be non-zero and not parallel"),
+        });
+        return DMat3::IDENTITY;
+    }
+    let u = u.normalize();
+    DMat3::from_cols(f, u, f.cross(u)).transpose()
+}
+
+fn unit_quat(q: DQuat, at: String, problems: &mut Vec<Problem>) -> DQuat {
+    let l = q.length();
+    if !(l > 1e-12 && l.is_finite()) {
+        problems.push(Problem { at, message: format!("{q} is not a rotation (zero or non-finite)") });
+        return DQuat::IDENTITY;
+    }
+    q / l
+}
+
+/// The rotation taking the model basis onto `[a, b, a × b]` (a, b orthonormal).
+#[inline]
+fn rotation(a: DVec3, b: DVec3, model_t: &DMat3) -> DQuat {
+    DQuat::from_mat3(&(DMat3::from_cols(a, b, a.cross(b)) * *model_t)).normalize()
+}
+
+impl Orientation {
+    /// Validates; `resolve` maps object names to indices.
+    pub(crate) fn build(
+        &self,
+        at: &str,
+        resolve: &dyn Fn(&str) -> Option<usize>,
+    ) -> Result<OrientMap, Vec<Problem>> {
+        let mut problems = Vec::new();
+        let map = match self {
+            Orientation::Fixed(q) => OrientMap::Fixed(unit_quat(*q, at.to_string(), &mut problems)),
+            Orientation::Keyed { keys, smooth } => {
+                if keys.is_empty() {
+                    problems
+                        .push(Problem { at: format!("{at}.keys"), message: "needs at least one key".into() });
+                }
+                let mut quats: Vec<DQuat> = Vec::with_capacity(keys.len());
+                for (i, (t, q)) in keys.iter().enumerate() {
+                    if !t.is_finite() || (i > 0 && *t <= keys[i - 1].0) {
+                        problems.push(Problem {
+                            at: format!("{at}.keys[{i}]"),
+                            message: "times must be finite and increase".into(),
+                        });
+                    }
+                    let mut q = unit_quat(*q, format!("{at}.keys[{i}]"), &mut problems);
+                    // Consistent hemisphere: interpolate along the shortest arc.
+                    if quats.last().is_some_and(|p| p.dot(q) < 0.0) {
+                        q = -q;
+                    }
+                    quats.push(q);
+                }
+                let controls = smooth.then(|| squad_controls(&quats));
+                OrientMap::Keyed { times: keys.iter().map(|k| k.0).collect(), quats, controls }
+            }
+            Orientation::Follow { up, frame, bank, forward, model_up } => {
+                let model_t = model_basis(*forward, *model_up, at, &mut problems);
+                if let Some(b) = bank
+                    && !(b.max_deg.is_finite()
+                        && b.max_deg >= 0.0
+                        && b.max_deg <= 90.0
+                        && b.strength.is_finite())
+                {
+                    problems.push(Problem {
+                        at: format!("{at}.bank"),
+                        message: "max_deg must be in 0..=90 and strength finite".into(),
+                    });
+                }
+                OrientMap::Follow {
+                    up: up.normalize_or(DVec3::Y),
+                    frame: *frame,
+                    bank: bank.map(|b| (b.max_deg.to_radians(), b.strength)),
+                    model_t,
+                }
+            }
+            Orientation::LookAt { target, up, forward, model_up } => {
+                let model_t = model_basis(*forward, *model_up, at, &mut problems);
+                let target = match target {
+                    Target::Point(p) => TargetRef::Point(*p),
+                    Target::Object(name) => match resolve(name) {
+                        Some(i) => TargetRef::Object(i),
+                        None => {
+                            problems.push(Problem {
+                                at: format!("{at}.target"),
+                                message: format!("no object named `{name}`"),
+                            });
+                            TargetRef::Point(DVec3::ZERO)
+                        }
+                    },
+                };
+                OrientMap::LookAt { target, up: up.normalize_or(DVec3::Y), model_t }
+            }
+        };
+        if problems.is_empty() { Ok(map) } else { Err(problems) }
+    }
+}
+
+/// Squad's inner control points `s_i = q_i exp(-(log(q_i⁻¹ q_{i+1}) + log(q_i⁻¹ q_{i-1})) / 4)`,
+/// ends repeated.
+fn squad_controls(q: &[DQuat]) -> Vec<DQuat> {
+    let n = q.len();
+    (0..n)
+        .map(|i| {
+            if i == 0 || i + 1 == n {
+                return q[i];
+            }
+            let inv = q[i].inverse();
+            let a = (inv * q[i + 1]).to_scaled_axis();
+            let b = (inv * q[i - 1]).to_scaled_axis();
+            (q[i] * DQuat::from_scaled_axis(-(a + b) * 0.25)).normalize()
+        })
+        .collect()
+}
+
+impl OrientMap {
+    /// The rotation at clip time `t`, parameter `u` (with `du/dt`), position `pos`;
+    /// `positions` holds the other objects' current positions (for `LookAt` an object).
+    #[inline]
+    pub(crate) fn eval(
+        &self,
+        path: &Path,
+        t: f64,
+        u: f64,
+        du_dt: f64,
+        pos: DVec3,
+        positions: &dyn Fn(usize) -> DVec3,
+    ) -> DQuat {
+        match self {
+            OrientMap::Fixed(q) => *q,
+            OrientMap::Keyed { times, quats, controls } => {
+                let n = times.len();
+                if n == 1 || t <= times[0] {
+                    return quats[0];
+                }
+                if t >= times[n - 1] {
+                    return quats[n - 1];
+                }
+                let k = times.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
+                let tau = (t - times[k]) / (times[k + 1] - times[k]);
+                let q = quats[k].slerp(quats[k + 1], tau);
+                match controls {
+                    None => q.normalize(),
+                    Some(s) => q.slerp(s[k].slerp(s[k + 1], tau), 2.0 * tau * (1.0 - tau)).normalize(),
+                }
+            }
+            OrientMap::Follow { up, frame, bank, model_t } => {
+                let curve = path.curve();
+                let (tan, mut nrm) = match frame {
+                    FrameKind::RotationMinimizing => {
+                        let f = path.frames().frame(curve, u);
+                        (f.tangent, f.normal)
+                    }
+                    FrameKind::Frenet => {
+                        let f = curve.frenet_frame(u, *up);
+                        (f.tangent, f.normal)
+                    }
+                };
+                if let Some((max, strength)) = bank {
+                    let side = tan.cross(nrm);
+                    // Lateral acceleration (S'' · side)(du/dt)², averaged over ±0.1 in u.
+                    let lat =
+                        [-0.1, 0.0, 0.1].iter().map(|d| curve.acceleration(u + d).dot(side)).sum::<f64>()
+                            / 3.0;
+                    let a_lat = lat * du_dt * du_dt;
+                    let roll = (strength * (a_lat / 9.81).atan()).clamp(-max, *max);
+                    nrm = nrm * roll.cos() + side * roll.sin();
+                }
+                rotation(tan, nrm, model_t)
+            }
+            OrientMap::LookAt { target, up, model_t } => {
+                let goal = match target {
+                    TargetRef::Point(p) => *p,
+                    TargetRef::Object(i) => positions(*i),
+                };
+                let d = goal - pos;
+                let f = if d.length_squared() > 1e-24 { d.normalize() } else { path.curve().tangent(u) };
+                rotation(f, perpendicular(f, *up), model_t)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys_path() -> Path {
+        let k = [
+            (0.0, DVec3::ZERO),
+            (1.0, DVec3::new(1.0, 0.0, 1.0)),
+            (2.0, DVec3::new(2.0, 0.0, 0.0)),
+            (3.0, DVec3::new(3.0, 0.0, 1.0)),
+        ];
+        Path::new(&k, false, DVec3::Y).unwrap()
+    }
+
+    #[test]
+    fn follow_maps_forward_to_the_tangent_and_up_to_the_normal() {
+        let p = keys_path();
+        let m = Orientation::default().build("o", &|_| None).unwrap();
+        for k in 0..=30 {
+            let u = k as f64 * 0.1;
+            let q = m.eval(&p, 0.0, u, 1.0, p.curve().position(u), &|_| DVec3::ZERO);
+            assert!((q.length() - 1.0).abs() < 1e-12);
+            let f = p.frames().frame(p.curve(), u);
+            assert!((q * DVec3::Z - f.tangent).length() < 1e-9);
+            assert!((q * DVec3::Y - f.normal).length() < 1e-9);
+            // A flat path in the XZ plane keeps its RMF normal vertical.
+            assert!((f.normal - DVec3::Y).length() < 1e-6, "{}", f.normal);
+        }
+    }
+
+    #[test]
+    fn vertical_tangent_and_look_at_stay_finite() {
+        let k = [(0.0, DVec3::ZERO), (1.0, DVec3::Y), (2.0, DVec3::Y * 2.0)];
+        let p = Path::new(&k, false, DVec3::Y).unwrap();
+        let m = Orientation::default().build("o", &|_| None).unwrap();
+        let q = m.eval(&p, 0.0, 1.0, 1.0, DVec3::Y, &|_| DVec3::ZERO);
+        assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
+        let look = Orientation::LookAt {
+            target: Target::Point(DVec3::Y * 5.0),
+            up: DVec3::Y,
+            forward: DVec3::Z,
+            model_up: DVec3::Y,
+        };
+        let m = look.build("o", &|_| None).unwrap();
+        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::ZERO, &|_| DVec3::ZERO);
+        assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
+        // Looking at itself: falls back to the tangent.
+        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::Y * 5.0, &|_| DVec3::ZERO);
+        assert!(q.is_finite());
+    }
+
+    #[test]
+    fn keyed_rotations_slerp_and_squad() {
+        let q1 = DQuat::from_rotation_y(1.0);
+        let keys = vec![(0.0, DQuat::IDENTITY), (1.0, -q1), (2.0, DQuat::from_rotation_y(2.0))];
+        let p = keys_path();
+        for smooth in [false, true] {
+            let m = Orientation::Keyed { keys: keys.clone(), smooth }.build("o", &|_| None).unwrap();
+            let at = |t: f64| m.eval(&p, t, 0.0, 0.0, DVec3::ZERO, &|_| DVec3::ZERO);
+            // -q1 is the same rotation: the hemisphere is fixed so the arc is the short one.
+            assert!(at(0.5).angle_between(DQuat::from_rotation_y(0.5)) < 0.02, "smooth = {smooth}");
+            assert!(at(1.0).angle_between(q1) < 1e-9);
+            let mut prev = at(0.0);
+            for k in 1..=200 {
+                let q = at(k as f64 * 0.01);
+                assert!(q.angle_between(prev) < 0.02);
+                prev = q;
+            }
+        }
+    }
+
+    #[test]
+    fn bad_axes_and_targets_are_reported() {
+        let o = Orientation::Follow {
+            up: DVec3::Y,
+            frame: FrameKind::Frenet,
+            bank: None,
+            forward: DVec3::Z,
+            model_up: DVec3::Z * 2.0,
+        };
+        assert!(
+            o.build("objects[0].orientation", &|_| None).unwrap_err()[0].message.contains("not parallel")
+        );
+        let o = Orientation::LookAt {
+            target: Target::Object("nope".into()),
+            up: DVec3::Y,
+            forward: DVec3::Z,
+            model_up: DVec3::Y,
+        };
+        assert_eq!(o.build("o", &|_| None).unwrap_err()[0].to_string(), "o.target: no object named `nope`");
+    }
+}

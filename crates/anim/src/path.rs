@@ -1,0 +1,155 @@
+//! A path built from keyframes: the fitted curve with its arc-length table and frames.
+
+use glam::DVec3;
+use kinema_curve::{ArcLengthTable, RotationMinimizingFrames, UniformBSpline};
+
+use crate::error::Problem;
+use crate::monotone::MonotoneCubic;
+
+/// Samples per segment of the rotation-minimizing frames.
+const FRAMES_PER_SEGMENT: usize = 16;
+
+/// A keyframed path: keys `(t_i, D_i)` with strictly increasing times, the uniform cubic
+/// B-spline through the positions (`S(i) = D_i`), its arc-length table and its
+/// rotation-minimizing frames. Built once; evaluation never fails.
+///
+/// A closed path's last key returns to the first position; its time is the loop period
+/// (the curve is the closed C2 loop through the distinct positions).
+#[derive(Clone, Debug)]
+pub struct Path {
+    times: Vec<f64>,
+    closed: bool,
+    curve: UniformBSpline<DVec3>,
+    table: ArcLengthTable,
+    frames: RotationMinimizingFrames,
+    keyed: MonotoneCubic,
+}
+
+fn problem(at: impl Into<String>, message: impl Into<String>) -> Problem {
+    Problem { at: at.into(), message: message.into() }
+}
+
+impl Path {
+    /// Builds the path. `up` seeds the rotation-minimizing frames (the frame's normal at
+    /// the start is the direction perpendicular to the path nearest to `up`). Problems are
+    /// reported relative to the path (`keys[3].time`).
+    pub fn new(keys: &[(f64, DVec3)], closed: bool, up: DVec3) -> Result<Self, Vec<Problem>> {
+        let mut problems = Vec::new();
+        let needed = if closed { 4 } else { 2 };
+        if keys.len() < needed {
+            let what = if closed {
+                "a closed path needs at least 4 keys (3 distinct positions, then the return to the first)"
+            } else {
+                "a path needs at least 2 keys"
+            };
+            problems.push(problem("keys", format!("{what}, got {}", keys.len())));
+            return Err(problems);
+        }
+        for (i, (t, p)) in keys.iter().enumerate() {
+            if !t.is_finite() {
+                problems.push(problem(format!("keys[{i}].time"), "not a finite number"));
+            } else if i > 0 && keys[i - 1].0.is_finite() && *t <= keys[i - 1].0 {
+                problems.push(problem(
+                    format!("keys[{i}].time"),
+                    format!("times must increase ({t} does not come after {})", keys[i - 1].0),
+                ));
+            }
+            if !p.is_finite() {
+                problems.push(problem(format!("keys[{i}].position"), "not a finite position"));
+            }
+        }
+        if !problems.is_empty() {
+            return Err(problems);
+        }
+        let mut positions: Vec<DVec3> = keys.iter().map(|k| k.1).collect();
+        let extent = positions.iter().fold(0.0f64, |m, p| m.max((*p - positions[0]).abs().max_element()));
+        if closed {
+            let last = positions.len() - 1;
+            if (positions[last] - positions[0]).abs().max_element() > 1e-9 * extent.max(1.0) {
+                problems.push(problem(
+                    format!("keys[{last}].position"),
+                    "a closed path's last key must return to the first position (its time is the loop period)",
+                ));
+                return Err(problems);
+            }
+            positions[last] = positions[0];
+        }
+        let fitted =
+            if closed { UniformBSpline::fit_closed(&positions) } else { UniformBSpline::fit(&positions) };
+        let curve = fitted.map_err(|e| vec![problem("keys", e.to_string())])?;
+        let accuracy = (1e-7 * extent).max(1e-12);
+        let table =
+            ArcLengthTable::new(&curve, accuracy).map_err(|e| vec![problem("keys", e.to_string())])?;
+        let frames = RotationMinimizingFrames::new(&curve, up, FRAMES_PER_SEGMENT);
+        let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
+        let keyed = MonotoneCubic::new(times.clone(), (0..keys.len()).map(|i| i as f64).collect(), closed);
+        Ok(Path { times, closed, curve, table, frames, keyed })
+    }
+
+    /// The key times.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+
+    /// First key time.
+    pub fn start(&self) -> f64 {
+        self.times[0]
+    }
+
+    /// Last key time (for a closed path, the start plus the loop period).
+    pub fn end(&self) -> f64 {
+        self.times[self.times.len() - 1]
+    }
+
+    /// `true` for a closed loop.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The fitted curve.
+    pub fn curve(&self) -> &UniformBSpline<DVec3> {
+        &self.curve
+    }
+
+    /// Its arc-length table.
+    pub fn arc_length(&self) -> &ArcLengthTable {
+        &self.table
+    }
+
+    /// Its rotation-minimizing frames.
+    pub fn frames(&self) -> &RotationMinimizingFrames {
+        &self.frames
+    }
+
+    pub(crate) fn keyed(&self) -> &MonotoneCubic {
+        &self.keyed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation_lists_every_problem() {
+        let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (1.0, DVec3::Y), (f64::NAN, DVec3::Z)];
+        let p = Path::new(&keys, false, DVec3::Y).unwrap_err();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[0].to_string(), "keys[2].time: times must increase (1 does not come after 1)");
+        assert_eq!(p[1].to_string(), "keys[3].time: not a finite number");
+        let p = Path::new(&keys[..3], true, DVec3::Y).unwrap_err();
+        assert!(p[0].message.starts_with("a closed path needs at least 4 keys"));
+        let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::Y), (3.0, DVec3::Z)];
+        let p = Path::new(&keys, true, DVec3::Y).unwrap_err();
+        assert_eq!(p[0].at, "keys[3].position");
+    }
+
+    #[test]
+    fn closed_path_interpolates_and_loops() {
+        let keys = [(0.0, DVec3::X), (1.0, DVec3::Z), (2.0, -DVec3::X), (3.0, -DVec3::Z), (4.0, DVec3::X)];
+        let p = Path::new(&keys, true, DVec3::Y).unwrap();
+        assert_eq!(p.curve().segment_count(), 4);
+        assert_eq!((p.start(), p.end()), (0.0, 4.0));
+        assert!((p.curve().position(3.0) + DVec3::Z).length() < 1e-12);
+    }
+}

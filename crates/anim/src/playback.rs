@@ -1,0 +1,182 @@
+//! Playback: from wall-clock time to clip time.
+//!
+//! With clip range `[start, end]` of duration `D`, speed `v`, offset `o` and
+//! `x = (wall - o) · |v|` (the distance played so far):
+//!
+//! - `Once`: `x` clamped to `[0, D]` — before the offset the first pose, after the end the
+//!   last pose is held;
+//! - `Loop`: `x mod D`, after `repeat` laps (if set) the last pose is held;
+//! - `PingPong`: a triangle wave `0 → D → 0 → ...`, each leg counting as one repeat.
+//!
+//! A negative speed plays the clip backwards: clip time is `end - x'` instead of
+//! `start + x'`. All arithmetic is in `f64`; a lap is taken with `rem_euclid`, which is exact
+//! for the values involved, so `t = 1e7 s` gives the same pose as `t mod D`.
+
+use serde::{Deserialize, Serialize};
+
+/// How a clip repeats.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LoopMode {
+    /// Play once and hold the last pose.
+    Once,
+    /// Start over at the end.
+    #[default]
+    Loop,
+    /// Play forward, then backward, and so on.
+    PingPong,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Playback settings of one animated object.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Playback {
+    /// Clip seconds per wall second; negative plays backwards. Default 1.
+    #[serde(default = "one")]
+    pub speed: f64,
+    /// Wall time at which the clip starts. Default 0.
+    #[serde(default)]
+    pub offset: f64,
+    /// Repeat mode. Default `Loop`.
+    #[serde(default)]
+    pub mode: LoopMode,
+    /// Number of laps (legs for `PingPong`) before holding; `None` repeats forever.
+    #[serde(default)]
+    pub repeat: Option<u32>,
+}
+
+impl Default for Playback {
+    fn default() -> Self {
+        Playback { speed: 1.0, offset: 0.0, mode: LoopMode::Loop, repeat: None }
+    }
+}
+
+impl Playback {
+    /// Clip time in `[start, end]` at wall time `wall`.
+    #[inline]
+    pub fn clip_time(&self, wall: f64, start: f64, end: f64) -> f64 {
+        let d = end - start;
+        if d.is_nan() || d <= 0.0 || !wall.is_finite() {
+            return start;
+        }
+        let x = ((wall - self.offset) * self.speed.abs()).max(0.0);
+        let laps = x / d;
+        let held = self.repeat.is_some_and(|r| laps >= r as f64);
+        let local = match self.mode {
+            LoopMode::Once => x.min(d),
+            LoopMode::Loop if held => d,
+            LoopMode::Loop => x.rem_euclid(d),
+            LoopMode::PingPong => {
+                if held {
+                    // Hold where the last leg ended: at the end after an odd count of legs.
+                    if self.repeat.unwrap_or(0) % 2 == 1 { d } else { 0.0 }
+                } else {
+                    let y = x.rem_euclid(2.0 * d);
+                    if y <= d { y } else { 2.0 * d - y }
+                }
+            }
+        };
+        if self.speed < 0.0 { end - local } else { start + local }
+    }
+}
+
+/// A playhead: wall time advanced by frame deltas, with play/pause and a rate.
+///
+/// The time is accumulated with compensated (Kahan) summation, so a million frames of
+/// `1/60 s` add up to `16666.666…` to within a few ulps instead of drifting.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Player {
+    time: f64,
+    compensation: f64,
+    /// Whether `advance` moves the playhead.
+    pub playing: bool,
+    /// Wall seconds per real second (the viewer's speed control).
+    pub rate: f64,
+}
+
+impl Default for Player {
+    fn default() -> Self {
+        Player { time: 0.0, compensation: 0.0, playing: true, rate: 1.0 }
+    }
+}
+
+impl Player {
+    /// The current wall time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Moves the playhead by `dt · rate` when playing.
+    pub fn advance(&mut self, dt: f64) {
+        if self.playing && dt.is_finite() {
+            let y = dt * self.rate - self.compensation;
+            let t = self.time + y;
+            self.compensation = (t - self.time) - y;
+            self.time = t;
+        }
+    }
+
+    /// Jumps to wall time `t`.
+    pub fn seek(&mut self, t: f64) {
+        if t.is_finite() {
+            self.time = t;
+            self.compensation = 0.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pb(speed: f64, mode: LoopMode, repeat: Option<u32>) -> Playback {
+        Playback { speed, offset: 0.0, mode, repeat }
+    }
+
+    #[test]
+    fn modes() {
+        let once = pb(1.0, LoopMode::Once, None);
+        assert_eq!(once.clip_time(-1.0, 2.0, 4.0), 2.0);
+        assert_eq!(once.clip_time(1.0, 2.0, 4.0), 3.0);
+        assert_eq!(once.clip_time(9.0, 2.0, 4.0), 4.0);
+        let lp = pb(1.0, LoopMode::Loop, None);
+        assert_eq!(lp.clip_time(5.0, 0.0, 2.0), 1.0);
+        let lp2 = pb(1.0, LoopMode::Loop, Some(2));
+        assert_eq!(lp2.clip_time(3.0, 0.0, 2.0), 1.0);
+        assert_eq!(lp2.clip_time(5.0, 0.0, 2.0), 2.0);
+        let pp = pb(1.0, LoopMode::PingPong, None);
+        assert_eq!(pp.clip_time(1.5, 0.0, 2.0), 1.5);
+        assert_eq!(pp.clip_time(2.5, 0.0, 2.0), 1.5);
+        assert_eq!(pp.clip_time(4.5, 0.0, 2.0), 0.5);
+        let back = pb(-2.0, LoopMode::Loop, None);
+        assert_eq!(back.clip_time(0.25, 0.0, 2.0), 1.5);
+        let off = Playback { offset: 10.0, ..pb(1.0, LoopMode::Once, None) };
+        assert_eq!(off.clip_time(10.5, 0.0, 2.0), 0.5);
+    }
+
+    #[test]
+    fn long_playback_is_exact() {
+        let lp = pb(1.0, LoopMode::Loop, None);
+        let t = lp.clip_time(1e7 + 0.25, 0.0, 2.0);
+        assert!((t - 0.25).abs() < 1e-8, "{t}");
+        let t = lp.clip_time(1e9 + 0.5, 0.0, 3.0);
+        assert!((t - (1e9f64 + 0.5).rem_euclid(3.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn player_accumulates_without_drift() {
+        let mut p = Player::default();
+        for _ in 0..1_000_000 {
+            p.advance(1.0 / 60.0);
+        }
+        assert!((p.time() - 1_000_000.0 / 60.0).abs() < 1e-9, "{}", p.time());
+        p.playing = false;
+        p.advance(1.0);
+        assert!((p.time() - 1_000_000.0 / 60.0).abs() < 1e-9);
+        p.seek(3.0);
+        assert_eq!(p.time(), 3.0);
+    }
+}

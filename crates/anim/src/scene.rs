@@ -1,0 +1,487 @@
+//! Scenes: a camera, a light and animated objects, written in RON.
+//!
+//! See the README's "Scene format" for an annotated example. Loading reports RON syntax
+//! and type errors with `file:line:col`; validation then collects *every* problem with its
+//! path in the scene (`objects[2].path.keys[3].time: times must increase ...`).
+
+use std::collections::HashMap;
+use std::path::{Path as FsPath, PathBuf};
+
+use glam::{DVec3, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::animator::{Animator, Pose, TrackSpec};
+use crate::error::{AnimError, Problem};
+use crate::orientation::{Orientation, Target};
+use crate::path::Path;
+use crate::playback::Playback;
+use crate::timing::{TimeCursor, TimeMap, Timing};
+
+/// A built-in model shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Shape {
+    /// An arrow pointing along +Z.
+    Arrow,
+    /// A unit cube.
+    Cube,
+    /// A unit sphere.
+    Sphere,
+    /// A paper plane, nose along +Z.
+    PaperPlane,
+    /// A small car, front along +Z.
+    Car,
+}
+
+/// What an object looks like.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Model {
+    /// A built-in shape.
+    Builtin(Shape),
+    /// A glTF file (`.glb`/`.gltf`), relative to the scene file.
+    File(PathBuf),
+}
+
+impl Default for Model {
+    fn default() -> Self {
+        Model::Builtin(Shape::Arrow)
+    }
+}
+
+/// One keyframe: a time in seconds and a position.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeySpec {
+    /// Seconds.
+    pub time: f64,
+    /// Position.
+    pub position: DVec3,
+}
+
+/// A path: keys with increasing times, open or closed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// The keys.
+    pub keys: Vec<KeySpec>,
+    /// A closed loop: the last key returns to the first position at the loop period.
+    #[serde(default)]
+    pub closed: bool,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// An animated object.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Unique name (used by `LookAt`, `kinema sample` and the glTF export).
+    pub name: String,
+    /// Model; default the built-in arrow.
+    #[serde(default)]
+    pub model: Model,
+    /// Uniform scale; default 1.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Base colour (linear RGB) for built-in shapes; default a per-object hue.
+    #[serde(default)]
+    pub color: Option<Vec3>,
+    /// The path.
+    pub path: PathSpec,
+    /// Time → u; default `Keyed`.
+    #[serde(default)]
+    pub timing: Timing,
+    /// Rotation; default `Follow` with rotation-minimizing frames.
+    #[serde(default)]
+    pub orientation: Orientation,
+    /// Playback; default speed 1, loop forever.
+    #[serde(default)]
+    pub playback: Playback,
+}
+
+fn camera_position() -> DVec3 {
+    DVec3::new(0.0, 6.0, 14.0)
+}
+fn fov() -> f64 {
+    45.0
+}
+fn origin() -> Target {
+    Target::Point(DVec3::ZERO)
+}
+
+/// The camera: fixed or moving along a path, always looking at a target.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Eye position when there is no path.
+    #[serde(default = "camera_position")]
+    pub position: DVec3,
+    /// The centre of interest: a point or an object.
+    #[serde(default = "origin")]
+    pub target: Target,
+    /// Vertical field of view, degrees.
+    #[serde(default = "fov")]
+    pub fov_deg: f64,
+    /// An optional path for the eye.
+    #[serde(default)]
+    pub path: Option<PathSpec>,
+    /// Timing along the path.
+    #[serde(default)]
+    pub timing: Timing,
+    /// Playback of the path.
+    #[serde(default)]
+    pub playback: Playback,
+}
+
+impl Default for CameraSpec {
+    fn default() -> Self {
+        CameraSpec {
+            position: camera_position(),
+            target: origin(),
+            fov_deg: fov(),
+            path: None,
+            timing: Timing::default(),
+            playback: Playback::default(),
+        }
+    }
+}
+
+fn light_dir() -> Vec3 {
+    Vec3::new(-0.4, -1.0, -0.3)
+}
+fn white() -> Vec3 {
+    Vec3::ONE
+}
+fn ambient() -> f32 {
+    0.25
+}
+
+/// A directional key light plus ambient light.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightSpec {
+    /// Direction the light travels.
+    #[serde(default = "light_dir")]
+    pub direction: Vec3,
+    /// Linear RGB colour.
+    #[serde(default = "white")]
+    pub color: Vec3,
+    /// Ambient fraction.
+    #[serde(default = "ambient")]
+    pub ambient: f32,
+}
+
+impl Default for LightSpec {
+    fn default() -> Self {
+        LightSpec { direction: light_dir(), color: white(), ambient: ambient() }
+    }
+}
+
+/// A scene as written in RON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// The camera.
+    #[serde(default)]
+    pub camera: CameraSpec,
+    /// The light.
+    #[serde(default)]
+    pub light: LightSpec,
+    /// The animated objects.
+    pub objects: Vec<ObjectSpec>,
+}
+
+/// Per-object data besides its motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectInfo {
+    /// Name.
+    pub name: String,
+    /// Model; a file path is resolved against the scene's folder.
+    pub model: Model,
+    /// Colour.
+    pub color: Option<Vec3>,
+}
+
+/// The camera at one time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraPose {
+    /// Eye.
+    pub eye: DVec3,
+    /// Point looked at.
+    pub target: DVec3,
+    /// Vertical field of view, degrees.
+    pub fov_deg: f64,
+}
+
+#[derive(Clone, Debug)]
+struct CameraRig {
+    position: DVec3,
+    path: Option<(Path, TimeMap, Playback)>,
+    target: CameraTarget,
+    fov_deg: f64,
+}
+
+#[derive(Clone, Debug)]
+enum CameraTarget {
+    Point(DVec3),
+    Object(usize),
+}
+
+/// A validated scene, ready to evaluate.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Objects, in scene order (track `i` is object `i`).
+    pub objects: Vec<ObjectInfo>,
+    /// The light.
+    pub light: LightSpec,
+    /// The motion of every object.
+    pub animator: Animator,
+    camera: CameraRig,
+    /// The folder model paths are relative to.
+    pub base_dir: PathBuf,
+}
+
+/// Reads RON text into a [`SceneSpec`], with `file:line:col` on errors.
+pub fn parse_scene(text: &str, file: &str) -> Result<SceneSpec, AnimError> {
+    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    options.from_str(text).map_err(|e| AnimError::Syntax {
+        file: file.to_string(),
+        line: e.span.start.line,
+        col: e.span.start.col,
+        message: e.code.to_string(),
+    })
+}
+
+fn prefix(at: &str, problems: Vec<Problem>) -> impl Iterator<Item = Problem> + '_ {
+    problems.into_iter().map(move |p| Problem { at: format!("{at}.{}", p.at), message: p.message })
+}
+
+fn keys_of(spec: &PathSpec) -> Vec<(f64, DVec3)> {
+    spec.keys.iter().map(|k| (k.time, k.position)).collect()
+}
+
+impl Scene {
+    /// Loads and validates a scene file.
+    pub fn load(path: &FsPath) -> Result<Scene, AnimError> {
+        let file = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).map_err(|source| AnimError::Io { file: file.clone(), source })?;
+        let spec = parse_scene(&text, &file)?;
+        let base = path.parent().map(FsPath::to_path_buf).unwrap_or_default();
+        Scene::build(&spec, &file, &base)
+    }
+
+    /// Validates and builds a scene. `file` names it in errors; `base_dir` resolves model
+    /// files (which must exist).
+    pub fn build(spec: &SceneSpec, file: &str, base_dir: &FsPath) -> Result<Scene, AnimError> {
+        let mut problems = Vec::new();
+        let mut names: HashMap<&str, usize> = HashMap::new();
+        for (i, o) in spec.objects.iter().enumerate() {
+            if o.name.trim().is_empty() {
+                problems
+                    .push(Problem { at: format!("objects[{i}].name"), message: "must not be empty".into() });
+            } else if let Some(first) = names.insert(&o.name, i) {
+                problems.push(Problem {
+                    at: format!("objects[{i}].name"),
+                    message: format!("`{}` is already the name of objects[{first}]", o.name),
+                });
+                names.insert(&o.name, first);
+            }
+        }
+        let resolve = |n: &str| names.get(n).copied();
+        let mut animator = Animator::new();
+        let mut objects = Vec::with_capacity(spec.objects.len());
+        for (i, o) in spec.objects.iter().enumerate() {
+            let at = format!("objects[{i}]");
+            if let Model::File(rel) = &o.model {
+                let full = base_dir.join(rel);
+                if !full.is_file() {
+                    problems.push(Problem {
+                        at: format!("{at}.model"),
+                        message: format!("model file not found: {}", full.display()),
+                    });
+                }
+            }
+            if !(o.scale.is_finite() && o.scale > 0.0) {
+                problems.push(Problem {
+                    at: format!("{at}.scale"),
+                    message: format!("must be positive, got {}", o.scale),
+                });
+            }
+            let up = match &o.orientation {
+                Orientation::Follow { up, .. } => *up,
+                _ => DVec3::Y,
+            };
+            match Path::new(&keys_of(&o.path), o.path.closed, up) {
+                Ok(path) => {
+                    let p = animator.add_path(path);
+                    let spec = TrackSpec {
+                        timing: o.timing.clone(),
+                        orientation: o.orientation.clone(),
+                        playback: o.playback,
+                        scale: DVec3::splat(o.scale),
+                    };
+                    if let Err(e) = animator.add_track(p, &spec, &at, &resolve) {
+                        problems.extend(e);
+                    }
+                }
+                Err(e) => problems.extend(prefix(&format!("{at}.path"), e)),
+            }
+            objects.push(ObjectInfo { name: o.name.clone(), model: o.model.clone(), color: o.color });
+        }
+        let cam = &spec.camera;
+        let target = match &cam.target {
+            Target::Point(p) => CameraTarget::Point(*p),
+            Target::Object(n) => match resolve(n) {
+                Some(i) => CameraTarget::Object(i),
+                None => {
+                    problems.push(Problem {
+                        at: "camera.target".into(),
+                        message: format!("no object named `{n}`"),
+                    });
+                    CameraTarget::Point(DVec3::ZERO)
+                }
+            },
+        };
+        if !(cam.fov_deg > 1.0 && cam.fov_deg < 179.0) {
+            problems.push(Problem {
+                at: "camera.fov_deg".into(),
+                message: format!("must be between 1 and 179, got {}", cam.fov_deg),
+            });
+        }
+        let path = cam.path.as_ref().and_then(|ps| {
+            let path = Path::new(&keys_of(ps), ps.closed, DVec3::Y)
+                .map_err(|e| problems.extend(prefix("camera.path", e)))
+                .ok()?;
+            let timing = cam.timing.build("camera.timing").map_err(|e| problems.extend(e)).ok()?;
+            Some((path, timing, cam.playback))
+        });
+        if !problems.is_empty() {
+            return Err(AnimError::Invalid { file: file.to_string(), problems });
+        }
+        let camera = CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg };
+        Ok(Scene { objects, light: spec.light.clone(), animator, camera, base_dir: base_dir.to_path_buf() })
+    }
+
+    /// Every object's pose at wall time `wall` into `out` (one per object).
+    pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
+        self.animator.poses(wall, out);
+    }
+
+    /// The camera at wall time `wall`.
+    pub fn camera(&self, wall: f64) -> CameraPose {
+        let eye = match &self.camera.path {
+            Some((path, timing, playback)) => {
+                let clip = playback.clip_time(wall, path.start(), path.end());
+                let (u, _) = timing.eval(path, clip, &mut TimeCursor::default());
+                path.curve().position(u)
+            }
+            None => self.camera.position,
+        };
+        let target = match self.camera.target {
+            CameraTarget::Point(p) => p,
+            CameraTarget::Object(i) => self.animator.position(i, wall),
+        };
+        CameraPose { eye, target, fov_deg: self.camera.fov_deg }
+    }
+
+    /// The longest clip (one lap of the longest path at its playback speed), in seconds:
+    /// a sensible length for previews and renders.
+    pub fn duration(&self) -> f64 {
+        self.animator
+            .tracks()
+            .iter()
+            .map(|t| {
+                let p = &self.animator.paths()[t.path()];
+                (p.end() - p.start()) / t.playback().speed.abs().max(1e-9) + t.playback().offset.max(0.0)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+// a comment
+(
+    camera: (position: (0, 5, 10), target: Object("a")),
+    objects: [
+        (
+            name: "a",
+            path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (2, 1, 0))]),
+            timing: ConstantSpeed,
+            orientation: Follow(bank: (max_deg: 30)),
+            playback: (mode: PingPong),
+        ),
+        (
+            name: "b",
+            model: Builtin(Cube),
+            path: (closed: true, keys: [
+                (time: 0, position: (1, 0, 0)), (time: 1, position: (0, 0, 1)),
+                (time: 2, position: (-1, 0, 0)), (time: 4, position: (1, 0, 0)),
+            ]),
+            orientation: LookAt(target: Object("a")),
+        ),
+    ],
+)"#;
+
+    #[test]
+    fn parses_builds_and_evaluates() {
+        let spec = parse_scene(GOOD, "good.ron").unwrap();
+        let mut scene = Scene::build(&spec, "good.ron", FsPath::new(".")).unwrap();
+        let mut poses = vec![Pose::default(); 2];
+        scene.poses(0.5, &mut poses);
+        assert!(poses.iter().all(|p| p.translation.is_finite() && (p.rotation.length() - 1.0).abs() < 1e-9));
+        // b looks at a.
+        let fwd = poses[1].rotation * DVec3::Z;
+        let to_a = (poses[0].translation - poses[1].translation).normalize();
+        assert!((fwd - to_a).length() < 1e-9);
+        let cam = scene.camera(0.5);
+        assert!((cam.target - poses[0].translation).length() < 1e-9);
+        assert_eq!(scene.duration(), 4.0);
+    }
+
+    #[test]
+    fn syntax_errors_have_line_and_column() {
+        let e = parse_scene("(\n  objects: [\n    (name: \"a\", pathh: ()),\n  ],\n)", "s.ron").unwrap_err();
+        let s = e.to_string();
+        assert!(s.starts_with("s.ron:3:"), "{s}");
+        assert!(s.contains("pathh"), "{s}");
+    }
+
+    #[test]
+    fn validation_collects_every_problem_with_its_path() {
+        let text = r#"(
+            camera: (target: Object("ghost")),
+            objects: [
+                (name: "a", path: (keys: [(time: 0, position: (0,0,0)), (time: 0, position: (1,0,0))])),
+                (name: "a", scale: -1, path: (keys: [(time: 0, position: (0,0,0)), (time: 1, position: (1,0,0))]),
+                 timing: EaseSineConstant(k1: 0.9, k2: 0.1), model: File("missing.glb")),
+                (name: "c", path: (closed: true, keys: [(time: 0, position: (0,0,0)), (time: 1, position: (1,0,0))])),
+            ],
+        )"#;
+        let spec = parse_scene(text, "bad.ron").unwrap();
+        let AnimError::Invalid { problems, .. } =
+            Scene::build(&spec, "bad.ron", FsPath::new("/nonexistent")).unwrap_err()
+        else {
+            panic!()
+        };
+        let got: Vec<String> = problems.iter().map(|p| p.at.clone()).collect();
+        assert_eq!(
+            got,
+            [
+                "objects[1].name",
+                "objects[0].path.keys[1].time",
+                "objects[1].model",
+                "objects[1].scale",
+                "objects[1].timing",
+                "objects[2].path.keys",
+                "camera.target"
+            ]
+        );
+        assert_eq!(problems[1].message, "times must increase (0 does not come after 0)");
+    }
+}

@@ -1,0 +1,121 @@
+//! Every scene in assets/scenes parses, validates and plays without NaN, flips or seams.
+
+use std::path::PathBuf;
+
+use kinema::anim::{AnimError, Pose, Scene};
+
+fn scenes() -> Vec<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 6, "expected the example scenes in {}", dir.display());
+    v
+}
+
+fn poses(scene: &mut Scene, t: f64) -> Vec<Pose> {
+    let mut out = vec![Pose::default(); scene.objects.len()];
+    scene.poses(t, &mut out);
+    out
+}
+
+#[test]
+fn every_scene_loads_and_has_a_comment_header() {
+    for path in scenes() {
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.starts_with("//"), "{} needs a comment header saying what to look at", path.display());
+        Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+#[test]
+fn motion_is_finite_continuous_and_unit() {
+    for path in scenes() {
+        let mut scene = Scene::load(&path).unwrap();
+        let dt = 1.0 / 240.0;
+        let steps = (scene.duration() / dt) as usize + 10;
+        let mut prev = poses(&mut scene, 0.0);
+        for k in 1..steps {
+            let now = poses(&mut scene, k as f64 * dt);
+            for (i, (a, b)) in prev.iter().zip(&now).enumerate() {
+                assert!(b.translation.is_finite(), "{}: object {i} at step {k}", path.display());
+                assert!((b.rotation.length() - 1.0).abs() < 1e-9);
+                // No sudden flips: at 240 Hz a smooth object turns by well under 0.1 rad a step
+                // (the Frenet car is allowed its inherent flips: that is what it demonstrates).
+                let name = &scene.objects[i].name;
+                if name != "frenet_car" {
+                    let angle = a.rotation.angle_between(b.rotation);
+                    assert!(
+                        angle < 0.1,
+                        "{} {name}: turned {angle} rad in one step at t = {}",
+                        path.display(),
+                        k as f64 * dt
+                    );
+                }
+                // No jumps in position: bounded by a generous speed limit.
+                assert!(
+                    (a.translation - b.translation).length() < 60.0 * dt,
+                    "{} {name} jumps",
+                    path.display()
+                );
+            }
+            prev = now;
+        }
+    }
+}
+
+#[test]
+fn loops_close_and_long_playback_is_exact() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default.ron");
+    let mut scene = Scene::load(&path).unwrap();
+    let start = poses(&mut scene, 0.0)[0];
+    let lap = poses(&mut scene, 12.0)[0];
+    assert!((start.translation - lap.translation).length() < 1e-9);
+    assert!(start.rotation.angle_between(lap.rotation) < 1e-6, "the frames close at the seam");
+    let a = poses(&mut scene, 3.7)[0];
+    let far = poses(&mut scene, 12.0 * 833_333.0 + 3.7)[0]; // t ≈ 1e7 s
+    assert!((a.translation - far.translation).length() < 1e-6);
+    assert!(a.rotation.angle_between(far.rotation) < 1e-6);
+}
+
+#[test]
+fn keyed_timing_hits_keys_in_scenes() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/timing.ron");
+    let mut scene = Scene::load(&path).unwrap();
+    let keys =
+        [(0.0, [0.0, 0.0]), (1.0, [2.0, 2.0]), (1.5, [4.0, 2.5]), (4.0, [6.0, 0.0]), (5.0, [9.0, 1.0])];
+    for (t, [x, y]) in keys {
+        let p = poses(&mut scene, t);
+        for i in 0..2 {
+            let tr = p[i].translation;
+            assert!(
+                (tr.x - x).abs() < 1e-12 && (tr.y - y).abs() < 1e-12,
+                "{} at {t}: {tr}",
+                scene.objects[i].name
+            );
+        }
+    }
+}
+
+#[test]
+fn invalid_scene_reports_every_problem() {
+    let dir = std::env::temp_dir().join(format!("kinema-scenes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.ron");
+    std::fs::write(&bad, "(objects: [(name: \"x\", path: (keys: [(time: 1, position: (0,0,0)), (time: 0.5, position: (1,0,0))]))])").unwrap();
+    let err = Scene::load(&bad).unwrap_err();
+    assert!(matches!(err, AnimError::Invalid { .. }));
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}: objects[0].path.keys[1].time: times must increase (0.5 does not come after 1)",
+            bad.display()
+        )
+    );
+    std::fs::write(&bad, "(objects: [(name: \"x\", path: (keys: []), colour: (1, 0, 0))])").unwrap();
+    let err = Scene::load(&bad).unwrap_err().to_string();
+    assert!(err.starts_with(&format!("{}:1:", bad.display())) && err.contains("colour"), "{err}");
+}
