@@ -89,13 +89,9 @@ fn keyed_timing_hits_keys_in_scenes() {
         [(0.0, [0.0, 0.0]), (1.0, [2.0, 2.0]), (1.5, [4.0, 2.5]), (4.0, [6.0, 0.0]), (5.0, [9.0, 1.0])];
     for (t, [x, y]) in keys {
         let p = poses(&mut scene, t);
-        for i in 0..2 {
-            let tr = p[i].translation;
-            assert!(
-                (tr.x - x).abs() < 1e-12 && (tr.y - y).abs() < 1e-12,
-                "{} at {t}: {tr}",
-                scene.objects[i].name
-            );
+        for (pose, info) in p.iter().zip(&scene.objects).take(2) {
+            let tr = pose.translation;
+            assert!((tr.x - x).abs() < 1e-12 && (tr.y - y).abs() < 1e-12, "{} at {t}: {tr}", info.name);
         }
     }
 }
