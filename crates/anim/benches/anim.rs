@@ -1,1 +1,79 @@
-fn main() {}
+//! Per-frame batch evaluation: N objects on one shared 1000-segment path, each at its own
+//! time (playback offset), constant-speed timing, follow orientation (rotation-minimizing
+//! frames), one `Affine3A` written per object.
+//!
+//! `cargo bench -p kinema-anim --features rayon`
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use glam::{Affine3A, DVec3};
+use kinema_anim::{Animator, Orientation, Path, Playback, Timing, TrackSpec};
+
+fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animator {
+    let keys: Vec<(f64, DVec3)> = (0..=1000)
+        .map(|i| {
+            let x = i as f64;
+            (
+                x * 0.1,
+                DVec3::new(
+                    (x * 0.1).sin() * 10.0 + x * 0.05,
+                    (x * 0.037).cos() * 3.0,
+                    (x * 0.13).cos() * 8.0,
+                ),
+            )
+        })
+        .collect();
+    let mut a = Animator::new();
+    let p = a.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+    let duration = 100.0;
+    for k in 0..objects {
+        let spec = TrackSpec {
+            timing: timing.clone(),
+            orientation: orientation.clone(),
+            playback: Playback { offset: -(k as f64) * duration / objects as f64, ..Playback::default() },
+            scale: DVec3::ONE,
+        };
+        a.add_track(p, &spec, "bench", &|_| None).unwrap();
+    }
+    a
+}
+
+fn frame(c: &mut Criterion) {
+    let mut g = c.benchmark_group("frame");
+    g.sample_size(10).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_millis(500));
+    for n in [10_000, 100_000, 1_000_000] {
+        let mut out = vec![Affine3A::IDENTITY; n];
+        g.throughput(Throughput::Elements(n as u64));
+        let mut a = animator(n, Timing::ConstantSpeed, Orientation::default());
+        let mut t = 0.0;
+        g.bench_with_input(BenchmarkId::new("constant_speed_follow", n), &n, |b, _| {
+            b.iter(|| {
+                t += 1.0 / 60.0;
+                a.evaluate(black_box(t), &mut out)
+            })
+        });
+        let mut t = 0.0;
+        g.bench_with_input(BenchmarkId::new("constant_speed_follow_rayon", n), &n, |b, _| {
+            b.iter(|| {
+                t += 1.0 / 60.0;
+                a.evaluate_par(black_box(t), &mut out)
+            })
+        });
+        if n == 100_000 {
+            let mut a = animator(n, Timing::KeyedLinear, Orientation::default());
+            g.bench_with_input(BenchmarkId::new("keyed_linear_follow", n), &n, |b, _| {
+                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+            });
+            let mut a = animator(n, Timing::ConstantSpeed, Orientation::Fixed(glam::DQuat::IDENTITY));
+            g.bench_with_input(BenchmarkId::new("constant_speed_fixed_rotation", n), &n, |b, _| {
+                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, frame);
+criterion_main!(benches);

@@ -189,6 +189,30 @@ impl Animator {
         Pose { translation, rotation, scale: track.scale }
     }
 
+    /// Track `i` as an affine matrix, built from the rotation matrix directly (no
+    /// quaternion round trip on the hot path).
+    #[inline]
+    fn affine_of(
+        &self,
+        i: usize,
+        wall: f64,
+        cursor: &mut TimeCursor,
+        positions: &dyn Fn(usize) -> DVec3,
+    ) -> Affine3A {
+        let track = &self.tracks[i];
+        let path = &self.paths[track.path];
+        let (clip, u, du) = Self::param(track, path, wall, cursor);
+        let translation = path.curve().position(u);
+        let m = track.orientation.matrix(path, clip, u, du, translation, positions);
+        let s = track.scale;
+        let m = glam::Mat3::from_cols(
+            (m.x_axis * s.x).as_vec3(),
+            (m.y_axis * s.y).as_vec3(),
+            (m.z_axis * s.z).as_vec3(),
+        );
+        Affine3A::from_mat3_translation(m, translation.as_vec3())
+    }
+
     /// The world position of track `i` at wall time `wall` (no cursor state is changed).
     pub fn position(&self, i: usize, wall: f64) -> DVec3 {
         let track = &self.tracks[i];
@@ -224,7 +248,7 @@ impl Animator {
         assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
         let mut cursors = std::mem::take(&mut self.cursors);
         for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
-            *o = self.pose_of(i, wall, c, &|_| DVec3::ZERO).to_affine();
+            *o = self.affine_of(i, wall, c, &|_| DVec3::ZERO);
         }
         self.finish_deferred(wall, out, &mut cursors);
         self.cursors = cursors;
@@ -232,8 +256,7 @@ impl Animator {
 
     fn finish_deferred(&self, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
         for &i in &self.deferred {
-            let p = self.pose_of(i, wall, &mut cursors[i], &|j| Vec3::from(out[j].translation).as_dvec3());
-            out[i] = p.to_affine();
+            out[i] = self.affine_of(i, wall, &mut cursors[i], &|j| Vec3::from(out[j].translation).as_dvec3());
         }
     }
 
@@ -246,10 +269,57 @@ impl Animator {
         let this = &*self;
         out.par_chunks_mut(4096).zip(cursors.par_chunks_mut(4096)).enumerate().for_each(|(chunk, (o, c))| {
             for (k, (o, c)) in o.iter_mut().zip(c.iter_mut()).enumerate() {
-                *o = this.pose_of(chunk * 4096 + k, wall, c, &|_| DVec3::ZERO).to_affine();
+                *o = this.affine_of(chunk * 4096 + k, wall, c, &|_| DVec3::ZERO);
             }
         });
         self.finish_deferred(wall, out, &mut cursors);
         self.cursors = cursors;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::orientation::Bank;
+
+    #[test]
+    fn affine_batch_equals_poses() {
+        let keys: Vec<(f64, DVec3)> = (0..12)
+            .map(|i| {
+                (i as f64 * 0.7, DVec3::new((i as f64).sin() * 4.0, i as f64 * 0.3, (i as f64).cos() * 3.0))
+            })
+            .collect();
+        let mut a = Animator::new();
+        let p = a.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+        let follow = Orientation::Follow {
+            up: DVec3::Y,
+            frame: crate::FrameKind::RotationMinimizing,
+            bank: Some(Bank { max_deg: 30.0, strength: 1.0 }),
+            forward: DVec3::X,
+            model_up: DVec3::Z,
+        };
+        for (k, o) in [Orientation::default(), follow, Orientation::Fixed(DQuat::from_rotation_x(0.3))]
+            .into_iter()
+            .enumerate()
+        {
+            let spec = TrackSpec {
+                timing: Timing::ConstantSpeed,
+                orientation: o,
+                playback: Playback { offset: k as f64, ..Playback::default() },
+                scale: DVec3::new(1.0, 2.0, 0.5),
+            };
+            a.add_track(p, &spec, "t", &|_| None).unwrap();
+        }
+        let mut poses = vec![Pose::default(); 3];
+        let mut affines = vec![Affine3A::IDENTITY; 3];
+        for step in 0..100 {
+            let t = step as f64 * 0.09;
+            a.poses(t, &mut poses);
+            a.evaluate(t, &mut affines);
+            for (p, m) in poses.iter().zip(&affines) {
+                let want = p.to_affine();
+                assert!(want.abs_diff_eq(*m, 1e-5), "t = {t}: {want:?} vs {m:?}");
+            }
+        }
     }
 }

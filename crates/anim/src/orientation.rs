@@ -158,10 +158,10 @@ fn unit_quat(q: DQuat, at: String, problems: &mut Vec<Problem>) -> DQuat {
     q / l
 }
 
-/// The rotation taking the model basis onto `[a, b, a × b]` (a, b orthonormal).
+/// The rotation matrix taking the model basis onto `[a, b, a × b]` (a, b orthonormal).
 #[inline]
-fn rotation(a: DVec3, b: DVec3, model_t: &DMat3) -> DQuat {
-    DQuat::from_mat3(&(DMat3::from_cols(a, b, a.cross(b)) * *model_t)).normalize()
+fn rotation(a: DVec3, b: DVec3, model_t: &DMat3) -> DMat3 {
+    DMat3::from_cols(a, b, a.cross(b)) * *model_t
 }
 
 impl Orientation {
@@ -259,7 +259,6 @@ fn squad_controls(q: &[DQuat]) -> Vec<DQuat> {
 impl OrientMap {
     /// The rotation at clip time `t`, parameter `u` (with `du/dt`), position `pos`;
     /// `positions` holds the other objects' current positions (for `LookAt` an object).
-    #[inline]
     pub(crate) fn eval(
         &self,
         path: &Path,
@@ -271,28 +270,33 @@ impl OrientMap {
     ) -> DQuat {
         match self {
             OrientMap::Fixed(q) => *q,
-            OrientMap::Keyed { times, quats, controls } => {
-                let n = times.len();
-                if n == 1 || t <= times[0] {
-                    return quats[0];
-                }
-                if t >= times[n - 1] {
-                    return quats[n - 1];
-                }
-                let k = times.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
-                let tau = (t - times[k]) / (times[k + 1] - times[k]);
-                let q = quats[k].slerp(quats[k + 1], tau);
-                match controls {
-                    None => q.normalize(),
-                    Some(s) => q.slerp(s[k].slerp(s[k + 1], tau), 2.0 * tau * (1.0 - tau)).normalize(),
-                }
-            }
+            OrientMap::Keyed { .. } => self.keyed(t),
+            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, positions)).normalize(),
+        }
+    }
+
+    /// The rotation as a matrix: what the batch evaluation writes, with no quaternion round
+    /// trip for the frame-based modes.
+    #[inline]
+    pub(crate) fn matrix(
+        &self,
+        path: &Path,
+        t: f64,
+        u: f64,
+        du_dt: f64,
+        pos: DVec3,
+        positions: &dyn Fn(usize) -> DVec3,
+    ) -> DMat3 {
+        match self {
+            OrientMap::Fixed(q) => DMat3::from_quat(*q),
+            OrientMap::Keyed { .. } => DMat3::from_quat(self.keyed(t)),
             OrientMap::Follow { up, frame, bank, model_t } => {
                 let curve = path.curve();
                 let (tan, mut nrm) = match frame {
                     FrameKind::RotationMinimizing => {
-                        let f = path.frames().frame(curve, u);
-                        (f.tangent, f.normal)
+                        let tan = curve.tangent(u);
+                        let (i, lt) = curve.locate(u);
+                        (tan, path.frames().normal_at(i as f64 + lt, pos, tan))
                     }
                     FrameKind::Frenet => {
                         let f = curve.frenet_frame(u, *up);
@@ -320,6 +324,27 @@ impl OrientMap {
                 let f = if d.length_squared() > 1e-24 { d.normalize() } else { path.curve().tangent(u) };
                 rotation(f, perpendicular(f, *up), model_t)
             }
+        }
+    }
+
+    /// Keyed rotations at clip time `t` (identity for the other modes).
+    fn keyed(&self, t: f64) -> DQuat {
+        let OrientMap::Keyed { times, quats, controls } = self else {
+            return DQuat::IDENTITY;
+        };
+        let n = times.len();
+        if n == 1 || t <= times[0] {
+            return quats[0];
+        }
+        if t >= times[n - 1] {
+            return quats[n - 1];
+        }
+        let k = times.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
+        let tau = (t - times[k]) / (times[k + 1] - times[k]);
+        let q = quats[k].slerp(quats[k + 1], tau);
+        match controls {
+            None => q.normalize(),
+            Some(s) => q.slerp(s[k].slerp(s[k + 1], tau), 2.0 * tau * (1.0 - tau)).normalize(),
         }
     }
 }

@@ -197,19 +197,27 @@ impl RotationMinimizingFrames {
     pub fn frame<V: Vector3>(&self, curve: &UniformBSpline<V>, u: V::Scalar) -> Frame<V> {
         debug_assert_eq!(curve.segment_count(), self.segments, "frames of another curve");
         let (i, t) = curve.locate(u);
-        let uu = i as f64 + t.to_f64();
-        let m = self.samples.len() - 1;
-        let k = ((uu * self.per_segment as f64) as usize).min(m - 1);
-        let [xk, tk, rk] = self.samples[k];
         let x = curve.position(u).to_dvec3();
         let tan = curve.tangent(u).to_dvec3();
-        let mut r = double_reflect(xk, tk, rk, x, tan);
-        if self.closed && self.closing_angle != 0.0 {
-            let phi = self.closing_angle * uu / self.segments as f64;
-            let (s, c) = phi.sin_cos();
-            r = perpendicular(tan, r * c + tan.cross(r) * s);
-        }
+        let r = self.normal_at(i as f64 + t.to_f64(), x, tan);
         Frame::from_dvec3(tan, r)
+    }
+
+    /// The frame's unit normal at parameter `u` (already clamped or wrapped into `[0, n]`),
+    /// given the curve's position and unit tangent there — for callers that have computed
+    /// them anyway. `binormal = tangent × normal`.
+    #[inline]
+    pub fn normal_at(&self, u: f64, position: DVec3, tangent: DVec3) -> DVec3 {
+        let m = self.samples.len() - 1;
+        let k = ((u * self.per_segment as f64) as usize).min(m - 1);
+        let [xk, tk, rk] = self.samples[k];
+        let mut r = double_reflect(xk, tk, rk, position, tangent);
+        if self.closed && self.closing_angle != 0.0 {
+            let phi = self.closing_angle * u / self.segments as f64;
+            let (s, c) = phi.sin_cos();
+            r = perpendicular(tangent, r * c + tangent.cross(r) * s);
+        }
+        r
     }
 }
 
