@@ -115,3 +115,18 @@ fn invalid_scene_reports_every_problem() {
     let err = Scene::load(&bad).unwrap_err().to_string();
     assert!(err.starts_with(&format!("{}:1:", bad.display())) && err.contains("colour"), "{err}");
 }
+
+#[test]
+fn the_readme_scene_example_is_valid() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let start = readme.find("```ron").expect("README has a RON scene example") + "```ron".len();
+    let end = start + readme[start..].find("```").unwrap();
+    let spec = kinema::anim::parse_scene(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
+    let mut scene =
+        Scene::build(&spec, "README.md", std::path::Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+    let p = poses(&mut scene, 6.0);
+    assert!(
+        (p[0].translation - glam::DVec3::new(-8.0, 2.0, -2.0)).length() < 1e-9,
+        "keyed: at the key at its time"
+    );
+}
