@@ -256,7 +256,8 @@ fn split(
     let tm = 0.5 * (ta + tb);
     let (l, r) = (q.gauss8(ta, tm), q.gauss8(tm, tb));
     let len = l + r;
-    let quad_ok = (len - whole).abs() <= quad_tol * dt.max(1e-300) || len <= 1e-300;
+    // Below a few ulps of the length, the comparison measures rounding, not error.
+    let quad_ok = (len - whole).abs() <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
     let mut piece = Piece {
         s0,
         len,

@@ -66,8 +66,8 @@ impl SpeedQuartic {
     /// `∫_a^b |C'(t)| dt` to within `tol` (absolute), by adaptive bisection: the 8-point rule
     /// on `[a, b]` is compared with the sum over the two halves, and the halves are accepted
     /// when they differ by at most `tol` (which bounds the error of the coarser value; the
-    /// halves are far more accurate). Recursion stops at depth 30, where the interval is
-    /// below `2^-30` of the segment.
+    /// halves are far more accurate). A `tol` below the rounding error of the value is raised
+    /// to a few ulps of it; recursion stops at depth 30 in any case.
     pub fn integrate(&self, a: f64, b: f64, tol: f64) -> f64 {
         self.integrate_rec(a, b, self.gauss8(a, b), tol, 0)
     }
@@ -75,7 +75,9 @@ impl SpeedQuartic {
     fn integrate_rec(&self, a: f64, b: f64, whole: f64, tol: f64, depth: u32) -> f64 {
         let m = 0.5 * (a + b);
         let (l, r) = (self.gauss8(a, m), self.gauss8(m, b));
-        if (l + r - whole).abs() <= tol || depth >= 30 {
+        // The floor of a few ulps of the value stops a tolerance below rounding from
+        // recursing to the depth limit (2^30 evaluations).
+        if (l + r - whole).abs() <= tol.max(8.0 * f64::EPSILON * (l + r).abs()) || depth >= 30 {
             return l + r;
         }
         self.integrate_rec(a, m, l, 0.5 * tol, depth + 1) + self.integrate_rec(m, b, r, 0.5 * tol, depth + 1)
@@ -104,5 +106,27 @@ mod tests {
         let exact = 5f64.sqrt() / 2.0 + 2f64.asinh() / 4.0;
         assert!((q.integrate(0.0, 1.0, 1e-14) - exact).abs() < 1e-14);
         assert!((q.gauss8(0.0, 1.0) - exact).abs() < 1e-8);
+    }
+}
+
+#[cfg(test)]
+mod floor_tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn a_tolerance_below_rounding_still_returns_quickly() {
+        let seg = [
+            DVec3::ZERO,
+            DVec3::new(30.0, -20.0, 5.0),
+            DVec3::new(-40.0, 60.0, 10.0),
+            DVec3::new(25.0, -30.0, 7.0),
+        ];
+        let q = SpeedQuartic::new(&seg);
+        let start = std::time::Instant::now();
+        let l = q.integrate(0.0, 1.0, 0.0);
+        assert!(l.is_finite() && l > 0.0);
+        assert!(start.elapsed().as_secs_f64() < 0.5, "took {:?}", start.elapsed());
+        assert!((l - q.integrate(0.0, 1.0, 1e-9)).abs() < 1e-9);
     }
 }

@@ -1,5 +1,5 @@
 //! The arc-length table's stated accuracy, measured densely on random curves against an
-//! independent fine quadrature (adaptive Gauss–Legendre to 1e-13).
+//! independent fine quadrature (adaptive Gauss–Legendre to 1e-12).
 
 use glam::DVec3;
 use kinema_curve::{ArcLengthTable, UniformBSpline, quadrature::SpeedQuartic};
@@ -18,13 +18,16 @@ fn inverse_and_length_are_within_the_stated_accuracy() {
         let d: Vec<DVec3> = (0..n).map(|_| DVec3::new(rnd(), rnd(), rnd())).collect();
         let c = UniformBSpline::fit(&d).unwrap();
         let t = ArcLengthTable::new(&c, 1e-6).unwrap();
+        let mut prefix = vec![0.0];
+        for sg in c.segments() {
+            prefix.push(prefix.last().unwrap() + SpeedQuartic::new(sg).integrate(0.0, 1.0, 1e-12));
+        }
         for k in 0..200 {
             let s = t.length() * k as f64 / 199.0;
             let u = t.param_at_length(s);
             let i = (u as usize).min(c.segment_count() - 1);
-            let prior: f64 =
-                c.segments()[..i].iter().map(|sg| SpeedQuartic::new(sg).integrate(0.0, 1.0, 1e-13)).sum();
-            let truth = prior + SpeedQuartic::new(&c.segments()[i]).integrate(0.0, u - i as f64, 1e-13);
+            let prior = prefix[i];
+            let truth = prior + SpeedQuartic::new(&c.segments()[i]).integrate(0.0, u - i as f64, 1e-12);
             worst_inv = worst_inv.max((truth - s).abs());
             worst_len = worst_len.max((t.length_at(u) - truth).abs());
         }
