@@ -173,6 +173,16 @@ impl Animator {
         (clip, u, du * track.playback.speed.abs())
     }
 
+    /// Track `i`'s track, path, clip time, `u`, `du/dt` and position at wall time `wall`:
+    /// the part of a pose every output form shares.
+    #[inline]
+    fn place(&self, i: usize, wall: f64, cursor: &mut TimeCursor) -> (&Track, &Path, f64, f64, f64, DVec3) {
+        let track = &self.tracks[i];
+        let path = &self.paths[track.path];
+        let (clip, u, du) = Self::param(track, path, wall, cursor);
+        (track, path, clip, u, du, path.curve().position(u))
+    }
+
     #[inline]
     fn pose_of(
         &self,
@@ -181,10 +191,7 @@ impl Animator {
         cursor: &mut TimeCursor,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Pose {
-        let track = &self.tracks[i];
-        let path = &self.paths[track.path];
-        let (clip, u, du) = Self::param(track, path, wall, cursor);
-        let translation = path.curve().position(u);
+        let (track, path, clip, u, du, translation) = self.place(i, wall, cursor);
         let rotation = track.orientation.eval(path, clip, u, du, translation, positions);
         Pose { translation, rotation, scale: track.scale }
     }
@@ -199,10 +206,7 @@ impl Animator {
         cursor: &mut TimeCursor,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Affine3A {
-        let track = &self.tracks[i];
-        let path = &self.paths[track.path];
-        let (clip, u, du) = Self::param(track, path, wall, cursor);
-        let translation = path.curve().position(u);
+        let (track, path, clip, u, du, translation) = self.place(i, wall, cursor);
         let m = track.orientation.matrix(path, clip, u, du, translation, positions);
         let s = track.scale;
         let m = glam::Mat3::from_cols(
