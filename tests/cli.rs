@@ -190,3 +190,121 @@ fn sample_errors_exit_2() {
         format!("error: {}: objects[0].path.keys: a path needs at least 2 keys, got 1", bad.display())
     );
 }
+
+fn samples(rel: &str) -> Option<String> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata/gltf-samples").join(rel);
+    if p.exists() {
+        return Some(p.display().to_string());
+    }
+    assert!(
+        std::env::var("CI").map_or(true, |v| v != "true"),
+        "glTF samples missing at {} (CI=true)",
+        p.display()
+    );
+    eprintln!("skipping: {} not found", p.display());
+    None
+}
+
+#[test]
+fn export_then_sample_reproduces_the_scene() {
+    let dir = std::env::temp_dir().join(format!("kinema-cli-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = asset("scenes/seed_open.ron");
+    for name in ["seed.glb", "seed.gltf"] {
+        let out_path = dir.join(name);
+        let out = kinema(&["export", &scene, "-o", out_path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert!(msg.contains("translation keys") && msg.contains("measured max error"), "{msg}");
+        assert!(out.stdout.is_empty());
+        let times = "0:5:0.37";
+        let a = kinema(&["sample", &scene, "--times", times]);
+        let b = kinema(&["sample", out_path.to_str().unwrap(), "--times", times]);
+        assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+        let a: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+        let b: serde_json::Value = serde_json::from_slice(&b.stdout).unwrap();
+        let (ta, tb) = (&a["objects"]["cube"], &b["objects"]["cube"]);
+        let n = ta.as_array().unwrap().len();
+        assert_eq!(n, tb.as_array().unwrap().len());
+        for k in 0..n {
+            for j in 0..3 {
+                let (x, y) =
+                    (ta[k]["translation"][j].as_f64().unwrap(), tb[k]["translation"][j].as_f64().unwrap());
+                assert!((x - y).abs() < 1e-5 * (1.0 + x.abs()), "{name} sample {k}: {x} vs {y}");
+            }
+        }
+    }
+    // A side .bin file.
+    let out = kinema(&["export", &scene, "-o", dir.join("side.gltf").to_str().unwrap(), "--separate-bin"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(dir.join("side.bin").is_file());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn export_errors_exit_2_and_write_nothing() {
+    let dir = std::env::temp_dir().join(format!("kinema-cli-export-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = asset("scenes/default.ron");
+    let glb = dir.join("x.glb");
+    for (args, want) in [
+        (vec!["export", &scene, "-o", dir.join("x.obj").to_str().unwrap()], ".glb or .gltf"),
+        (vec!["export", &scene, "-o", glb.to_str().unwrap(), "--duration", "-2"], "duration"),
+        (vec!["export", &scene, "-o", glb.to_str().unwrap(), "--tolerance", "0"], "tolerance"),
+        (vec!["export", &scene, "-o", glb.to_str().unwrap(), "--separate-bin"], "separate-bin"),
+        (vec!["export", "/nonexistent.ron", "-o", glb.to_str().unwrap()], "/nonexistent.ron"),
+    ] {
+        let out = kinema(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(want), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(out.stdout.is_empty());
+        assert!(!glb.exists(), "{args:?} left a file");
+    }
+    // Never overwrites its input.
+    let copy = dir.join("scene.ron");
+    std::fs::copy(&scene, &copy).unwrap();
+    let out = kinema(&["export", copy.to_str().unwrap(), "-o", copy.with_extension("ron").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn sample_gltf_prints_node_trs_and_weights() {
+    let Some(cube) = samples("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb") else { return };
+    let out = kinema(&["sample", &cube, "--times", "0,1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (name, track) = v["objects"].as_object().unwrap().iter().next().unwrap();
+    assert!(!name.is_empty());
+    assert_eq!(track[0]["weights"].as_array().unwrap().len(), 2);
+    assert_eq!(track[1]["rotation"].as_array().unwrap().len(), 4);
+    let Some(fox) = samples("Fox/glTF-Binary/Fox.glb") else { return };
+    let all = kinema(&["sample", &fox, "--times", "0.5"]);
+    let walk = kinema(&["sample", &fox, "--times", "0.5", "--animation", "Walk"]);
+    let one = kinema(&["sample", &fox, "--times", "0.5", "--animation", "1"]);
+    assert!(walk.status.success());
+    assert_eq!(walk.stdout, one.stdout, "animation by name and by index");
+    assert_ne!(all.stdout, walk.stdout);
+    let bad = kinema(&["sample", &fox, "--times", "0.5", "--animation", "Dance"]);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(err.contains("Dance") && err.contains("Survey, Walk, Run"), "{err}");
+}
+
+#[test]
+fn fit_takes_keys_from_a_gltf_node() {
+    let Some(tri) = samples("AnimatedTriangle/glTF/AnimatedTriangle.gltf") else { return };
+    let Some(box_) = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb") else { return };
+    // AnimatedTriangle only rotates: a clear error. BoxAnimated's node 2 translates.
+    let out = kinema(&["fit", "--gltf", &tri, "--node", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no translation channel"));
+    let out = kinema(&["fit", "--gltf", &box_, "--node", "node0", "--samples", "4"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["control_points"].as_array().unwrap().len() >= 4);
+    let out = kinema(&["fit", "--gltf", &box_, "--node", "nope"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no node named `nope`"));
+}

@@ -226,6 +226,65 @@ impl Animator {
         path.curve().position(u)
     }
 
+    /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
+    /// second: position, velocity per wall second and rotation. `positions` gives the other
+    /// tracks' positions (for `LookAt` an object). Used by the glTF export.
+    pub(crate) fn at_clip(
+        &self,
+        i: usize,
+        clip: f64,
+        slope: f64,
+        positions: &dyn Fn(usize) -> DVec3,
+    ) -> (DVec3, DVec3, DQuat) {
+        let track = &self.tracks[i];
+        let path = &self.paths[track.path];
+        let (u, du) = track.timing.eval(path, clip, &mut TimeCursor::default());
+        let pos = path.curve().position(u);
+        let vel = path.curve().velocity(u) * (du * slope);
+        let rot = track.orientation.eval(path, clip, u, du * track.playback.speed.abs(), pos, positions);
+        (pos, vel, rot)
+    }
+
+    /// Whether track `i`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or
+    /// `Keyed` with evenly spaced key times), so its translation is a cubic in time there.
+    pub(crate) fn piecewise_linear_u(&self, i: usize) -> bool {
+        let track = &self.tracks[i];
+        let times = self.paths[track.path].times();
+        match track.timing {
+            TimeMap::KeyedLinear => true,
+            TimeMap::Keyed => {
+                let h = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
+                times.windows(2).all(|w| ((w[1] - w[0]) - h).abs() <= 1e-12 * h.abs().max(1.0))
+            }
+            _ => false,
+        }
+    }
+
+    /// Track `i`'s constant rotation, if its orientation is `Fixed`.
+    pub(crate) fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
+        match self.tracks[i].orientation {
+            OrientMap::Fixed(q) => Some(q),
+            _ => None,
+        }
+    }
+
+    /// Whether track `i`'s rotation looks at track `j`.
+    pub(crate) fn depends_on(&self, i: usize, j: usize) -> bool {
+        matches!(self.tracks[i].orientation, OrientMap::LookAt { target: TargetRef::Object(t), .. } if t == j)
+    }
+
+    /// Track `i`'s pose at wall time `wall`, evaluated alone (other tracks' positions as
+    /// needed); no cursor state is changed.
+    pub(crate) fn pose_at(&self, i: usize, wall: f64) -> Pose {
+        let mut cursor = self.cursors[i];
+        self.pose_of(i, wall, &mut cursor, &|j| self.position(j, wall))
+    }
+
+    /// Track `i`'s scale.
+    pub(crate) fn scale(&self, i: usize) -> DVec3 {
+        self.tracks[i].scale
+    }
+
     /// Every track's pose at wall time `wall`, into `out` (one per track). No allocation.
     ///
     /// # Panics

@@ -23,15 +23,17 @@
 
 mod animator;
 mod error;
+pub mod gltf;
 mod monotone;
 mod orientation;
 mod path;
 mod playback;
 mod scene;
+mod shape;
 mod timing;
 
 pub use animator::{Animator, Pose, Track, TrackSpec};
-pub use error::{AnimError, Problem};
+pub use error::{AnimError, GltfError, Problem};
 pub use monotone::MonotoneCubic;
 pub use orientation::{Bank, FrameKind, Orientation, Target};
 pub use path::Path;
@@ -40,4 +42,5 @@ pub use scene::{
     CameraPose, CameraSpec, KeySpec, LightSpec, Model, ObjectInfo, ObjectSpec, PathSpec, Scene, SceneSpec,
     Shape, parse_scene,
 };
+pub use shape::Mesh;
 pub use timing::{TimeCursor, Timing};

@@ -203,6 +203,30 @@ pub struct ObjectInfo {
     pub color: Option<Vec3>,
 }
 
+impl ObjectInfo {
+    /// The object's colour: its own, or a hue picked from its index (golden-ratio steps
+    /// around the colour wheel, so neighbours differ).
+    pub fn color_or_default(&self, index: usize) -> Vec3 {
+        self.color.unwrap_or_else(|| default_color(index))
+    }
+}
+
+/// The default colour of object `index`: a saturated hue, in linear RGB.
+pub fn default_color(index: usize) -> Vec3 {
+    let h = (index as f32 * 0.618_034 + 0.08).fract() * 6.0;
+    let x = 1.0 - (h % 2.0 - 1.0).abs();
+    let (r, g, b) = match h as u32 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    // Soften towards white a little, then to linear light.
+    Vec3::new(r, g, b).map(|c| (0.15 + 0.85 * c).powf(2.2))
+}
+
 /// The camera at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CameraPose {
@@ -384,6 +408,21 @@ impl Scene {
             CameraTarget::Object(i) => self.animator.position(i, wall),
         };
         CameraPose { eye, target, fov_deg: self.camera.fov_deg }
+    }
+
+    /// Every wall time at which some object's or the camera's clip wraps, turns or stops
+    /// within `[0, until]` (what an export must put a key at).
+    pub(crate) fn camera_breaks(&self, until: f64) -> Vec<f64> {
+        let mut out = Vec::new();
+        if let Some((path, _, playback)) = &self.camera.path {
+            out.extend(crate::gltf::export::playback_breaks(playback, path.start(), path.end(), until));
+        }
+        if let CameraTarget::Object(i) = self.camera.target {
+            let t = &self.animator.tracks()[i];
+            let p = &self.animator.paths()[t.path()];
+            out.extend(crate::gltf::export::playback_breaks(t.playback(), p.start(), p.end(), until));
+        }
+        out
     }
 
     /// The longest clip (one lap of the longest path at its playback speed), in seconds:

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{CommandFactory, Parser, Subcommand};
 use glam::DVec3;
+use kinema::anim::gltf::{AnimationSet, ExportOptions, NodePose, Property, export_scene, read_gltf};
 use kinema::curve::{CurveError, UniformBSpline};
 use kinema::output::{self, OutputError};
 use kinema::plot::{PlotInput, plot_svg};
@@ -27,7 +28,18 @@ enum Command {
     /// Fit a curve through points and print its control points and samples as JSON.
     Fit {
         /// Points: CSV (x,y[,z] per row, optional header), a JSON array of arrays, or RON.
-        points: PathBuf,
+        #[arg(required_unless_present = "gltf")]
+        points: Option<PathBuf>,
+        /// Take the points from a glTF file's animation: the translation keys of `--node`.
+        #[arg(long, conflicts_with = "points", requires = "node", value_name = "MODEL")]
+        gltf: Option<PathBuf>,
+        /// The node (name or index) whose translation keys are the points.
+        #[arg(long, requires = "gltf", value_name = "NAME|INDEX")]
+        node: Option<String>,
+        /// The animation (name or index) to take the keys from; default the first that moves
+        /// the node.
+        #[arg(long, requires = "gltf", value_name = "NAME|INDEX")]
+        animation: Option<String>,
         /// Fit a closed loop (C2 at the seam) instead of an open curve with natural ends.
         #[arg(long)]
         closed: bool,
@@ -38,13 +50,38 @@ enum Command {
         #[arg(long, value_name = "N")]
         samples: Option<usize>,
     },
-    /// Print each object's world transform at the given times as JSON.
+    /// Print transforms at the given times as JSON: each object's world transform for a scene
+    /// (.ron), each animated node's local TRS (and weights) for a glTF file (.glb/.gltf).
     Sample {
-        /// A scene (.ron).
+        /// A scene (.ron) or a glTF file (.glb/.gltf).
         file: PathBuf,
         /// Times in seconds: a comma-separated list (`0,0.5,2`) or a range `START:END:STEP`.
         #[arg(long, allow_negative_numbers = true, value_name = "T1,T2,...|A:B:STEP")]
         times: String,
+        /// For glTF: only this animation (name or index); default all, applied in order.
+        #[arg(long, value_name = "NAME|INDEX")]
+        animation: Option<String>,
+    },
+    /// Export a scene's motion as an animated glTF file (.glb, or .gltf with the buffer
+    /// embedded or, with --separate-bin, in a side .bin file).
+    Export {
+        /// The scene (.ron).
+        scene: PathBuf,
+        /// Output file (.glb or .gltf).
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Largest position error between keys (scene units); default 1e-4 × the scene size.
+        #[arg(long, allow_negative_numbers = true, value_name = "DISTANCE")]
+        tolerance: Option<f64>,
+        /// Largest rotation error between keys, degrees.
+        #[arg(long, default_value_t = 0.05, allow_negative_numbers = true, value_name = "DEGREES")]
+        angle: f64,
+        /// Length of the animation, seconds; default one lap of the longest path.
+        #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
+        duration: Option<f64>,
+        /// With a .gltf output, write the buffer to OUT.bin instead of embedding it.
+        #[arg(long)]
+        separate_bin: bool,
     },
     /// Draw the data points, control polygon and fitted curve as SVG.
     Plot {
@@ -89,8 +126,30 @@ fn main() -> ExitCode {
             let _ = Cli::command().print_help();
             Ok(())
         }
-        Some(Command::Fit { points, closed, at, samples }) => fit(&points, closed, &at, samples),
-        Some(Command::Sample { file, times }) => sample(&file, &times),
+        Some(Command::Fit { points, gltf, node, animation, closed, at, samples }) => {
+            let source = match (&points, &gltf) {
+                (Some(p), _) => Source::Points(p),
+                (None, Some(g)) => Source::Gltf {
+                    file: g,
+                    node: node.as_deref().unwrap_or(""),
+                    animation: animation.as_deref(),
+                },
+                (None, None) => unreachable!("clap requires one"),
+            };
+            fit(source, closed, &at, samples)
+        }
+        Some(Command::Sample { file, times, animation }) => {
+            if is_gltf(&file) {
+                sample_gltf(&file, &times, animation.as_deref())
+            } else if animation.is_some() {
+                Err(Failure::input(anyhow::anyhow!("--animation applies to glTF files, not scenes")))
+            } else {
+                sample(&file, &times)
+            }
+        }
+        Some(Command::Export { scene, output, tolerance, angle, duration, separate_bin }) => {
+            export(&scene, &output, ExportOptions { tolerance, angle_deg: angle, duration }, separate_bin)
+        }
         Some(Command::Plot { points, closed, output, samples }) => plot(&points, closed, &output, samples),
     };
     match result {
@@ -102,9 +161,64 @@ fn main() -> ExitCode {
     }
 }
 
+fn is_gltf(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
+}
+
+/// Where `fit` takes its points from.
+enum Source<'a> {
+    Points(&'a Path),
+    Gltf { file: &'a Path, node: &'a str, animation: Option<&'a str> },
+}
+
+/// A node's translation keys from a glTF animation, as a point set.
+fn gltf_points(file: &Path, node: &str, animation: Option<&str>) -> Result<PointSet, Failure> {
+    let g = read_gltf(file).map_err(Failure::input)?;
+    let set = AnimationSet::from_gltf(&g).map_err(Failure::input)?;
+    let name = file.display();
+    let n = set
+        .node_names
+        .iter()
+        .position(|x| x == node)
+        .or_else(|| node.parse().ok().filter(|&i| i < set.node_names.len()))
+        .ok_or_else(|| Failure::input(anyhow::anyhow!("{name}: no node named `{node}`")))?;
+    let clips: Vec<usize> = match animation {
+        Some(a) => {
+            vec![set.find(a).ok_or_else(|| Failure::input(anyhow::anyhow!("{name}: no animation `{a}`")))?]
+        }
+        None => (0..set.clips.len()).collect(),
+    };
+    let channel = clips
+        .iter()
+        .flat_map(|&c| &set.clips[c].channels)
+        .find(|ch| ch.node == n && ch.property == Property::Translation)
+        .ok_or_else(|| {
+            Failure::input(anyhow::anyhow!(
+                "{name}: no animation moves node `{}` (no translation channel)",
+                set.node_names[n]
+            ))
+        })?;
+    let points: Vec<[f64; 3]> = (0..channel.times().len())
+        .map(|k| {
+            let v = channel.value(k);
+            [v[0] as f64, v[1] as f64, v[2] as f64]
+        })
+        .collect();
+    let locations = (0..points.len()).map(|k| kinema::points::Location { line: k + 1, col: 1 }).collect();
+    Ok(PointSet { dim: 3, points, locations })
+}
+
 /// Reads points and fits the curve, turning every problem into a located input error.
-fn load_and_fit(path: &Path, closed: bool) -> Result<(PointSet, Vec<DVec3>, UniformBSpline<DVec3>), Failure> {
-    let set = read_points(path).map_err(Failure::input)?;
+fn load_and_fit(
+    source: Source,
+    closed: bool,
+) -> Result<(PointSet, Vec<DVec3>, UniformBSpline<DVec3>), Failure> {
+    let (set, path) = match source {
+        Source::Points(path) => (read_points(path).map_err(Failure::input)?, path),
+        Source::Gltf { file, node, animation } => (gltf_points(file, node, animation)?, file),
+    };
     let data: Vec<DVec3> = set.points.iter().map(|p| DVec3::from_array(*p)).collect();
     let fitted = if closed { UniformBSpline::fit_closed(&data) } else { UniformBSpline::fit(&data) };
     let curve = fitted.map_err(|e| {
@@ -135,7 +249,7 @@ struct FitOutput {
     samples: Vec<FitSample>,
 }
 
-fn fit(path: &Path, closed: bool, at: &[f64], samples: Option<usize>) -> Result<(), Failure> {
+fn fit(path: Source, closed: bool, at: &[f64], samples: Option<usize>) -> Result<(), Failure> {
     if let Some(bad) = at.iter().find(|u| !u.is_finite()) {
         return Err(Failure::input(anyhow::anyhow!("--at: {bad} is not a finite parameter")));
     }
@@ -165,7 +279,7 @@ fn fit(path: &Path, closed: bool, at: &[f64], samples: Option<usize>) -> Result<
 }
 
 fn plot(path: &Path, closed: bool, output: &Path, samples: Option<usize>) -> Result<(), Failure> {
-    let (set, data, curve) = load_and_fit(path, closed)?;
+    let (set, data, curve) = load_and_fit(Source::Points(path), closed)?;
     let data = if closed { kinema::curve::solve::closed_points(&data) } else { &data[..] };
     let samples = samples.unwrap_or(48 * curve.segment_count() + 1);
     let kind = if closed { "closed" } else { "open" };
@@ -238,5 +352,124 @@ fn sample(file: &Path, times: &str) -> Result<(), Failure> {
         );
     }
     println!("{}", serde_json::json!({ "objects": objects }));
+    Ok(())
+}
+
+#[derive(Serialize)]
+struct NodeSample {
+    time: f64,
+    translation: [f32; 3],
+    rotation: [f32; 4],
+    scale: [f32; 3],
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    weights: Vec<f32>,
+}
+
+fn sample_gltf(file: &Path, times: &str, animation: Option<&str>) -> Result<(), Failure> {
+    let times = parse_times(times)?;
+    let g = read_gltf(file).map_err(Failure::input)?;
+    let set = AnimationSet::from_gltf(&g).map_err(Failure::input)?;
+    let clips: Vec<usize> = match animation {
+        Some(a) => vec![set.find(a).ok_or_else(|| {
+            let names: Vec<&str> = set.clips.iter().map(|c| c.name.as_str()).collect();
+            Failure::input(anyhow::anyhow!(
+                "{}: no animation named or numbered `{a}` (it has {}: {})",
+                file.display(),
+                names.len(),
+                names.join(", ")
+            ))
+        })?],
+        None => (0..set.clips.len()).collect(),
+    };
+    let nodes = set.animated_nodes(&clips);
+    let mut poses = vec![NodePose::default(); set.rest.len()];
+    let mut tracks: Vec<Vec<NodeSample>> = nodes.iter().map(|_| Vec::with_capacity(times.len())).collect();
+    for &t in &times {
+        set.sample_into(&clips, t, &mut poses);
+        for (track, &n) in tracks.iter_mut().zip(&nodes) {
+            let p = &poses[n];
+            track.push(NodeSample {
+                time: t,
+                translation: p.translation.to_array(),
+                rotation: p.rotation.to_array(),
+                scale: p.scale.to_array(),
+                weights: p.weights.clone(),
+            });
+        }
+    }
+    let mut objects = serde_json::Map::new();
+    let mut seen = std::collections::HashSet::new();
+    for (&n, track) in nodes.iter().zip(tracks) {
+        let mut name = set.node_names[n].clone();
+        if !seen.insert(name.clone()) {
+            name = format!("{name} (node{n})");
+        }
+        objects.insert(name, serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?);
+    }
+    println!("{}", serde_json::json!({ "objects": objects }));
+    Ok(())
+}
+
+fn export(
+    scene_file: &Path,
+    output: &Path,
+    options: ExportOptions,
+    separate_bin: bool,
+) -> Result<(), Failure> {
+    let ext = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let binary = match ext.as_deref() {
+        Some("glb") => true,
+        Some("gltf") => false,
+        _ => {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{}: the output must end in .glb or .gltf",
+                output.display()
+            )));
+        }
+    };
+    if separate_bin && binary {
+        return Err(Failure::input(anyhow::anyhow!("--separate-bin applies to .gltf output, not .glb")));
+    }
+    let scene = kinema::anim::Scene::load(scene_file).map_err(Failure::input)?;
+    let exported = export_scene(&scene, &options)
+        .map_err(|e| Failure::input(anyhow::anyhow!("{}: {e}", scene_file.display())))?;
+    if binary {
+        output::write_atomic(output, &exported.glb(), &[scene_file])?;
+    } else if separate_bin {
+        let bin_path = output.with_extension("bin");
+        let bin_name = bin_path.file_name().and_then(|n| n.to_str()).unwrap_or("buffer.bin").to_string();
+        let (json, bin) = exported.gltf_with_bin(&bin_name);
+        output::write_atomic(&bin_path, bin, &[scene_file])?;
+        output::write_atomic(output, &json, &[scene_file])?;
+    } else {
+        output::write_atomic(output, &exported.gltf_embedded(), &[scene_file])?;
+    }
+    let r = &exported.report;
+    let (tk, rk): (usize, usize) =
+        r.nodes.iter().fold((0, 0), |(a, b), n| (a + n.translation_keys, b + n.rotation_keys));
+    let worst_d = r.nodes.iter().map(|n| n.max_distance).fold(0.0, f64::max);
+    let worst_a = r.nodes.iter().map(|n| n.max_angle_deg).fold(0.0, f64::max);
+    eprintln!(
+        "wrote {}: {} nodes animated over {:.3} s; {tk} translation keys, {rk} rotation keys; \
+         measured max error {worst_d:.3e} (tolerance {:.3e}), {worst_a:.4}° (tolerance {}°)",
+        output.display(),
+        r.nodes.len(),
+        r.duration,
+        r.tolerance,
+        r.angle_deg
+    );
+    if r.nodes.len() <= 20 {
+        for n in &r.nodes {
+            eprintln!(
+                "  {:<16} translation {:>5} keys{} (max {:.2e}), rotation {:>5} keys (max {:.4}°)",
+                n.name,
+                n.translation_keys,
+                if n.exact { " exact" } else { "" },
+                n.max_distance,
+                n.rotation_keys,
+                n.max_angle_deg
+            );
+        }
+    }
     Ok(())
 }

@@ -1,0 +1,471 @@
+//! Reading a `.gltf`/`.glb` file and its buffers, checked before any data is touched.
+//!
+//! The `gltf` crate parses the JSON and the GLB container and validates indices. On top of
+//! that this module
+//!
+//! - refuses required extensions kinema does not implement, naming them (Draco, meshopt, ...);
+//! - resolves buffer URIs: `data:` URIs are decoded, relative paths are read from the model's
+//!   folder, and any URI that would leave that folder (`../`, absolute paths, other schemes)
+//!   is refused;
+//! - checks every buffer against its `byteLength`, every buffer view against its buffer and
+//!   every accessor (including sparse indices and values) against its buffer view, with
+//!   checked arithmetic, so a header claiming a huge count is an error before anything is
+//!   allocated and no reader can run out of bounds later.
+
+use std::path::{Component, Path, PathBuf};
+
+use ::gltf::accessor::DataType;
+use ::gltf::json;
+use base64::Engine as _;
+
+use crate::error::GltfError;
+
+/// Required extensions that kinema reads.
+/// (`KHR_mesh_quantization` only widens the accessor types allowed for attributes, and
+/// [`read_floats`] reads every type.)
+pub const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_materials_emissive_strength"];
+
+/// A glTF document with its buffers loaded and validated.
+#[derive(Clone, Debug)]
+pub struct GltfFile {
+    /// The parsed document.
+    pub document: ::gltf::Document,
+    /// Buffer contents, indexed like `document.buffers()`.
+    pub buffers: Vec<Vec<u8>>,
+    /// The file's name as given (for messages).
+    pub file: String,
+    /// The folder external resources are read from.
+    pub dir: PathBuf,
+}
+
+/// Reads a `.gltf` or `.glb` file and its buffers, validating everything the samplers and
+/// mesh readers rely on.
+pub fn read_gltf(path: &Path) -> Result<GltfFile, GltfError> {
+    let file = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| GltfError::Io { file: file.clone(), source })?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    parse_gltf(&bytes, &file, &dir)
+}
+
+/// Parses glTF bytes (JSON or GLB); `file` names it in errors, `dir` resolves relative URIs.
+pub fn parse_gltf(bytes: &[u8], file: &str, dir: &Path) -> Result<GltfFile, GltfError> {
+    let gltf = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| parse_error(file, e))?;
+    let root = gltf.document.as_json();
+    for (i, ext) in root.extensions_required.iter().enumerate() {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            let what = match ext.as_str() {
+                "KHR_draco_mesh_compression" => " (Draco-compressed meshes)",
+                "EXT_meshopt_compression" => " (meshopt-compressed buffers)",
+                "KHR_mesh_quantization" => " (quantized vertex attributes)",
+                _ => "",
+            };
+            return Err(GltfError::invalid(
+                file,
+                format!("extensionsRequired[{i}]"),
+                format!("required extension `{ext}`{what} is not supported by kinema"),
+            ));
+        }
+    }
+    validate_json(root, file)?;
+    let buffers = load_buffers(&gltf.document, gltf.blob, file, dir)?;
+    check_views(&gltf.document, &buffers, file)?;
+    check_accessors(&gltf.document, &buffers, file)?;
+    Ok(GltfFile { document: gltf.document, buffers, file: file.to_string(), dir: dir.to_path_buf() })
+}
+
+fn parse_error(file: &str, e: ::gltf::Error) -> GltfError {
+    match e {
+        ::gltf::Error::Deserialize(e) => {
+            GltfError::invalid(file, format!("line {} column {}", e.line(), e.column()), e.to_string())
+        }
+        ::gltf::Error::Binary(e) => GltfError::invalid(file, "GLB container", e.to_string()),
+        ::gltf::Error::Io(e) => {
+            GltfError::invalid(file, "GLB container", format!("truncated or unreadable: {e}"))
+        }
+        other => GltfError::invalid(file, "document", other.to_string()),
+    }
+}
+
+fn validate_json(root: &json::Root, file: &str) -> Result<(), GltfError> {
+    use json::validation::Validate;
+    let mut first: Option<(String, String)> = None;
+    let mut count = 0usize;
+    root.validate(root, json::Path::new, &mut |path, error| {
+        // Required extensions were checked against kinema's own list above.
+        if path().to_string().starts_with("extensionsRequired") {
+            return;
+        }
+        count += 1;
+        if first.is_none() {
+            first = Some((path().to_string(), error.to_string()));
+        }
+    });
+    // gltf-json 1.4 does not check animation targets; the document accessors unwrap them.
+    for (a, anim) in root.animations.iter().enumerate() {
+        for (c, ch) in anim.channels.iter().enumerate() {
+            if ch.target.node.value() >= root.nodes.len() && first.is_none() {
+                count += 1;
+                first = Some((
+                    format!("animations[{a}].channels[{c}].target.node"),
+                    format!("node {} does not exist ({} nodes)", ch.target.node.value(), root.nodes.len()),
+                ));
+            }
+        }
+    }
+    match first {
+        None => Ok(()),
+        Some((at, message)) => {
+            let more = if count > 1 { format!(" (and {} more problems)", count - 1) } else { String::new() };
+            Err(GltfError::invalid(file, at, format!("{message}{more}")))
+        }
+    }
+}
+
+/// Resolves a relative URI inside `dir`, refusing anything that would leave it.
+pub(crate) fn resolve_uri(uri: &str, dir: &Path, file: &str, at: &str) -> Result<PathBuf, GltfError> {
+    let decoded = percent_encoding::percent_decode_str(uri).decode_utf8().map_err(|_| {
+        GltfError::invalid(file, at, format!("URI `{uri}` is not valid UTF-8 after decoding"))
+    })?;
+    let refuse = |why: &str| GltfError::invalid(file, at, format!("URI `{uri}` {why}; refused"));
+    if decoded.contains(':') || decoded.starts_with('/') || decoded.starts_with('\\') {
+        return Err(refuse(
+            "is absolute or names a scheme kinema does not read (only relative paths and data: URIs)",
+        ));
+    }
+    let rel = Path::new(decoded.as_ref());
+    for c in rel.components() {
+        match c {
+            Component::Normal(_) | Component::CurDir => {}
+            _ => return Err(refuse("leaves the model's folder")),
+        }
+    }
+    if decoded.contains('\\') {
+        return Err(refuse("contains a backslash (URIs use `/`)"));
+    }
+    Ok(dir.join(rel))
+}
+
+/// Decodes a `data:` URI's payload (base64 or percent-encoded).
+pub(crate) fn decode_data_uri(uri: &str, file: &str, at: &str) -> Result<Vec<u8>, GltfError> {
+    let rest = &uri["data:".len()..];
+    let Some((meta, payload)) = rest.split_once(',') else {
+        return Err(GltfError::invalid(file, at, "data URI without a `,`"));
+    };
+    if meta.ends_with(";base64") {
+        base64::engine::general_purpose::STANDARD
+            .decode(payload.trim())
+            .map_err(|e| GltfError::invalid(file, at, format!("data URI: bad base64: {e}")))
+    } else {
+        Ok(percent_encoding::percent_decode_str(payload).collect())
+    }
+}
+
+fn load_buffers(
+    doc: &::gltf::Document,
+    mut blob: Option<Vec<u8>>,
+    file: &str,
+    dir: &Path,
+) -> Result<Vec<Vec<u8>>, GltfError> {
+    let mut out = Vec::with_capacity(doc.buffers().len());
+    for buffer in doc.buffers() {
+        let at = format!("buffers[{}]", buffer.index());
+        let data = match buffer.source() {
+            ::gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                GltfError::invalid(file, &at, "refers to the GLB binary chunk, which is missing")
+            })?,
+            ::gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => decode_data_uri(uri, file, &at)?,
+            ::gltf::buffer::Source::Uri(uri) => {
+                let path = resolve_uri(uri, dir, file, &format!("{at}.uri"))?;
+                std::fs::read(&path).map_err(|e| {
+                    GltfError::invalid(
+                        file,
+                        format!("{at}.uri"),
+                        format!("cannot read {}: {e}", path.display()),
+                    )
+                })?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(GltfError::invalid(
+                file,
+                format!("{at}.byteLength"),
+                format!("says {} bytes but the data has only {}", buffer.length(), data.len()),
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+fn check_views(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> Result<(), GltfError> {
+    for view in doc.views() {
+        let len = buffers[view.buffer().index()].len().min(view.buffer().length());
+        let end = view.offset().checked_add(view.length());
+        if end.is_none_or(|e| e > len) {
+            return Err(GltfError::invalid(
+                file,
+                format!("bufferViews[{}]", view.index()),
+                format!(
+                    "byteOffset {} + byteLength {} is beyond buffers[{}] ({} bytes)",
+                    view.offset(),
+                    view.length(),
+                    view.buffer().index(),
+                    len
+                ),
+            ));
+        }
+        if let Some(stride) = view.stride()
+            && !(4..=252).contains(&stride)
+        {
+            return Err(GltfError::invalid(
+                file,
+                format!("bufferViews[{}].byteStride", view.index()),
+                format!("{stride} is outside 4..=252"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn component_size(t: DataType) -> usize {
+    match t {
+        DataType::I8 | DataType::U8 => 1,
+        DataType::I16 | DataType::U16 => 2,
+        DataType::U32 | DataType::F32 => 4,
+    }
+}
+
+/// Checks that `count` elements of `elem` bytes at `offset` with `stride` fit in `len` bytes.
+fn fits(count: usize, elem: usize, stride: usize, offset: usize, len: usize) -> bool {
+    count
+        .checked_sub(1)
+        .and_then(|c| c.checked_mul(stride))
+        .and_then(|x| x.checked_add(elem))
+        .and_then(|x| x.checked_add(offset))
+        .is_some_and(|end| end <= len)
+}
+
+fn check_accessors(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> Result<(), GltfError> {
+    for acc in doc.accessors() {
+        let at = format!("accessors[{}]", acc.index());
+        let err = |m: String| GltfError::invalid(file, &at, m);
+        let count = acc.count();
+        if count == 0 {
+            return Err(err("count is 0 (must be at least 1)".into()));
+        }
+        let elem = acc.size();
+        if let Some(view) = acc.view() {
+            let stride = view.stride().unwrap_or(elem);
+            if stride < elem {
+                return Err(err(format!(
+                    "bufferViews[{}].byteStride {stride} is smaller than the element ({elem} bytes)",
+                    view.index()
+                )));
+            }
+            if !fits(count, elem, stride, acc.offset(), view.length()) {
+                return Err(err(format!(
+                    "count {count} × stride {stride} from byteOffset {} does not fit in bufferViews[{}] ({} bytes)",
+                    acc.offset(),
+                    view.index(),
+                    view.length()
+                )));
+            }
+            if acc.offset() % component_size(acc.data_type()) != 0 {
+                return Err(err(format!(
+                    "byteOffset {} is not a multiple of the component size",
+                    acc.offset()
+                )));
+            }
+        }
+        if let Some(sparse) = acc.sparse() {
+            let n = sparse.count();
+            if n == 0 || n > count {
+                return Err(err(format!("sparse.count {n} must be in 1..={count}")));
+            }
+            let iv = sparse.indices();
+            let isize_ = match iv.index_type() {
+                ::gltf::accessor::sparse::IndexType::U8 => 1,
+                ::gltf::accessor::sparse::IndexType::U16 => 2,
+                ::gltf::accessor::sparse::IndexType::U32 => 4,
+            };
+            let view = iv.view();
+            if !fits(n, isize_, isize_, iv.offset(), view.length()) {
+                return Err(GltfError::invalid(
+                    file,
+                    format!("{at}.sparse.indices"),
+                    "does not fit in its buffer view",
+                ));
+            }
+            let vv = sparse.values();
+            if !fits(n, elem, elem, vv.offset(), vv.view().length()) {
+                return Err(GltfError::invalid(
+                    file,
+                    format!("{at}.sparse.values"),
+                    "does not fit in its buffer view",
+                ));
+            }
+            let data = &buffers[view.buffer().index()][view.offset() + iv.offset()..];
+            let mut last: Option<u64> = None;
+            for k in 0..n {
+                let b = &data[k * isize_..(k + 1) * isize_];
+                let idx = match isize_ {
+                    1 => b[0] as u64,
+                    2 => u16::from_le_bytes([b[0], b[1]]) as u64,
+                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as u64,
+                };
+                if idx >= count as u64 || last.is_some_and(|l| idx <= l) {
+                    return Err(GltfError::invalid(
+                        file,
+                        format!("{at}.sparse.indices[{k}]"),
+                        format!("index {idx} must be below count {count} and above the previous index"),
+                    ));
+                }
+                last = Some(idx);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One component at `b` as `f32`: normalized integers map to `[0, 1]` / `[-1, 1]` as the
+/// specification's §3.11 table says (`max(c / 127, -1)` for `i8`, `c / 255` for `u8`, ...).
+fn component(b: &[u8], t: DataType, normalized: bool) -> f32 {
+    match (t, normalized) {
+        (DataType::F32, _) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        (DataType::I8, true) => (b[0] as i8 as f32 / 127.0).max(-1.0),
+        (DataType::U8, true) => b[0] as f32 / 255.0,
+        (DataType::I16, true) => (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0),
+        (DataType::U16, true) => u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0,
+        (DataType::I8, false) => b[0] as i8 as f32,
+        (DataType::U8, false) => b[0] as f32,
+        (DataType::I16, false) => i16::from_le_bytes([b[0], b[1]]) as f32,
+        (DataType::U16, false) => u16::from_le_bytes([b[0], b[1]]) as f32,
+        (DataType::U32, _) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32,
+    }
+}
+
+impl GltfFile {
+    /// Every component of an accessor as `f32` (`count × components` values), whatever its
+    /// component type, stride or sparse substitution. Bounds were checked at load.
+    pub fn read_floats(&self, acc: &::gltf::Accessor) -> Vec<f32> {
+        let width = acc.dimensions().multiplicity();
+        let csize = component_size(acc.data_type());
+        let count = acc.count();
+        let norm = acc.normalized();
+        let mut out = vec![0.0f32; count * width];
+        if let Some(view) = acc.view() {
+            let stride = view.stride().unwrap_or(acc.size());
+            let data = &self.buffers[view.buffer().index()][view.offset() + acc.offset()..];
+            for (i, o) in out.chunks_mut(width).enumerate() {
+                for (j, v) in o.iter_mut().enumerate() {
+                    *v = component(&data[i * stride + j * csize..], acc.data_type(), norm);
+                }
+            }
+        }
+        if let Some(sparse) = acc.sparse() {
+            let iv = sparse.indices();
+            let idata = &self.buffers[iv.view().buffer().index()][iv.view().offset() + iv.offset()..];
+            let vv = sparse.values();
+            let vdata = &self.buffers[vv.view().buffer().index()][vv.view().offset() + vv.offset()..];
+            for k in 0..sparse.count() {
+                let i = match iv.index_type() {
+                    ::gltf::accessor::sparse::IndexType::U8 => idata[k] as usize,
+                    ::gltf::accessor::sparse::IndexType::U16 => {
+                        u16::from_le_bytes([idata[2 * k], idata[2 * k + 1]]) as usize
+                    }
+                    ::gltf::accessor::sparse::IndexType::U32 => u32::from_le_bytes([
+                        idata[4 * k],
+                        idata[4 * k + 1],
+                        idata[4 * k + 2],
+                        idata[4 * k + 3],
+                    ]) as usize,
+                };
+                for j in 0..width {
+                    out[i * width + j] = component(&vdata[(k * width + j) * csize..], acc.data_type(), norm);
+                }
+            }
+        }
+        out
+    }
+
+    /// An index accessor's values (`u8`/`u16`/`u32` scalars), checked against
+    /// `vertex_count`; `at` names it in errors.
+    pub fn read_indices(
+        &self,
+        acc: &::gltf::Accessor,
+        vertex_count: usize,
+        at: &str,
+    ) -> Result<Vec<u32>, GltfError> {
+        if acc.dimensions() != ::gltf::accessor::Dimensions::Scalar
+            || !matches!(acc.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
+        {
+            return Err(GltfError::invalid(&self.file, at, "indices must be unsigned integer scalars"));
+        }
+        let csize = component_size(acc.data_type());
+        let mut out = Vec::with_capacity(acc.count());
+        let view =
+            acc.view().ok_or_else(|| GltfError::invalid(&self.file, at, "indices without a buffer view"))?;
+        let stride = view.stride().unwrap_or(csize);
+        let data = &self.buffers[view.buffer().index()][view.offset() + acc.offset()..];
+        for i in 0..acc.count() {
+            let b = &data[i * stride..];
+            let v = match acc.data_type() {
+                DataType::U8 => b[0] as u32,
+                DataType::U16 => u16::from_le_bytes([b[0], b[1]]) as u32,
+                _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            };
+            if v as usize >= vertex_count {
+                return Err(GltfError::invalid(
+                    &self.file,
+                    format!("{at}[{i}]"),
+                    format!("index {v} is beyond the {vertex_count} vertices"),
+                ));
+            }
+            out.push(v);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uris_that_leave_the_folder_are_refused() {
+        let dir = Path::new("/models/a");
+        assert_eq!(resolve_uri("b%20c.bin", dir, "f", "x").unwrap(), Path::new("/models/a/b c.bin"));
+        assert_eq!(resolve_uri("sub/b.bin", dir, "f", "x").unwrap(), Path::new("/models/a/sub/b.bin"));
+        for bad in [
+            "../b.bin",
+            "sub/../../b.bin",
+            "/etc/passwd",
+            "%2e%2e/b.bin",
+            "file:///etc/passwd",
+            "C:/x.bin",
+            "http://h/x",
+        ] {
+            let e = resolve_uri(bad, dir, "f.gltf", "buffers[0].uri").unwrap_err().to_string();
+            assert!(e.starts_with("f.gltf: buffers[0].uri: URI"), "{bad}: {e}");
+            assert!(e.contains("refused"), "{e}");
+        }
+    }
+
+    #[test]
+    fn data_uris_decode() {
+        assert_eq!(
+            decode_data_uri("data:application/octet-stream;base64,AAEC", "f", "x").unwrap(),
+            vec![0, 1, 2]
+        );
+        assert!(decode_data_uri("data:application/octet-stream;base64,@@", "f", "x").is_err());
+        assert!(decode_data_uri("data:nocomma", "f", "x").is_err());
+    }
+
+    #[test]
+    fn fits_uses_checked_arithmetic() {
+        assert!(fits(3, 4, 4, 0, 12));
+        assert!(!fits(3, 4, 4, 1, 12));
+        assert!(!fits(usize::MAX, 4, 4, 0, 12));
+        assert!(!fits(0, 4, 4, 0, 12));
+    }
+}

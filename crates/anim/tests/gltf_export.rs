@@ -1,0 +1,428 @@
+//! The glTF export against the runtime, and the loader against bad files.
+
+use std::path::{Path, PathBuf};
+
+use base64::Engine as _;
+use glam::{DQuat, DVec3};
+use kinema_anim::gltf::{
+    AnimationSet, ExportOptions, Interpolation, NodePose, Property, export_scene, parse_gltf,
+};
+use kinema_anim::{Pose, Scene, parse_scene};
+
+fn scenes() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    v.sort();
+    assert!(v.len() >= 5, "scenes in {}", dir.display());
+    v
+}
+
+fn reload(glb: &[u8]) -> AnimationSet {
+    let g = parse_gltf(glb, "export.glb", Path::new("")).unwrap_or_else(|e| panic!("{e}"));
+    AnimationSet::from_gltf(&g).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Samples the scene and its export at `n` times in `[0, duration]` and checks every object
+/// within the tolerance (plus f32 rounding); returns the largest distance error over exact
+/// objects and over all objects.
+fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64) {
+    let exported = export_scene(scene, options).unwrap_or_else(|e| panic!("{e}"));
+    let report = exported.report.clone();
+    let set = reload(&exported.glb());
+    let nodes: Vec<usize> = scene
+        .objects
+        .iter()
+        .map(|o| {
+            set.node_names.iter().position(|x| *x == o.name).unwrap_or_else(|| panic!("node {}", o.name))
+        })
+        .collect();
+    let mut poses = vec![Pose::default(); scene.objects.len()];
+    let mut nodes_pose = vec![NodePose::default(); set.rest.len()];
+    let (mut exact_err, mut all_err) = (0.0f64, 0.0f64);
+    for k in 0..n {
+        // Irrational steps keep clear of key times and of the f32-wide jump gaps.
+        let t = report.duration * ((k as f64 + 0.5) / n as f64 + 1e-4 * (k as f64 * 0.618).fract()).min(1.0);
+        scene.poses(t, &mut poses);
+        set.sample_into(&[0], t, &mut nodes_pose);
+        for (i, (p, &node)) in poses.iter().zip(&nodes).enumerate() {
+            let got = &nodes_pose[node];
+            let d = (got.translation.as_dvec3() - p.translation).length();
+            let exact = report.nodes[i].exact;
+            let slack = 4e-7 * (1.0 + p.translation.length());
+            let limit = if exact { slack } else { report.tolerance + slack };
+            assert!(d <= limit, "{} t = {t}: distance {d} > {limit}", scene.objects[i].name);
+            let a = 2.0 * got.rotation.as_dquat().dot(p.rotation).abs().min(1.0).acos();
+            assert!(
+                a.to_degrees() <= report.angle_deg + 1e-3,
+                "{} t = {t}: angle {}°",
+                scene.objects[i].name,
+                a.to_degrees()
+            );
+            assert!(got.scale.as_dvec3().abs_diff_eq(p.scale, 1e-6));
+            if exact {
+                exact_err = exact_err.max(d);
+            }
+            all_err = all_err.max(d);
+        }
+    }
+    (exact_err, all_err)
+}
+
+#[test]
+fn every_scene_round_trips_within_its_tolerance() {
+    for path in scenes() {
+        let mut scene = Scene::load(&path).unwrap();
+        round_trip(&mut scene, &ExportOptions::default(), 600);
+    }
+}
+
+#[test]
+fn a_tighter_tolerance_is_honoured() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/timing.ron");
+    let mut scene = Scene::load(&path).unwrap();
+    let loose = export_scene(&scene, &ExportOptions::default()).unwrap().report;
+    let tight_opts = ExportOptions { tolerance: Some(1e-5), angle_deg: 0.01, duration: None };
+    let tight = export_scene(&scene, &tight_opts).unwrap().report;
+    let keys = |r: &kinema_anim::gltf::export::ExportReport| {
+        r.nodes.iter().map(|n| n.translation_keys).sum::<usize>()
+    };
+    assert!(keys(&tight) > keys(&loose), "{} vs {}", keys(&tight), keys(&loose));
+    for n in &tight.nodes {
+        assert!(n.max_distance <= 1e-5 + 1e-6, "{}: {}", n.name, n.max_distance);
+    }
+    round_trip(&mut scene, &tight_opts, 400);
+}
+
+const UNEVEN: &str = r#"(
+    objects: [(
+        name: "a",
+        path: (keys: [
+            (time: 0, position: (0, 0, 0)), (time: 0.5, position: (2, 1, 0)),
+            (time: 2, position: (3, 0, 2)), (time: 2.25, position: (5, 1, 1)), (time: 4, position: (6, 0, 0)),
+        ]),
+        timing: KeyedLinear,
+        orientation: Fixed((0, 0, 0, 1)),
+        playback: (mode: Once),
+    )],
+)"#;
+
+#[test]
+fn keyed_linear_exports_exact_cubic_splines_with_uneven_tangents() {
+    let spec = parse_scene(UNEVEN, "uneven.ron").unwrap();
+    let mut scene = Scene::build(&spec, "uneven.ron", Path::new(".")).unwrap();
+    let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
+    assert!(exported.report.nodes[0].exact);
+    assert_eq!(exported.report.nodes[0].translation_keys, 5, "one key per data point");
+    assert_eq!(exported.report.nodes[0].rotation_keys, 0, "a fixed rotation is the node's rotation");
+    let set = reload(&exported.glb());
+    let ch = &set.clips[0].channels[0];
+    assert_eq!((ch.property, ch.interpolation), (Property::Translation, Interpolation::CubicSpline));
+    // Keys are the data points D_i, at the key times.
+    for (k, key) in spec.objects[0].path.keys.iter().enumerate() {
+        assert_eq!(ch.times()[k], key.time as f32);
+        let v = ch.value(k);
+        assert!(DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64).abs_diff_eq(key.position, 1e-6));
+    }
+    let (exact, _) = round_trip(&mut scene, &ExportOptions::default(), 500);
+    assert!(exact < 1e-5, "{exact}");
+}
+
+#[test]
+fn spec_tangents_differ_across_uneven_intervals() {
+    // At D_1 the curve's dS/du is shared, but du/dt is 1/0.5 before and 1/1.5 after, so the
+    // in-tangent (per second) is three times the out-tangent.
+    let spec = parse_scene(UNEVEN, "uneven.ron").unwrap();
+    let scene = Scene::build(&spec, "uneven.ron", Path::new(".")).unwrap();
+    let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
+    // Read the raw values: in-tangent, value, out-tangent per key.
+    let g = parse_gltf(&exported.glb(), "x", Path::new("")).unwrap();
+    let out = g.document.animations().next().unwrap().channels().next().unwrap().sampler().output();
+    let v = g.read_floats(&out);
+    let tin = DVec3::new(v[9] as f64, v[10] as f64, v[11] as f64);
+    let tout = DVec3::new(v[15] as f64, v[16] as f64, v[17] as f64);
+    assert!((tin - tout * 3.0).length() < 1e-5 * tin.length(), "{tin} vs {tout}");
+    let curve_speed = scene.animator.paths()[0].curve().velocity(1.0);
+    assert!((tout - curve_speed / 1.5).length() < 1e-5 * tout.length());
+}
+
+#[test]
+fn closed_loops_repeat_the_first_pose_at_the_seam() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/seed_closed.ron");
+    let scene = Scene::load(&path).unwrap();
+    let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
+    let g = parse_gltf(&exported.glb(), "x", Path::new("")).unwrap();
+    let ch = g.document.animations().next().unwrap().channels().next().unwrap();
+    let v = g.read_floats(&ch.sampler().output());
+    let n = v.len() / 9;
+    let key = |k: usize, part: usize| {
+        DVec3::new(v[9 * k + 3 * part] as f64, v[9 * k + 3 * part + 1] as f64, v[9 * k + 3 * part + 2] as f64)
+    };
+    assert!(key(0, 1).abs_diff_eq(key(n - 1, 1), 1e-6), "seam value");
+    assert!(key(0, 2).abs_diff_eq(key(n - 1, 0), 1e-5 * key(0, 2).length()), "seam tangents");
+}
+
+#[test]
+fn an_open_path_restarting_jumps_between_two_keys() {
+    let text = r#"(objects: [(name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (3, 1, 0))]))])"#;
+    let spec = parse_scene(text, "jump.ron").unwrap();
+    let mut scene = Scene::build(&spec, "jump.ron", Path::new(".")).unwrap();
+    let options = ExportOptions { duration: Some(5.0), ..ExportOptions::default() };
+    let exported = export_scene(&scene, &options).unwrap();
+    let set = reload(&exported.glb());
+    let mut p = vec![NodePose::default(); set.rest.len()];
+    set.sample_into(&[0], 2.0 - 1e-3, &mut p);
+    assert!(p[0].translation.distance(glam::Vec3::new(3.0, 1.0, 0.0)) < 0.01);
+    set.sample_into(&[0], 2.0 + 1e-3, &mut p);
+    assert!(p[0].translation.length() < 0.01, "{:?}", p[0].translation);
+    round_trip(&mut scene, &options, 500);
+}
+
+#[test]
+fn text_variants_load_too() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron");
+    let scene = Scene::load(&path).unwrap();
+    let e = export_scene(&scene, &ExportOptions::default()).unwrap();
+    let a = reload(&e.glb());
+    let g = parse_gltf(&e.gltf_embedded(), "x.gltf", Path::new("")).unwrap();
+    assert_eq!(AnimationSet::from_gltf(&g).unwrap(), a);
+    let dir = std::env::temp_dir().join(format!("kinema-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (json, bin) = e.gltf_with_bin("my scene.bin");
+    std::fs::write(dir.join("my scene.bin"), bin).unwrap();
+    let g = parse_gltf(&json, "x.gltf", &dir).unwrap();
+    assert_eq!(AnimationSet::from_gltf(&g).unwrap(), a);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn rotations_are_unit_and_in_one_hemisphere() {
+    for path in scenes() {
+        let scene = Scene::load(&path).unwrap();
+        let e = export_scene(&scene, &ExportOptions::default()).unwrap();
+        let g = parse_gltf(&e.glb(), "x", Path::new("")).unwrap();
+        for ch in g.document.animations().flat_map(|a| a.channels().collect::<Vec<_>>()) {
+            if ch.target().property() != gltf::animation::Property::Rotation {
+                continue;
+            }
+            let v = g.read_floats(&ch.sampler().output());
+            let qs: Vec<DQuat> = v
+                .chunks(4)
+                .map(|c| DQuat::from_xyzw(c[0] as f64, c[1] as f64, c[2] as f64, c[3] as f64))
+                .collect();
+            for (k, q) in qs.iter().enumerate() {
+                assert!((q.length() - 1.0).abs() < 1e-6, "{}: key {k}", path.display());
+                if k > 0 {
+                    assert!(
+                        q.dot(qs[k - 1]) >= 0.0,
+                        "{}: keys {} and {k} in opposite hemispheres",
+                        path.display(),
+                        k - 1
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_export_settings_are_errors() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron");
+    let scene = Scene::load(&path).unwrap();
+    for (opts, what) in [
+        (ExportOptions { duration: Some(-1.0), ..Default::default() }, "duration"),
+        (ExportOptions { duration: Some(f64::NAN), ..Default::default() }, "duration"),
+        (ExportOptions { tolerance: Some(0.0), ..Default::default() }, "tolerance"),
+        (ExportOptions { angle_deg: -1.0, ..Default::default() }, "angle"),
+    ] {
+        let e = export_scene(&scene, &opts).unwrap_err().to_string();
+        assert!(e.contains(what), "{e}");
+    }
+}
+
+// ---- the loader against bad files ----
+
+fn data_uri(bytes: &[u8]) -> String {
+    format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+fn floats(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|f| f.to_le_bytes()).collect()
+}
+
+/// A one-node, one-channel animation; `patch` edits the JSON before it is parsed.
+fn animated(times: &[f32], values: &[f32], patch: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let mut bytes = floats(times);
+    bytes.extend(floats(values));
+    let mut doc = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "nodes": [{ "name": "n" }],
+        "buffers": [{ "byteLength": bytes.len(), "uri": data_uri(&bytes) }],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": times.len() * 4 },
+            { "buffer": 0, "byteOffset": times.len() * 4, "byteLength": values.len() * 4 }
+        ],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": times.len(), "type": "SCALAR",
+              "min": [times[0]], "max": [times[times.len() - 1]] },
+            { "bufferView": 1, "componentType": 5126, "count": values.len() / 3, "type": "VEC3" }
+        ],
+        "animations": [{
+            "channels": [{ "sampler": 0, "target": { "node": 0, "path": "translation" } }],
+            "samplers": [{ "input": 0, "output": 1, "interpolation": "LINEAR" }]
+        }]
+    });
+    patch(&mut doc);
+    serde_json::to_vec(&doc).unwrap()
+}
+
+fn load_err(bytes: &[u8]) -> String {
+    match parse_gltf(bytes, "bad.gltf", Path::new("/nonexistent-dir")) {
+        Ok(g) => match AnimationSet::from_gltf(&g) {
+            Ok(_) => panic!("loaded"),
+            Err(e) => e.to_string(),
+        },
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_good_small_file_loads() {
+    let bytes = animated(&[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, 2.0, 3.0], |_| {});
+    let g = parse_gltf(&bytes, "ok.gltf", Path::new("")).unwrap();
+    let set = AnimationSet::from_gltf(&g).unwrap();
+    let mut p = vec![NodePose::default()];
+    set.sample_into(&[0], 0.5, &mut p);
+    assert_eq!(p[0].translation, glam::Vec3::new(0.5, 1.0, 1.5));
+}
+
+#[test]
+fn bad_files_name_the_place() {
+    let two = [0.0f32, 1.0];
+    let six = [0.0f32; 6];
+    let cases: Vec<(&str, Vec<u8>, &[&str])> = vec![
+        ("not json", b"{ not json".to_vec(), &["bad.gltf: line 1"]),
+        ("bad magic", b"glTX\x02\x00\x00\x00\x0c\x00\x00\x00".to_vec(), &["bad.gltf: ", "line"]),
+        ("glb version", b"glTF\x01\x00\x00\x00\x0c\x00\x00\x00".to_vec(), &["GLB container", "ersion"]),
+        (
+            "truncated glb",
+            b"glTF\x02\x00\x00\x00\xff\x00\x00\x00\x10\x00\x00\x00JSON{}".to_vec(),
+            &["GLB container"],
+        ),
+        ("equal times", animated(&[0.0, 0.0], &six, |_| {}), &["animations[0].channels[0]", "must increase"]),
+        (
+            "nan time",
+            animated(&[0.0, f32::NAN], &six, |d| d["accessors"][0]["max"] = serde_json::json!([1.0])),
+            &["not finite"],
+        ),
+        (
+            "huge count",
+            animated(&two, &six, |d| d["accessors"][1]["count"] = serde_json::json!(4_000_000_000u64)),
+            &["accessors[1]", "does not fit"],
+        ),
+        (
+            "offset beyond view",
+            animated(&two, &six, |d| d["accessors"][1]["byteOffset"] = serde_json::json!(4)),
+            &["accessors[1]", "does not fit"],
+        ),
+        (
+            "view beyond buffer",
+            animated(&two, &six, |d| d["bufferViews"][1]["byteLength"] = serde_json::json!(400)),
+            &["bufferViews[1]", "beyond"],
+        ),
+        (
+            "byteLength lies",
+            animated(&two, &six, |d| d["buffers"][0]["byteLength"] = serde_json::json!(4000)),
+            &["buffers[0].byteLength", "4000"],
+        ),
+        (
+            "missing node",
+            animated(&two, &six, |d| {
+                d["animations"][0]["channels"][0]["target"]["node"] = serde_json::json!(7)
+            }),
+            &["animations[0].channels[0].target.node"],
+        ),
+        (
+            "output count",
+            animated(&two, &six, |d| {
+                d["animations"][0]["samplers"][0]["interpolation"] = serde_json::json!("CUBICSPLINE")
+            }),
+            &["animations[0].channels[0]", "expected 18"],
+        ),
+        (
+            "wrong output type",
+            animated(&two, &six, |d| {
+                d["animations"][0]["channels"][0]["target"]["path"] = serde_json::json!("rotation")
+            }),
+            &["animations[0].channels[0]", "does not fit"],
+        ),
+        (
+            "uri leaves folder",
+            animated(&two, &six, |d| d["buffers"][0]["uri"] = serde_json::json!("../secret.bin")),
+            &["buffers[0].uri", "leaves the model's folder"],
+        ),
+        (
+            "absolute uri",
+            animated(&two, &six, |d| d["buffers"][0]["uri"] = serde_json::json!("/etc/passwd")),
+            &["buffers[0].uri", "refused"],
+        ),
+        (
+            "missing file",
+            animated(&two, &six, |d| d["buffers"][0]["uri"] = serde_json::json!("nothere.bin")),
+            &["buffers[0].uri", "cannot read"],
+        ),
+        (
+            "draco",
+            animated(&two, &six, |d| {
+                d["extensionsUsed"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+                d["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]);
+            }),
+            &["extensionsRequired[0]", "KHR_draco_mesh_compression", "Draco"],
+        ),
+        (
+            "zero count",
+            animated(&two, &six, |d| d["accessors"][1]["count"] = serde_json::json!(0)),
+            &["accessors[1]"],
+        ),
+    ];
+    for (name, bytes, want) in cases {
+        let result = std::panic::catch_unwind(|| load_err(&bytes));
+        let Ok(e) = result else { panic!("{name}: panicked") };
+        for w in want {
+            assert!(e.contains(w), "{name}: `{e}` lacks `{w}`");
+        }
+    }
+}
+
+#[test]
+fn sparse_indices_are_checked() {
+    let e = load_err(&animated(&[0.0, 1.0], &[0.0; 6], |d| {
+        // The index view holds the f32 bits of 0.0 and 1.0: as u32, 0 and 1065353216.
+        d["accessors"][1]["sparse"] = serde_json::json!({
+            "count": 2,
+            "indices": { "bufferView": 0, "componentType": 5125 },
+            "values": { "bufferView": 1 }
+        });
+    }));
+    assert!(e.contains("accessors[1].sparse.indices[1]") && e.contains("1065353216"), "{e}");
+}
+
+#[test]
+fn truncated_exports_fail_cleanly() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron");
+    let glb = export_scene(&Scene::load(&path).unwrap(), &ExportOptions::default()).unwrap().glb();
+    for cut in [0, 4, 11, 12, 19, 20, 100, glb.len() / 2, glb.len() - 1] {
+        let r = std::panic::catch_unwind(|| parse_gltf(&glb[..cut], "cut.glb", Path::new("")).map(|_| ()));
+        match r {
+            Ok(Err(e)) => assert!(e.to_string().starts_with("cut.glb: "), "{e}"),
+            Ok(Ok(())) => panic!("cut at {cut} loaded"),
+            Err(_) => panic!("cut at {cut} panicked"),
+        }
+    }
+}
