@@ -426,3 +426,53 @@ fn truncated_exports_fail_cleanly() {
         }
     }
 }
+
+#[test]
+fn model_files_are_copied_into_the_export() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata/gltf-samples");
+    if !dir.is_dir() {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "glTF samples missing at {}",
+            dir.display()
+        );
+        return;
+    }
+    let text = r#"(objects: [
+        (name: "box", model: File("BoxTextured/glTF/BoxTextured.gltf"),
+         path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (2, 1, 0))])),
+        (name: "truck", model: File("CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"),
+         path: (keys: [(time: 0, position: (0, 0, 3)), (time: 1, position: (1, 0, 3)), (time: 2, position: (2, 1, 3))])),
+        (name: "truck2", model: File("CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"),
+         path: (keys: [(time: 0, position: (0, 0, 6)), (time: 1, position: (1, 0, 6)), (time: 2, position: (2, 1, 6))])),
+    ])"#;
+    let spec = parse_scene(text, "models.ron").unwrap();
+    let scene = Scene::build(&spec, "models.ron", &dir).unwrap();
+    let e = export_scene(&scene, &ExportOptions::default()).unwrap();
+    let g = parse_gltf(&e.glb(), "models.glb", Path::new("")).unwrap();
+    let doc = &g.document;
+    // The box's texture and the truck's meshes came along; the truck's meshes are shared by
+    // both truck objects.
+    assert!(doc.images().count() >= 2, "images: {}", doc.images().count());
+    assert!(doc.textures().count() >= 2);
+    let truck = gltf::Gltf::open(dir.join("CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb")).unwrap();
+    assert_eq!(doc.meshes().count(), 1 + truck.meshes().count());
+    let named = |n: &str| doc.nodes().find(|x| x.name() == Some(n)).unwrap();
+    for n in ["box", "truck", "truck2"] {
+        assert!(named(n).children().count() > 0, "{n} has its model's nodes as children");
+    }
+    let mesh_of = |n: &str| -> Vec<usize> {
+        let mut v = Vec::new();
+        let mut stack: Vec<gltf::Node> = named(n).children().collect();
+        while let Some(x) = stack.pop() {
+            v.extend(x.mesh().map(|m| m.index()));
+            stack.extend(x.children());
+        }
+        v.sort();
+        v
+    };
+    assert_eq!(mesh_of("truck"), mesh_of("truck2"));
+    // Base colour texture reference survives.
+    let textured = doc.materials().any(|m| m.pbr_metallic_roughness().base_color_texture().is_some());
+    assert!(textured);
+}
