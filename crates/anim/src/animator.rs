@@ -245,6 +245,13 @@ impl Animator {
         (pos, vel, rot)
     }
 
+    /// Track `i`'s position and velocity (per clip second) at clip time `clip` in
+    /// `[path.start(), path.end()]`, ignoring playback: what a speed overlay plots.
+    pub fn motion_at_clip(&self, i: usize, clip: f64) -> (DVec3, DVec3) {
+        let (p, v, _) = self.at_clip(i, clip, 1.0, &|j| self.position(j, clip));
+        (p, v)
+    }
+
     /// Whether track `i`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or
     /// `Keyed` with evenly spaced key times), so its translation is a cubic in time there.
     pub(crate) fn piecewise_linear_u(&self, i: usize) -> bool {

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use clap::{CommandFactory, Parser, Subcommand};
+#[cfg(not(feature = "viewer"))]
+use clap::CommandFactory;
+use clap::{Parser, Subcommand};
 use glam::DVec3;
 use kinema::anim::gltf::{AnimationSet, ExportOptions, NodePose, Property, export_scene, read_gltf};
 use kinema::curve::{CurveError, UniformBSpline};
@@ -83,6 +85,46 @@ enum Command {
         #[arg(long)]
         separate_bin: bool,
     },
+    /// Open a window playing a scene (.ron) or a glTF file's animations (.glb/.gltf).
+    #[cfg(feature = "viewer")]
+    View {
+        /// The scene or model; default assets/scenes/default.ron.
+        file: Option<PathBuf>,
+        /// Quit after this many frames (prints timing to stderr).
+        #[arg(long, value_name = "N")]
+        exit_after_frames: Option<u64>,
+        /// Window size in logical pixels.
+        #[arg(long, default_value = "1280x720", value_name = "WxH")]
+        size: String,
+    },
+    /// Render a scene or glTF file headless to PNG: one frame, numbered PNGs in a folder, or
+    /// an animated GIF.
+    #[cfg(feature = "viewer")]
+    Render {
+        /// The scene (.ron) or model (.glb/.gltf).
+        file: PathBuf,
+        /// Output: OUT.png for one frame; a folder (ending in `/`) or OUT.gif with --from/--to.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Time of a single frame, seconds.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        time: f64,
+        /// Image size.
+        #[arg(long, default_value = "1280x720", value_name = "WxH")]
+        size: String,
+        /// First time of a sequence.
+        #[arg(long, requires = "to", allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Last time of a sequence.
+        #[arg(long, requires = "from", allow_negative_numbers = true)]
+        to: Option<f64>,
+        /// Frames per second of a sequence.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Overlays to draw: comma-separated from curve, keys, control, frames, speed, grid, or `none`.
+        #[arg(long, default_value = "curve,keys,grid", value_name = "LIST")]
+        overlays: String,
+    },
     /// Draw the data points, control polygon and fitted curve as SVG.
     Plot {
         /// Points file (as for `fit`).
@@ -121,10 +163,18 @@ impl From<OutputError> for Failure {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        #[cfg(feature = "viewer")]
+        None => view(None, None, "1280x720"),
+        #[cfg(not(feature = "viewer"))]
         None => {
-            // The viewer does not exist yet; until then `kinema` alone prints help.
             let _ = Cli::command().print_help();
             Ok(())
+        }
+        #[cfg(feature = "viewer")]
+        Some(Command::View { file, exit_after_frames, size }) => view(file, exit_after_frames, &size),
+        #[cfg(feature = "viewer")]
+        Some(Command::Render { file, output, time, size, from, to, fps, overlays }) => {
+            render(&file, &output, time, &size, from.zip(to), fps, &overlays)
         }
         Some(Command::Fit { points, gltf, node, animation, closed, at, samples }) => {
             let source = match (&points, &gltf) {
@@ -469,6 +519,179 @@ fn export(
                 n.rotation_keys,
                 n.max_angle_deg
             );
+        }
+    }
+    Ok(())
+}
+
+/// Parses `WxH`.
+#[cfg(feature = "viewer")]
+fn parse_size(text: &str) -> Result<(u32, u32), Failure> {
+    let bad =
+        || Failure::input(anyhow::anyhow!("--size: expected WIDTHxHEIGHT such as 1280x720, got `{text}`"));
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if !(1..=8192).contains(&w) || !(1..=8192).contains(&h) {
+        return Err(Failure::input(anyhow::anyhow!("--size {text}: each side must be 1..=8192 pixels")));
+    }
+    Ok((w, h))
+}
+
+/// Input errors (bad files, settings) exit 2; missing GPU or display exit 1.
+#[cfg(feature = "viewer")]
+fn viewer_failure(e: kinema_viewer::ViewerError) -> Failure {
+    use kinema_viewer::ViewerError as V;
+    let code = match e {
+        V::Scene(_) | V::Gltf(_) | V::Settings(_) | V::Image { .. } => 2,
+        _ => 1,
+    };
+    Failure { code, error: e.into() }
+}
+
+#[cfg(feature = "viewer")]
+fn default_scene() -> PathBuf {
+    let local = PathBuf::from("assets/scenes/default.ron");
+    if local.is_file() {
+        return local;
+    }
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/default.ron"))
+}
+
+#[cfg(feature = "viewer")]
+fn view(file: Option<PathBuf>, exit_after_frames: Option<u64>, size: &str) -> Result<(), Failure> {
+    let size = parse_size(size)?;
+    let file = file.unwrap_or_else(default_scene);
+    if !file.is_file() {
+        return Err(Failure::input(anyhow::anyhow!("{}: no such file", file.display())));
+    }
+    let report = kinema_viewer::run_window(kinema_viewer::ViewOptions { file, exit_after_frames, size })
+        .map_err(viewer_failure)?;
+    if exit_after_frames.is_some() {
+        eprintln!(
+            "{} frames on {}; first frame after {:.0} ms; mean CPU time per frame {:.2} ms",
+            report.frames,
+            report.adapter,
+            report.time_to_first_frame.as_secs_f64() * 1e3,
+            report.mean_cpu_frame.as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}
+
+#[cfg(feature = "viewer")]
+fn parse_overlays(text: &str) -> Result<kinema_viewer::Overlays, Failure> {
+    let mut o = kinema_viewer::Overlays {
+        curve: false,
+        keys: false,
+        control: false,
+        frames: false,
+        speed: false,
+        grid: false,
+    };
+    for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match item {
+            "none" => {}
+            "curve" => o.curve = true,
+            "keys" => o.keys = true,
+            "control" => o.control = true,
+            "frames" => o.frames = true,
+            "speed" => o.speed = true,
+            "grid" => o.grid = true,
+            other => {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--overlays: unknown overlay `{other}` (curve, keys, control, frames, speed, grid, none)"
+                )));
+            }
+        }
+    }
+    Ok(o)
+}
+
+#[cfg(feature = "viewer")]
+fn render(
+    file: &Path,
+    output: &Path,
+    time: f64,
+    size: &str,
+    range: Option<(f64, f64)>,
+    fps: f64,
+    overlays: &str,
+) -> Result<(), Failure> {
+    use kinema_viewer::headless::{gif_bytes, png_bytes, write_atomic};
+    let (w, h) = parse_size(size)?;
+    let overlays = parse_overlays(overlays)?;
+    if !time.is_finite() {
+        return Err(Failure::input(anyhow::anyhow!("--time must be a finite number")));
+    }
+    let out_text = output.to_string_lossy();
+    let is_dir = out_text.ends_with('/') || output.is_dir();
+    let ext = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match (range, ext.as_deref(), is_dir) {
+        (None, Some("png"), false) => {}
+        (None, _, _) => {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{}: a single frame is written as .png (use --from/--to for a folder of frames or a .gif)",
+                output.display()
+            )));
+        }
+        (Some(_), Some("gif"), false) | (Some(_), _, true) => {}
+        (Some(_), _, _) => {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{}: a sequence goes to a folder (end the path with `/`) or a .gif file",
+                output.display()
+            )));
+        }
+    }
+    if output == file {
+        return Err(Failure::input(anyhow::anyhow!("{}: refusing to overwrite the input", output.display())));
+    }
+    let mut content = kinema_viewer::Content::load(file).map_err(viewer_failure)?;
+    let mut headless = kinema_viewer::Headless::new(w, h).map_err(viewer_failure)?;
+    headless.load(&content);
+    match range {
+        None => {
+            let img = headless.render(&mut content, time, overlays, None).map_err(viewer_failure)?;
+            write_atomic(output, &png_bytes(&img).map_err(viewer_failure)?).map_err(viewer_failure)?;
+            eprintln!("wrote {} ({w}x{h}, t = {time} s, {})", output.display(), headless.ctx.describe());
+        }
+        Some((a, b)) => {
+            if !(a.is_finite() && b.is_finite() && b >= a && fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--from {a} --to {b} --fps {fps}: need finite times with from <= to and 0 < fps <= 1000"
+                )));
+            }
+            let count = ((b - a) * fps + 1e-9).floor() as u64 + 1;
+            if count > 100_000 {
+                return Err(Failure::input(anyhow::anyhow!("{count} frames requested; at most 100000")));
+            }
+            let bar = indicatif::ProgressBar::new(count);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {elapsed} (eta {eta})")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            let gif = ext.as_deref() == Some("gif") && !is_dir;
+            if !gif {
+                std::fs::create_dir_all(output)
+                    .map_err(|e| Failure::input(anyhow::anyhow!("{}: {e}", output.display())))?;
+            }
+            let mut frames = Vec::new();
+            for k in 0..count {
+                let t = a + k as f64 / fps;
+                let img = headless.render(&mut content, t, overlays, None).map_err(viewer_failure)?;
+                if gif {
+                    frames.push(img);
+                } else {
+                    let path = output.join(format!("frame_{k:05}.png"));
+                    write_atomic(&path, &png_bytes(&img).map_err(viewer_failure)?).map_err(viewer_failure)?;
+                }
+                bar.inc(1);
+            }
+            bar.finish_and_clear();
+            if gif {
+                write_atomic(output, &gif_bytes(&frames, fps).map_err(viewer_failure)?)
+                    .map_err(viewer_failure)?;
+            }
+            eprintln!("wrote {count} frames to {} ({w}x{h}, {fps} fps)", output.display());
         }
     }
     Ok(())

@@ -121,8 +121,9 @@ fn validate_json(root: &json::Root, file: &str) -> Result<(), GltfError> {
     }
 }
 
-/// Resolves a relative URI inside `dir`, refusing anything that would leave it.
-pub(crate) fn resolve_uri(uri: &str, dir: &Path, file: &str, at: &str) -> Result<PathBuf, GltfError> {
+/// Resolves a relative URI inside `dir`, refusing anything that would leave it (`at` names
+/// the JSON path in errors).
+pub fn resolve_uri(uri: &str, dir: &Path, file: &str, at: &str) -> Result<PathBuf, GltfError> {
     let decoded = percent_encoding::percent_decode_str(uri).decode_utf8().map_err(|_| {
         GltfError::invalid(file, at, format!("URI `{uri}` is not valid UTF-8 after decoding"))
     })?;
@@ -146,7 +147,7 @@ pub(crate) fn resolve_uri(uri: &str, dir: &Path, file: &str, at: &str) -> Result
 }
 
 /// Decodes a `data:` URI's payload (base64 or percent-encoded).
-pub(crate) fn decode_data_uri(uri: &str, file: &str, at: &str) -> Result<Vec<u8>, GltfError> {
+pub fn decode_data_uri(uri: &str, file: &str, at: &str) -> Result<Vec<u8>, GltfError> {
     let rest = &uri["data:".len()..];
     let Some((meta, payload)) = rest.split_once(',') else {
         return Err(GltfError::invalid(file, at, "data URI without a `,`"));

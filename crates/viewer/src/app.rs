@@ -1,0 +1,538 @@
+//! The window: winit event loop, wgpu surface, egui timeline and playback controls.
+//!
+//! Keys: `Space` play/pause, `←`/`→` step 1/30 s (`Shift`: 1 s), `[`/`]` half/double speed,
+//! `R` restart, `L` loop mode (loop / once / ping-pong), `1`–`5` overlays (curve, keys, control
+//! polygon, frames, speed), `G` grid, `C` scene camera / orbit, `H` panel, `Esc` quit. Mouse:
+//! left drag orbits, right or middle drag pans, the wheel zooms (switching to the orbit
+//! camera). Dropping a `.ron` or `.glb`/`.gltf` file opens it; the open file is watched and
+//! reloaded when it changes, keeping the last good content and showing the error.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant, SystemTime};
+
+use kinema_anim::Player;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+use crate::camera::Orbit;
+use crate::content::{Content, Frame, Overlays};
+use crate::error::ViewerError;
+use crate::gpu::{self, GpuContext};
+use crate::renderer::Renderer;
+
+/// Settings of `kinema view`.
+#[derive(Clone, Debug)]
+pub struct ViewOptions {
+    /// The scene or glTF file.
+    pub file: PathBuf,
+    /// Quit after presenting this many frames (for tests and timing).
+    pub exit_after_frames: Option<u64>,
+    /// Initial window size in logical pixels.
+    pub size: (u32, u32),
+}
+
+/// What a window session measured.
+#[derive(Clone, Debug, Default)]
+pub struct ViewReport {
+    /// Frames presented.
+    pub frames: u64,
+    /// From `run_window` to the first presented frame.
+    pub time_to_first_frame: Duration,
+    /// Mean CPU time per frame (animation, upload, encoding, egui), excluding the wait for
+    /// the next surface texture.
+    pub mean_cpu_frame: Duration,
+    /// The adapter used.
+    pub adapter: String,
+}
+
+/// How the viewer's own timeline repeats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LoopMode {
+    Loop,
+    Once,
+    PingPong,
+}
+
+impl LoopMode {
+    fn next(self) -> LoopMode {
+        match self {
+            LoopMode::Loop => LoopMode::Once,
+            LoopMode::Once => LoopMode::PingPong,
+            LoopMode::PingPong => LoopMode::Loop,
+        }
+    }
+
+    /// Display time for playhead time `t` over `[0, d]`.
+    fn apply(self, t: f64, d: f64) -> f64 {
+        match self {
+            LoopMode::Loop => t.rem_euclid(d),
+            LoopMode::Once => t.clamp(0.0, d),
+            LoopMode::PingPong => {
+                let y = t.rem_euclid(2.0 * d);
+                if y <= d { y } else { 2.0 * d - y }
+            }
+        }
+    }
+}
+
+struct Gfx {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    ctx: GpuContext,
+    renderer: Renderer,
+    egui_ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+}
+
+struct App {
+    opts: ViewOptions,
+    started: Instant,
+    content: Content,
+    frame: Frame,
+    gfx: Option<Gfx>,
+    error: Option<ViewerError>,
+    player: Player,
+    loop_mode: LoopMode,
+    overlays: Overlays,
+    orbit: Orbit,
+    follow_scene_camera: bool,
+    show_panel: bool,
+    drag: Option<MouseButton>,
+    cursor: Option<(f64, f64)>,
+    shift: bool,
+    last_instant: Option<Instant>,
+    watched: Option<SystemTime>,
+    last_check: Instant,
+    status: String,
+    report: ViewReport,
+    cpu_total: Duration,
+}
+
+/// Loads the file's text modification time (for the reload watcher).
+fn mtime(p: &Path) -> Option<SystemTime> {
+    std::fs::metadata(p).and_then(|m| m.modified()).ok()
+}
+
+fn fonts() -> egui::FontDefinitions {
+    let mut f = egui::FontDefinitions::empty();
+    for (name, bytes) in [
+        ("Ubuntu-Light", epaint_default_fonts::UBUNTU_LIGHT),
+        ("Hack", epaint_default_fonts::HACK_REGULAR),
+        ("NotoEmoji", epaint_default_fonts::NOTO_EMOJI_REGULAR),
+        ("emoji-icon", epaint_default_fonts::EMOJI_ICON),
+    ] {
+        f.font_data.insert(name.to_string(), Arc::new(egui::FontData::from_static(bytes)));
+    }
+    f.families.insert(
+        egui::FontFamily::Proportional,
+        vec!["Ubuntu-Light".into(), "NotoEmoji".into(), "emoji-icon".into()],
+    );
+    f.families
+        .insert(egui::FontFamily::Monospace, vec!["Hack".into(), "Ubuntu-Light".into(), "NotoEmoji".into()]);
+    f
+}
+
+/// Opens the window and runs until it is closed (or `exit_after_frames` frames).
+pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
+    let started = Instant::now();
+    let event_loop = EventLoop::new().map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+    let content = Content::load(&opts.file)?;
+    let orbit = content.default_orbit();
+    let watched = mtime(&opts.file);
+    let mut app = App {
+        opts,
+        started,
+        content,
+        frame: Frame::default(),
+        gfx: None,
+        error: None,
+        player: Player::default(),
+        loop_mode: LoopMode::Loop,
+        overlays: Overlays::default(),
+        orbit,
+        follow_scene_camera: true,
+        show_panel: true,
+        drag: None,
+        cursor: None,
+        shift: false,
+        last_instant: None,
+        watched,
+        last_check: Instant::now(),
+        status: String::new(),
+        report: ViewReport::default(),
+        cpu_total: Duration::ZERO,
+    };
+    event_loop.set_control_flow(ControlFlow::Poll);
+    event_loop.run_app(&mut app).map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
+    if let Some(e) = app.error {
+        return Err(e);
+    }
+    let mut r = app.report;
+    if r.frames > 0 {
+        r.mean_cpu_frame = app.cpu_total / r.frames as u32;
+    }
+    Ok(r)
+}
+
+impl App {
+    fn init(&mut self, el: &ActiveEventLoop) -> Result<(), ViewerError> {
+        let title = format!("kinema — {}", self.opts.file.display());
+        let attrs = Window::default_attributes()
+            .with_title(title)
+            .with_inner_size(winit::dpi::LogicalSize::new(self.opts.size.0, self.opts.size.1));
+        let window = Arc::new(el.create_window(attrs).map_err(|e| ViewerError::NoDisplay(e.to_string()))?);
+        let instance = gpu::instance(Some(Box::new(el.owned_display_handle())));
+        let surface =
+            instance.create_surface(window.clone()).map_err(|e| ViewerError::Surface(e.to_string()))?;
+        let ctx = GpuContext::with_instance(instance, Some(&surface))?;
+        let size = window.inner_size();
+        let caps = surface.get_capabilities(&ctx.adapter);
+        let format = caps.formats.iter().copied().find(|f| f.is_srgb()).unwrap_or(caps.formats[0]);
+        let present_mode = [wgpu::PresentMode::AutoVsync, wgpu::PresentMode::Fifo]
+            .into_iter()
+            .find(|m| caps.present_modes.contains(m) || *m == wgpu::PresentMode::AutoVsync)
+            .unwrap_or(wgpu::PresentMode::Fifo);
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+            color_space: wgpu::SurfaceColorSpace::default(),
+        };
+        surface.configure(&ctx.device, &config);
+        let mut renderer = Renderer::new(&ctx, format, config.width, config.height);
+        renderer.set_models(&ctx, &self.content.models());
+        let egui_ctx = egui::Context::default();
+        egui_ctx.set_fonts(fonts());
+        let egui_state = egui_winit::State::new(
+            egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(ctx.device.limits().max_texture_dimension_2d as usize),
+        );
+        let egui_renderer =
+            egui_wgpu::Renderer::new(&ctx.device, format, egui_wgpu::RendererOptions::default());
+        self.report.adapter = ctx.describe();
+        self.gfx = Some(Gfx { window, surface, config, ctx, renderer, egui_ctx, egui_state, egui_renderer });
+        Ok(())
+    }
+
+    fn open(&mut self, path: &Path) {
+        match Content::load(path) {
+            Ok(c) => {
+                self.content = c;
+                self.opts.file = path.to_path_buf();
+                self.watched = mtime(path);
+                self.orbit = self.content.default_orbit();
+                self.player.seek(0.0);
+                self.status.clear();
+                if let Some(g) = &mut self.gfx {
+                    g.renderer.set_models(&g.ctx, &self.content.models());
+                    g.window.set_title(&format!("kinema — {}", path.display()));
+                }
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                self.status = format!("{e} (showing the last good version)");
+            }
+        }
+    }
+
+    fn watch(&mut self) {
+        if self.last_check.elapsed() < Duration::from_millis(400) {
+            return;
+        }
+        self.last_check = Instant::now();
+        let now = mtime(&self.opts.file);
+        if now.is_some() && now != self.watched {
+            self.watched = now;
+            let t = self.player.time();
+            let file = self.opts.file.clone();
+            self.open(&file);
+            self.player.seek(t);
+        }
+    }
+
+    fn key(&mut self, event: &KeyEvent, el: &ActiveEventLoop) {
+        if event.state != ElementState::Pressed {
+            return;
+        }
+        let step = if self.shift { 1.0 } else { 1.0 / 30.0 };
+        match &event.logical_key {
+            Key::Named(NamedKey::Escape) => el.exit(),
+            Key::Named(NamedKey::Space) => self.player.playing = !self.player.playing,
+            Key::Named(NamedKey::ArrowRight) => self.player.seek(self.player.time() + step),
+            Key::Named(NamedKey::ArrowLeft) => self.player.seek((self.player.time() - step).max(0.0)),
+            Key::Character(c) => match c.as_str() {
+                "[" => self.player.rate = (self.player.rate * 0.5).max(1.0 / 64.0),
+                "]" => self.player.rate = (self.player.rate * 2.0).min(64.0),
+                "r" | "R" => self.player.seek(0.0),
+                "l" | "L" => self.loop_mode = self.loop_mode.next(),
+                "1" => self.overlays.curve = !self.overlays.curve,
+                "2" => self.overlays.keys = !self.overlays.keys,
+                "3" => self.overlays.control = !self.overlays.control,
+                "4" => self.overlays.frames = !self.overlays.frames,
+                "5" => self.overlays.speed = !self.overlays.speed,
+                "g" | "G" => self.overlays.grid = !self.overlays.grid,
+                "c" | "C" => self.follow_scene_camera = !self.follow_scene_camera,
+                "h" | "H" => self.show_panel = !self.show_panel,
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+
+    fn redraw(&mut self, el: &ActiveEventLoop) {
+        let now = Instant::now();
+        if let Some(last) = self.last_instant {
+            self.player.advance((now - last).as_secs_f64());
+        }
+        self.last_instant = Some(now);
+        let duration = self.content.duration();
+        let t = self.loop_mode.apply(self.player.time(), duration);
+        let cpu_start = Instant::now();
+        self.content.build_frame(t, self.overlays, &mut self.frame);
+        let camera = if self.follow_scene_camera {
+            self.frame.camera
+        } else {
+            let (_, r) = self.content.extent();
+            self.orbit.camera(self.frame.camera.fov_deg, r)
+        };
+        let Some(g) = &mut self.gfx else { return };
+        g.renderer.prepare(&g.ctx, &self.frame, &camera);
+        let surface_texture = match g.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(s) | wgpu::CurrentSurfaceTexture::Suboptimal(s) => s,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                g.surface.configure(&g.ctx.device, &g.config);
+                return;
+            }
+            _ => return,
+        };
+        let cpu_before_wait = cpu_start.elapsed();
+        let cpu_resume = Instant::now();
+        let view = surface_texture.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let mut encoder =
+            g.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        g.renderer.draw(&mut encoder, &view, &self.frame);
+
+        // The timeline panel.
+        let raw = g.egui_state.take_egui_input(&g.window);
+        let mut scrub = None;
+        let mut rate = self.player.rate;
+        let mut playing = self.player.playing;
+        let mut follow = self.follow_scene_camera;
+        let mut overlays = self.overlays;
+        let show = self.show_panel;
+        let status = self.status.clone();
+        let file = self.opts.file.display().to_string();
+        let objects: Vec<String> = match &self.content {
+            Content::Scene(s) => s
+                .scene
+                .objects
+                .iter()
+                .zip(&s.scene.animator.tracks().to_vec())
+                .map(|(o, tr)| format!("{}  ({:?}, {:?})", o.name, tr.playback().mode, o.model))
+                .collect(),
+            Content::Gltf(gc) => {
+                gc.set.clips.iter().map(|c| format!("animation `{}`: {:.2} s", c.name, c.end)).collect()
+            }
+        };
+        let loop_name = format!("{:?}", self.loop_mode);
+        let mut out = g.egui_ctx.run_ui(raw, |ui| {
+            if !show {
+                return;
+            }
+            egui::Panel::bottom("timeline").show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    if ui.button(if playing { "⏸ pause" } else { "▶ play" }).clicked() {
+                        playing = !playing;
+                    }
+                    let mut tt = t;
+                    if ui.add(egui::Slider::new(&mut tt, 0.0..=duration).text("s")).changed() {
+                        scrub = Some(tt);
+                    }
+                    ui.add(egui::Slider::new(&mut rate, 1.0 / 16.0..=16.0).logarithmic(true).text("speed"));
+                    ui.label(format!("loop: {loop_name}"));
+                    ui.checkbox(&mut follow, "scene camera");
+                });
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut overlays.curve, "curve");
+                    ui.checkbox(&mut overlays.keys, "keys");
+                    ui.checkbox(&mut overlays.control, "control polygon");
+                    ui.checkbox(&mut overlays.frames, "frames");
+                    ui.checkbox(&mut overlays.speed, "speed");
+                    ui.checkbox(&mut overlays.grid, "grid");
+                });
+                ui.label(&file);
+                if !status.is_empty() {
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), &status);
+                }
+                egui::CollapsingHeader::new(format!("{} items", objects.len())).show(ui, |ui| {
+                    egui::ScrollArea::vertical().max_height(120.0).show(ui, |ui| {
+                        for o in objects.iter().take(500) {
+                            ui.label(o);
+                        }
+                    });
+                });
+            });
+        });
+        if let Some(s) = scrub {
+            self.player.seek(s);
+        }
+        self.player.rate = rate;
+        self.player.playing = playing;
+        self.follow_scene_camera = follow;
+        self.overlays = overlays;
+        let mut textures = std::mem::take(&mut out.textures_delta);
+        g.egui_state.handle_platform_output(&g.window, out.platform_output);
+        let jobs = g.egui_ctx.tessellate(out.shapes, out.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [g.config.width, g.config.height],
+            pixels_per_point: out.pixels_per_point,
+        };
+        for (id, deltas) in textures.set.drain() {
+            for delta in &deltas {
+                g.egui_renderer.update_texture(&g.ctx.device, &g.ctx.queue, id, delta);
+            }
+        }
+        let extra = g.egui_renderer.update_buffers(&g.ctx.device, &g.ctx.queue, &mut encoder, &jobs, &screen);
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            g.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
+        }
+        for id in textures.free.drain() {
+            g.egui_renderer.free_texture(&id);
+        }
+        g.ctx.queue.submit(extra.into_iter().chain([encoder.finish()]));
+        g.window.pre_present_notify();
+        g.ctx.queue.present(surface_texture);
+        self.cpu_total += cpu_before_wait + cpu_resume.elapsed();
+        self.report.frames += 1;
+        if self.report.frames == 1 {
+            self.report.time_to_first_frame = self.started.elapsed();
+        }
+        if self.opts.exit_after_frames.is_some_and(|n| self.report.frames >= n) {
+            el.exit();
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.gfx.is_none()
+            && let Err(e) = self.init(el)
+        {
+            self.error = Some(e);
+            el.exit();
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let consumed = match &mut self.gfx {
+            Some(g) => g.egui_state.on_window_event(&g.window, &event).consumed,
+            None => false,
+        };
+        match event {
+            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::Resized(size) => {
+                if let Some(g) = &mut self.gfx
+                    && size.width > 0
+                    && size.height > 0
+                {
+                    g.config.width = size.width;
+                    g.config.height = size.height;
+                    g.surface.configure(&g.ctx.device, &g.config);
+                    g.renderer.resize(&g.ctx, size.width, size.height);
+                }
+            }
+            WindowEvent::RedrawRequested => {
+                let minimized = self.gfx.as_ref().is_some_and(|g| {
+                    let s = g.window.inner_size();
+                    s.width == 0 || s.height == 0
+                });
+                if !minimized {
+                    self.redraw(el);
+                }
+            }
+            WindowEvent::DroppedFile(path) => self.open(&path),
+            WindowEvent::ModifiersChanged(m) => self.shift = m.state().shift_key(),
+            WindowEvent::KeyboardInput { event, .. } if !consumed => self.key(&event, el),
+            WindowEvent::MouseInput { state, button, .. } if !consumed => {
+                self.drag = (state == ElementState::Pressed).then_some(button);
+            }
+            WindowEvent::MouseInput { state: ElementState::Released, .. } => self.drag = None,
+            WindowEvent::CursorMoved { position, .. } => {
+                let (x, y) = (position.x, position.y);
+                if let (Some(button), Some((px, py))) = (self.drag, self.cursor) {
+                    let (dx, dy) = ((x - px) as f32, (y - py) as f32);
+                    if self.follow_scene_camera {
+                        self.orbit = Orbit::from_eye(self.frame.camera.eye, self.frame.camera.target);
+                        self.follow_scene_camera = false;
+                    }
+                    let h = self.gfx.as_ref().map_or(720.0, |g| g.config.height as f32);
+                    match button {
+                        MouseButton::Left => self.orbit.rotate(dx, dy),
+                        _ => self.orbit.pan(dx, dy, h, self.frame.camera.fov_deg),
+                    }
+                }
+                self.cursor = Some((x, y));
+            }
+            WindowEvent::MouseWheel { delta, .. } if !consumed => {
+                let steps = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => (p.y / 40.0) as f32,
+                };
+                if self.follow_scene_camera {
+                    self.orbit = Orbit::from_eye(self.frame.camera.eye, self.frame.camera.target);
+                    self.follow_scene_camera = false;
+                }
+                self.orbit.zoom(steps);
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
+        self.watch();
+        if let Some(g) = &self.gfx {
+            g.window.request_redraw();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_modes_wrap_the_timeline() {
+        assert_eq!(LoopMode::Loop.apply(5.5, 2.0), 1.5);
+        assert_eq!(LoopMode::Once.apply(5.5, 2.0), 2.0);
+        assert_eq!(LoopMode::PingPong.apply(3.5, 2.0), 0.5);
+        assert_eq!(LoopMode::Loop.next().next().next(), LoopMode::Loop);
+    }
+}

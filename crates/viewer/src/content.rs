@@ -1,0 +1,486 @@
+//! What the viewer plays — a kinema scene or a glTF file's own animations — and the CPU
+//! side of a frame: instance data, batches, camera and overlay lines.
+//!
+//! [`Content::build_frame`] is the per-frame CPU work. It reuses the [`Frame`]'s buffers, so
+//! after the first frame it does not allocate.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Affine3A, Mat4, Vec3};
+use kinema_anim::gltf::{AnimationSet, NodePose, read_gltf};
+use kinema_anim::{LightSpec, Model as ModelSpec, Scene};
+
+use crate::camera::{Camera, Orbit};
+use crate::error::ViewerError;
+use crate::instance::{Batch, InstanceRaw};
+use crate::mesh::Model;
+
+/// A coloured line vertex (line lists: two per segment).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct LineVertex {
+    /// Position.
+    pub position: [f32; 3],
+    /// Linear RGBA.
+    pub color: [f32; 4],
+}
+
+/// Which overlays are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Overlays {
+    /// The fitted curves.
+    pub curve: bool,
+    /// The keyframe points `D_i`.
+    pub keys: bool,
+    /// The control polygons `P_i`.
+    pub control: bool,
+    /// Orientation frames along the paths.
+    pub frames: bool,
+    /// The curve coloured by speed (blue slow, red fast).
+    pub speed: bool,
+    /// The ground grid.
+    pub grid: bool,
+}
+
+impl Default for Overlays {
+    fn default() -> Self {
+        Overlays { curve: true, keys: true, control: false, frames: false, speed: false, grid: true }
+    }
+}
+
+/// The light, as the shader reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Light {
+    /// Direction the light travels (unit).
+    pub direction: Vec3,
+    /// Colour.
+    pub color: Vec3,
+    /// Ambient fraction.
+    pub ambient: f32,
+}
+
+impl From<&LightSpec> for Light {
+    fn from(l: &LightSpec) -> Light {
+        Light { direction: l.direction.normalize_or(Vec3::NEG_Y), color: l.color, ambient: l.ambient }
+    }
+}
+
+/// One frame's CPU data.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    /// Instances, grouped by batch.
+    pub instances: Vec<InstanceRaw>,
+    /// Draws: one per `(model, primitive)` with its instance range.
+    pub batches: Vec<Batch>,
+    /// Overlay lines (line list).
+    pub lines: Vec<LineVertex>,
+    /// The scene's camera at this time.
+    pub camera: Camera,
+    /// The light.
+    pub light: Light,
+    /// Background colour (linear RGB).
+    pub background: Vec3,
+    affines: Vec<Affine3A>,
+}
+
+impl Default for Frame {
+    fn default() -> Self {
+        Frame {
+            instances: Vec::new(),
+            batches: Vec::new(),
+            lines: Vec::new(),
+            camera: Camera::look_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 10.0),
+            light: Light {
+                direction: Vec3::new(-0.4, -1.0, -0.3).normalize(),
+                color: Vec3::ONE,
+                ambient: 0.25,
+            },
+            background: Vec3::new(0.012, 0.014, 0.02),
+            affines: Vec::new(),
+        }
+    }
+}
+
+/// A scene: its objects' models, grouped so that each model is one instanced draw.
+pub struct SceneContent {
+    /// The scene file.
+    pub file: PathBuf,
+    /// The validated scene.
+    pub scene: Scene,
+    models: Vec<Model>,
+    /// Rest world matrices of each model's nodes.
+    rest_world: Vec<Vec<Mat4>>,
+    /// Objects drawn with each model.
+    groups: Vec<Vec<usize>>,
+    /// Static overlay lines: curve, keys, control polygon, frames, speed, grid.
+    overlay: [Vec<LineVertex>; 6],
+    radius: f32,
+}
+
+/// A glTF file played with its own animations.
+pub struct GltfContent {
+    /// The file.
+    pub file: PathBuf,
+    model: Model,
+    /// Its animations.
+    pub set: AnimationSet,
+    /// The animations played (all, in order).
+    pub clips: Vec<usize>,
+    poses: Vec<NodePose>,
+    world: Vec<Mat4>,
+    grid: Vec<LineVertex>,
+    center: Vec3,
+    radius: f32,
+}
+
+/// What the viewer shows.
+pub enum Content {
+    /// A kinema scene (`.ron`).
+    Scene(Box<SceneContent>),
+    /// A glTF file (`.glb`/`.gltf`).
+    Gltf(Box<GltfContent>),
+}
+
+fn grid_lines(center: Vec3, radius: f32) -> Vec<LineVertex> {
+    let step = 10f32.powf((radius / 5.0).max(1e-3).log10().round());
+    let n = 20;
+    let (cx, cz) = ((center.x / step).round() * step, (center.z / step).round() * step);
+    let mut v = Vec::new();
+    for i in -n..=n {
+        let c = if i == 0 { [0.16, 0.17, 0.2, 1.0] } else { [0.045, 0.05, 0.06, 1.0] };
+        let o = i as f32 * step;
+        let e = n as f32 * step;
+        v.push(LineVertex { position: [cx + o, 0.0, cz - e], color: c });
+        v.push(LineVertex { position: [cx + o, 0.0, cz + e], color: c });
+        v.push(LineVertex { position: [cx - e, 0.0, cz + o], color: c });
+        v.push(LineVertex { position: [cx + e, 0.0, cz + o], color: c });
+    }
+    v
+}
+
+fn seg(out: &mut Vec<LineVertex>, a: Vec3, b: Vec3, color: [f32; 4]) {
+    out.push(LineVertex { position: a.to_array(), color });
+    out.push(LineVertex { position: b.to_array(), color });
+}
+
+/// Blue → cyan → green → yellow → red for `x` in `[0, 1]`.
+pub fn ramp(x: f32) -> [f32; 4] {
+    let x = x.clamp(0.0, 1.0) * 4.0;
+    let (r, g, b) = match x as u32 {
+        0 => (0.0, x, 1.0),
+        1 => (0.0, 1.0, 2.0 - x),
+        2 => (x - 2.0, 1.0, 0.0),
+        _ => (1.0, (4.0 - x).max(0.0), 0.0),
+    };
+    [r, g, b, 1.0]
+}
+
+impl SceneContent {
+    /// Loads a scene file and every model it names.
+    pub fn load(path: &Path) -> Result<SceneContent, ViewerError> {
+        let scene = Scene::load(path)?;
+        SceneContent::new(scene, path)
+    }
+
+    /// A scene already built (`file` names it).
+    pub fn new(scene: Scene, file: &Path) -> Result<SceneContent, ViewerError> {
+        let mut models = Vec::new();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut by_key: HashMap<String, usize> = HashMap::new();
+        for (i, info) in scene.objects.iter().enumerate() {
+            let (key, make): (String, Box<dyn Fn() -> Result<Model, ViewerError>>) = match &info.model {
+                ModelSpec::Builtin(shape) => {
+                    let c = info.color_or_default(i);
+                    (
+                        format!("{shape:?}{:?}", c.to_array()),
+                        Box::new(move || Ok(Model::from_shape(*shape, c))),
+                    )
+                }
+                ModelSpec::File(rel) => {
+                    let full = scene.base_dir.join(rel);
+                    (full.display().to_string(), Box::new(move || Model::load(&full)))
+                }
+            };
+            let m = match by_key.get(&key) {
+                Some(&m) => m,
+                None => {
+                    models.push(make()?);
+                    groups.push(Vec::new());
+                    by_key.insert(key, models.len() - 1);
+                    models.len() - 1
+                }
+            };
+            groups[m].push(i);
+        }
+        let rest_world = models
+            .iter()
+            .map(|m| {
+                let mut w = Vec::new();
+                m.world_matrices(&m.rest_poses(), &mut w);
+                w
+            })
+            .collect();
+        // Overlays from the paths.
+        let anim = &scene.animator;
+        let mut overlay: [Vec<LineVertex>; 6] = Default::default();
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for (i, track) in anim.tracks().iter().enumerate() {
+            let path = &anim.paths()[track.path()];
+            let curve = path.curve();
+            let n = curve.segment_count();
+            let samples = (n * 24).clamp(2, 20_000);
+            let pts: Vec<Vec3> = (0..=samples)
+                .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3())
+                .collect();
+            for w in pts.windows(2) {
+                seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
+                lo = lo.min(w[0]);
+                hi = hi.max(w[0]);
+            }
+            let size = ((hi - lo).length() * 0.01).max(0.02);
+            for k in 0..=n {
+                let d = curve.position(k as f64).as_vec3();
+                for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                    seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
+                }
+            }
+            let cps = curve.control_points();
+            for w in cps.windows(2) {
+                seg(&mut overlay[2], w[0].as_vec3(), w[1].as_vec3(), [0.9, 0.45, 0.15, 1.0]);
+            }
+            let frames = path.frames();
+            let count = (n * 4).clamp(4, 4000);
+            for k in 0..=count {
+                let u = n as f64 * k as f64 / count as f64;
+                let f = frames.frame(curve, u);
+                let p = curve.position(u).as_vec3();
+                let l = size * 4.0;
+                seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
+                seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
+                seg(&mut overlay[3], p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
+            }
+            // Speed along the path under this object's timing.
+            let (t0, t1) = (path.start(), path.end());
+            let m = samples.min(4000);
+            let speeds: Vec<(Vec3, f32)> = (0..=m)
+                .map(|k| {
+                    let (p, v) = anim.motion_at_clip(i, t0 + (t1 - t0) * k as f64 / m as f64);
+                    (p.as_vec3(), v.length() as f32)
+                })
+                .collect();
+            let top = speeds.iter().map(|s| s.1).fold(1e-9f32, f32::max);
+            for w in speeds.windows(2) {
+                let c = ramp(w[0].1 / top);
+                seg(&mut overlay[4], w[0].0, w[1].0, c);
+            }
+        }
+        let (center, radius) = if lo.is_finite() {
+            ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1.0))
+        } else {
+            (Vec3::ZERO, 5.0)
+        };
+        overlay[5] = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
+        Ok(SceneContent { file: file.to_path_buf(), scene, models, rest_world, groups, overlay, radius })
+    }
+
+    /// World position of object `i` at time `t`.
+    pub fn position(&self, i: usize, t: f64) -> Vec3 {
+        self.scene.animator.position(i, t).as_vec3()
+    }
+}
+
+impl GltfContent {
+    /// Loads a glTF file with its animations.
+    pub fn load(path: &Path) -> Result<GltfContent, ViewerError> {
+        let g = read_gltf(path)?;
+        let model = Model::from_gltf(&g)?;
+        let set = AnimationSet::from_gltf(&g)?;
+        let clips = (0..set.clips.len()).collect();
+        let poses = set.rest.clone();
+        let (lo, hi) = model.bounds();
+        let center = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-3);
+        let grid = grid_lines(Vec3::new(center.x, lo.y, center.z), radius);
+        Ok(GltfContent {
+            file: path.to_path_buf(),
+            model,
+            set,
+            clips,
+            poses,
+            world: Vec::new(),
+            grid,
+            center,
+            radius,
+        })
+    }
+}
+
+impl Content {
+    /// Loads a scene (`.ron`) or a glTF file (`.glb`/`.gltf`) by extension.
+    pub fn load(path: &Path) -> Result<Content, ViewerError> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("glb" | "gltf") => Ok(Content::Gltf(Box::new(GltfContent::load(path)?))),
+            _ => Ok(Content::Scene(Box::new(SceneContent::load(path)?))),
+        }
+    }
+
+    /// The file shown.
+    pub fn file(&self) -> &Path {
+        match self {
+            Content::Scene(s) => &s.file,
+            Content::Gltf(g) => &g.file,
+        }
+    }
+
+    /// The models to upload, indexed like [`Batch::model`].
+    pub fn models(&self) -> Vec<&Model> {
+        match self {
+            Content::Scene(s) => s.models.iter().collect(),
+            Content::Gltf(g) => vec![&g.model],
+        }
+    }
+
+    /// A sensible playback length in seconds.
+    pub fn duration(&self) -> f64 {
+        match self {
+            Content::Scene(s) => s.scene.duration().max(1e-3),
+            Content::Gltf(g) => g.set.clips.iter().map(|c| c.end as f64).fold(0.0, f64::max).max(1e-3),
+        }
+    }
+
+    /// Centre and radius of what is shown (for cameras and the grid).
+    pub fn extent(&self) -> (Vec3, f32) {
+        match self {
+            Content::Scene(s) => {
+                let c = s.scene.camera(0.0).target.as_vec3();
+                (c, s.radius)
+            }
+            Content::Gltf(g) => (g.center, g.radius),
+        }
+    }
+
+    /// A mouse-driven orbit that frames the content.
+    pub fn default_orbit(&self) -> Orbit {
+        match self {
+            Content::Scene(s) => {
+                let c = s.scene.camera(0.0);
+                Orbit::from_eye(c.eye.as_vec3(), c.target.as_vec3())
+            }
+            Content::Gltf(g) => Orbit::framing(g.center, g.radius),
+        }
+    }
+
+    /// Fills `frame` for time `t` (seconds): animation, instances, batches, scene camera,
+    /// light and the enabled overlays. Reuses the frame's buffers.
+    pub fn build_frame(&mut self, t: f64, overlays: Overlays, frame: &mut Frame) {
+        frame.instances.clear();
+        frame.batches.clear();
+        frame.lines.clear();
+        match self {
+            Content::Scene(s) => {
+                let n = s.scene.objects.len();
+                frame.affines.resize(n, Affine3A::IDENTITY);
+                s.scene.animator.evaluate(t, &mut frame.affines);
+                for (m, group) in s.groups.iter().enumerate() {
+                    let model = &s.models[m];
+                    for &node in &model.order {
+                        for &prim in &model.nodes[node].primitives {
+                            let start = frame.instances.len() as u32;
+                            let local = s.rest_world[m][node];
+                            for &o in group {
+                                frame.instances.push(InstanceRaw::new(Mat4::from(frame.affines[o]) * local));
+                            }
+                            frame.batches.push(Batch {
+                                model: m,
+                                primitive: prim,
+                                start,
+                                count: group.len() as u32,
+                            });
+                        }
+                    }
+                }
+                let c = s.scene.camera(t);
+                frame.camera =
+                    Camera::look_at(c.eye.as_vec3(), c.target.as_vec3(), c.fov_deg as f32, s.radius);
+                frame.light = Light::from(&s.scene.light);
+                let flags = [
+                    overlays.curve && !overlays.speed,
+                    overlays.keys,
+                    overlays.control,
+                    overlays.frames,
+                    overlays.speed,
+                    overlays.grid,
+                ];
+                for (on, lines) in flags.iter().zip(&s.overlay) {
+                    if *on {
+                        frame.lines.extend_from_slice(lines);
+                    }
+                }
+            }
+            Content::Gltf(g) => {
+                g.set.sample_into(&g.clips, t, &mut g.poses);
+                g.model.world_matrices(&g.poses, &mut g.world);
+                for &node in &g.model.order {
+                    for &prim in &g.model.nodes[node].primitives {
+                        let start = frame.instances.len() as u32;
+                        frame.instances.push(InstanceRaw::new(g.world[node]));
+                        frame.batches.push(Batch { model: 0, primitive: prim, start, count: 1 });
+                    }
+                }
+                let o = Orbit::framing(g.center, g.radius);
+                frame.camera = o.camera(45.0, g.radius);
+                frame.light = Light {
+                    direction: Vec3::new(-0.4, -1.0, -0.3).normalize(),
+                    color: Vec3::ONE,
+                    ambient: 0.3,
+                };
+                if overlays.grid {
+                    frame.lines.extend_from_slice(&g.grid);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assets() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes")
+    }
+
+    #[test]
+    fn scene_frames_have_one_instance_per_object_and_primitive() {
+        let mut c = Content::load(&assets().join("timing.ron")).unwrap();
+        let mut f = Frame::default();
+        c.build_frame(1.0, Overlays::default(), &mut f);
+        let Content::Scene(s) = &c else { panic!() };
+        let objects = s.scene.objects.len();
+        let per_object: u32 = f.batches.iter().map(|b| b.count).sum();
+        assert_eq!(per_object as usize, f.instances.len());
+        assert!(f.instances.len() >= objects);
+        assert!(!f.lines.is_empty() && f.lines.len() % 2 == 0);
+        // The instance translation is where the animator puts the object.
+        let p = s.position(0, 1.0);
+        assert!(
+            f.instances
+                .iter()
+                .any(|i| Vec3::new(i.model[3][0], i.model[3][1], i.model[3][2]).distance(p) < 1e-4)
+        );
+        // No allocation growth on the second frame.
+        let caps = (f.instances.capacity(), f.batches.capacity(), f.lines.capacity());
+        c.build_frame(2.0, Overlays::default(), &mut f);
+        assert_eq!(caps, (f.instances.capacity(), f.batches.capacity(), f.lines.capacity()));
+    }
+
+    #[test]
+    fn ramp_runs_blue_to_red() {
+        assert_eq!(ramp(0.0), [0.0, 0.0, 1.0, 1.0]);
+        assert_eq!(ramp(1.0), [1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(ramp(0.5), [0.0, 1.0, 0.0, 1.0]);
+    }
+}

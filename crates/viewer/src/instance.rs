@@ -1,0 +1,76 @@
+//! Per-instance data: one model transform, its normal matrix and a tint per drawn copy.
+//!
+//! Objects that share a model share its GPU buffers; every copy is one [`InstanceRaw`] in a
+//! single instance buffer, and each `(model, primitive)` pair is one instanced draw over a
+//! contiguous [`Batch`] of that buffer.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat3, Mat4};
+
+/// What the vertex shader reads per instance (112 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct InstanceRaw {
+    /// Model matrix, columns.
+    pub model: [[f32; 4]; 4],
+    /// Normal matrix (inverse transpose of the model's 3×3), columns padded to 4.
+    pub normal: [[f32; 4]; 3],
+}
+
+impl InstanceRaw {
+    /// The instance of a world matrix.
+    #[inline]
+    pub fn new(model: Mat4) -> InstanceRaw {
+        let m3 = Mat3::from_mat4(model);
+        let det = m3.determinant();
+        let n = if det.abs() > 1e-20 { m3.inverse().transpose() } else { m3 };
+        InstanceRaw {
+            model: model.to_cols_array_2d(),
+            normal: [
+                n.x_axis.extend(0.0).to_array(),
+                n.y_axis.extend(0.0).to_array(),
+                n.z_axis.extend(0.0).to_array(),
+            ],
+        }
+    }
+}
+
+/// A run of instances drawn with one primitive of one model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Batch {
+    /// Index of the model in the renderer's model list.
+    pub model: usize,
+    /// Primitive index within the model.
+    pub primitive: usize,
+    /// First instance in the instance buffer.
+    pub start: u32,
+    /// Number of instances.
+    pub count: u32,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Quat, Vec3};
+
+    #[test]
+    fn normal_matrix_keeps_normals_perpendicular() {
+        let m = Mat4::from_scale_rotation_translation(
+            Vec3::new(1.0, 3.0, 0.5),
+            Quat::from_rotation_z(0.4),
+            Vec3::ONE,
+        );
+        let raw = InstanceRaw::new(m);
+        let n = Mat3::from_cols(
+            Vec3::from_slice(&raw.normal[0][..3]),
+            Vec3::from_slice(&raw.normal[1][..3]),
+            Vec3::from_slice(&raw.normal[2][..3]),
+        );
+        // A surface tangent t and normal nrm stay perpendicular after transforming.
+        let (t, nrm) = (Vec3::new(1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0));
+        let t2 = Mat3::from_mat4(m) * t;
+        let n2 = n * nrm;
+        assert!(t2.dot(n2).abs() < 1e-5);
+        assert_eq!(std::mem::size_of::<InstanceRaw>(), 112);
+    }
+}

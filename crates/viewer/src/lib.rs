@@ -1,0 +1,41 @@
+//! # kinema-viewer
+//!
+//! Plays kinema scenes (objects moving along fitted B-spline paths) and glTF files (their own
+//! animations) with wgpu: in a winit window with an egui timeline, or headless into PNG
+//! images. One [`Renderer`] draws a [`Frame`] into either target, so every picture the
+//! window shows can be rendered without a display.
+//!
+//! Layout, by job: [`gpu`] (device), [`mesh`] (models on the CPU), [`instance`] (per-copy
+//! data), [`camera`], [`content`] (what is played and the per-frame CPU work), [`renderer`]
+//! (pipelines and the pass; shaders in `src/shaders/*.wgsl`), [`headless`] and [`app`] (the
+//! window).
+//!
+//! ```no_run
+//! use kinema_viewer::{Content, Headless, Overlays};
+//!
+//! let mut content = Content::load("assets/scenes/default.ron".as_ref())?;
+//! let mut headless = Headless::new(640, 360)?;
+//! headless.load(&content);
+//! let image = headless.render(&mut content, 1.5, Overlays::default(), None)?;
+//! image.save("frame.png").unwrap();
+//! # Ok::<(), kinema_viewer::ViewerError>(())
+//! ```
+
+pub mod app;
+pub mod camera;
+pub mod content;
+mod error;
+pub mod gpu;
+pub mod headless;
+pub mod instance;
+pub mod mesh;
+pub mod renderer;
+
+pub use app::{ViewOptions, run_window};
+pub use camera::{Camera, Orbit};
+pub use content::{Content, Frame, Overlays};
+pub use error::ViewerError;
+pub use gpu::GpuContext;
+pub use headless::Headless;
+pub use mesh::Model;
+pub use renderer::Renderer;

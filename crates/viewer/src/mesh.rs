@@ -1,0 +1,373 @@
+//! Models on the CPU: triangle primitives with materials, a node hierarchy and images, from
+//! glTF files or kinema's built-in shapes. Nothing here needs a GPU.
+//!
+//! glTF meshes keep their node hierarchy (so a file's own animations can move the nodes);
+//! triangle strips and fans become lists; missing normals are computed flat, as the
+//! specification asks; points and lines are skipped (noted). Skins and morph targets are
+//! drawn in their bind pose.
+
+use std::path::Path;
+
+use bytemuck::{Pod, Zeroable};
+use glam::{Mat4, Quat, Vec3};
+use kinema_anim::Shape;
+use kinema_anim::gltf::{GltfFile, NodePose, load::decode_data_uri, load::resolve_uri, read_gltf};
+
+use crate::error::ViewerError;
+
+/// One vertex as the shaders read it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    /// Position.
+    pub position: [f32; 3],
+    /// Unit normal.
+    pub normal: [f32; 3],
+    /// Texture coordinate (set 0).
+    pub uv: [f32; 2],
+    /// Vertex colour (linear RGBA), white when the file has none.
+    pub color: [f32; 4],
+}
+
+/// A triangle list with one material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primitive {
+    /// Vertices.
+    pub vertices: Vec<Vertex>,
+    /// Triangle list.
+    pub indices: Vec<u32>,
+    /// Base colour factor (linear RGBA).
+    pub base_color: [f32; 4],
+    /// Index into [`Model::images`] of the base colour texture.
+    pub texture: Option<usize>,
+}
+
+/// A node of a model: its rest transform, parent and primitives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelNode {
+    /// Name (`node<INDEX>` when unnamed).
+    pub name: String,
+    /// Parent node, `None` for a root.
+    pub parent: Option<usize>,
+    /// Rest pose.
+    pub rest: NodePose,
+    /// Indices into [`Model::primitives`].
+    pub primitives: Vec<usize>,
+}
+
+/// A drawable model.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Name (file name or shape name).
+    pub name: String,
+    /// Triangle primitives.
+    pub primitives: Vec<Primitive>,
+    /// Nodes, indexed like the glTF file's nodes.
+    pub nodes: Vec<ModelNode>,
+    /// Nodes of the displayed scene, parents before children.
+    pub order: Vec<usize>,
+    /// Decoded base colour images (RGBA8, sRGB).
+    pub images: Vec<image::RgbaImage>,
+    /// What was left out while loading (skipped primitives, ...).
+    pub notes: Vec<String>,
+}
+
+/// A node's local matrix from its pose.
+pub fn local_matrix(p: &NodePose) -> Mat4 {
+    Mat4::from_scale_rotation_translation(p.scale, p.rotation, p.translation)
+}
+
+impl Model {
+    /// A built-in shape as a one-node model of colour `color` (linear RGB).
+    pub fn from_shape(shape: Shape, color: Vec3) -> Model {
+        let mesh = shape.mesh();
+        let vertices = mesh
+            .positions
+            .iter()
+            .zip(&mesh.normals)
+            .map(|(p, n)| Vertex { position: *p, normal: *n, uv: [0.0; 2], color: [1.0; 4] })
+            .collect();
+        Model {
+            name: shape.name().to_string(),
+            primitives: vec![Primitive {
+                vertices,
+                indices: mesh.indices,
+                base_color: [color.x, color.y, color.z, 1.0],
+                texture: None,
+            }],
+            nodes: vec![ModelNode {
+                name: shape.name().to_string(),
+                parent: None,
+                rest: NodePose::default(),
+                primitives: vec![0],
+            }],
+            order: vec![0],
+            images: Vec::new(),
+            notes: Vec::new(),
+        }
+    }
+
+    /// Loads a `.gltf`/`.glb` file's meshes, materials, images and default scene.
+    pub fn load(path: &Path) -> Result<Model, ViewerError> {
+        let g = read_gltf(path)?;
+        Model::from_gltf(&g)
+    }
+
+    /// The model of a loaded glTF file.
+    pub fn from_gltf(g: &GltfFile) -> Result<Model, ViewerError> {
+        let file = &g.file;
+        let invalid = |at: String, m: String| {
+            ViewerError::Gltf(kinema_anim::GltfError::Invalid { file: file.clone(), at, message: m })
+        };
+        let mut images = Vec::new();
+        let mut image_of_gltf = vec![None; g.document.images().len()];
+        for img in g.document.images() {
+            let at = format!("images[{}]", img.index());
+            let bytes = match img.source() {
+                gltf::image::Source::View { view, .. } => {
+                    g.buffers[view.buffer().index()][view.offset()..view.offset() + view.length()].to_vec()
+                }
+                gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+                    decode_data_uri(uri, file, &at)?
+                }
+                gltf::image::Source::Uri { uri, .. } => {
+                    let p = resolve_uri(uri, &g.dir, file, &format!("{at}.uri"))?;
+                    std::fs::read(&p).map_err(|e| {
+                        invalid(format!("{at}.uri"), format!("cannot read {}: {e}", p.display()))
+                    })?
+                }
+            };
+            let decoded = image::load_from_memory(&bytes)
+                .map_err(|e| invalid(at.clone(), format!("cannot decode the image: {e}")))?;
+            image_of_gltf[img.index()] = Some(images.len());
+            images.push(decoded.to_rgba8());
+        }
+        let mut primitives = Vec::new();
+        let mut mesh_prims: Vec<Vec<usize>> = Vec::new();
+        let mut notes = Vec::new();
+        for mesh in g.document.meshes() {
+            let mut list = Vec::new();
+            for prim in mesh.primitives() {
+                let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
+                use gltf::mesh::Mode;
+                let mode = prim.mode();
+                if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+                    notes.push(format!("{at}: {mode:?} primitives are not drawn"));
+                    continue;
+                }
+                let pos = prim
+                    .get(&gltf::Semantic::Positions)
+                    .ok_or_else(|| invalid(at.clone(), "has no POSITION".into()))?;
+                if pos.dimensions() != gltf::accessor::Dimensions::Vec3 {
+                    return Err(invalid(at, "POSITION must be VEC3".into()));
+                }
+                let p = g.read_floats(&pos);
+                let n = p.len() / 3;
+                let attr = |s: gltf::Semantic, w: usize| -> Option<Vec<f32>> {
+                    prim.get(&s)
+                        .filter(|a| a.count() == n && a.dimensions().multiplicity() == w)
+                        .map(|a| g.read_floats(&a))
+                };
+                let normals = attr(gltf::Semantic::Normals, 3);
+                let uvs = attr(gltf::Semantic::TexCoords(0), 2);
+                let colors = prim.get(&gltf::Semantic::Colors(0)).filter(|a| a.count() == n).map(|a| {
+                    let w = a.dimensions().multiplicity();
+                    (g.read_floats(&a), w)
+                });
+                let mut vertices: Vec<Vertex> = (0..n)
+                    .map(|i| Vertex {
+                        position: [p[3 * i], p[3 * i + 1], p[3 * i + 2]],
+                        normal: normals.as_ref().map_or([0.0; 3], |v| {
+                            Vec3::from_slice(&v[3 * i..]).try_normalize().unwrap_or(Vec3::Y).to_array()
+                        }),
+                        uv: uvs.as_ref().map_or([0.0; 2], |v| [v[2 * i], v[2 * i + 1]]),
+                        color: colors.as_ref().map_or([1.0; 4], |(v, w)| {
+                            [v[w * i], v[w * i + 1], v[w * i + 2], if *w == 4 { v[w * i + 3] } else { 1.0 }]
+                        }),
+                    })
+                    .collect();
+                let raw: Vec<u32> = match prim.indices() {
+                    Some(acc) => g.read_indices(&acc, n, &format!("{at}.indices"))?,
+                    None => (0..n as u32).collect(),
+                };
+                let mut indices = triangulate(mode, &raw);
+                if normals.is_none() {
+                    // Flat normals: every triangle gets its own corners.
+                    let mut flat = Vec::with_capacity(indices.len());
+                    for t in indices.chunks(3) {
+                        let [a, b, c] = [t[0], t[1], t[2]].map(|i| vertices[i as usize]);
+                        let nrm = (Vec3::from(b.position) - Vec3::from(a.position))
+                            .cross(Vec3::from(c.position) - Vec3::from(a.position))
+                            .try_normalize()
+                            .unwrap_or(Vec3::Y);
+                        for mut v in [a, b, c] {
+                            v.normal = nrm.to_array();
+                            flat.push(v);
+                        }
+                    }
+                    indices = (0..flat.len() as u32).collect();
+                    vertices = flat;
+                }
+                let mat = prim.material();
+                let pbr = mat.pbr_metallic_roughness();
+                let texture = pbr
+                    .base_color_texture()
+                    .filter(|info| info.tex_coord() == 0)
+                    .and_then(|info| image_of_gltf.get(info.texture().source().index()).copied().flatten());
+                list.push(primitives.len());
+                primitives.push(Primitive {
+                    vertices,
+                    indices,
+                    base_color: pbr.base_color_factor(),
+                    texture,
+                });
+            }
+            mesh_prims.push(list);
+        }
+        let mut nodes = Vec::new();
+        for node in g.document.nodes() {
+            let (t, r, s) = node.transform().decomposed();
+            nodes.push(ModelNode {
+                name: node.name().map_or_else(|| format!("node{}", node.index()), str::to_string),
+                parent: None,
+                rest: NodePose {
+                    translation: Vec3::from(t),
+                    rotation: Quat::from_array(r).normalize(),
+                    scale: Vec3::from(s),
+                    weights: Vec::new(),
+                },
+                primitives: node.mesh().map(|m| mesh_prims[m.index()].clone()).unwrap_or_default(),
+            });
+            if node.skin().is_some() {
+                notes.push(format!("nodes[{}]: skinned mesh drawn in its bind pose", node.index()));
+            }
+        }
+        for node in g.document.nodes() {
+            for c in node.children() {
+                nodes[c.index()].parent = Some(node.index());
+            }
+        }
+        let mut order = Vec::new();
+        let mut seen = vec![false; nodes.len()];
+        if let Some(scene) = g.document.default_scene().or_else(|| g.document.scenes().next()) {
+            let mut stack: Vec<gltf::Node> = scene.nodes().collect();
+            stack.reverse();
+            while let Some(n) = stack.pop() {
+                if std::mem::replace(&mut seen[n.index()], true) {
+                    return Err(invalid(
+                        format!("nodes[{}]", n.index()),
+                        "node appears twice in the scene hierarchy".into(),
+                    ));
+                }
+                order.push(n.index());
+                let mut kids: Vec<gltf::Node> = n.children().collect();
+                kids.reverse();
+                stack.extend(kids);
+            }
+        }
+        let name =
+            Path::new(file).file_name().map_or_else(|| file.clone(), |n| n.to_string_lossy().into_owned());
+        Ok(Model { name, primitives, nodes, order, images, notes })
+    }
+
+    /// World matrices of the nodes given their local poses (`poses[i]` for node `i`), into
+    /// `out` (resized to the node count; nodes outside the scene get the identity).
+    pub fn world_matrices(&self, poses: &[NodePose], out: &mut Vec<Mat4>) {
+        out.clear();
+        out.resize(self.nodes.len(), Mat4::IDENTITY);
+        for &i in &self.order {
+            let local = local_matrix(&poses[i]);
+            out[i] = match self.nodes[i].parent {
+                Some(p) => out[p] * local,
+                None => local,
+            };
+        }
+    }
+
+    /// Rest poses of all nodes.
+    pub fn rest_poses(&self) -> Vec<NodePose> {
+        self.nodes.iter().map(|n| n.rest.clone()).collect()
+    }
+
+    /// Bounds `(min, max)` of the drawn geometry at rest.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut world = Vec::new();
+        self.world_matrices(&self.rest_poses(), &mut world);
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for &i in &self.order {
+            for &p in &self.nodes[i].primitives {
+                for v in &self.primitives[p].vertices {
+                    let q = world[i].transform_point3(Vec3::from(v.position));
+                    lo = lo.min(q);
+                    hi = hi.max(q);
+                }
+            }
+        }
+        if lo.is_finite() { (lo, hi) } else { (Vec3::ZERO, Vec3::ZERO) }
+    }
+
+    /// Number of triangles drawn once.
+    pub fn triangle_count(&self) -> usize {
+        self.order
+            .iter()
+            .flat_map(|&i| &self.nodes[i].primitives)
+            .map(|&p| self.primitives[p].indices.len() / 3)
+            .sum()
+    }
+}
+
+/// A triangle list from `indices` drawn with `mode` (strips alternate their winding).
+fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
+    use gltf::mesh::Mode;
+    match mode {
+        Mode::TriangleStrip => (0..idx.len().saturating_sub(2))
+            .flat_map(|i| {
+                if i % 2 == 0 { [idx[i], idx[i + 1], idx[i + 2]] } else { [idx[i + 1], idx[i], idx[i + 2]] }
+            })
+            .collect(),
+        Mode::TriangleFan => {
+            (1..idx.len().saturating_sub(1)).flat_map(|i| [idx[0], idx[i], idx[i + 1]]).collect()
+        }
+        _ => idx[..idx.len() / 3 * 3].to_vec(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_become_one_node_models() {
+        let m = Model::from_shape(Shape::Cube, Vec3::new(1.0, 0.0, 0.0));
+        assert_eq!(m.triangle_count(), 12);
+        let (lo, hi) = m.bounds();
+        assert_eq!((lo, hi), (Vec3::splat(-0.5), Vec3::splat(0.5)));
+        assert_eq!(m.primitives[0].base_color, [1.0, 0.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn strips_and_fans_triangulate() {
+        use gltf::mesh::Mode;
+        assert_eq!(triangulate(Mode::TriangleStrip, &[0, 1, 2, 3]), vec![0, 1, 2, 2, 1, 3]);
+        assert_eq!(triangulate(Mode::TriangleFan, &[0, 1, 2, 3]), vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(triangulate(Mode::Triangles, &[0, 1, 2, 3]), vec![0, 1, 2]);
+        assert!(triangulate(Mode::TriangleStrip, &[0, 1]).is_empty());
+    }
+
+    #[test]
+    fn hierarchy_composes_parent_first() {
+        let mut m = Model::from_shape(Shape::Cube, Vec3::ONE);
+        m.nodes.push(ModelNode {
+            name: "child".into(),
+            parent: Some(0),
+            rest: NodePose { translation: Vec3::X, ..NodePose::default() },
+            primitives: vec![0],
+        });
+        m.order.push(1);
+        let mut poses = m.rest_poses();
+        poses[0].translation = Vec3::Y;
+        let mut world = Vec::new();
+        m.world_matrices(&poses, &mut world);
+        assert!(world[1].transform_point3(Vec3::ZERO).abs_diff_eq(Vec3::new(1.0, 1.0, 0.0), 1e-6));
+    }
+}

@@ -1,0 +1,206 @@
+//! Headless renders checked by their pixels, on whatever adapter wgpu finds (lavapipe in CI).
+//!
+//! With `CI=true` a missing adapter fails these tests; elsewhere they are skipped with a
+//! message naming the package to install.
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use kinema_viewer::{Camera, Content, Headless, Overlays, ViewerError};
+
+fn headless(w: u32, h: u32) -> Option<Headless> {
+    match Headless::new(w, h) {
+        Ok(h) => Some(h),
+        Err(e @ (ViewerError::NoAdapter { .. } | ViewerError::Device(_))) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true") {
+                panic!("no GPU adapter in CI: {e}");
+            }
+            eprintln!("skipping: {e}");
+            None
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
+}
+
+fn samples(rel: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata/gltf-samples").join(rel);
+    if p.exists() {
+        return Some(p);
+    }
+    assert!(
+        std::env::var("CI").map_or(true, |v| v != "true"),
+        "glTF samples missing at {} (CI=true)",
+        p.display()
+    );
+    None
+}
+
+const NONE: Overlays =
+    Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: false };
+
+fn pixel(img: &image::RgbaImage, x: f32, y: f32) -> [u8; 4] {
+    img.get_pixel((x as u32).min(img.width() - 1), (y as u32).min(img.height() - 1)).0
+}
+
+/// The largest colour difference from `bg` within `r` pixels of `(x, y)`.
+fn near_differs(img: &image::RgbaImage, x: f32, y: f32, r: i32, bg: [u8; 4]) -> u32 {
+    let mut best = 0;
+    for dy in -r..=r {
+        for dx in -r..=r {
+            let (px, py) = (x as i32 + dx, y as i32 + dy);
+            if px < 0 || py < 0 || px >= img.width() as i32 || py >= img.height() as i32 {
+                continue;
+            }
+            let p = img.get_pixel(px as u32, py as u32).0;
+            let d = (0..3).map(|k| (p[k] as i32 - bg[k] as i32).unsigned_abs()).sum();
+            best = best.max(d);
+        }
+    }
+    best
+}
+
+#[test]
+fn objects_appear_where_the_animation_puts_them() {
+    let Some(mut h) = headless(320, 240) else { return };
+    let mut content = Content::load(&assets().join("scenes/seed_open.ron")).unwrap();
+    h.load(&content);
+    let bg = {
+        let img = h.render(&mut content, 0.0, NONE, None).unwrap();
+        pixel(&img, 2.0, 2.0)
+    };
+    // The background is the documented colour, sRGB-encoded: linear 0.012 → 28.
+    assert!((bg[0] as i32 - 28).abs() <= 2 && bg[3] == 255, "background {bg:?}");
+    let mut places = Vec::new();
+    for t in [0.5, 3.5] {
+        let img = h.render(&mut content, t, NONE, None).unwrap();
+        let Content::Scene(s) = &content else { panic!() };
+        let p = s.position(0, t);
+        let (x, y) = h.frame.camera.project(p, 320, 240).expect("object in view");
+        assert!(near_differs(&img, x, y, 2, bg) > 60, "t = {t}: nothing drawn at ({x}, {y})");
+        places.push((x, y, img));
+    }
+    // Two times: two different pictures, each object where its own time puts it.
+    let (a, b) = (&places[0], &places[1]);
+    assert!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() > 20.0);
+    assert_ne!(a.2.as_raw(), b.2.as_raw());
+    assert!(near_differs(&a.2, b.0, b.1, 1, bg) < 30, "at t = 0.5 the place of t = 3.5 is empty");
+}
+
+#[test]
+fn renders_are_deterministic() {
+    let Some(mut h) = headless(160, 120) else { return };
+    let mut content = Content::load(&assets().join("scenes/default.ron")).unwrap();
+    h.load(&content);
+    let a = h.render(&mut content, 2.0, Overlays::default(), None).unwrap();
+    let b = h.render(&mut content, 2.0, Overlays::default(), None).unwrap();
+    assert_eq!(a.as_raw(), b.as_raw());
+}
+
+#[test]
+fn overlays_draw_lines() {
+    let Some(mut h) = headless(200, 150) else { return };
+    let mut content = Content::load(&assets().join("scenes/seed_open.ron")).unwrap();
+    h.load(&content);
+    let plain = h.render(&mut content, 0.0, NONE, None).unwrap();
+    let curve = h.render(&mut content, 0.0, Overlays { curve: true, ..NONE }, None).unwrap();
+    let changed = plain.as_raw().chunks(4).zip(curve.as_raw().chunks(4)).filter(|(a, b)| a != b).count();
+    assert!(changed > 100, "{changed} pixels changed by the curve overlay");
+    // A key point D_1 lies on the curve: the curve overlay covers its pixel.
+    let Content::Scene(s) = &content else { panic!() };
+    let d1 = s.scene.animator.paths()[0].curve().position(1.0).as_vec3();
+    let (x, y) = h.frame.camera.project(d1, 200, 150).unwrap();
+    assert!(near_differs(&curve, x, y, 1, pixel(&plain, x, y)) > 40);
+}
+
+#[test]
+fn textured_and_vertex_coloured_models_look_right() {
+    let Some(mut h) = headless(256, 256) else { return };
+    let look = Camera::look_at(Vec3::new(1.2, 1.0, 1.6), Vec3::ZERO, 40.0, 1.0);
+    if let Some(path) = samples("BoxTextured/glTF-Binary/BoxTextured.glb") {
+        let mut c = Content::load(&path).unwrap();
+        h.load(&c);
+        let img = h.render(&mut c, 0.0, NONE, Some(look)).unwrap();
+        let (x, y) = look.project(Vec3::ZERO, 256, 256).unwrap();
+        // The Cesium logo texture: the box face around the centre has several distinct colours.
+        let mut colours = std::collections::HashSet::new();
+        for dy in -40..40 {
+            for dx in -40..40 {
+                let p = pixel(&img, x + dx as f32, y + dy as f32);
+                colours.insert([p[0] / 32, p[1] / 32, p[2] / 32]);
+            }
+        }
+        assert!(colours.len() >= 6, "only {} colours: texture missing?", colours.len());
+    }
+    if let Some(path) = samples("BoxVertexColors/glTF-Binary/BoxVertexColors.glb") {
+        let mut c = Content::load(&path).unwrap();
+        h.load(&c);
+        let img = h.render(&mut c, 0.0, NONE, Some(look)).unwrap();
+        let (x, y) = look.project(Vec3::ZERO, 256, 256).unwrap();
+        let p = pixel(&img, x, y);
+        let spread = p[..3].iter().max().unwrap() - p[..3].iter().min().unwrap();
+        assert!(spread > 20, "vertex colours should tint the box: {p:?}");
+    }
+}
+
+#[test]
+fn a_glb_plays_its_own_animation() {
+    let Some(path) = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb") else { return };
+    let Some(mut h) = headless(160, 120) else { return };
+    let mut c = Content::load(&path).unwrap();
+    h.load(&c);
+    let a = h.render(&mut c, 0.0, NONE, None).unwrap();
+    let b = h.render(&mut c, 1.5, NONE, None).unwrap();
+    assert_ne!(a.as_raw(), b.as_raw(), "the animation moves the box");
+}
+
+#[test]
+fn every_mesh_sample_loads_or_fails_clearly() {
+    let Some(dir) = samples("") else { return };
+    let mut loaded = 0;
+    let mut refused = Vec::new();
+    let mut files: Vec<PathBuf> = Vec::new();
+    for model in std::fs::read_dir(&dir).unwrap() {
+        let model = model.unwrap().path();
+        if !model.is_dir() {
+            continue;
+        }
+        for variant in std::fs::read_dir(&model).unwrap() {
+            let v = variant.unwrap().path();
+            if v.is_dir() {
+                for f in std::fs::read_dir(&v).unwrap() {
+                    let f = f.unwrap().path();
+                    if f.extension().is_some_and(|e| e == "gltf" || e == "glb") {
+                        files.push(f);
+                    }
+                }
+            } else if v.extension().is_some_and(|e| e == "gltf" || e == "glb") {
+                files.push(v);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.len() > 40, "{} files", files.len());
+    for f in &files {
+        match std::panic::catch_unwind(|| Content::load(f)) {
+            Ok(Ok(c)) => {
+                assert!(!c.models().is_empty());
+                loaded += 1;
+            }
+            Ok(Err(e)) => {
+                let msg = e.to_string();
+                assert!(msg.contains(&*f.display().to_string()), "{msg}");
+                assert!(msg.contains("extension"), "{}: unexpected failure: {msg}", f.display());
+                refused.push(msg);
+            }
+            Err(_) => panic!("{} panicked", f.display()),
+        }
+    }
+    assert!(loaded >= 40, "{loaded} loaded");
+    // Draco and meshopt files are the ones refused, by name.
+    assert!(refused.iter().all(|m| m.contains("Draco") || m.contains("meshopt")), "{refused:?}");
+    assert!(!refused.is_empty());
+}

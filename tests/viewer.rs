@@ -1,0 +1,219 @@
+//! The window and the headless renderer through the command line: `kinema view` under Xvfb
+//! and `kinema render` to PNG, a folder of frames and a GIF.
+#![cfg(feature = "viewer")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true")
+}
+
+fn kinema() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_kinema"));
+    let xdg = std::env::temp_dir().join(format!("kinema-xdg-{}", std::process::id()));
+    std::fs::create_dir_all(&xdg).unwrap();
+    c.env("XDG_RUNTIME_DIR", xdg);
+    c
+}
+
+fn asset(rel: &str) -> String {
+    format!("{}/assets/{rel}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kinema-viewer-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Whether rendering works here; in CI it must.
+fn gpu_or_skip(stderr: &str) -> bool {
+    if stderr.contains("no graphics adapter") {
+        assert!(!ci(), "no adapter in CI: {stderr}");
+        eprintln!("skipping: {stderr}");
+        return false;
+    }
+    true
+}
+
+struct Xvfb(std::process::Child, String);
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn xvfb() -> Option<Xvfb> {
+    let n = 100 + std::process::id() % 800;
+    let display = format!(":{n}");
+    let child = match Command::new("Xvfb")
+        .args([&display, "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+    {
+        Ok(c) => c,
+        Err(e) => {
+            assert!(!ci(), "Xvfb is needed in CI: {e}");
+            eprintln!("skipping: Xvfb not found ({e}); install the xvfb package");
+            return None;
+        }
+    };
+    let socket = format!("/tmp/.X11-unix/X{n}");
+    let start = Instant::now();
+    while !Path::new(&socket).exists() {
+        assert!(start.elapsed() < Duration::from_secs(20), "Xvfb did not start");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Some(Xvfb(child, display))
+}
+
+#[test]
+fn view_opens_a_window_and_exits_cleanly() {
+    let Some(x) = xvfb() else { return };
+    for file in [asset("scenes/default.ron"), asset("scenes/timing.ron")] {
+        let out = kinema()
+            .args(["view", &file, "--exit-after-frames", "8", "--size", "480x320"])
+            .env("DISPLAY", &x.1)
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        if !gpu_or_skip(&err) {
+            return;
+        }
+        assert!(out.status.success(), "{file}: {err}");
+        assert!(err.contains("8 frames") && err.contains("first frame after"), "{err}");
+    }
+    // `kinema` alone opens the default scene.
+    let out = kinema()
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("DISPLAY", &x.1)
+        .env_remove("WAYLAND_DISPLAY")
+        .args(["view", "--exit-after-frames", "3"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn view_without_a_display_suggests_render() {
+    let out = kinema()
+        .args(["view", &asset("scenes/default.ron"), "--exit-after-frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.starts_with("error: cannot open a window") && err.contains("kinema render"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[test]
+fn render_writes_png_frames_and_gif() {
+    let dir = scratch("render");
+    let png = dir.join("one.png");
+    let out = kinema()
+        .args([
+            "render",
+            &asset("scenes/seed_open.ron"),
+            "-o",
+            png.to_str().unwrap(),
+            "--time",
+            "1",
+            "--size",
+            "160x90",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    if !gpu_or_skip(&err) {
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (160, 90));
+
+    let frames = dir.join("frames/");
+    let out = kinema()
+        .args([
+            "render",
+            &asset("scenes/seed_open.ron"),
+            "-o",
+            frames.to_str().unwrap(),
+            "--from",
+            "0",
+            "--to",
+            "1",
+            "--fps",
+            "4",
+            "--size",
+            "64x48",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut names: Vec<String> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["frame_00000.png", "frame_00001.png", "frame_00002.png", "frame_00003.png", "frame_00004.png"]
+    );
+
+    let gif = dir.join("anim.gif");
+    let out = kinema()
+        .args([
+            "render",
+            &asset("scenes/seed_open.ron"),
+            "-o",
+            gif.to_str().unwrap(),
+            "--from",
+            "0",
+            "--to",
+            "0.5",
+            "--fps",
+            "6",
+            "--size",
+            "64x48",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(&gif).unwrap();
+    assert_eq!(&bytes[..6], b"GIF89a");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn render_errors_exit_2_without_output() {
+    let dir = scratch("render-bad");
+    let scene = asset("scenes/default.ron");
+    let png = dir.join("x.png");
+    let p = png.to_str().unwrap();
+    let d = dir.to_str().unwrap();
+    for (args, want) in [
+        (vec!["render", &scene, "-o", p, "--size", "100"], "--size"),
+        (vec!["render", &scene, "-o", p, "--size", "0x10"], "1..=8192"),
+        (vec!["render", &scene, "-o", &format!("{d}/x.jpg")], ".png"),
+        (vec!["render", &scene, "-o", p, "--from", "0", "--to", "1"], "folder"),
+        (vec!["render", &scene, "-o", d, "--from", "2", "--to", "1"], "from <= to"),
+        (vec!["render", &scene, "-o", p, "--overlays", "curve,sparkles"], "sparkles"),
+        (vec!["render", "/nonexistent.ron", "-o", p], "/nonexistent.ron"),
+    ] {
+        let out = kinema().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("error: ") && err.contains(want), "{args:?}: {err}");
+        assert!(!png.exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
