@@ -40,6 +40,7 @@ fn scene(timing_mix: bool) -> Scene {
                 timing: if timing_mix && k % 2 == 1 { Timing::ConstantSpeed } else { Timing::Keyed },
                 orientation: Orientation::default(),
                 playback: Playback { mode: LoopMode::Once, ..Playback::default() },
+                copies: None,
             }
         })
         .collect();

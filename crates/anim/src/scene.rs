@@ -98,6 +98,71 @@ pub struct ObjectSpec {
     /// Playback; default speed 1, loop forever.
     #[serde(default)]
     pub playback: Playback,
+    /// Many copies of this object (a swarm); default one.
+    #[serde(default)]
+    pub copies: Option<Copies>,
+}
+
+/// Many copies of one object: copy `k` (named `NAME.k`) moves along the object's path shifted
+/// by `spread × r_k` and starts `k × time_step` seconds later. `r_k` is the `k`-th point of
+/// the R3 low-discrepancy sequence mapped to `[-1, 1]³` (`r_k = 2 frac(1/2 + k α) - 1` with
+/// `α = (1/φ₃, 1/φ₃², 1/φ₃³)`, `φ₃ ≈ 1.22074`), so copies fill the box evenly and the same
+/// scene always gives the same swarm.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Copies {
+    /// How many objects, 1..=100000.
+    pub count: u32,
+    /// Seconds of playback offset between consecutive copies.
+    #[serde(default)]
+    pub time_step: f64,
+    /// Half-size of the box the path offsets fill.
+    #[serde(default)]
+    pub spread: DVec3,
+}
+
+impl Copies {
+    /// The path offset of copy `k`.
+    pub fn offset(&self, k: u32) -> DVec3 {
+        const PHI3: f64 = 1.220_744_084_605_759_5;
+        let a = DVec3::new(1.0 / PHI3, 1.0 / (PHI3 * PHI3), 1.0 / (PHI3 * PHI3 * PHI3));
+        let r = (DVec3::splat(0.5) + a * k as f64).fract() * 2.0 - DVec3::ONE;
+        self.spread * r
+    }
+}
+
+/// The objects of a scene with copies expanded: `(path in the scene, object)`.
+fn expand(spec: &SceneSpec, problems: &mut Vec<Problem>) -> Vec<(String, ObjectSpec)> {
+    let mut out = Vec::with_capacity(spec.objects.len());
+    for (i, o) in spec.objects.iter().enumerate() {
+        let at = format!("objects[{i}]");
+        let Some(c) = &o.copies else {
+            out.push((at, o.clone()));
+            continue;
+        };
+        if !(1..=100_000).contains(&c.count) || !c.time_step.is_finite() || !c.spread.is_finite() {
+            problems.push(Problem {
+                at: format!("{at}.copies"),
+                message: format!(
+                    "count must be 1..=100000 and time_step, spread finite (got count {}, time_step {}, spread {:?})",
+                    c.count, c.time_step, c.spread
+                ),
+            });
+            continue;
+        }
+        for k in 0..c.count {
+            let mut copy = o.clone();
+            copy.copies = None;
+            copy.name = format!("{}.{k}", o.name);
+            let shift = c.offset(k);
+            for key in &mut copy.path.keys {
+                key.position += shift;
+            }
+            copy.playback.offset += c.time_step * k as f64;
+            out.push((at.clone(), copy));
+        }
+    }
+    out
 }
 
 fn camera_position() -> DVec3 {
@@ -300,24 +365,27 @@ impl Scene {
     /// files (which must exist).
     pub fn build(spec: &SceneSpec, file: &str, base_dir: &FsPath) -> Result<Scene, AnimError> {
         let mut problems = Vec::new();
+        let expanded = expand(spec, &mut problems);
         let mut names: HashMap<&str, usize> = HashMap::new();
-        for (i, o) in spec.objects.iter().enumerate() {
+        for (i, (at, o)) in expanded.iter().enumerate() {
             if o.name.trim().is_empty() {
-                problems
-                    .push(Problem { at: format!("objects[{i}].name"), message: "must not be empty".into() });
+                problems.push(Problem { at: format!("{at}.name"), message: "must not be empty".into() });
             } else if let Some(first) = names.insert(&o.name, i) {
                 problems.push(Problem {
-                    at: format!("objects[{i}].name"),
-                    message: format!("`{}` is already the name of objects[{first}]", o.name),
+                    at: format!("{at}.name"),
+                    message: format!("`{}` is already the name of {}", o.name, expanded[first].0),
                 });
                 names.insert(&o.name, first);
             }
         }
         let resolve = |n: &str| names.get(n).copied();
         let mut animator = Animator::new();
-        let mut objects = Vec::with_capacity(spec.objects.len());
-        for (i, o) in spec.objects.iter().enumerate() {
-            let at = format!("objects[{i}]");
+        let mut objects = Vec::with_capacity(expanded.len());
+        for (at, o) in &expanded {
+            let at = at.as_str();
+            if problems.len() > 1000 {
+                break; // enough to act on; a swarm of broken copies would repeat itself
+            }
             if let Model::File(rel) = &o.model {
                 let full = base_dir.join(rel);
                 if !full.is_file() {
