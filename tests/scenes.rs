@@ -130,3 +130,58 @@ fn the_readme_scene_example_is_valid() {
         "keyed: at the key at its time"
     );
 }
+
+#[test]
+fn copies_expand_into_named_offset_objects() {
+    let text = r#"(objects: [(
+        name: "p",
+        path: (closed: true, keys: [(time: 0, position: (1, 0, 0)), (time: 1, position: (0, 0, 1)), (time: 2, position: (-1, 0, 0)), (time: 3, position: (1, 0, 0))]),
+        copies: (count: 50, time_step: 0.1, spread: (1, 2, 3)),
+    )])"#;
+    let spec = kinema::anim::parse_scene(text, "c.ron").unwrap();
+    let mut scene = kinema::anim::Scene::build(&spec, "c.ron", std::path::Path::new(".")).unwrap();
+    assert_eq!(scene.objects.len(), 50);
+    assert_eq!(scene.objects[7].name, "p.7");
+    let copies = spec.objects[0].copies.as_ref().unwrap();
+    let mut poses = vec![kinema::anim::Pose::default(); 50];
+    // Copy k at wall time 0.1 k is where copy 0 is at 0, shifted by its offset.
+    scene.poses(0.0, &mut poses);
+    let p0 = poses[0].translation - copies.offset(0);
+    for k in [1u32, 13, 49] {
+        scene.poses(0.1 * k as f64, &mut poses);
+        let pk = poses[k as usize].translation - copies.offset(k);
+        assert!((pk - p0).length() < 1e-9, "copy {k}: {pk} vs {p0}");
+        let o = copies.offset(k);
+        assert!(o.x.abs() <= 1.0 && o.y.abs() <= 2.0 && o.z.abs() <= 3.0);
+    }
+    // Offsets are distinct and fill the box (mean near zero).
+    let mean = (0..50).map(|k| copies.offset(k)).sum::<glam::DVec3>() / 50.0;
+    assert!(mean.abs().max_element() < 0.3, "{mean}");
+    for (text, want) in [("count: 0", "objects[0].copies"), ("count: 200000", "objects[0].copies")] {
+        let bad = format!(
+            r#"(objects: [(name: "p", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]), copies: ({text}))])"#
+        );
+        let spec = kinema::anim::parse_scene(&bad, "c.ron").unwrap();
+        let e =
+            kinema::anim::Scene::build(&spec, "c.ron", std::path::Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains(want), "{e}");
+    }
+}
+
+#[test]
+fn committed_models_are_reproducible() {
+    // The same table as examples/make_models.rs.
+    #[path = "../examples/make_models.rs"]
+    #[allow(dead_code)]
+    mod make_models;
+    for (shape, name, color) in make_models::MODELS {
+        let path = format!("{}/assets/models/{name}", env!("CARGO_MANIFEST_DIR"));
+        let committed = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        assert!(
+            committed == kinema::anim::gltf::shape_glb(shape, color),
+            "{name} differs: run `cargo run --example make_models`"
+        );
+        let g = kinema::anim::gltf::parse_gltf(&committed, name, std::path::Path::new("")).unwrap();
+        assert_eq!(g.document.meshes().count(), 1);
+    }
+}

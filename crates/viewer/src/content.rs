@@ -103,6 +103,10 @@ impl Default for Frame {
     }
 }
 
+/// Overlays are drawn for the first this many objects' paths (a swarm's thousand curves
+/// would hide the swarm).
+pub const MAX_OVERLAY_PATHS: usize = 24;
+
 /// A scene: its objects' models, grouped so that each model is one instanced draw.
 pub struct SceneContent {
     /// The scene file.
@@ -227,6 +231,9 @@ impl SceneContent {
         let mut overlay: [Vec<LineVertex>; 6] = Default::default();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for (i, track) in anim.tracks().iter().enumerate() {
+            if i >= MAX_OVERLAY_PATHS {
+                break;
+            }
             let path = &anim.paths()[track.path()];
             let curve = path.curve();
             let n = curve.segment_count();

@@ -755,6 +755,34 @@ fn measure(scene: &Scene, i: usize, tchannel: &Channel, rchannel: Option<&Channe
     (max_d, max_a)
 }
 
+/// A static `.glb` of a built-in shape (one node, one mesh, one material of linear colour
+/// `color`): how kinema's own `assets/models` are made.
+pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
+    let mut bin = Bin { data: Vec::new(), views: Vec::new(), accessors: Vec::new() };
+    let mut assets = Assets {
+        meshes: Vec::new(),
+        materials: Vec::new(),
+        textures: Vec::new(),
+        images: Vec::new(),
+        samplers: Vec::new(),
+        builtin: HashMap::new(),
+        models: HashMap::new(),
+    };
+    let mesh = builtin_mesh(&mut bin, &mut assets, shape, color);
+    let root = json!({
+        "asset": { "version": "2.0", "generator": "kinema shape_glb" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "name": shape.name(), "mesh": mesh }],
+        "meshes": assets.meshes,
+        "materials": assets.materials,
+        "accessors": bin.accessors,
+        "bufferViews": bin.views,
+    });
+    let report = ExportReport { tolerance: 0.0, angle_deg: 0.0, duration: 0.0, nodes: Vec::new() };
+    Exported { root, bin: bin.data, report }.glb()
+}
+
 /// Builds the animated glTF document of `scene`.
 pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, GltfError> {
     let file = "<export>";

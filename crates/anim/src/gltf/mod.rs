@@ -13,5 +13,5 @@ pub mod export;
 pub mod load;
 
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
-pub use export::{ExportOptions, ExportReport, Exported, export_scene};
+pub use export::{ExportOptions, ExportReport, Exported, export_scene, shape_glb};
 pub use load::{GltfFile, parse_gltf, read_gltf};
