@@ -414,7 +414,7 @@ impl Scene {
                         playback: o.playback,
                         scale: DVec3::splat(o.scale),
                     };
-                    if let Err(e) = animator.add_track(p, &spec, &at, &resolve) {
+                    if let Err(e) = animator.add_track(p, &spec, at, &resolve) {
                         problems.extend(e);
                     }
                 }
