@@ -386,6 +386,14 @@ fn bad_files_name_the_place() {
             &["extensionsRequired[0]", "KHR_draco_mesh_compression", "Draco"],
         ),
         (
+            // Found by fuzzing: gltf-json's validation used to index this accessor and panic.
+            "position accessor out of range",
+            animated(&two, &six, |d| {
+                d["meshes"] = serde_json::json!([{ "primitives": [{ "attributes": { "POSITION": 9 } }] }])
+            }),
+            &["meshes[0].primitives[0].attributes.POSITION", "accessor 9 does not exist"],
+        ),
+        (
             "zero count",
             animated(&two, &six, |d| d["accessors"][1]["count"] = serde_json::json!(0)),
             &["accessors[1]"],

@@ -174,6 +174,10 @@ fn parse_csv(text: &str, file: &str) -> Result<PointSet, PointsError> {
             fields.pop(); // a trailing comma
         }
         let at = |byte: usize| Location { line: line_no, col: col_of(line, byte) };
+        if fields.is_empty() {
+            // Only separators (`;`, tabs): not a header, not a point.
+            return Err(syntax(file, at(0), "a row of separators with no values"));
+        }
         let numbers: Vec<Option<f64>> = fields.iter().map(|(_, f)| parse_number(f)).collect();
         if !seen_row && numbers.iter().all(Option::is_none) {
             seen_row = true; // a header row
@@ -374,6 +378,9 @@ mod tests {
         assert_eq!(e("0,nan\n"), "p.csv:1:3: expected a number, found `nan`");
         assert_eq!(e("0,1e999\n"), "p.csv:1:3: `1e999` is too large for a 64-bit float");
         assert_eq!(e("x,y\n"), "p.csv: no points found");
+        // Found by the fuzzer (a row of only separators used to index an empty row).
+        assert_eq!(e("0 0\n;\n"), "p.csv:2:1: a row of separators with no values");
+        assert_eq!(e("0 0\n\t; \n"), "p.csv:2:1: a row of separators with no values");
         assert_eq!(e(""), "p.csv: no points found");
         assert_eq!(e("hé,ü\n0,ü\n"), "p.csv:2:3: expected a number, found `ü`");
         assert_eq!(

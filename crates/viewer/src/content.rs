@@ -390,15 +390,28 @@ impl Content {
             Content::Scene(s) => {
                 let n = s.scene.objects.len();
                 frame.affines.resize(n, Affine3A::IDENTITY);
-                s.scene.animator.evaluate(t, &mut frame.affines);
+                // Large scenes animate on all cores (rayon); small ones are cheaper on one.
+                if n >= 4096 {
+                    s.scene.animator.evaluate_par(t, &mut frame.affines);
+                } else {
+                    s.scene.animator.evaluate(t, &mut frame.affines);
+                }
                 for (m, group) in s.groups.iter().enumerate() {
                     let model = &s.models[m];
                     for &node in &model.order {
                         for &prim in &model.nodes[node].primitives {
                             let start = frame.instances.len() as u32;
                             let local = s.rest_world[m][node];
-                            for &o in group {
-                                frame.instances.push(InstanceRaw::new(Mat4::from(frame.affines[o]) * local));
+                            if local == Mat4::IDENTITY {
+                                frame.instances.extend(
+                                    group.iter().map(|&o| InstanceRaw::new(Mat4::from(frame.affines[o]))),
+                                );
+                            } else {
+                                frame.instances.extend(
+                                    group
+                                        .iter()
+                                        .map(|&o| InstanceRaw::new(Mat4::from(frame.affines[o]) * local)),
+                                );
                             }
                             frame.batches.push(Batch {
                                 model: m,

@@ -63,6 +63,19 @@ impl Headless {
         self.renderer.set_models(&self.ctx, &content.models());
     }
 
+    /// The CPU side of one frame, as a window frame does it: animation and instance data
+    /// ([`Content::build_frame`]), buffer uploads and the encoded render pass, returned
+    /// unsubmitted (what the benchmarks time).
+    pub fn encode_frame(&mut self, content: &mut Content, t: f64, overlays: Overlays) -> wgpu::CommandBuffer {
+        content.build_frame(t, overlays, &mut self.frame);
+        let cam = self.frame.camera;
+        self.renderer.prepare(&self.ctx, &self.frame, &cam);
+        let mut encoder =
+            self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        self.renderer.draw(&mut encoder, &self.view, &self.frame);
+        encoder.finish()
+    }
+
     /// Renders `content` at time `t` with the scene camera (or `camera`) into an image.
     pub fn render(
         &mut self,

@@ -5,7 +5,7 @@
 //! contiguous [`Batch`] of that buffer.
 
 use bytemuck::{Pod, Zeroable};
-use glam::{Mat3, Mat4};
+use glam::Mat4;
 
 /// What the vertex shader reads per instance (112 bytes).
 #[repr(C)]
@@ -19,18 +19,19 @@ pub struct InstanceRaw {
 
 impl InstanceRaw {
     /// The instance of a world matrix.
+    ///
+    /// The normal matrix is the cofactor matrix of the upper 3×3, `[c1×c2, c2×c0, c0×c1]`,
+    /// which is `det · (M⁻¹)ᵀ`: the shader normalizes, so only the sign of the determinant
+    /// matters (mirroring transforms flip it back). Three cross products instead of an inverse.
     #[inline]
     pub fn new(model: Mat4) -> InstanceRaw {
-        let m3 = Mat3::from_mat4(model);
-        let det = m3.determinant();
-        let n = if det.abs() > 1e-20 { m3.inverse().transpose() } else { m3 };
+        let (c0, c1, c2) = (model.x_axis.truncate(), model.y_axis.truncate(), model.z_axis.truncate());
+        let (n0, n1, n2) = (c1.cross(c2), c2.cross(c0), c0.cross(c1));
+        let sign = if c0.dot(n0) < 0.0 { -1.0 } else { 1.0 };
+        let (n0, n1, n2) = (n0 * sign, n1 * sign, n2 * sign);
         InstanceRaw {
             model: model.to_cols_array_2d(),
-            normal: [
-                n.x_axis.extend(0.0).to_array(),
-                n.y_axis.extend(0.0).to_array(),
-                n.z_axis.extend(0.0).to_array(),
-            ],
+            normal: [n0.extend(0.0).to_array(), n1.extend(0.0).to_array(), n2.extend(0.0).to_array()],
         }
     }
 }
@@ -51,7 +52,7 @@ pub struct Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{Quat, Vec3};
+    use glam::{Mat3, Quat, Vec3};
 
     #[test]
     fn normal_matrix_keeps_normals_perpendicular() {
@@ -71,6 +72,12 @@ mod tests {
         let t2 = Mat3::from_mat4(m) * t;
         let n2 = n * nrm;
         assert!(t2.dot(n2).abs() < 1e-5);
+        // Same direction as the inverse transpose.
+        let want = Mat3::from_mat4(m).inverse().transpose() * nrm;
+        assert!(n2.normalize().dot(want.normalize()) > 1.0 - 1e-5);
+        // A mirror keeps outward normals outward.
+        let mirror = InstanceRaw::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
+        assert_eq!(mirror.normal[0][0], -1.0);
         assert_eq!(std::mem::size_of::<InstanceRaw>(), 112);
     }
 }

@@ -88,6 +88,29 @@ fn parse_error(file: &str, e: ::gltf::Error) -> GltfError {
 
 fn validate_json(root: &json::Root, file: &str) -> Result<(), GltfError> {
     use json::validation::Validate;
+    // gltf-json 1.4 indexes a primitive's POSITION accessor before checking the index
+    // (a panic, found by fuzzing): check every attribute index first.
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= root.accessors.len() {
+                    let name = match semantic {
+                        json::validation::Checked::Valid(s) => s.to_string(),
+                        json::validation::Checked::Invalid => "?".into(),
+                    };
+                    return Err(GltfError::invalid(
+                        file,
+                        format!("meshes[{m}].primitives[{p}].attributes.{name}"),
+                        format!(
+                            "accessor {} does not exist ({} accessors)",
+                            index.value(),
+                            root.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
     let mut first: Option<(String, String)> = None;
     let mut count = 0usize;
     root.validate(root, json::Path::new, &mut |path, error| {

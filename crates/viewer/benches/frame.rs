@@ -1,0 +1,93 @@
+//! Per-frame costs of the viewer: the CPU work for 10^4 animated instances (animation,
+//! instance data, upload, encoding), and a whole headless frame at 1280x720 of the default
+//! scene on whatever adapter is present (lavapipe here).
+//!
+//! `cargo bench -p kinema-viewer`
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use kinema_anim::{Scene, parse_scene};
+use kinema_viewer::content::SceneContent;
+use kinema_viewer::{Content, Frame, Headless, Overlays};
+
+const NONE: Overlays =
+    Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: true };
+
+fn swarm(count: u32) -> Content {
+    let text = format!(
+        r#"(objects: [(
+            name: "p", model: Builtin(PaperPlane), scale: 0.5,
+            path: (closed: true, keys: [
+                (time: 0, position: (12, 3, 0)), (time: 2, position: (6, 5, 9)), (time: 4, position: (-6, 3, 9)),
+                (time: 6, position: (-12, 1, 0)), (time: 8, position: (-6, 3, -9)), (time: 10, position: (6, 1, -9)),
+                (time: 12, position: (12, 3, 0))]),
+            timing: ConstantSpeed, orientation: Follow(bank: (max_deg: 35)),
+            copies: (count: {count}, time_step: 0.0012, spread: (2.5, 1.5, 2.5)),
+        )])"#
+    );
+    let spec = parse_scene(&text, "swarm").unwrap();
+    let scene = Scene::build(&spec, "swarm", Path::new(".")).unwrap();
+    Content::Scene(Box::new(SceneContent::new(scene, Path::new("swarm")).unwrap()))
+}
+
+fn frames(c: &mut Criterion) {
+    let mut g = c.benchmark_group("viewer");
+    g.sample_size(20).measurement_time(Duration::from_secs(5));
+    let mut content = swarm(10_000);
+    let mut frame = Frame::default();
+    let mut t = 0.0;
+    g.bench_function("build_frame 10^4 instances (animation + instance data)", |b| {
+        b.iter(|| {
+            t += 1.0 / 60.0;
+            content.build_frame(t, NONE, &mut frame);
+            black_box(frame.instances.len())
+        })
+    });
+    match Headless::new(1280, 720) {
+        Ok(mut h) => {
+            h.load(&content);
+            // Timed: animation, instance data, uploads and encoding. Not timed: submitting and
+            // waiting for lavapipe to draw (it runs on the same two cores).
+            g.bench_function("CPU frame 10^4 instances (animation, upload, encoding)", |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        t += 1.0 / 60.0;
+                        let start = std::time::Instant::now();
+                        let commands = h.encode_frame(&mut content, t, NONE);
+                        total += start.elapsed();
+                        h.ctx.queue.submit([commands]);
+                        let _ =
+                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+                    }
+                    total
+                })
+            });
+            let mut default =
+                Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron"))
+                    .unwrap();
+            h.load(&default);
+            g.bench_function("headless 1280x720 default scene (render + readback)", |b| {
+                b.iter(|| {
+                    t += 1.0 / 60.0;
+                    black_box(h.render(&mut default, t, Overlays::default(), None).unwrap().len())
+                })
+            });
+            h.load(&content);
+            g.bench_function("headless 1280x720 10^4 instances (render + readback)", |b| {
+                b.iter(|| {
+                    t += 1.0 / 60.0;
+                    black_box(h.render(&mut content, t, NONE, None).unwrap().len())
+                })
+            });
+        }
+        Err(e) => eprintln!("skipping GPU benchmarks: {e}"),
+    }
+    g.finish();
+}
+
+criterion_group!(benches, frames);
+criterion_main!(benches);

@@ -1,0 +1,23 @@
+//! glTF files (JSON or GLB): load, read every animation, sample it. Must never panic or
+//! allocate far beyond the input's size; sampled values must be finite.
+#![no_main]
+
+use kinema_anim::gltf::{AnimationSet, NodePose, parse_gltf};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Ok(file) = parse_gltf(data, "fuzz.glb", std::path::Path::new("/nonexistent")) else { return };
+    let Ok(set) = AnimationSet::from_gltf(&file) else { return };
+    let mut poses = vec![NodePose::default(); set.rest.len()];
+    let all: Vec<usize> = (0..set.clips.len()).collect();
+    for t in [-1.0, 0.0, 0.5, 1.0, 3.3, 1e9] {
+        set.sample_into(&all, t, &mut poses);
+        for p in &poses {
+            assert!(p.translation.is_finite() && p.scale.is_finite());
+            assert!(p.weights.iter().all(|w| w.is_finite()));
+        }
+    }
+    for acc in file.document.accessors() {
+        let _ = file.read_floats(&acc);
+    }
+});
