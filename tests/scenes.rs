@@ -185,3 +185,51 @@ fn committed_models_are_reproducible() {
         assert_eq!(g.document.meshes().count(), 1);
     }
 }
+
+#[test]
+fn numerical_edge_cases_stay_finite_and_continuous() {
+    let cases = [
+        // Far from the origin, keys 1e-3 apart.
+        r#"(objects: [(name: "far", timing: ConstantSpeed, path: (keys: [(time: 0, position: (1e7, 1e7, -1e7)), (time: 1, position: (10000000.001, 1e7, -1e7)), (time: 2, position: (10000000.001, 10000000.001, -1e7))]))])"#,
+        // Keys 1e-9 apart.
+        r#"(objects: [(name: "tiny", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1e-9, 0, 0)), (time: 2, position: (1e-9, 1e-9, 0))]))])"#,
+        // Repeated consecutive points (a stop) and collinear points.
+        r#"(objects: [(name: "stop", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (1, 0, 0)), (time: 3, position: (2, 0, 0)), (time: 4, position: (3, 0, 0))]))])"#,
+        // Straight up: the tangent is parallel to the up vector.
+        r#"(objects: [(name: "up", orientation: Follow(up: (0, 1, 0), bank: (max_deg: 30)), path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (0, 1, 0)), (time: 2, position: (0, 2, 0))]))])"#,
+        // A closed curve whose points all coincide; zero-length path with constant speed.
+        r#"(objects: [(name: "point", timing: ConstantSpeed, path: (closed: true, keys: [(time: 0, position: (2, 2, 2)), (time: 1, position: (2, 2, 2)), (time: 2, position: (2, 2, 2)), (time: 3, position: (2, 2, 2))]))])"#,
+        // Negative speed, ping-pong, far in time.
+        r#"(objects: [(name: "back", playback: (speed: -2.5, mode: PingPong), path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 2, 0)), (time: 2, position: (3, 1, 1))]))])"#,
+    ];
+    for text in cases {
+        let spec = kinema::anim::parse_scene(text, "edge.ron").unwrap();
+        let mut scene = kinema::anim::Scene::build(&spec, "edge.ron", std::path::Path::new(".")).unwrap();
+        let mut poses = vec![kinema::anim::Pose::default(); 1];
+        let mut prev: Option<kinema::anim::Pose> = None;
+        // Within the first lap (a loop restarting or a ping-pong turning is a jump by design).
+        let track = &scene.animator.tracks()[0];
+        let path = &scene.animator.paths()[track.path()];
+        let lap = (path.end() - path.start()) / track.playback().speed.abs();
+        for k in 0..2000 {
+            let t = k as f64 * 0.002;
+            if t >= lap {
+                break;
+            }
+            scene.poses(t, &mut poses);
+            let p = poses[0];
+            assert!(p.translation.is_finite() && p.rotation.is_finite(), "{text}: t = {t}: {p:?}");
+            assert!((p.rotation.length() - 1.0).abs() < 1e-9, "{text}: t = {t}");
+            if let Some(q) = prev {
+                // No flips: consecutive rotations 2 ms apart differ by less than 10°.
+                let angle = 2.0 * q.rotation.dot(p.rotation).abs().min(1.0).acos();
+                assert!(angle < 10f64.to_radians(), "{text}: t = {t}: jump of {}°", angle.to_degrees());
+            }
+            prev = Some(p);
+        }
+        for t in [1e9, -1e9, 1e7 + 0.25] {
+            scene.poses(t, &mut poses);
+            assert!(poses[0].translation.is_finite() && (poses[0].rotation.length() - 1.0).abs() < 1e-9);
+        }
+    }
+}

@@ -83,6 +83,17 @@ impl Track {
     }
 }
 
+/// The part of a pose every output form shares.
+struct Placed<'a> {
+    track: &'a Track,
+    path: &'a Path,
+    clip: f64,
+    u: f64,
+    du: f64,
+    vel: Option<DVec3>,
+    pos: DVec3,
+}
+
 /// Paths and the tracks that move along them.
 #[derive(Clone, Debug, Default)]
 pub struct Animator {
@@ -164,23 +175,29 @@ impl Animator {
         Ok(index)
     }
 
-    /// Clip time, `u` and `du/dt` of track `i` at wall time `wall`.
+    /// Clip time, `u`, `du/dt` and (where the timing has it) `S'(u)` of track `i` at wall
+    /// time `wall`.
     #[inline]
-    fn param(track: &Track, path: &Path, wall: f64, cursor: &mut TimeCursor) -> (f64, f64, f64) {
+    fn param(
+        track: &Track,
+        path: &Path,
+        wall: f64,
+        cursor: &mut TimeCursor,
+    ) -> (f64, f64, f64, Option<DVec3>) {
         let clip = track.playback.clip_time(wall, path.start(), path.end());
-        let (u, du) = track.timing.eval(path, clip, cursor);
+        let (u, du, vel) = track.timing.eval_with_velocity(path, clip, cursor);
         // Playing backwards reverses the velocity, which matters for banking only by sign².
-        (clip, u, du * track.playback.speed.abs())
+        (clip, u, du * track.playback.speed.abs(), vel)
     }
 
     /// Track `i`'s track, path, clip time, `u`, `du/dt` and position at wall time `wall`:
     /// the part of a pose every output form shares.
     #[inline]
-    fn place(&self, i: usize, wall: f64, cursor: &mut TimeCursor) -> (&Track, &Path, f64, f64, f64, DVec3) {
+    fn place(&self, i: usize, wall: f64, cursor: &mut TimeCursor) -> Placed<'_> {
         let track = &self.tracks[i];
         let path = &self.paths[track.path];
-        let (clip, u, du) = Self::param(track, path, wall, cursor);
-        (track, path, clip, u, du, path.curve().position(u))
+        let (clip, u, du, vel) = Self::param(track, path, wall, cursor);
+        Placed { track, path, clip, u, du, vel, pos: path.curve().position(u) }
     }
 
     #[inline]
@@ -191,9 +208,9 @@ impl Animator {
         cursor: &mut TimeCursor,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Pose {
-        let (track, path, clip, u, du, translation) = self.place(i, wall, cursor);
-        let rotation = track.orientation.eval(path, clip, u, du, translation, positions);
-        Pose { translation, rotation, scale: track.scale }
+        let Placed { track, path, clip, u, du, vel, pos } = self.place(i, wall, cursor);
+        let rotation = track.orientation.eval(path, clip, u, du, pos, vel, positions);
+        Pose { translation: pos, rotation, scale: track.scale }
     }
 
     /// Track `i` as an affine matrix, built from the rotation matrix directly (no
@@ -206,8 +223,8 @@ impl Animator {
         cursor: &mut TimeCursor,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Affine3A {
-        let (track, path, clip, u, du, translation) = self.place(i, wall, cursor);
-        let m = track.orientation.matrix(path, clip, u, du, translation, positions);
+        let Placed { track, path, clip, u, du, vel, pos: translation } = self.place(i, wall, cursor);
+        let m = track.orientation.matrix(path, clip, u, du, translation, vel, positions);
         let s = track.scale;
         let m = glam::Mat3::from_cols(
             (m.x_axis * s.x).as_vec3(),
@@ -222,7 +239,7 @@ impl Animator {
         let track = &self.tracks[i];
         let path = &self.paths[track.path];
         let mut cursor = self.cursors[i];
-        let (_, u, _) = Self::param(track, path, wall, &mut cursor);
+        let (_, u, _, _) = Self::param(track, path, wall, &mut cursor);
         path.curve().position(u)
     }
 
@@ -241,7 +258,8 @@ impl Animator {
         let (u, du) = track.timing.eval(path, clip, &mut TimeCursor::default());
         let pos = path.curve().position(u);
         let vel = path.curve().velocity(u) * (du * slope);
-        let rot = track.orientation.eval(path, clip, u, du * track.playback.speed.abs(), pos, positions);
+        let rot =
+            track.orientation.eval(path, clip, u, du * track.playback.speed.abs(), pos, None, positions);
         (pos, vel, rot)
     }
 

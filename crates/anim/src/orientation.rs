@@ -259,6 +259,7 @@ fn squad_controls(q: &[DQuat]) -> Vec<DQuat> {
 impl OrientMap {
     /// The rotation at clip time `t`, parameter `u` (with `du/dt`), position `pos`;
     /// `positions` holds the other objects' current positions (for `LookAt` an object).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn eval(
         &self,
         path: &Path,
@@ -266,18 +267,20 @@ impl OrientMap {
         u: f64,
         du_dt: f64,
         pos: DVec3,
+        vel: Option<DVec3>,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> DQuat {
         match self {
             OrientMap::Fixed(q) => *q,
             OrientMap::Keyed { .. } => self.keyed(t),
-            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, positions)).normalize(),
+            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, vel, positions)).normalize(),
         }
     }
 
     /// The rotation as a matrix: what the batch evaluation writes, with no quaternion round
     /// trip for the frame-based modes.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn matrix(
         &self,
         path: &Path,
@@ -285,6 +288,7 @@ impl OrientMap {
         u: f64,
         du_dt: f64,
         pos: DVec3,
+        vel: Option<DVec3>,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> DMat3 {
         match self {
@@ -294,15 +298,24 @@ impl OrientMap {
                 let curve = path.curve();
                 let (tan, mut nrm) = match frame {
                     FrameKind::RotationMinimizing => {
-                        let tan = curve.tangent(u);
+                        // The timing's S'(u) when it has one (no second evaluation); the
+                        // curve's own tangent, with its limits at stops, otherwise.
+                        let floor = curve.noise_floor();
+                        let tan = match vel {
+                            Some(v) if v.length_squared() > floor * floor => v.normalize(),
+                            _ => curve.tangent(u),
+                        };
                         let (i, lt) = curve.locate(u);
-                        (tan, path.frames().normal_at(i as f64 + lt, pos, tan))
+                        (tan, path.frames().normal_interpolated(i as f64 + lt, tan))
                     }
                     FrameKind::Frenet => {
                         let f = curve.frenet_frame(u, *up);
                         (f.tangent, f.normal)
                     }
                 };
+                // Through a reversal the object backs up: the facing direction stays
+                // continuous (the curve's tangent flips there).
+                let tan = tan * path.travel_sign(u);
                 if let Some((max, strength)) = bank {
                     let side = tan.cross(nrm);
                     // Lateral acceleration (S'' · side)(du/dt)², averaged over ±0.1 in u.
@@ -369,7 +382,7 @@ mod tests {
         let m = Orientation::default().build("o", &|_| None).unwrap();
         for k in 0..=30 {
             let u = k as f64 * 0.1;
-            let q = m.eval(&p, 0.0, u, 1.0, p.curve().position(u), &|_| DVec3::ZERO);
+            let q = m.eval(&p, 0.0, u, 1.0, p.curve().position(u), None, &|_| DVec3::ZERO);
             assert!((q.length() - 1.0).abs() < 1e-12);
             let f = p.frames().frame(p.curve(), u);
             assert!((q * DVec3::Z - f.tangent).length() < 1e-9);
@@ -384,7 +397,7 @@ mod tests {
         let k = [(0.0, DVec3::ZERO), (1.0, DVec3::Y), (2.0, DVec3::Y * 2.0)];
         let p = Path::new(&k, false, DVec3::Y).unwrap();
         let m = Orientation::default().build("o", &|_| None).unwrap();
-        let q = m.eval(&p, 0.0, 1.0, 1.0, DVec3::Y, &|_| DVec3::ZERO);
+        let q = m.eval(&p, 0.0, 1.0, 1.0, DVec3::Y, None, &|_| DVec3::ZERO);
         assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
         let look = Orientation::LookAt {
             target: Target::Point(DVec3::Y * 5.0),
@@ -393,10 +406,10 @@ mod tests {
             model_up: DVec3::Y,
         };
         let m = look.build("o", &|_| None).unwrap();
-        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::ZERO, &|_| DVec3::ZERO);
+        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::ZERO, None, &|_| DVec3::ZERO);
         assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
         // Looking at itself: falls back to the tangent.
-        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::Y * 5.0, &|_| DVec3::ZERO);
+        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::Y * 5.0, None, &|_| DVec3::ZERO);
         assert!(q.is_finite());
     }
 
@@ -407,7 +420,7 @@ mod tests {
         let p = keys_path();
         for smooth in [false, true] {
             let m = Orientation::Keyed { keys: keys.clone(), smooth }.build("o", &|_| None).unwrap();
-            let at = |t: f64| m.eval(&p, t, 0.0, 0.0, DVec3::ZERO, &|_| DVec3::ZERO);
+            let at = |t: f64| m.eval(&p, t, 0.0, 0.0, DVec3::ZERO, None, &|_| DVec3::ZERO);
             // -q1 is the same rotation: the hemisphere is fixed so the arc is the short one.
             assert!(at(0.5).angle_between(DQuat::from_rotation_y(0.5)) < 0.02, "smooth = {smooth}");
             assert!(at(1.0).angle_between(q1) < 1e-9);

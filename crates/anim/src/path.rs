@@ -23,6 +23,43 @@ pub struct Path {
     table: ArcLengthTable,
     frames: RotationMinimizingFrames,
     keyed: MonotoneCubic,
+    /// Parameters where the direction of travel reverses (`S'` passes through zero and
+    /// points back: the curve doubles back, e.g. at repeated keys), sorted.
+    reversals: Vec<f64>,
+}
+
+/// Where the curve's velocity reverses: between samples whose velocities point opposite
+/// ways, the zero of `S'(u) · S'(a)` found by bisection.
+fn find_reversals(curve: &UniformBSpline<DVec3>) -> Vec<f64> {
+    const PER_SEGMENT: usize = 32;
+    let n = curve.segment_count();
+    let mut out = Vec::new();
+    let steps = n * PER_SEGMENT;
+    // Velocities at the rounding noise of a degenerate curve point nowhere in particular.
+    let floor = curve.noise_floor();
+    let moving = |v: DVec3| v.length() > floor;
+    let mut prev = curve.velocity(0.0);
+    for k in 1..=steps {
+        let b = n as f64 * k as f64 / steps as f64;
+        let v = curve.velocity(b);
+        if moving(v) && moving(prev) && prev.dot(v) < 0.0 {
+            let (mut lo, mut hi) = (n as f64 * (k - 1) as f64 / steps as f64, b);
+            let reference = prev;
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if curve.velocity(mid).dot(reference) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            out.push(0.5 * (lo + hi));
+        }
+        if moving(v) {
+            prev = v;
+        }
+    }
+    out
 }
 
 fn problem(at: impl Into<String>, message: impl Into<String>) -> Problem {
@@ -83,7 +120,25 @@ impl Path {
         let frames = RotationMinimizingFrames::new(&curve, up, FRAMES_PER_SEGMENT);
         let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
         let keyed = MonotoneCubic::new(times.clone(), (0..keys.len()).map(|i| i as f64).collect(), closed);
-        Ok(Path { times, closed, curve, table, frames, keyed })
+        let reversals = find_reversals(&curve);
+        Ok(Path { times, closed, curve, table, frames, keyed, reversals })
+    }
+
+    /// `+1`, or `-1` after an odd number of reversals of the direction of travel below `u`
+    /// (where the curve doubles back): multiplying the tangent by it gives the direction the
+    /// object faces, continuous through the reversal (it backs up instead of turning round).
+    #[inline]
+    pub fn travel_sign(&self, u: f64) -> f64 {
+        if self.reversals.is_empty() {
+            return 1.0;
+        }
+        let count = self.reversals.partition_point(|&r| r < u);
+        if count % 2 == 0 { 1.0 } else { -1.0 }
+    }
+
+    /// Parameters where the direction of travel reverses.
+    pub fn reversals(&self) -> &[f64] {
+        &self.reversals
     }
 
     /// The key times.

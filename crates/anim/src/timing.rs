@@ -228,23 +228,40 @@ impl TimeMap {
     /// `(u, du/dt)` at clip time `t` on `path`.
     #[inline]
     pub(crate) fn eval(&self, path: &Path, t: f64, cursor: &mut TimeCursor) -> (f64, f64) {
+        let (u, du, _) = self.eval_with_velocity(path, t, cursor);
+        (u, du)
+    }
+
+    /// `(u, du/dt, S'(u))` at clip time `t`; the curve velocity `S'(u)` comes along where
+    /// the timing computes it anyway (the arc-length modes), so orientation can reuse it.
+    #[inline]
+    pub(crate) fn eval_with_velocity(
+        &self,
+        path: &Path,
+        t: f64,
+        cursor: &mut TimeCursor,
+    ) -> (f64, f64, Option<glam::DVec3>) {
         let (t0, t1) = (path.start(), path.end());
         let t = if t.is_nan() { t0 } else { t.clamp(t0, t1) };
         match self {
-            TimeMap::Keyed => path.keyed().eval(t, &mut cursor.key),
+            TimeMap::Keyed => {
+                let (u, du) = path.keyed().eval(t, &mut cursor.key);
+                (u, du, None)
+            }
             TimeMap::KeyedLinear => {
                 let times = path.times();
                 let k = path.keyed().interval(t, &mut cursor.key);
                 let h = times[k + 1] - times[k];
-                (k as f64 + (t - times[k]) / h, 1.0 / h)
+                (k as f64 + (t - times[k]) / h, 1.0 / h, None)
             }
             TimeMap::Length(p) => {
                 let table = path.arc_length();
                 let (x, dx, is_length) = p.eval(t, t0, t1 - t0, &mut cursor.key);
                 let (s, ds) = if is_length { (x, dx) } else { (x * table.length(), dx * table.length()) };
                 let u = table.param_at_length_cached(s, &mut cursor.length);
-                let speed = path.curve().velocity(u).length();
-                (u, if speed > 1e-300 { ds / speed } else { 0.0 })
+                let v = path.curve().velocity(u);
+                let speed = v.length();
+                (u, if speed > 1e-300 { ds / speed } else { 0.0 }, Some(v))
             }
         }
     }

@@ -41,18 +41,24 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
         })
         .collect();
     let mut poses = vec![Pose::default(); scene.objects.len()];
+    let (mut ahead, mut behind) = (poses.clone(), poses.clone());
     let mut nodes_pose = vec![NodePose::default(); set.rest.len()];
     let (mut exact_err, mut all_err) = (0.0f64, 0.0f64);
     for k in 0..n {
         // Irrational steps keep clear of key times and of the f32-wide jump gaps.
         let t = report.duration * ((k as f64 + 0.5) / n as f64 + 1e-4 * (k as f64 * 0.618).fract()).min(1.0);
+        // Speeds, for the f32 rounding of key times (an error of speed × ulp(t)).
+        let h = 1e-4;
+        scene.poses(t + h, &mut ahead);
+        scene.poses(t - h, &mut behind);
         scene.poses(t, &mut poses);
         set.sample_into(&[0], t, &mut nodes_pose);
         for (i, (p, &node)) in poses.iter().zip(&nodes).enumerate() {
             let got = &nodes_pose[node];
             let d = (got.translation.as_dvec3() - p.translation).length();
             let exact = report.nodes[i].exact;
-            let slack = 4e-7 * (1.0 + p.translation.length());
+            let speed = ((ahead[i].translation - behind[i].translation).length() / (2.0 * h)).min(1e6);
+            let slack = 4e-7 * (1.0 + p.translation.length()) + 2.4e-7 * (1.0 + t) * speed;
             let limit = if exact { slack } else { report.tolerance + slack };
             assert!(d <= limit, "{} t = {t}: distance {d} > {limit}", scene.objects[i].name);
             let a = 2.0 * got.rotation.as_dquat().dot(p.rotation).abs().min(1.0).acos();
@@ -394,6 +400,14 @@ fn bad_files_name_the_place() {
             &["meshes[0].primitives[0].attributes.POSITION", "accessor 9 does not exist"],
         ),
         (
+            // Found by fuzzing: the gltf crate unwrapped an unknown target path.
+            "unknown target path",
+            animated(&two, &six, |d| {
+                d["animations"][0]["channels"][0]["target"]["path"] = serde_json::json!("colour")
+            }),
+            &["animations[0].channels[0].target.path", "not one of"],
+        ),
+        (
             "zero count",
             animated(&two, &six, |d| d["accessors"][1]["count"] = serde_json::json!(0)),
             &["accessors[1]"],
@@ -483,4 +497,70 @@ fn model_files_are_copied_into_the_export() {
     // Base colour texture reference survives.
     let textured = doc.materials().any(|m| m.pbr_metallic_roughness().base_color_texture().is_some());
     assert!(textured);
+}
+
+mod properties {
+    use super::*;
+    use kinema_anim::{
+        CameraSpec, KeySpec, LightSpec, Model, ObjectSpec, Orientation, PathSpec, Playback, SceneSpec, Shape,
+        Timing,
+    };
+    use proptest::prelude::*;
+
+    fn scene_strategy() -> impl Strategy<Value = SceneSpec> {
+        let key = (0.2f64..2.0, -10.0f64..10.0, -3.0f64..3.0, -10.0f64..10.0);
+        let object =
+            (prop::collection::vec(key, 3..8), any::<bool>(), 0usize..4, any::<bool>(), -1.5f64..1.5);
+        prop::collection::vec(object, 1..4).prop_map(|objects| SceneSpec {
+            camera: CameraSpec::default(),
+            light: LightSpec::default(),
+            objects: objects
+                .into_iter()
+                .enumerate()
+                .map(|(i, (keys, closed, timing, fixed, offset))| {
+                    let mut t = 0.0;
+                    let mut keys: Vec<KeySpec> = keys
+                        .into_iter()
+                        .map(|(dt, x, y, z)| {
+                            t += dt;
+                            KeySpec { time: t, position: DVec3::new(x, y, z) }
+                        })
+                        .collect();
+                    if closed {
+                        let first = keys[0].position;
+                        keys.push(KeySpec { time: t + 1.0, position: first });
+                    }
+                    ObjectSpec {
+                        name: format!("o{i}"),
+                        model: Model::Builtin(Shape::Arrow),
+                        scale: 1.0,
+                        color: None,
+                        path: PathSpec { keys, closed },
+                        timing: [Timing::Keyed, Timing::KeyedLinear, Timing::ConstantSpeed, Timing::EaseSine]
+                            [timing]
+                            .clone(),
+                        orientation: if fixed {
+                            Orientation::Fixed(DQuat::from_rotation_y(0.7))
+                        } else {
+                            Orientation::default()
+                        },
+                        playback: Playback { offset, ..Playback::default() },
+                        copies: None,
+                    }
+                })
+                .collect(),
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// sample(export(scene)) == sample(scene) within the export's tolerance (exactly, to
+        /// f32 rounding, where the translation is exact), with unit rotations throughout.
+        #[test]
+        fn export_round_trips(spec in scene_strategy()) {
+            let mut scene = Scene::build(&spec, "prop.ron", Path::new(".")).unwrap();
+            round_trip(&mut scene, &ExportOptions::default(), 120);
+        }
+    }
 }

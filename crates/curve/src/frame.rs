@@ -136,6 +136,9 @@ pub struct RotationMinimizingFrames {
     closed: bool,
     /// `[position, tangent, normal]` at `u = k / per_segment`.
     samples: Vec<[DVec3; 3]>,
+    /// `[w, dw/du]` at the same samples: the normal with the closing twist applied, and its
+    /// exact derivative, for [`Self::normal_interpolated`].
+    smooth: Vec<[DVec3; 2]>,
     closing_angle: f64,
     segments: usize,
 }
@@ -184,7 +187,50 @@ impl RotationMinimizingFrames {
         } else {
             0.0
         };
-        Self { per_segment, closed: curve.is_closed(), samples, closing_angle, segments: n }
+        // The twisted normal w(u) = rot_T(φ(u)) r(u), φ = α u / n, and its derivative. A
+        // rotation-minimizing normal obeys r' = -(r · T') T; the twist adds φ' T × w. With
+        // T' = (S'' - T (T · S'')) / |S'| both are exact at the samples.
+        let rate = if n > 0 { closing_angle / n as f64 } else { 0.0 };
+        let smooth = samples
+            .iter()
+            .enumerate()
+            .map(|(k, &[_, t, r])| {
+                let u = k as f64 / per_segment as f64;
+                let (sn, cs) = (rate * u).sin_cos();
+                let w = r * cs + t.cross(r) * sn;
+                let uu = V::Scalar::from_f64(u);
+                let v = curve.velocity(uu).to_dvec3();
+                let a = curve.acceleration(uu).to_dvec3();
+                let speed = v.length();
+                let dt = if speed > 1e-300 { (a - t * t.dot(a)) / speed } else { DVec3::ZERO };
+                let dw = -t * w.dot(dt) + t.cross(w) * rate;
+                [w, dw]
+            })
+            .collect();
+        Self { per_segment, closed: curve.is_closed(), samples, smooth, closing_angle, segments: n }
+    }
+
+    /// The frame's unit normal at `u` (already clamped or wrapped into `[0, n]`) given the
+    /// unit tangent there, by cubic Hermite interpolation of the sampled normals and their
+    /// exact derivatives, made perpendicular to `tangent`. No reflection and no trigonometry:
+    /// the fast path for per-frame evaluation. Its error against [`Self::normal_at`] is
+    /// O(h⁴) in the sample spacing (below 1e-6 rad at 16 samples per segment on the tests'
+    /// curves); it is continuous in `u`.
+    #[inline]
+    pub fn normal_interpolated(&self, u: f64, tangent: DVec3) -> DVec3 {
+        let m = self.smooth.len() - 1;
+        let x = u * self.per_segment as f64;
+        let k = (x.max(0.0) as usize).min(m - 1);
+        let s = x - k as f64;
+        let h = 1.0 / self.per_segment as f64;
+        let [w0, d0] = self.smooth[k];
+        let [w1, d1] = self.smooth[k + 1];
+        let (s2, s3) = (s * s, s * s * s);
+        let p = w0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+            + d0 * (h * (s3 - 2.0 * s2 + s))
+            + w1 * (3.0 * s2 - 2.0 * s3)
+            + d1 * (h * (s3 - s2));
+        perpendicular(tangent, p)
     }
 
     /// The angle (radians) by which the propagated frame came back rotated about the tangent
@@ -241,6 +287,47 @@ mod tests {
         }
         assert!(f.tangent.dot(f.normal).abs() < 1e-9);
         assert!((f.tangent.cross(f.normal) - f.binormal).length() < 1e-9);
+    }
+
+    #[test]
+    fn interpolated_normals_match_the_double_reflection() {
+        for (closed, pts) in [
+            (false, helix(12, 1.5)),
+            (true, {
+                let mut v: Vec<DVec3> = (0..9)
+                    .map(|k| {
+                        let a = std::f64::consts::TAU * k as f64 / 9.0;
+                        DVec3::new(3.0 * a.cos(), (2.0 * a).sin(), 2.0 * a.sin())
+                    })
+                    .collect();
+                v.push(v[0]);
+                v
+            }),
+        ] {
+            let c = if closed {
+                UniformBSpline::fit_closed(&pts).unwrap()
+            } else {
+                UniformBSpline::fit(&pts).unwrap()
+            };
+            let f = RotationMinimizingFrames::new(&c, DVec3::Y, 16);
+            let n = c.segment_count() as f64;
+            let mut worst = 0.0f64;
+            let mut prev: Option<DVec3> = None;
+            for k in 0..=4000 {
+                let u = n * k as f64 / 4000.0;
+                let (i, t) = c.locate(u);
+                let tan = c.tangent(u);
+                let a = f.normal_at(i as f64 + t, c.position(u), tan);
+                let b = f.normal_interpolated(u, tan);
+                assert!((b.length() - 1.0).abs() < 1e-12 && b.dot(tan).abs() < 1e-12);
+                worst = worst.max(a.angle_between(b));
+                if let Some(p) = prev {
+                    assert!(p.angle_between(b) < 0.05, "continuous at u = {u}");
+                }
+                prev = Some(b);
+            }
+            assert!(worst < 1e-6, "closed = {closed}: {worst} rad");
+        }
     }
 
     #[test]

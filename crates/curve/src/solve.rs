@@ -20,7 +20,7 @@
 //! algorithm. Its pivots `c_1 = 1/4`, `c_k = 1 / (4 - c_{k-1})` converge to `2 - √3` at the
 //! rate `(2 - √3)^2 ≈ 0.072` per row, so after a few dozen rows they equal the limit to the
 //! last bit; from there on the forward and backward sweeps are first-order recursive filters
-//! with a constant pole, which [`causal`] and [`anticausal`] evaluate four rows per step of
+//! with a constant pole, which `causal` and `anticausal` evaluate four rows per step of
 //! the loop-carried dependency chain.
 //!
 //! **Closed curve.** With `P_0 = P_n`, `P_1 = P_{n+1}`, `P_2 = P_{n+2}` the equations for

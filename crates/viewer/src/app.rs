@@ -338,13 +338,7 @@ impl App {
         let status = self.status.clone();
         let file = self.opts.file.display().to_string();
         let objects: Vec<String> = match &self.content {
-            Content::Scene(s) => s
-                .scene
-                .objects
-                .iter()
-                .zip(&s.scene.animator.tracks().to_vec())
-                .map(|(o, tr)| format!("{}  ({:?}, {:?})", o.name, tr.playback().mode, o.model))
-                .collect(),
+            Content::Scene(s) => s.descriptions().to_vec(),
             Content::Gltf(gc) => {
                 gc.set.clips.iter().map(|c| format!("animation `{}`: {:.2} s", c.name, c.end)).collect()
             }
@@ -379,13 +373,16 @@ impl App {
                 if !status.is_empty() {
                     ui.colored_label(egui::Color32::from_rgb(255, 110, 90), &status);
                 }
-                egui::CollapsingHeader::new(format!("{} items", objects.len())).show(ui, |ui| {
-                    egui::ScrollArea::vertical().max_height(120.0).show(ui, |ui| {
-                        for o in objects.iter().take(500) {
-                            ui.label(o);
-                        }
-                    });
-                });
+                egui::CollapsingHeader::new(format!("{} objects / animations", objects.len())).show(
+                    ui,
+                    |ui| {
+                        egui::ScrollArea::vertical().max_height(120.0).show(ui, |ui| {
+                            for o in objects.iter().take(500) {
+                                ui.label(o);
+                            }
+                        });
+                    },
+                );
             });
         });
         if let Some(s) = scrub {

@@ -121,6 +121,7 @@ pub struct SceneContent {
     /// Static overlay lines: curve, keys, control polygon, frames, speed, grid.
     overlay: [Vec<LineVertex>; 6],
     radius: f32,
+    descriptions: Vec<String>,
 }
 
 /// A glTF file played with its own animations.
@@ -184,8 +185,28 @@ pub fn ramp(x: f32) -> [f32; 4] {
 impl SceneContent {
     /// Loads a scene file and every model it names.
     pub fn load(path: &Path) -> Result<SceneContent, ViewerError> {
-        let scene = Scene::load(path)?;
-        SceneContent::new(scene, path)
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| {
+            ViewerError::Scene(kinema_anim::AnimError::Io { file: file.clone(), source })
+        })?;
+        let spec = kinema_anim::parse_scene(&text, &file)?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let scene = Scene::build(&spec, &file, &base)?;
+        let mut content = SceneContent::new(scene, path)?;
+        content.descriptions = spec
+            .objects
+            .iter()
+            .map(|o| {
+                let copies = o.copies.as_ref().map_or(String::new(), |c| format!(" ×{}", c.count));
+                format!("{}{copies}: {:?}, {:?}, {:?}", o.name, o.timing, o.orientation, o.playback.mode)
+            })
+            .collect();
+        Ok(content)
+    }
+
+    /// One line per object of the scene file: name, timing, orientation and loop mode.
+    pub fn descriptions(&self) -> &[String] {
+        &self.descriptions
     }
 
     /// A scene already built (`file` names it).
@@ -289,7 +310,17 @@ impl SceneContent {
             (Vec3::ZERO, 5.0)
         };
         overlay[5] = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
-        Ok(SceneContent { file: file.to_path_buf(), scene, models, rest_world, groups, overlay, radius })
+        let descriptions = scene.objects.iter().map(|o| o.name.clone()).collect();
+        Ok(SceneContent {
+            file: file.to_path_buf(),
+            scene,
+            models,
+            rest_world,
+            groups,
+            overlay,
+            radius,
+            descriptions,
+        })
     }
 
     /// World position of object `i` at time `t`.

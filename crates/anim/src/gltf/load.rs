@@ -22,7 +22,7 @@ use crate::error::GltfError;
 
 /// Required extensions that kinema reads.
 /// (`KHR_mesh_quantization` only widens the accessor types allowed for attributes, and
-/// [`read_floats`] reads every type.)
+/// [`GltfFile::read_floats`] reads every type.)
 pub const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_materials_emissive_strength"];
 
 /// A glTF document with its buffers loaded and validated.
@@ -126,6 +126,14 @@ fn validate_json(root: &json::Root, file: &str) -> Result<(), GltfError> {
     // gltf-json 1.4 does not check animation targets; the document accessors unwrap them.
     for (a, anim) in root.animations.iter().enumerate() {
         for (c, ch) in anim.channels.iter().enumerate() {
+            if matches!(ch.target.path, json::validation::Checked::Invalid) && first.is_none() {
+                // Found by fuzzing: the document accessor unwraps an unknown path.
+                count += 1;
+                first = Some((
+                    format!("animations[{a}].channels[{c}].target.path"),
+                    "not one of translation, rotation, scale, weights".into(),
+                ));
+            }
             if ch.target.node.value() >= root.nodes.len() && first.is_none() {
                 count += 1;
                 first = Some((
