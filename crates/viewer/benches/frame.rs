@@ -66,10 +66,62 @@ fn frames(c: &mut Criterion) {
                     total
                 })
             });
+            // The parts: upload alone and encoding alone, on a frame already built.
+            h.encode_frame(&mut content, t, NONE);
+            g.bench_function("upload 10^4 instances (prepare)", |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let cam = h.frame.camera;
+                        let start = std::time::Instant::now();
+                        h.renderer.prepare(&h.ctx, &h.frame, &cam);
+                        total += start.elapsed();
+                        h.ctx.queue.submit([]);
+                        let _ =
+                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+                    }
+                    total
+                })
+            });
+            g.bench_function("encode 10^4 instances (one pass)", |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let start = std::time::Instant::now();
+                        let mut enc = h.ctx.device.create_command_encoder(&Default::default());
+                        h.renderer.draw(&mut enc, &h.offscreen_view(), &h.frame);
+                        let cmd = enc.finish();
+                        total += start.elapsed();
+                        h.ctx.queue.submit([cmd]);
+                        let _ =
+                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+                    }
+                    total
+                })
+            });
             let mut default =
                 Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron"))
                     .unwrap();
             h.load(&default);
+            default.build_frame(1.0, Overlays::default(), &mut h.frame);
+            let cam = h.frame.camera;
+            h.renderer.prepare(&h.ctx, &h.frame, &cam);
+            g.bench_function("encode default scene (one pass)", |b| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        let start = std::time::Instant::now();
+                        let mut enc = h.ctx.device.create_command_encoder(&Default::default());
+                        h.renderer.draw(&mut enc, &h.offscreen_view(), &h.frame);
+                        let cmd = enc.finish();
+                        total += start.elapsed();
+                        h.ctx.queue.submit([cmd]);
+                        let _ =
+                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+                    }
+                    total
+                })
+            });
             g.bench_function("headless 1280x720 default scene (render + readback)", |b| {
                 b.iter(|| {
                     t += 1.0 / 60.0;

@@ -58,6 +58,11 @@ impl Headless {
         Ok(Headless { ctx, renderer, target, view, readback, padded_row, frame: Frame::default() })
     }
 
+    /// The offscreen colour target.
+    pub fn offscreen_view(&self) -> wgpu::TextureView {
+        self.view.clone()
+    }
+
     /// Uploads the content's models.
     pub fn load(&mut self, content: &Content) {
         self.renderer.set_models(&self.ctx, &content.models());
