@@ -352,14 +352,19 @@ impl Animator {
     #[cfg(feature = "rayon")]
     pub fn evaluate_par(&mut self, wall: f64, out: &mut [Affine3A]) {
         use rayon::prelude::*;
+        // Small enough chunks to balance two cores on 10^4 objects, large enough to amortize
+        // the scheduling.
+        const CHUNK: usize = 1024;
         assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
         let mut cursors = std::mem::take(&mut self.cursors);
         let this = &*self;
-        out.par_chunks_mut(4096).zip(cursors.par_chunks_mut(4096)).enumerate().for_each(|(chunk, (o, c))| {
-            for (k, (o, c)) in o.iter_mut().zip(c.iter_mut()).enumerate() {
-                *o = this.affine_of(chunk * 4096 + k, wall, c, &|_| DVec3::ZERO);
-            }
-        });
+        out.par_chunks_mut(CHUNK).zip(cursors.par_chunks_mut(CHUNK)).enumerate().for_each(
+            |(chunk, (o, c))| {
+                for (k, (o, c)) in o.iter_mut().zip(c.iter_mut()).enumerate() {
+                    *o = this.affine_of(chunk * CHUNK + k, wall, c, &|_| DVec3::ZERO);
+                }
+            },
+        );
         self.finish_deferred(wall, out, &mut cursors);
         self.cursors = cursors;
     }

@@ -153,6 +153,9 @@ fn expand(spec: &SceneSpec, problems: &mut Vec<Problem>) -> Vec<(String, ObjectS
         for k in 0..c.count {
             let mut copy = o.clone();
             copy.copies = None;
+            // Copies share one colour (the original's default hue), so they share a model and
+            // draw as one instanced batch.
+            copy.color = Some(o.color.unwrap_or_else(|| default_color(i)));
             copy.name = format!("{}.{k}", o.name);
             let shift = c.offset(k);
             for key in &mut copy.path.keys {

@@ -433,16 +433,24 @@ impl Content {
                         for &prim in &model.nodes[node].primitives {
                             let start = frame.instances.len() as u32;
                             let local = s.rest_world[m][node];
-                            if local == Mat4::IDENTITY {
-                                frame.instances.extend(
-                                    group.iter().map(|&o| InstanceRaw::new(Mat4::from(frame.affines[o]))),
-                                );
+                            let affines = &frame.affines;
+                            let make = |o: usize| {
+                                let w = Mat4::from(affines[o]);
+                                InstanceRaw::new(if local == Mat4::IDENTITY { w } else { w * local })
+                            };
+                            let begin = frame.instances.len();
+                            frame.instances.resize(begin + group.len(), InstanceRaw::default());
+                            let slots = &mut frame.instances[begin..];
+                            if group.len() >= 4096 {
+                                use rayon::prelude::*;
+                                slots
+                                    .par_iter_mut()
+                                    .zip(group.par_iter())
+                                    .for_each(|(slot, &o)| *slot = make(o));
                             } else {
-                                frame.instances.extend(
-                                    group
-                                        .iter()
-                                        .map(|&o| InstanceRaw::new(Mat4::from(frame.affines[o]) * local)),
-                                );
+                                for (slot, &o) in slots.iter_mut().zip(group) {
+                                    *slot = make(o);
+                                }
                             }
                             frame.batches.push(Batch {
                                 model: m,
