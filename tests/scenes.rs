@@ -233,3 +233,27 @@ fn numerical_edge_cases_stay_finite_and_continuous() {
         }
     }
 }
+
+#[test]
+fn look_at_cycles_and_deep_nesting_are_handled() {
+    // Two objects looking at each other: both resolve, evaluation is finite.
+    let text = r#"(objects: [
+        (name: "a", orientation: LookAt(target: Object("b")), path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+        (name: "b", orientation: LookAt(target: Object("a")), path: (keys: [(time: 0, position: (0, 0, 5)), (time: 1, position: (1, 1, 5))])),
+    ])"#;
+    let spec = kinema::anim::parse_scene(text, "c.ron").unwrap();
+    let mut scene = kinema::anim::Scene::build(&spec, "c.ron", std::path::Path::new(".")).unwrap();
+    let p = poses(&mut scene, 0.5);
+    for q in &p {
+        assert!(q.rotation.is_finite() && (q.rotation.length() - 1.0).abs() < 1e-9);
+    }
+    // a's forward (+Z) points at b.
+    let fwd = p[0].rotation * glam::DVec3::Z;
+    assert!(fwd.dot((p[1].translation - p[0].translation).normalize()) > 0.999);
+    // Deeply nested input is a located error, not a stack overflow.
+    let deep = format!("{}{}", "(".repeat(100_000), ")".repeat(100_000));
+    let e = kinema::anim::parse_scene(&deep, "deep.ron").unwrap_err().to_string();
+    assert!(e.starts_with("deep.ron:1:"), "{e}");
+    let deep = format!("(objects: [{}]) ", "[".repeat(50_000));
+    assert!(kinema::anim::parse_scene(&deep, "deep.ron").is_err());
+}

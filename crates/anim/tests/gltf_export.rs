@@ -408,6 +408,16 @@ fn bad_files_name_the_place() {
             &["animations[0].channels[0].target.path", "not one of"],
         ),
         (
+            "huge view-less sparse accessor",
+            animated(&two, &six, |d| {
+                d["accessors"][1] = serde_json::json!({
+                    "componentType": 5126, "count": 4_000_000_000u64, "type": "VEC3",
+                    "sparse": { "count": 1, "indices": { "bufferView": 0, "componentType": 5125 }, "values": { "bufferView": 1 } }
+                });
+            }),
+            &["accessors[1]", "without a bufferView"],
+        ),
+        (
             "zero count",
             animated(&two, &six, |d| d["accessors"][1]["count"] = serde_json::json!(0)),
             &["accessors[1]"],

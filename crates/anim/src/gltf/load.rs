@@ -277,6 +277,9 @@ fn fits(count: usize, elem: usize, stride: usize, offset: usize, len: usize) -> 
         .is_some_and(|end| end <= len)
 }
 
+/// The most elements an accessor without a buffer view may claim.
+const MAX_VIEWLESS: usize = 1 << 24;
+
 fn check_accessors(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> Result<(), GltfError> {
     for acc in doc.accessors() {
         let at = format!("accessors[{}]", acc.index());
@@ -286,6 +289,13 @@ fn check_accessors(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> R
             return Err(err("count is 0 (must be at least 1)".into()));
         }
         let elem = acc.size();
+        if acc.view().is_none() && count > MAX_VIEWLESS {
+            // An accessor without a buffer view is zeros (plus sparse values): its count is
+            // not backed by any bytes, so cap it instead of allocating what a header claims.
+            return Err(err(format!(
+                "count {count} without a bufferView (all zeros) is beyond kinema's limit of {MAX_VIEWLESS}"
+            )));
+        }
         if let Some(view) = acc.view() {
             let stride = view.stride().unwrap_or(elem);
             if stride < elem {
