@@ -568,7 +568,7 @@ fn view(file: Option<PathBuf>, exit_after_frames: Option<u64>, size: &str) -> Re
         .map_err(viewer_failure)?;
     if exit_after_frames.is_some() {
         eprintln!(
-            "{} frames on {}; first frame after {:.0} ms; mean CPU time per frame {:.2} ms",
+            "{} frames on {}; first frame after {:.0} ms; mean frame time {:.2} ms (CPU side: animation, upload, egui, encoding, submit)",
             report.frames,
             report.adapter,
             report.time_to_first_frame.as_secs_f64() * 1e3,
