@@ -175,7 +175,7 @@ impl Animator {
         Ok(index)
     }
 
-    /// Clip time, `u`, `du/dt` and (where the timing has it) `S'(u)` of track `i` at wall
+    /// Clip time, `u`, `du/dt` and (where the timing has it) the unit tangent of track `i` at wall
     /// time `wall`.
     #[inline]
     fn param(

@@ -267,13 +267,13 @@ impl OrientMap {
         u: f64,
         du_dt: f64,
         pos: DVec3,
-        vel: Option<DVec3>,
+        tangent_hint: Option<DVec3>,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> DQuat {
         match self {
             OrientMap::Fixed(q) => *q,
             OrientMap::Keyed { .. } => self.keyed(t),
-            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, vel, positions)).normalize(),
+            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, tangent_hint, positions)).normalize(),
         }
     }
 
@@ -288,7 +288,7 @@ impl OrientMap {
         u: f64,
         du_dt: f64,
         pos: DVec3,
-        vel: Option<DVec3>,
+        tangent_hint: Option<DVec3>,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> DMat3 {
         match self {
@@ -298,13 +298,9 @@ impl OrientMap {
                 let curve = path.curve();
                 let (tan, mut nrm) = match frame {
                     FrameKind::RotationMinimizing => {
-                        // The timing's S'(u) when it has one (no second evaluation); the
-                        // curve's own tangent, with its limits at stops, otherwise.
-                        let floor = curve.noise_floor();
-                        let tan = match vel {
-                            Some(v) if v.length_squared() > floor * floor => v.normalize(),
-                            _ => curve.tangent(u),
-                        };
+                        // The timing's unit tangent when it has one (no second evaluation);
+                        // the curve's own tangent, with its limits at stops, otherwise.
+                        let tan = tangent_hint.unwrap_or_else(|| curve.tangent(u));
                         let (i, lt) = curve.locate(u);
                         (tan, path.frames().normal_interpolated(i as f64 + lt, tan))
                     }

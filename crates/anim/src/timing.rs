@@ -232,8 +232,9 @@ impl TimeMap {
         (u, du)
     }
 
-    /// `(u, du/dt, S'(u))` at clip time `t`; the curve velocity `S'(u)` comes along where
-    /// the timing computes it anyway (the arc-length modes), so orientation can reuse it.
+    /// `(u, du/dt, T(u))` at clip time `t`; the unit tangent `S'(u)/|S'(u)|` comes along
+    /// where the timing computes the velocity anyway (the arc-length modes), so orientation
+    /// can reuse it.
     #[inline]
     pub(crate) fn eval_with_velocity(
         &self,
@@ -261,7 +262,14 @@ impl TimeMap {
                 let u = table.param_at_length_cached(s, &mut cursor.length);
                 let v = path.curve().velocity(u);
                 let speed = v.length();
-                (u, if speed > 1e-300 { ds / speed } else { 0.0 }, Some(v))
+                if speed > 1e-300 {
+                    // One reciprocal serves du/dt and the unit tangent handed to orientation
+                    // (not below the curve's rounding noise, where the direction is noise).
+                    let inv = speed.recip();
+                    (u, ds * inv, (speed > path.curve().noise_floor()).then(|| v * inv))
+                } else {
+                    (u, 0.0, None)
+                }
             }
         }
     }
