@@ -29,7 +29,7 @@ fn main() {
     {
         // Play once and hold the last pose (the default loops).
         let playback = Playback { mode: LoopMode::Once, ..Playback::default() };
-        let spec = TrackSpec { timing, orientation: follow.clone(), playback, scale: DVec3::ONE };
+        let spec = TrackSpec { timing, orientation: follow.clone(), playback, ..TrackSpec::default() };
         animator.add_track(path, &spec, name, &|_| None).expect("valid track");
     }
     let mut poses = vec![Pose::default(); animator.len()];

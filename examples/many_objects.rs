@@ -24,6 +24,7 @@ fn main() {
             orientation: Orientation::default(),
             playback: Playback { offset: -(k as f64) * 20.0 / n as f64, ..Playback::default() },
             scale: DVec3::ONE,
+            offset: DVec3::ZERO,
         };
         animator.add_track(path, &spec, "object", &|_| None).expect("valid track");
     }

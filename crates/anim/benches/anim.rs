@@ -34,6 +34,7 @@ fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animato
             orientation: orientation.clone(),
             playback: Playback { offset: -(k as f64) * duration / objects as f64, ..Playback::default() },
             scale: DVec3::ONE,
+            offset: DVec3::ZERO,
         };
         a.add_track(p, &spec, "bench", &|_| None).unwrap();
     }

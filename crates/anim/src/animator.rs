@@ -60,6 +60,9 @@ pub struct TrackSpec {
     pub playback: Playback,
     /// Per-axis scale (zero is replaced by one).
     pub scale: DVec3,
+    /// A constant added to the path's positions: many tracks can share one path shape at
+    /// different places (scene copies) without a path each.
+    pub offset: DVec3,
 }
 
 /// One animated object: which path, how time maps to it, how it turns, how it plays.
@@ -70,6 +73,7 @@ pub struct Track {
     orientation: OrientMap,
     playback: Playback,
     scale: DVec3,
+    offset: DVec3,
 }
 
 impl Track {
@@ -80,6 +84,10 @@ impl Track {
     /// Its playback settings.
     pub fn playback(&self) -> &Playback {
         &self.playback
+    }
+    /// The constant added to its path's positions.
+    pub fn offset(&self) -> DVec3 {
+        self.offset
     }
 }
 
@@ -145,7 +153,7 @@ impl Animator {
         at: &str,
         resolve: &dyn Fn(&str) -> Option<usize>,
     ) -> Result<usize, Vec<Problem>> {
-        let TrackSpec { timing, orientation, playback, scale } = spec;
+        let TrackSpec { timing, orientation, playback, scale, offset } = spec;
         let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
         let mut problems = Vec::new();
         if path >= self.paths.len() {
@@ -156,6 +164,9 @@ impl Animator {
                 at: format!("{at}.playback"),
                 message: "speed and offset must be finite".into(),
             });
+        }
+        if !offset.is_finite() {
+            problems.push(Problem { at: format!("{at}.offset"), message: "not finite".into() });
         }
         if !scale.is_finite() {
             problems.push(Problem { at: format!("{at}.scale"), message: "not finite".into() });
@@ -170,7 +181,7 @@ impl Animator {
         if matches!(orientation, OrientMap::LookAt { target: TargetRef::Object(_), .. }) {
             self.deferred.push(index);
         }
-        self.tracks.push(Track { path, timing, orientation, playback, scale });
+        self.tracks.push(Track { path, timing, orientation, playback, scale, offset: *offset });
         self.cursors.push(TimeCursor::default());
         Ok(index)
     }
@@ -197,7 +208,7 @@ impl Animator {
         let track = &self.tracks[i];
         let path = &self.paths[track.path];
         let (clip, u, du, vel) = Self::param(track, path, wall, cursor);
-        Placed { track, path, clip, u, du, vel, pos: path.curve().position(u) }
+        Placed { track, path, clip, u, du, vel, pos: path.curve().position(u) + track.offset }
     }
 
     #[inline]
@@ -240,7 +251,7 @@ impl Animator {
         let path = &self.paths[track.path];
         let mut cursor = self.cursors[i];
         let (_, u, _, _) = Self::param(track, path, wall, &mut cursor);
-        path.curve().position(u)
+        path.curve().position(u) + track.offset
     }
 
     /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
@@ -256,7 +267,7 @@ impl Animator {
         let track = &self.tracks[i];
         let path = &self.paths[track.path];
         let (u, du) = track.timing.eval(path, clip, &mut TimeCursor::default());
-        let pos = path.curve().position(u);
+        let pos = path.curve().position(u) + track.offset;
         let vel = path.curve().velocity(u) * (du * slope);
         let rot =
             track.orientation.eval(path, clip, u, du * track.playback.speed.abs(), pos, None, positions);
@@ -400,6 +411,7 @@ mod tests {
                 orientation: o,
                 playback: Playback { offset: k as f64, ..Playback::default() },
                 scale: DVec3::new(1.0, 2.0, 0.5),
+                offset: DVec3::ZERO,
             };
             a.add_track(p, &spec, "t", &|_| None).unwrap();
         }

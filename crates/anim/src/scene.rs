@@ -131,13 +131,24 @@ impl Copies {
     }
 }
 
-/// The objects of a scene with copies expanded: `(path in the scene, object)`.
-fn expand(spec: &SceneSpec, problems: &mut Vec<Problem>) -> Vec<(String, ObjectSpec)> {
+/// One object of a scene after copies are expanded.
+struct Expanded {
+    /// Its place in the scene file (`objects[2]`).
+    at: String,
+    /// The index of the scene object it comes from (copies share its path).
+    source: usize,
+    object: ObjectSpec,
+    /// The copy's shift of the shared path.
+    offset: DVec3,
+}
+
+/// The objects of a scene with copies expanded.
+fn expand(spec: &SceneSpec, problems: &mut Vec<Problem>) -> Vec<Expanded> {
     let mut out = Vec::with_capacity(spec.objects.len());
     for (i, o) in spec.objects.iter().enumerate() {
         let at = format!("objects[{i}]");
         let Some(c) = &o.copies else {
-            out.push((at, o.clone()));
+            out.push(Expanded { at, source: i, object: o.clone(), offset: DVec3::ZERO });
             continue;
         };
         if !(1..=100_000).contains(&c.count) || !c.time_step.is_finite() || !c.spread.is_finite() {
@@ -157,12 +168,8 @@ fn expand(spec: &SceneSpec, problems: &mut Vec<Problem>) -> Vec<(String, ObjectS
             // draw as one instanced batch.
             copy.color = Some(o.color.unwrap_or_else(|| default_color(i)));
             copy.name = format!("{}.{k}", o.name);
-            let shift = c.offset(k);
-            for key in &mut copy.path.keys {
-                key.position += shift;
-            }
             copy.playback.offset += c.time_step * k as f64;
-            out.push((at.clone(), copy));
+            out.push(Expanded { at: at.clone(), source: i, object: copy, offset: c.offset(k) });
         }
     }
     out
@@ -370,13 +377,13 @@ impl Scene {
         let mut problems = Vec::new();
         let expanded = expand(spec, &mut problems);
         let mut names: HashMap<&str, usize> = HashMap::new();
-        for (i, (at, o)) in expanded.iter().enumerate() {
+        for (i, Expanded { at, object: o, .. }) in expanded.iter().enumerate() {
             if o.name.trim().is_empty() {
                 problems.push(Problem { at: format!("{at}.name"), message: "must not be empty".into() });
             } else if let Some(first) = names.insert(&o.name, i) {
                 problems.push(Problem {
                     at: format!("{at}.name"),
-                    message: format!("`{}` is already the name of {}", o.name, expanded[first].0),
+                    message: format!("`{}` is already the name of {}", o.name, expanded[first].at),
                 });
                 names.insert(&o.name, first);
             }
@@ -384,7 +391,9 @@ impl Scene {
         let resolve = |n: &str| names.get(n).copied();
         let mut animator = Animator::new();
         let mut objects = Vec::with_capacity(expanded.len());
-        for (at, o) in &expanded {
+        // Copies of one scene object share its path (built once).
+        let mut built: HashMap<usize, Option<usize>> = HashMap::new();
+        for Expanded { at, source, object: o, offset } in &expanded {
             let at = at.as_str();
             if problems.len() > 1000 {
                 break; // enough to act on; a swarm of broken copies would repeat itself
@@ -408,20 +417,26 @@ impl Scene {
                 Orientation::Follow { up, .. } => *up,
                 _ => DVec3::Y,
             };
-            match Path::new(&keys_of(&o.path), o.path.closed, up) {
-                Ok(path) => {
-                    let p = animator.add_path(path);
-                    let spec = TrackSpec {
-                        timing: o.timing.clone(),
-                        orientation: o.orientation.clone(),
-                        playback: o.playback,
-                        scale: DVec3::splat(o.scale),
-                    };
-                    if let Err(e) = animator.add_track(p, &spec, at, &resolve) {
-                        problems.extend(e);
+            let path = *built.entry(*source).or_insert_with(|| {
+                match Path::new(&keys_of(&o.path), o.path.closed, up) {
+                    Ok(path) => Some(animator.add_path(path)),
+                    Err(e) => {
+                        problems.extend(prefix(&format!("{at}.path"), e));
+                        None
                     }
                 }
-                Err(e) => problems.extend(prefix(&format!("{at}.path"), e)),
+            });
+            if let Some(p) = path {
+                let spec = TrackSpec {
+                    timing: o.timing.clone(),
+                    orientation: o.orientation.clone(),
+                    playback: o.playback,
+                    scale: DVec3::splat(o.scale),
+                    offset: *offset,
+                };
+                if let Err(e) = animator.add_track(p, &spec, at, &resolve) {
+                    problems.extend(e);
+                }
             }
             objects.push(ObjectInfo { name: o.name.clone(), model: o.model.clone(), color: o.color });
         }

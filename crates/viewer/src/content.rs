@@ -257,10 +257,11 @@ impl SceneContent {
             }
             let path = &anim.paths()[track.path()];
             let curve = path.curve();
+            let shift = track.offset().as_vec3();
             let n = curve.segment_count();
             let samples = (n * 24).clamp(2, 20_000);
             let pts: Vec<Vec3> = (0..=samples)
-                .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3())
+                .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3() + shift)
                 .collect();
             for w in pts.windows(2) {
                 seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
@@ -269,21 +270,21 @@ impl SceneContent {
             }
             let size = ((hi - lo).length() * 0.01).max(0.02);
             for k in 0..=n {
-                let d = curve.position(k as f64).as_vec3();
+                let d = curve.position(k as f64).as_vec3() + shift;
                 for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
                     seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
                 }
             }
             let cps = curve.control_points();
             for w in cps.windows(2) {
-                seg(&mut overlay[2], w[0].as_vec3(), w[1].as_vec3(), [0.9, 0.45, 0.15, 1.0]);
+                seg(&mut overlay[2], w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
             }
             let frames = path.frames();
             let count = (n * 4).clamp(4, 4000);
             for k in 0..=count {
                 let u = n as f64 * k as f64 / count as f64;
                 let f = frames.frame(curve, u);
-                let p = curve.position(u).as_vec3();
+                let p = curve.position(u).as_vec3() + shift;
                 let l = size * 4.0;
                 seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
                 seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);

@@ -672,7 +672,7 @@ fn object_keys(
                 let curve = path.curve();
                 let at = |w: f64| {
                     let u = k as f64 + (clip(w) - times[k]) / h;
-                    (curve.position(u), curve.velocity(u) * (slope / h))
+                    (curve.position(u) + track.offset(), curve.velocity(u) * (slope / h))
                 };
                 let (pa, va) = at(a);
                 let (pb_, vb) = at(b);
