@@ -363,12 +363,18 @@ fn keys_of(spec: &PathSpec) -> Vec<(f64, DVec3)> {
 impl Scene {
     /// Loads and validates a scene file.
     pub fn load(path: &FsPath) -> Result<Scene, AnimError> {
+        Scene::load_with_spec(path).map(|(scene, _)| scene)
+    }
+
+    /// Loads and validates a scene file, returning the parsed spec as well (for tools that
+    /// show the scene as written).
+    pub fn load_with_spec(path: &FsPath) -> Result<(Scene, SceneSpec), AnimError> {
         let file = path.display().to_string();
         let text =
             std::fs::read_to_string(path).map_err(|source| AnimError::Io { file: file.clone(), source })?;
         let spec = parse_scene(&text, &file)?;
         let base = path.parent().map(FsPath::to_path_buf).unwrap_or_default();
-        Scene::build(&spec, &file, &base)
+        Ok((Scene::build(&spec, &file, &base)?, spec))
     }
 
     /// Validates and builds a scene. `file` names it in errors; `base_dir` resolves model

@@ -33,6 +33,31 @@ fn swarm(count: u32) -> Content {
     Content::Scene(Box::new(SceneContent::new(scene, Path::new("swarm")).unwrap()))
 }
 
+/// Times `work` `iters` times; after each, submits what it encoded (or the pending uploads)
+/// and waits for lavapipe to finish, outside the timed part (it shares the two cores).
+fn timed_then_drawn(
+    h: &mut Headless,
+    iters: u64,
+    mut work: impl FnMut(&mut Headless) -> Option<wgpu::CommandBuffer>,
+) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        let start = std::time::Instant::now();
+        let commands = work(h);
+        total += start.elapsed();
+        h.ctx.queue.submit(commands);
+        let _ = h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
+    }
+    total
+}
+
+/// Encodes the already prepared frame's pass.
+fn encode_prepared(h: &mut Headless) -> Option<wgpu::CommandBuffer> {
+    let mut enc = h.ctx.device.create_command_encoder(&Default::default());
+    h.renderer.draw(&mut enc, &h.offscreen_view(), &h.frame);
+    Some(enc.finish())
+}
+
 fn frames(c: &mut Criterion) {
     let mut g = c.benchmark_group("viewer");
     g.sample_size(20).measurement_time(Duration::from_secs(5));
@@ -53,51 +78,25 @@ fn frames(c: &mut Criterion) {
             // waiting for lavapipe to draw (it runs on the same two cores).
             g.bench_function("CPU frame 10^4 instances (animation, upload, encoding)", |b| {
                 b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    for _ in 0..iters {
+                    timed_then_drawn(&mut h, iters, |h| {
                         t += 1.0 / 60.0;
-                        let start = std::time::Instant::now();
-                        let commands = h.encode_frame(&mut content, t, NONE);
-                        total += start.elapsed();
-                        h.ctx.queue.submit([commands]);
-                        let _ =
-                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
-                    }
-                    total
+                        Some(h.encode_frame(&mut content, t, NONE))
+                    })
                 })
             });
             // The parts: upload alone and encoding alone, on a frame already built.
             h.encode_frame(&mut content, t, NONE);
             g.bench_function("upload 10^4 instances (prepare)", |b| {
                 b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    for _ in 0..iters {
+                    timed_then_drawn(&mut h, iters, |h| {
                         let cam = h.frame.camera;
-                        let start = std::time::Instant::now();
                         h.renderer.prepare(&h.ctx, &h.frame, &cam);
-                        total += start.elapsed();
-                        h.ctx.queue.submit([]);
-                        let _ =
-                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
-                    }
-                    total
+                        None
+                    })
                 })
             });
             g.bench_function("encode 10^4 instances (one pass)", |b| {
-                b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    for _ in 0..iters {
-                        let start = std::time::Instant::now();
-                        let mut enc = h.ctx.device.create_command_encoder(&Default::default());
-                        h.renderer.draw(&mut enc, &h.offscreen_view(), &h.frame);
-                        let cmd = enc.finish();
-                        total += start.elapsed();
-                        h.ctx.queue.submit([cmd]);
-                        let _ =
-                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
-                    }
-                    total
-                })
+                b.iter_custom(|iters| timed_then_drawn(&mut h, iters, encode_prepared))
             });
             let mut default =
                 Content::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron"))
@@ -107,20 +106,7 @@ fn frames(c: &mut Criterion) {
             let cam = h.frame.camera;
             h.renderer.prepare(&h.ctx, &h.frame, &cam);
             g.bench_function("encode default scene (one pass)", |b| {
-                b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    for _ in 0..iters {
-                        let start = std::time::Instant::now();
-                        let mut enc = h.ctx.device.create_command_encoder(&Default::default());
-                        h.renderer.draw(&mut enc, &h.offscreen_view(), &h.frame);
-                        let cmd = enc.finish();
-                        total += start.elapsed();
-                        h.ctx.queue.submit([cmd]);
-                        let _ =
-                            h.ctx.device.poll(wgpu::PollType::Wait { submission_index: None, timeout: None });
-                    }
-                    total
-                })
+                b.iter_custom(|iters| timed_then_drawn(&mut h, iters, encode_prepared))
             });
             g.bench_function("headless 1280x720 default scene (render + readback)", |b| {
                 b.iter(|| {

@@ -58,6 +58,14 @@ enum LoopMode {
 }
 
 impl LoopMode {
+    fn name(self) -> &'static str {
+        match self {
+            LoopMode::Loop => "Loop",
+            LoopMode::Once => "Once",
+            LoopMode::PingPong => "PingPong",
+        }
+    }
+
     fn next(self) -> LoopMode {
         match self {
             LoopMode::Loop => LoopMode::Once,
@@ -110,6 +118,9 @@ struct App {
     watched: Option<SystemTime>,
     last_check: Instant,
     status: String,
+    /// The panel's file line and object/animation lines, made when a file is opened.
+    file_label: String,
+    labels: Vec<String>,
     report: ViewReport,
     cpu_total: Duration,
 }
@@ -165,9 +176,12 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         watched,
         last_check: Instant::now(),
         status: String::new(),
+        file_label: String::new(),
+        labels: Vec::new(),
         report: ViewReport::default(),
         cpu_total: Duration::ZERO,
     };
+    app.refresh_labels();
     event_loop.set_control_flow(ControlFlow::Poll);
     event_loop.run_app(&mut app).map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
     if let Some(e) = app.error {
@@ -181,6 +195,17 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
 }
 
 impl App {
+    /// Rebuilds the panel's texts for the open content.
+    fn refresh_labels(&mut self) {
+        self.file_label = self.opts.file.display().to_string();
+        self.labels = match &self.content {
+            Content::Scene(s) => s.descriptions().to_vec(),
+            Content::Gltf(gc) => {
+                gc.set.clips.iter().map(|c| format!("animation `{}`: {:.2} s", c.name, c.end)).collect()
+            }
+        };
+    }
+
     fn init(&mut self, el: &ActiveEventLoop) -> Result<(), ViewerError> {
         let title = format!("kinema — {}", self.opts.file.display());
         let attrs = Window::default_attributes()
@@ -238,6 +263,7 @@ impl App {
                 self.orbit = self.content.default_orbit();
                 self.player.seek(0.0);
                 self.status.clear();
+                self.refresh_labels();
                 if let Some(g) = &mut self.gfx {
                     g.renderer.set_models(&g.ctx, &self.content.models());
                     g.window.set_title(&format!("kinema — {}", path.display()));
@@ -335,15 +361,9 @@ impl App {
         let mut follow = self.follow_scene_camera;
         let mut overlays = self.overlays;
         let show = self.show_panel;
-        let status = self.status.clone();
-        let file = self.opts.file.display().to_string();
-        let objects: Vec<String> = match &self.content {
-            Content::Scene(s) => s.descriptions().to_vec(),
-            Content::Gltf(gc) => {
-                gc.set.clips.iter().map(|c| format!("animation `{}`: {:.2} s", c.name, c.end)).collect()
-            }
-        };
-        let loop_name = format!("{:?}", self.loop_mode);
+        // Borrowed, not rebuilt: the panel's texts change only when a file is opened.
+        let (status, file, objects) = (&self.status, &self.file_label, &self.labels);
+        let loop_name = self.loop_mode.name();
         let mut out = g.egui_ctx.run_ui(raw, |ui| {
             if !show {
                 return;
@@ -369,9 +389,9 @@ impl App {
                     ui.checkbox(&mut overlays.speed, "speed");
                     ui.checkbox(&mut overlays.grid, "grid");
                 });
-                ui.label(&file);
+                ui.label(file);
                 if !status.is_empty() {
-                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), &status);
+                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), status);
                 }
                 egui::CollapsingHeader::new(format!("{} objects / animations", objects.len())).show(
                     ui,

@@ -185,13 +185,7 @@ pub fn ramp(x: f32) -> [f32; 4] {
 impl SceneContent {
     /// Loads a scene file and every model it names.
     pub fn load(path: &Path) -> Result<SceneContent, ViewerError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| {
-            ViewerError::Scene(kinema_anim::AnimError::Io { file: file.clone(), source })
-        })?;
-        let spec = kinema_anim::parse_scene(&text, &file)?;
-        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let scene = Scene::build(&spec, &file, &base)?;
+        let (scene, spec) = Scene::load_with_spec(path)?;
         let mut content = SceneContent::new(scene, path)?;
         content.descriptions = spec
             .objects

@@ -11,7 +11,7 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec3};
 use kinema_anim::Shape;
-use kinema_anim::gltf::{GltfFile, NodePose, load::decode_data_uri, load::resolve_uri, read_gltf};
+use kinema_anim::gltf::{GltfFile, NodePose, read_gltf};
 
 use crate::error::ViewerError;
 
@@ -123,20 +123,7 @@ impl Model {
         let mut image_of_gltf = vec![None; g.document.images().len()];
         for img in g.document.images() {
             let at = format!("images[{}]", img.index());
-            let bytes = match img.source() {
-                gltf::image::Source::View { view, .. } => {
-                    g.buffers[view.buffer().index()][view.offset()..view.offset() + view.length()].to_vec()
-                }
-                gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
-                    decode_data_uri(uri, file, &at)?
-                }
-                gltf::image::Source::Uri { uri, .. } => {
-                    let p = resolve_uri(uri, &g.dir, file, &format!("{at}.uri"))?;
-                    std::fs::read(&p).map_err(|e| {
-                        invalid(format!("{at}.uri"), format!("cannot read {}: {e}", p.display()))
-                    })?
-                }
-            };
+            let (bytes, _) = g.image_bytes(&img)?;
             let decoded = image::load_from_memory(&bytes)
                 .map_err(|e| invalid(at.clone(), format!("cannot decode the image: {e}")))?;
             image_of_gltf[img.index()] = Some(images.len());

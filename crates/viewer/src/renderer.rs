@@ -139,8 +139,16 @@ impl Renderer {
                 },
             ],
         });
-        let mesh_shader = device.create_shader_module(wgpu::include_wgsl!("shaders/mesh.wgsl"));
-        let line_shader = device.create_shader_module(wgpu::include_wgsl!("shaders/line.wgsl"));
+        let shader = |label, source: &'static str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+        };
+        let mesh_shader =
+            shader("mesh", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/mesh.wgsl")));
+        let line_shader =
+            shader("line", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/line.wgsl")));
         let mesh_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh"),
             bind_group_layouts: &[Some(&globals_layout), Some(&material_layout)],

@@ -27,14 +27,12 @@
 //! with the scene at probe times between keys; the report gives key counts and the largest
 //! errors measured.
 
-use std::collections::HashMap;
-
 use glam::{DQuat, DVec3};
 use serde_json::{Value, json};
 
 use crate::error::GltfError;
+use crate::gltf::assets::{Assets, Bin, builtin_mesh, copy_model, pad4};
 use crate::gltf::clip::{Channel, Interpolation, Property};
-use crate::gltf::load::{decode_data_uri, read_gltf, resolve_uri};
 use crate::playback::{LoopMode, Playback};
 use crate::scene::{Model, Scene, Shape};
 
@@ -93,12 +91,6 @@ pub struct Exported {
     bin: Vec<u8>,
     /// Key counts and measured errors.
     pub report: ExportReport,
-}
-
-fn pad4(v: &mut Vec<u8>, byte: u8) {
-    while !v.len().is_multiple_of(4) {
-        v.push(byte);
-    }
 }
 
 impl Exported {
@@ -292,6 +284,61 @@ fn bisect_slerp(
     bisect_slerp(f, m, qm, b, qb, tol, depth + 1, out);
 }
 
+/// The samplers and channels of the exported animation.
+#[derive(Default)]
+struct AnimationJson {
+    samplers: Vec<Value>,
+    channels: Vec<Value>,
+}
+
+impl AnimationJson {
+    /// Writes one channel (input and output accessors, sampler, channel) and returns it in
+    /// runtime form, for measuring.
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        bin: &mut Bin,
+        node: usize,
+        property: Property,
+        interpolation: Interpolation,
+        times: Vec<f32>,
+        values: Vec<f32>,
+        width: usize,
+    ) -> Result<Channel, String> {
+        let (ty, path) = match property {
+            Property::Rotation => ("VEC4", "rotation"),
+            _ => ("VEC3", "translation"),
+        };
+        let name = match interpolation {
+            Interpolation::CubicSpline => "CUBICSPLINE",
+            Interpolation::Step => "STEP",
+            Interpolation::Linear => "LINEAR",
+        };
+        let input = bin.floats(&times, "SCALAR", 1, None, true);
+        let output = bin.floats(&values, ty, width, None, false);
+        self.samplers.push(json!({ "input": input, "output": output, "interpolation": name }));
+        self.channels
+            .push(json!({ "sampler": self.samplers.len() - 1, "target": { "node": node, "path": path } }));
+        Channel::new(node, property, interpolation, times, values, width)
+    }
+}
+
+/// Unit `f32` quaternions of rotation keys.
+fn rotation_values(keys: &[Key<4>]) -> Vec<f32> {
+    keys.iter().flat_map(|k| DQuat::from_array(k.value).as_quat().normalize().to_array()).collect()
+}
+
+/// Flips quaternion keys so consecutive ones are in one hemisphere (no `q, -q` neighbours).
+fn one_hemisphere(keys: &mut [Key<4>]) {
+    for k in 1..keys.len() {
+        let prev = DQuat::from_array(keys[k - 1].value);
+        let q = DQuat::from_array(keys[k].value);
+        if prev.dot(q) < 0.0 {
+            keys[k].value = (-q).to_array();
+        }
+    }
+}
+
 /// Sorted, deduplicated breakpoints in `[0, until]` including both ends.
 fn breakpoints(mut b: Vec<f64>, until: f64) -> Vec<f64> {
     b.push(0.0);
@@ -315,273 +362,6 @@ fn times_f32<const N: usize>(keys: &[Key<N>]) -> Vec<f32> {
         out.push(t);
     }
     out
-}
-
-struct Bin {
-    data: Vec<u8>,
-    views: Vec<Value>,
-    accessors: Vec<Value>,
-}
-
-impl Bin {
-    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        pad4(&mut self.data, 0);
-        let mut v = json!({ "buffer": 0, "byteOffset": self.data.len(), "byteLength": bytes.len() });
-        if let Some(t) = target {
-            v["target"] = json!(t);
-        }
-        self.data.extend_from_slice(bytes);
-        self.views.push(v);
-        self.views.len() - 1
-    }
-
-    fn floats(&mut self, data: &[f32], ty: &str, width: usize, target: Option<u32>, min_max: bool) -> usize {
-        let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
-        let view = self.view(&bytes, target);
-        let mut acc = json!({
-            "bufferView": view, "componentType": 5126, "count": data.len() / width, "type": ty,
-        });
-        if min_max {
-            let mut lo = vec![f32::INFINITY; width];
-            let mut hi = vec![f32::NEG_INFINITY; width];
-            for c in data.chunks(width) {
-                for j in 0..width {
-                    lo[j] = lo[j].min(c[j]);
-                    hi[j] = hi[j].max(c[j]);
-                }
-            }
-            acc["min"] = json!(lo);
-            acc["max"] = json!(hi);
-        }
-        self.accessors.push(acc);
-        self.accessors.len() - 1
-    }
-
-    fn indices(&mut self, idx: &[u32], vertex_count: usize) -> usize {
-        let (bytes, ct): (Vec<u8>, u32) = if vertex_count <= u16::MAX as usize {
-            (idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(), 5123)
-        } else {
-            (idx.iter().flat_map(|&i| i.to_le_bytes()).collect(), 5125)
-        };
-        let view = self.view(&bytes, Some(34963));
-        self.accessors
-            .push(json!({ "bufferView": view, "componentType": ct, "count": idx.len(), "type": "SCALAR" }));
-        self.accessors.len() - 1
-    }
-}
-
-/// Meshes, materials, textures and images written so far, shared between objects.
-struct Assets {
-    meshes: Vec<Value>,
-    materials: Vec<Value>,
-    textures: Vec<Value>,
-    images: Vec<Value>,
-    samplers: Vec<Value>,
-    builtin: HashMap<(Shape, [u32; 3]), usize>,
-    models: HashMap<std::path::PathBuf, ModelNodes>,
-}
-
-/// A copied model: its node templates (mesh, TRS, children), roots first.
-#[derive(Clone)]
-struct ModelNodes {
-    nodes: Vec<(Value, Vec<usize>)>,
-    roots: Vec<usize>,
-}
-
-fn builtin_mesh(bin: &mut Bin, assets: &mut Assets, shape: Shape, color: [f32; 3]) -> usize {
-    let key = (shape, color.map(f32::to_bits));
-    if let Some(&m) = assets.builtin.get(&key) {
-        return m;
-    }
-    let mesh = shape.mesh();
-    let pos: Vec<f32> = mesh.positions.iter().flatten().copied().collect();
-    let nrm: Vec<f32> = mesh.normals.iter().flatten().copied().collect();
-    let p = bin.floats(&pos, "VEC3", 3, Some(34962), true);
-    let n = bin.floats(&nrm, "VEC3", 3, Some(34962), false);
-    let i = bin.indices(&mesh.indices, mesh.positions.len());
-    assets.materials.push(json!({
-        "name": format!("{} colour", shape.name()),
-        "pbrMetallicRoughness": {
-            "baseColorFactor": [color[0], color[1], color[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.6
-        }
-    }));
-    let material = assets.materials.len() - 1;
-    assets.meshes.push(json!({
-        "name": shape.name(),
-        "primitives": [{ "attributes": { "POSITION": p, "NORMAL": n }, "indices": i, "material": material }]
-    }));
-    let m = assets.meshes.len() - 1;
-    assets.builtin.insert(key, m);
-    m
-}
-
-/// Copies a model file's meshes (positions, normals, UVs, colours, indices, base colour
-/// factor and texture) and its default scene's node hierarchy.
-fn copy_model(bin: &mut Bin, assets: &mut Assets, path: &std::path::Path) -> Result<ModelNodes, GltfError> {
-    if let Some(m) = assets.models.get(path) {
-        return Ok(m.clone());
-    }
-    let g = read_gltf(path)?;
-    let file = g.file.clone();
-    // Images and textures.
-    let mut image_map = HashMap::new();
-    for img in g.document.images() {
-        let at = format!("images[{}]", img.index());
-        let (bytes, mime) = match img.source() {
-            ::gltf::image::Source::View { view, mime_type } => {
-                let b = &g.buffers[view.buffer().index()][view.offset()..view.offset() + view.length()];
-                (b.to_vec(), mime_type.to_string())
-            }
-            ::gltf::image::Source::Uri { uri, mime_type } => {
-                if let Some(rest) = uri.strip_prefix("data:") {
-                    let mime = rest.split([';', ',']).next().unwrap_or("image/png").to_string();
-                    (decode_data_uri(uri, &file, &at)?, mime_type.map_or(mime, str::to_string))
-                } else {
-                    let p = resolve_uri(uri, &g.dir, &file, &format!("{at}.uri"))?;
-                    let bytes = std::fs::read(&p).map_err(|e| {
-                        GltfError::invalid(
-                            &file,
-                            format!("{at}.uri"),
-                            format!("cannot read {}: {e}", p.display()),
-                        )
-                    })?;
-                    let mime =
-                        if uri.to_ascii_lowercase().ends_with(".png") { "image/png" } else { "image/jpeg" };
-                    (bytes, mime_type.map_or(mime.to_string(), str::to_string))
-                }
-            }
-        };
-        let view = bin.view(&bytes, None);
-        assets.images.push(json!({ "bufferView": view, "mimeType": mime }));
-        image_map.insert(img.index(), assets.images.len() - 1);
-    }
-    let mut texture_map = HashMap::new();
-    for tex in g.document.textures() {
-        let Some(&image) = image_map.get(&tex.source().index()) else { continue };
-        assets.textures.push(json!({ "source": image, "sampler": 0 }));
-        texture_map.insert(tex.index(), assets.textures.len() - 1);
-    }
-    if !texture_map.is_empty() && assets.samplers.is_empty() {
-        assets.samplers.push(json!({ "magFilter": 9729, "minFilter": 9987, "wrapS": 10497, "wrapT": 10497 }));
-    }
-    let mut material_map = HashMap::new();
-    for mat in g.document.materials() {
-        let pbr = mat.pbr_metallic_roughness();
-        let mut m = json!({
-            "pbrMetallicRoughness": {
-                "baseColorFactor": pbr.base_color_factor(),
-                "metallicFactor": pbr.metallic_factor(),
-                "roughnessFactor": pbr.roughness_factor(),
-            },
-            "doubleSided": mat.double_sided(),
-        });
-        if let Some(name) = mat.name() {
-            m["name"] = json!(name);
-        }
-        if let Some(info) = pbr.base_color_texture()
-            && let Some(&t) = texture_map.get(&info.texture().index())
-        {
-            m["pbrMetallicRoughness"]["baseColorTexture"] =
-                json!({ "index": t, "texCoord": info.tex_coord() });
-        }
-        assets.materials.push(m);
-        if let Some(idx) = mat.index() {
-            material_map.insert(idx, assets.materials.len() - 1);
-        }
-    }
-    let mut mesh_map = HashMap::new();
-    for mesh in g.document.meshes() {
-        let mut prims = Vec::new();
-        for prim in mesh.primitives() {
-            let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
-            let Some(pos) = prim.get(&::gltf::Semantic::Positions) else {
-                return Err(GltfError::invalid(&file, at, "has no POSITION"));
-            };
-            if pos.dimensions() != ::gltf::accessor::Dimensions::Vec3 {
-                return Err(GltfError::invalid(&file, at, "POSITION must be VEC3"));
-            }
-            let pos = g.read_floats(&pos);
-            let n = pos.len() / 3;
-            let mut attributes = serde_json::Map::new();
-            attributes.insert("POSITION".into(), json!(bin.floats(&pos, "VEC3", 3, Some(34962), true)));
-            if let Some(acc) = prim.get(&::gltf::Semantic::Normals).filter(|a| a.count() == n) {
-                let n: Vec<f32> = g
-                    .read_floats(&acc)
-                    .chunks(3)
-                    .flat_map(|c| {
-                        glam::Vec3::from_slice(c).try_normalize().unwrap_or(glam::Vec3::Y).to_array()
-                    })
-                    .collect();
-                attributes.insert("NORMAL".into(), json!(bin.floats(&n, "VEC3", 3, Some(34962), false)));
-            }
-            for set in 0..2 {
-                if let Some(acc) = prim.get(&::gltf::Semantic::TexCoords(set)).filter(|a| a.count() == n) {
-                    let uv = g.read_floats(&acc);
-                    attributes.insert(
-                        format!("TEXCOORD_{set}"),
-                        json!(bin.floats(&uv, "VEC2", 2, Some(34962), false)),
-                    );
-                }
-            }
-            if let Some(acc) = prim.get(&::gltf::Semantic::Colors(0)).filter(|a| a.count() == n) {
-                let w = acc.dimensions().multiplicity();
-                let c: Vec<f32> = g
-                    .read_floats(&acc)
-                    .chunks(w)
-                    .flat_map(|c| [c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }])
-                    .collect();
-                attributes.insert("COLOR_0".into(), json!(bin.floats(&c, "VEC4", 4, Some(34962), false)));
-            }
-            let mut p = json!({ "attributes": attributes, "mode": prim.mode().as_gl_enum() });
-            if let Some(acc) = prim.indices() {
-                let idx = g.read_indices(&acc, n, &format!("{at}.indices"))?;
-                p["indices"] = json!(bin.indices(&idx, n));
-            }
-            if let Some(m) = prim.material().index().and_then(|i| material_map.get(&i)) {
-                p["material"] = json!(m);
-            }
-            prims.push(p);
-        }
-        let mut m = json!({ "primitives": prims });
-        if let Some(name) = mesh.name() {
-            m["name"] = json!(name);
-        }
-        assets.meshes.push(m);
-        mesh_map.insert(mesh.index(), assets.meshes.len() - 1);
-    }
-    let scene = g.document.default_scene().or_else(|| g.document.scenes().next());
-    let mut nodes = Vec::new();
-    let mut roots = Vec::new();
-    fn walk(
-        node: ::gltf::Node,
-        mesh_map: &HashMap<usize, usize>,
-        nodes: &mut Vec<(Value, Vec<usize>)>,
-        depth: usize,
-    ) -> usize {
-        let (t, r, s) = node.transform().decomposed();
-        let mut v = json!({ "translation": t, "rotation": glam::Quat::from_array(r).normalize().to_array(), "scale": s });
-        if let Some(name) = node.name() {
-            v["name"] = json!(name);
-        }
-        if let Some(m) = node.mesh().and_then(|m| mesh_map.get(&m.index())) {
-            v["mesh"] = json!(m);
-        }
-        let me = nodes.len();
-        nodes.push((v, Vec::new()));
-        if depth < 64 {
-            let kids: Vec<usize> = node.children().map(|c| walk(c, mesh_map, nodes, depth + 1)).collect();
-            nodes[me].1 = kids;
-        }
-        me
-    }
-    if let Some(scene) = scene {
-        for n in scene.nodes() {
-            roots.push(walk(n, &mesh_map, &mut nodes, 0));
-        }
-    }
-    let m = ModelNodes { nodes, roots };
-    assets.models.insert(path.to_path_buf(), m.clone());
-    Ok(m)
 }
 
 /// The keys of object `i`: translation (exact or adaptive) and rotation (adaptive; none
@@ -698,14 +478,7 @@ fn object_keys(
             }
         }
     }
-    // Hemisphere continuity.
-    for k in 1..rkeys.len() {
-        let prev = DQuat::from_array(rkeys[k - 1].value);
-        let q = DQuat::from_array(rkeys[k].value);
-        if prev.dot(q) < 0.0 {
-            rkeys[k].value = (-q).to_array();
-        }
-    }
+    one_hemisphere(&mut rkeys);
 
     Ok(ObjectKeys { tkeys, rkeys, exact, fixed })
 }
@@ -725,20 +498,23 @@ fn par_map<T: Send>(n: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
     })
 }
 
-/// The largest distance and angle (radians) between the exported channels of object `i` and
-/// the scene's runtime, at probe times between keys.
-fn measure(scene: &Scene, i: usize, tchannel: &Channel, rchannel: Option<&Channel>) -> (f64, f64) {
-    let anim = &scene.animator;
+/// The largest distance and angle (radians) between exported channels and `truth` (position
+/// and rotation at a time), at probe times between keys.
+fn measure(
+    truth: &dyn Fn(f64) -> (DVec3, DQuat),
+    tchannel: &Channel,
+    rchannel: Option<&Channel>,
+) -> (f64, f64) {
     let (mut max_d, mut max_a) = (0.0f64, 0.0f64);
     let mut probe = |w: f64| {
-        let pose = anim.pose_at(i, w);
+        let (pos, rot) = truth(w);
         let mut v = [0.0f32; 4];
         tchannel.sample(w, &mut v[..3]);
-        max_d = max_d.max((DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) - pose.translation).length());
+        max_d = max_d.max((DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) - pos).length());
         if let Some(rc) = rchannel {
             rc.sample(w, &mut v);
             let q = DQuat::from_xyzw(v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64);
-            max_a = max_a.max(angle(q, pose.rotation));
+            max_a = max_a.max(angle(q, rot));
         }
     };
     for chan in std::iter::once(tchannel).chain(rchannel) {
@@ -758,16 +534,8 @@ fn measure(scene: &Scene, i: usize, tchannel: &Channel, rchannel: Option<&Channe
 /// A static `.glb` of a built-in shape (one node, one mesh, one material of linear colour
 /// `color`): how kinema's own `assets/models` are made.
 pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
-    let mut bin = Bin { data: Vec::new(), views: Vec::new(), accessors: Vec::new() };
-    let mut assets = Assets {
-        meshes: Vec::new(),
-        materials: Vec::new(),
-        textures: Vec::new(),
-        images: Vec::new(),
-        samplers: Vec::new(),
-        builtin: HashMap::new(),
-        models: HashMap::new(),
-    };
+    let mut bin = Bin::default();
+    let mut assets = Assets::default();
     let mesh = builtin_mesh(&mut bin, &mut assets, shape, color);
     let root = json!({
         "asset": { "version": "2.0", "generator": "kinema shape_glb" },
@@ -817,20 +585,11 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         ));
     }
 
-    let mut bin = Bin { data: Vec::new(), views: Vec::new(), accessors: Vec::new() };
-    let mut assets = Assets {
-        meshes: Vec::new(),
-        materials: Vec::new(),
-        textures: Vec::new(),
-        images: Vec::new(),
-        samplers: Vec::new(),
-        builtin: HashMap::new(),
-        models: HashMap::new(),
-    };
+    let mut bin = Bin::default();
+    let mut assets = Assets::default();
     let mut nodes: Vec<Value> = Vec::new();
     let mut scene_roots = Vec::new();
-    let mut samplers = Vec::new();
-    let mut channels = Vec::new();
+    let mut animation = AnimationJson::default();
     let mut reports = Vec::new();
 
     let all_keys = par_map(scene.objects.len(), &|i| object_keys(scene, i, duration, tol, angle_tol));
@@ -870,44 +629,41 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         }
 
         // Samplers.
-        let t32 = times_f32(&tkeys);
         let mut tvals = Vec::with_capacity(tkeys.len() * 9);
         for k in &tkeys {
             for part in [k.tan_in, k.value, k.tan_out] {
                 tvals.extend(part.iter().map(|&x| x as f32));
             }
         }
-        let tin = bin.floats(&t32, "SCALAR", 1, None, true);
-        let tout = bin.floats(&tvals, "VEC3", 3, None, false);
-        samplers.push(json!({ "input": tin, "output": tout, "interpolation": "CUBICSPLINE" }));
-        channels
-            .push(json!({ "sampler": samplers.len() - 1, "target": { "node": me, "path": "translation" } }));
-        let tchannel =
-            Channel::new(me, Property::Translation, Interpolation::CubicSpline, t32.clone(), tvals, 3)
-                .map_err(|e| {
-                    GltfError::invalid(file, format!("objects[{i}]"), format!("translation keys: {e}"))
-                })?;
-        let mut rchannel = None;
-        if fixed.is_none() {
-            let r32 = times_f32(&rkeys);
-            let rvals: Vec<f32> = rkeys
-                .iter()
-                .flat_map(|k| DQuat::from_array(k.value).as_quat().normalize().to_array())
-                .collect();
-            let rin = bin.floats(&r32, "SCALAR", 1, None, true);
-            let rout = bin.floats(&rvals, "VEC4", 4, None, false);
-            samplers.push(json!({ "input": rin, "output": rout, "interpolation": "LINEAR" }));
-            channels
-                .push(json!({ "sampler": samplers.len() - 1, "target": { "node": me, "path": "rotation" } }));
-            rchannel =
-                Some(Channel::new(me, Property::Rotation, Interpolation::Linear, r32, rvals, 4).map_err(
-                    |e| GltfError::invalid(file, format!("objects[{i}]"), format!("rotation keys: {e}")),
-                )?);
-        }
-
+        let at = format!("objects[{i}]");
+        let tchannel = animation
+            .add(&mut bin, me, Property::Translation, Interpolation::CubicSpline, times_f32(&tkeys), tvals, 3)
+            .map_err(|e| GltfError::invalid(file, &at, format!("translation keys: {e}")))?;
+        let rchannel = match fixed {
+            Some(_) => None,
+            None => Some(
+                animation
+                    .add(
+                        &mut bin,
+                        me,
+                        Property::Rotation,
+                        Interpolation::Linear,
+                        times_f32(&rkeys),
+                        rotation_values(&rkeys),
+                        4,
+                    )
+                    .map_err(|e| GltfError::invalid(file, &at, format!("rotation keys: {e}")))?,
+            ),
+        };
         built.push((tchannel, rchannel, tkeys.len(), rkeys.len(), exact));
     }
-    let errors = par_map(built.len(), &|i| measure(scene, i, &built[i].0, built[i].1.as_ref()));
+    let errors = par_map(built.len(), &|i| {
+        let truth = |w: f64| {
+            let p = scene.animator.pose_at(i, w);
+            (p.translation, p.rotation)
+        };
+        measure(&truth, &built[i].0, built[i].1.as_ref())
+    });
     for (i, ((_, _, tk, rk, exact), (max_d, max_a))) in built.iter().zip(errors).enumerate() {
         reports.push(NodeReport {
             name: scene.objects[i].name.clone(),
@@ -946,13 +702,7 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         bisect_slerp(&g, a, g(a), b, g(b), MARGIN * angle_tol, 0, &mut rseg);
         append(&mut crkeys, &rseg);
     }
-    for k in 1..crkeys.len() {
-        let prev = DQuat::from_array(crkeys[k - 1].value);
-        let q = DQuat::from_array(crkeys[k].value);
-        if prev.dot(q) < 0.0 {
-            crkeys[k].value = (-q).to_array();
-        }
-    }
+    one_hemisphere(&mut crkeys);
     let cam_node = nodes.len();
     let (eye0, rot0) = cam(0.0);
     nodes.push(json!({
@@ -966,44 +716,22 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
     };
     let (mut cmax_d, mut cmax_a) = (0.0f64, 0.0f64);
     if camera_animated {
-        let t32 = times_f32(&ckeys);
         let vals: Vec<f32> = ckeys.iter().flat_map(|k| k.value.map(|x| x as f32)).collect();
-        let tin = bin.floats(&t32, "SCALAR", 1, None, true);
-        let tout = bin.floats(&vals, "VEC3", 3, None, false);
-        samplers.push(json!({ "input": tin, "output": tout, "interpolation": "LINEAR" }));
-        channels.push(
-            json!({ "sampler": samplers.len() - 1, "target": { "node": cam_node, "path": "translation" } }),
-        );
-        let r32 = times_f32(&crkeys);
-        let rvals: Vec<f32> =
-            crkeys.iter().flat_map(|k| DQuat::from_array(k.value).as_quat().normalize().to_array()).collect();
-        let rin = bin.floats(&r32, "SCALAR", 1, None, true);
-        let rout = bin.floats(&rvals, "VEC4", 4, None, false);
-        samplers.push(json!({ "input": rin, "output": rout, "interpolation": "LINEAR" }));
-        channels.push(
-            json!({ "sampler": samplers.len() - 1, "target": { "node": cam_node, "path": "rotation" } }),
-        );
-        let tc = Channel::new(cam_node, Property::Translation, Interpolation::Linear, t32, vals, 3)
+        let tc = animation
+            .add(&mut bin, cam_node, Property::Translation, Interpolation::Linear, times_f32(&ckeys), vals, 3)
             .map_err(|e| GltfError::invalid(file, "camera", e))?;
-        let rc = Channel::new(cam_node, Property::Rotation, Interpolation::Linear, r32, rvals, 4)
+        let rc = animation
+            .add(
+                &mut bin,
+                cam_node,
+                Property::Rotation,
+                Interpolation::Linear,
+                times_f32(&crkeys),
+                rotation_values(&crkeys),
+                4,
+            )
             .map_err(|e| GltfError::invalid(file, "camera", e))?;
-        for chan in [&tc, &rc] {
-            for w in chan.times().windows(2) {
-                let (a, b) = (w[0] as f64, w[1] as f64);
-                if b - a < 1e-5 {
-                    continue;
-                }
-                for s in [0.0, 0.21, 0.5, 0.79] {
-                    let t = a + s * (b - a);
-                    let (eye, rot) = cam(t);
-                    let mut v = [0.0f32; 4];
-                    tc.sample(t, &mut v[..3]);
-                    cmax_d = cmax_d.max((glam::Vec3::new(v[0], v[1], v[2]).as_dvec3() - eye).length());
-                    rc.sample(t, &mut v);
-                    cmax_a = cmax_a.max(angle(glam::Quat::from_array(v).as_dquat(), rot));
-                }
-            }
-        }
+        (cmax_d, cmax_a) = measure(&cam, &tc, Some(&rc));
     }
     reports.push(NodeReport {
         name: "camera".into(),
@@ -1023,7 +751,7 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
             "type": "perspective",
             "perspective": { "yfov": fov.to_radians(), "znear": 0.05, "aspectRatio": 16.0 / 9.0 }
         }],
-        "animations": [{ "name": "kinema", "channels": channels, "samplers": samplers }],
+        "animations": [{ "name": "kinema", "channels": animation.channels, "samplers": animation.samplers }],
         "accessors": bin.accessors,
         "bufferViews": bin.views,
     });

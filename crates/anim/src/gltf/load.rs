@@ -387,6 +387,33 @@ fn component(b: &[u8], t: DataType, normalized: bool) -> f32 {
 }
 
 impl GltfFile {
+    /// An image's encoded bytes and MIME type, from a buffer view, a `data:` URI or a file
+    /// beside the model (never outside its folder).
+    pub fn image_bytes(&self, img: &::gltf::Image) -> Result<(Vec<u8>, String), GltfError> {
+        let at = format!("images[{}]", img.index());
+        match img.source() {
+            ::gltf::image::Source::View { view, mime_type } => {
+                let b = &self.buffers[view.buffer().index()][view.offset()..view.offset() + view.length()];
+                Ok((b.to_vec(), mime_type.to_string()))
+            }
+            ::gltf::image::Source::Uri { uri, mime_type } => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let mime = rest.split([';', ',']).next().unwrap_or("image/png").to_string();
+                    Ok((decode_data_uri(uri, &self.file, &at)?, mime_type.map_or(mime, str::to_string)))
+                } else {
+                    let uri_at = format!("{at}.uri");
+                    let p = resolve_uri(uri, &self.dir, &self.file, &uri_at)?;
+                    let bytes = std::fs::read(&p).map_err(|e| {
+                        GltfError::invalid(&self.file, &uri_at, format!("cannot read {}: {e}", p.display()))
+                    })?;
+                    let mime =
+                        if uri.to_ascii_lowercase().ends_with(".png") { "image/png" } else { "image/jpeg" };
+                    Ok((bytes, mime_type.map_or(mime.to_string(), str::to_string)))
+                }
+            }
+        }
+    }
+
     /// Every component of an accessor as `f32` (`count × components` values), whatever its
     /// component type, stride or sparse substitution. Bounds were checked at load.
     pub fn read_floats(&self, acc: &::gltf::Accessor) -> Vec<f32> {

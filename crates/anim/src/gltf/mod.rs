@@ -8,6 +8,7 @@
 //! - [`export`] writes a [`Scene`](crate::Scene)'s motion: exact cubic splines where the
 //!   format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
+mod assets;
 pub mod clip;
 pub mod export;
 pub mod load;

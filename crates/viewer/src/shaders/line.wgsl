@@ -1,12 +1,6 @@
 // Overlay lines (curves, keys, control polygons, frames, grid): flat colour, depth-tested.
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light_dir: vec4<f32>,
-    light_color: vec4<f32>,
-};
-@group(0) @binding(0) var<uniform> globals: Globals;
+// (Globals: see globals.wgsl.)
 
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,

@@ -2,14 +2,7 @@
 // factor × base colour texture × vertex colour. Two-sided: back faces use the flipped normal.
 // Output is linear; the sRGB render target encodes it.
 
-struct Globals {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light_dir: vec4<f32>,
-    // rgb: light colour, a: ambient fraction
-    light_color: vec4<f32>,
-};
-@group(0) @binding(0) var<uniform> globals: Globals;
+// (Globals: see globals.wgsl.)
 
 struct Material {
     base_color: vec4<f32>,
