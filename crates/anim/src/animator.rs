@@ -6,10 +6,12 @@
 //! the caller's slice and never allocates. Steady forward playback finds each track's
 //! interval from its cursor in O(1).
 
-use glam::{Affine3A, DQuat, DVec3, Quat, Vec3};
+use glam::{Affine3A, DMat3, DQuat, DVec3, Quat, Vec3A};
+
+mod batch;
 
 use crate::error::Problem;
-use crate::orientation::{OrientMap, Orientation, TargetRef};
+use crate::orientation::{FrameKind, OrientMap, Orientation, TargetRef};
 use crate::path::Path;
 use crate::playback::Playback;
 use crate::timing::{TimeCursor, TimeMap, Timing};
@@ -66,20 +68,35 @@ pub struct TrackSpec {
 }
 
 /// One animated object: which path, how time maps to it, how it turns, how it plays.
+///
+/// Compact (96 bytes): the timing and orientation live in the animator's tables, shared by
+/// consecutive tracks with equal ones (scene copies, swarms), so a frame streams through
+/// small records and a few hot table entries.
 #[derive(Clone, Debug)]
 pub struct Track {
-    path: usize,
-    timing: TimeMap,
-    orientation: OrientMap,
+    path: u32,
+    timing: u32,
+    orientation: u32,
+    /// What the staged batch evaluation can do for this track without the general code.
+    kind: Kind,
     playback: Playback,
     scale: DVec3,
     offset: DVec3,
 }
 
+/// A track's class for the staged batch evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// Rotation-minimizing `Follow` without banking: the frame comes from the batch stages.
+    FollowRmf,
+    /// Anything else: the rotation comes from [`OrientMap::matrix`].
+    General,
+}
+
 impl Track {
     /// The index of the track's path.
     pub fn path(&self) -> usize {
-        self.path
+        self.path as usize
     }
     /// Its playback settings.
     pub fn playback(&self) -> &Playback {
@@ -107,6 +124,10 @@ struct Placed<'a> {
 pub struct Animator {
     paths: Vec<Path>,
     tracks: Vec<Track>,
+    /// Validated timings, shared by consecutive tracks with equal ones.
+    timings: Vec<TimeMap>,
+    /// Validated orientations, shared likewise.
+    orients: Vec<OrientMap>,
     cursors: Vec<TimeCursor>,
     /// Tracks that look at another object: evaluated after the others.
     deferred: Vec<usize>,
@@ -181,7 +202,21 @@ impl Animator {
         if matches!(orientation, OrientMap::LookAt { target: TargetRef::Object(_), .. }) {
             self.deferred.push(index);
         }
-        self.tracks.push(Track { path, timing, orientation, playback, scale, offset: *offset });
+        let kind = match orientation {
+            OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
+            _ => Kind::General,
+        };
+        let timing = intern(&mut self.timings, timing);
+        let orientation = intern(&mut self.orients, orientation);
+        self.tracks.push(Track {
+            path: path as u32,
+            timing,
+            orientation,
+            kind,
+            playback,
+            scale,
+            offset: *offset,
+        });
         self.cursors.push(TimeCursor::default());
         Ok(index)
     }
@@ -189,14 +224,10 @@ impl Animator {
     /// Clip time, `u`, `du/dt` and (where the timing has it) the unit tangent of track `i` at wall
     /// time `wall`.
     #[inline]
-    fn param(
-        track: &Track,
-        path: &Path,
-        wall: f64,
-        cursor: &mut TimeCursor,
-    ) -> (f64, f64, f64, Option<DVec3>) {
+    fn param(&self, track: &Track, wall: f64, cursor: &mut TimeCursor) -> (f64, f64, f64, Option<DVec3>) {
+        let path = self.path_of(track);
         let clip = track.playback.clip_time(wall, path.start(), path.end());
-        let (u, du, vel) = track.timing.eval_with_velocity(path, clip, cursor);
+        let (u, du, vel) = self.timing_of(track).eval_with_velocity(path, clip, cursor);
         // Playing backwards reverses the velocity, which matters for banking only by sign².
         (clip, u, du * track.playback.speed.abs(), vel)
     }
@@ -206,8 +237,8 @@ impl Animator {
     #[inline]
     fn place(&self, i: usize, wall: f64, cursor: &mut TimeCursor) -> Placed<'_> {
         let track = &self.tracks[i];
-        let path = &self.paths[track.path];
-        let (clip, u, du, vel) = Self::param(track, path, wall, cursor);
+        let path = self.path_of(track);
+        let (clip, u, du, vel) = self.param(track, wall, cursor);
         Placed { track, path, clip, u, du, vel, pos: path.curve().position(u) + track.offset }
     }
 
@@ -220,7 +251,7 @@ impl Animator {
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Pose {
         let Placed { track, path, clip, u, du, vel, pos } = self.place(i, wall, cursor);
-        let rotation = track.orientation.eval(path, clip, u, du, pos, vel, positions);
+        let rotation = self.orient_of(track).eval(path, clip, u, du, pos, vel, positions);
         Pose { translation: pos, rotation, scale: track.scale }
     }
 
@@ -235,23 +266,35 @@ impl Animator {
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Affine3A {
         let Placed { track, path, clip, u, du, vel, pos: translation } = self.place(i, wall, cursor);
-        let m = track.orientation.matrix(path, clip, u, du, translation, vel, positions);
-        let s = track.scale;
-        let m = glam::Mat3::from_cols(
-            (m.x_axis * s.x).as_vec3(),
-            (m.y_axis * s.y).as_vec3(),
-            (m.z_axis * s.z).as_vec3(),
-        );
-        Affine3A::from_mat3_translation(m, translation.as_vec3())
+        let m = self.orient_of(track).matrix(path, clip, u, du, translation, vel, positions);
+        affine(&m, track.scale, translation)
+    }
+
+    #[inline]
+    fn path_of(&self, track: &Track) -> &Path {
+        &self.paths[track.path as usize]
+    }
+
+    #[inline]
+    fn timing_of(&self, track: &Track) -> &TimeMap {
+        &self.timings[track.timing as usize]
+    }
+
+    #[inline]
+    fn orient_of(&self, track: &Track) -> &OrientMap {
+        &self.orients[track.orientation as usize]
     }
 
     /// The world position of track `i` at wall time `wall` (no cursor state is changed).
     pub fn position(&self, i: usize, wall: f64) -> DVec3 {
+        self.position_from(i, wall, self.cursors[i])
+    }
+
+    /// [`position`](Self::position) searching from `cursor`.
+    fn position_from(&self, i: usize, wall: f64, mut cursor: TimeCursor) -> DVec3 {
         let track = &self.tracks[i];
-        let path = &self.paths[track.path];
-        let mut cursor = self.cursors[i];
-        let (_, u, _, _) = Self::param(track, path, wall, &mut cursor);
-        path.curve().position(u) + track.offset
+        let (_, u, _, _) = self.param(track, wall, &mut cursor);
+        self.path_of(track).curve().position(u) + track.offset
     }
 
     /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
@@ -265,12 +308,12 @@ impl Animator {
         positions: &dyn Fn(usize) -> DVec3,
     ) -> (DVec3, DVec3, DQuat) {
         let track = &self.tracks[i];
-        let path = &self.paths[track.path];
-        let (u, du) = track.timing.eval(path, clip, &mut TimeCursor::default());
+        let path = self.path_of(track);
+        let (u, du) = self.timing_of(track).eval(path, clip, &mut TimeCursor::default());
         let pos = path.curve().position(u) + track.offset;
         let vel = path.curve().velocity(u) * (du * slope);
         let rot =
-            track.orientation.eval(path, clip, u, du * track.playback.speed.abs(), pos, None, positions);
+            self.orient_of(track).eval(path, clip, u, du * track.playback.speed.abs(), pos, None, positions);
         (pos, vel, rot)
     }
 
@@ -285,8 +328,8 @@ impl Animator {
     /// `Keyed` with evenly spaced key times), so its translation is a cubic in time there.
     pub(crate) fn piecewise_linear_u(&self, i: usize) -> bool {
         let track = &self.tracks[i];
-        let times = self.paths[track.path].times();
-        match track.timing {
+        let times = self.path_of(track).times();
+        match self.timing_of(track) {
             TimeMap::KeyedLinear => true,
             TimeMap::Keyed => {
                 let h = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
@@ -298,7 +341,7 @@ impl Animator {
 
     /// Track `i`'s constant rotation, if its orientation is `Fixed`.
     pub(crate) fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
-        match self.tracks[i].orientation {
+        match *self.orient_of(&self.tracks[i]) {
             OrientMap::Fixed(q) => Some(q),
             _ => None,
         }
@@ -306,7 +349,7 @@ impl Animator {
 
     /// Whether track `i`'s rotation looks at track `j`.
     pub(crate) fn depends_on(&self, i: usize, j: usize) -> bool {
-        matches!(self.tracks[i].orientation, OrientMap::LookAt { target: TargetRef::Object(t), .. } if t == j)
+        matches!(*self.orient_of(&self.tracks[i]), OrientMap::LookAt { target: TargetRef::Object(t), .. } if t == j)
     }
 
     /// Track `i`'s pose at wall time `wall`, evaluated alone (other tracks' positions as
@@ -341,21 +384,31 @@ impl Animator {
 
     /// Every track's transform at wall time `wall`, as `f32` affine matrices. No allocation.
     ///
+    /// Tracks are evaluated in blocks of [`batch::BLOCK`] by stages (time → `u`; position,
+    /// velocity and frame samples; tangents and normals; matrices), each a short loop over
+    /// the block, so the out-of-order core overlaps many tracks' dependency chains instead of
+    /// waiting on one track's square roots and divisions at a time.
+    ///
     /// # Panics
     /// If `out.len() != self.len()`.
     pub fn evaluate(&mut self, wall: f64, out: &mut [Affine3A]) {
         assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
         let mut cursors = std::mem::take(&mut self.cursors);
-        for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
-            *o = self.affine_of(i, wall, c, &|_| DVec3::ZERO);
+        for (block, (o, c)) in out.chunks_mut(batch::BLOCK).zip(cursors.chunks_mut(batch::BLOCK)).enumerate()
+        {
+            self.evaluate_block(block * batch::BLOCK, wall, o, c);
         }
         self.finish_deferred(wall, out, &mut cursors);
         self.cursors = cursors;
     }
 
+    /// Redoes the tracks that look at another object, with that object's `f64` position (not
+    /// the `f32` one just written, whose rounding would tilt the view of a nearby target).
     fn finish_deferred(&self, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
         for &i in &self.deferred {
-            out[i] = self.affine_of(i, wall, &mut cursors[i], &|j| Vec3::from(out[j].translation).as_dvec3());
+            let mut cursor = cursors[i];
+            out[i] = self.affine_of(i, wall, &mut cursor, &|j| self.position_from(j, wall, cursors[j]));
+            cursors[i] = cursor;
         }
     }
 
@@ -364,21 +417,43 @@ impl Animator {
     pub fn evaluate_par(&mut self, wall: f64, out: &mut [Affine3A]) {
         use rayon::prelude::*;
         // Small enough chunks to balance two cores on 10^4 objects, large enough to amortize
-        // the scheduling.
-        const CHUNK: usize = 1024;
+        // the scheduling; a whole number of blocks.
+        const CHUNK: usize = 16 * batch::BLOCK;
         assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
         let mut cursors = std::mem::take(&mut self.cursors);
         let this = &*self;
         out.par_chunks_mut(CHUNK).zip(cursors.par_chunks_mut(CHUNK)).enumerate().for_each(
             |(chunk, (o, c))| {
-                for (k, (o, c)) in o.iter_mut().zip(c.iter_mut()).enumerate() {
-                    *o = this.affine_of(chunk * CHUNK + k, wall, c, &|_| DVec3::ZERO);
+                for (block, (o, c)) in o.chunks_mut(batch::BLOCK).zip(c.chunks_mut(batch::BLOCK)).enumerate()
+                {
+                    this.evaluate_block(chunk * CHUNK + block * batch::BLOCK, wall, o, c);
                 }
             },
         );
         self.finish_deferred(wall, out, &mut cursors);
         self.cursors = cursors;
     }
+}
+
+/// Rotation `m` with per-axis scale `s` and translation `t` as an `f32` affine transform.
+#[inline]
+fn affine(m: &DMat3, s: DVec3, t: DVec3) -> Affine3A {
+    // Straight into the 16-byte-aligned columns: going through `Vec3`/`Mat3` packs 12-byte
+    // values on the stack and reads them back as 16, which defeats store forwarding.
+    let col = |v: DVec3| Vec3A::new(v.x as f32, v.y as f32, v.z as f32);
+    Affine3A {
+        matrix3: glam::Mat3A::from_cols(col(m.x_axis * s.x), col(m.y_axis * s.y), col(m.z_axis * s.z)),
+        translation: col(t),
+    }
+}
+
+/// The index of `item` in `table`, appending it unless it equals the last entry (tracks
+/// added one after another with one spec share one entry; no search).
+fn intern<T: PartialEq>(table: &mut Vec<T>, item: T) -> u32 {
+    if table.last() != Some(&item) {
+        table.push(item);
+    }
+    (table.len() - 1) as u32
 }
 
 #[cfg(test)]
@@ -426,5 +501,153 @@ mod tests {
                 assert!(want.abs_diff_eq(*m, 1e-5), "t = {t}: {want:?} vs {m:?}");
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod batch_tests {
+    use super::*;
+    use crate::orientation::{Bank, Target};
+    use crate::playback::LoopMode;
+
+    /// Every kind of track on every kind of path, over several blocks (one partial): the
+    /// staged `evaluate` against `poses` (the one-track `f64` code) to `f32` rounding, and the
+    /// rayon variant bit for bit.
+    #[test]
+    fn staged_evaluation_equals_the_one_track_code() {
+        let wavy: Vec<(f64, DVec3)> = (0..30)
+            .map(|i| {
+                let x = i as f64;
+                (x * 0.5, DVec3::new(x.sin() * 6.0 + x, (x * 0.3).cos() * 2.0, (x * 0.7).cos() * 5.0))
+            })
+            .collect();
+        // Out and back along a line (the velocity passes through zero and reverses), a
+        // vertical run (tangent parallel to up), a repeated key, and a closed loop.
+        let back = [
+            (0.0, DVec3::ZERO),
+            (1.0, DVec3::new(2.0, 0.0, 0.0)),
+            (2.0, DVec3::new(3.0, 0.0, 0.0)),
+            (3.0, DVec3::new(1.0, 0.0, 0.0)),
+            (4.0, DVec3::new(0.0, 0.0, 0.0)),
+        ];
+        let up = [
+            (0.0, DVec3::ZERO),
+            (1.0, DVec3::new(0.0, 2.0, 0.0)),
+            (2.0, DVec3::new(0.0, 2.0, 0.0)),
+            (3.0, DVec3::new(0.0, 5.0, 0.0)),
+            (4.0, DVec3::new(1.0, 6.0, 0.0)),
+        ];
+        let ring: Vec<(f64, DVec3)> = (0..=8)
+            .map(|i| {
+                let a = std::f64::consts::TAU * (i % 8) as f64 / 8.0;
+                (i as f64 * 0.75, DVec3::new(a.cos() * 4.0, (2.0 * a).sin(), a.sin() * 4.0))
+            })
+            .collect();
+        let mut a = Animator::new();
+        let paths = [
+            a.add_path(Path::new(&wavy, false, DVec3::Y).unwrap()),
+            a.add_path(Path::new(&back, false, DVec3::Z).unwrap()),
+            a.add_path(Path::new(&ring, true, DVec3::Y).unwrap()),
+            a.add_path(Path::new(&up, false, DVec3::Y).unwrap()),
+        ];
+        assert!(!a.paths()[1].reversals().is_empty(), "the line path doubles back");
+        let timings = [
+            Timing::ConstantSpeed,
+            Timing::Keyed,
+            Timing::KeyedLinear,
+            Timing::EaseSine,
+            Timing::Speed(vec![(0.0, 0.5), (2.0, 3.0), (6.0, 1.0)]),
+        ];
+        let rmf = |forward, model_up| Orientation::Follow {
+            up: DVec3::Y,
+            frame: FrameKind::RotationMinimizing,
+            bank: None,
+            forward,
+            model_up,
+        };
+        let orientations = [
+            Orientation::default(),
+            rmf(DVec3::X, DVec3::Z),
+            rmf(-DVec3::Y, DVec3::X),
+            Orientation::Follow {
+                up: DVec3::Y,
+                frame: FrameKind::RotationMinimizing,
+                bank: Some(Bank { max_deg: 40.0, strength: 1.0 }),
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::Follow {
+                up: DVec3::Y,
+                frame: FrameKind::Frenet,
+                bank: None,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::Fixed(DQuat::from_rotation_z(0.4)),
+            Orientation::Keyed {
+                keys: vec![(0.0, DQuat::IDENTITY), (3.0, DQuat::from_rotation_y(2.0))],
+                smooth: true,
+            },
+            Orientation::LookAt {
+                target: Target::Point(DVec3::new(1.0, 9.0, 2.0)),
+                up: DVec3::Y,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::LookAt {
+                target: Target::Object("first".into()),
+                up: DVec3::Y,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+        ];
+        let modes = [LoopMode::Loop, LoopMode::PingPong, LoopMode::Once];
+        let count = 3 * batch::BLOCK + 37;
+        for k in 0..count {
+            let spec = TrackSpec {
+                timing: timings[k % timings.len()].clone(),
+                orientation: orientations[(k / 3) % orientations.len()].clone(),
+                playback: Playback {
+                    speed: if k % 7 == 3 { -1.5 } else { 1.0 + (k % 4) as f64 * 0.25 },
+                    offset: -(k as f64) * 0.173,
+                    mode: modes[k % modes.len()],
+                    repeat: (k % 11 == 5).then_some(3),
+                },
+                scale: DVec3::new(1.0, 1.0 + (k % 3) as f64, 0.5),
+                offset: DVec3::new((k % 5) as f64, 0.0, -((k % 2) as f64)),
+            };
+            a.add_track(paths[k % paths.len()], &spec, "t", &|name| (name == "first").then_some(0)).unwrap();
+        }
+        let mut poses = vec![Pose::default(); count];
+        let mut staged = vec![Affine3A::IDENTITY; count];
+        let mut worst = (0.0f32, 0.0f32);
+        for step in 0..240 {
+            let t = step as f64 * 0.0417 - 0.5;
+            a.poses(t, &mut poses);
+            a.evaluate(t, &mut staged);
+            #[cfg(feature = "rayon")]
+            {
+                let mut par = vec![Affine3A::IDENTITY; count];
+                a.evaluate_par(t, &mut par);
+                assert_eq!(par, staged, "t = {t}");
+            }
+            for (i, (p, m)) in poses.iter().zip(&staged).enumerate() {
+                let want = p.to_affine();
+                let dt = (want.translation - m.translation).abs().max_element();
+                let dm = (0..3)
+                    .map(|c| (want.matrix3.col(c) - m.matrix3.col(c)).abs().max_element())
+                    .fold(0.0f32, f32::max);
+                worst = (worst.0.max(dt), worst.1.max(dm));
+                assert!(dt <= 2e-5 && dm <= 2e-6 * 3.0, "track {i} at t = {t}: {want:?} vs {m:?}");
+            }
+        }
+        // The comparison is not vacuous: the two differ by f32 rounding, not by nothing.
+        eprintln!("worst translation, matrix difference: {worst:?}");
+        assert!(worst.1 > 0.0, "{worst:?}");
+    }
+
+    #[test]
+    fn tracks_are_compact() {
+        assert!(std::mem::size_of::<Track>() <= 96, "{}", std::mem::size_of::<Track>());
     }
 }

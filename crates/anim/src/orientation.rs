@@ -8,7 +8,7 @@
 //! own axes (glTF models face `+Z` with `+Y` up, the defaults), and the rotation maps them
 //! onto the path's frame.
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec3, Mat3A};
 use kinema_curve::perpendicular;
 use serde::{Deserialize, Serialize};
 
@@ -124,7 +124,7 @@ impl Default for Orientation {
 pub(crate) enum OrientMap {
     Fixed(DQuat),
     Keyed { times: Vec<f64>, quats: Vec<DQuat>, controls: Option<Vec<DQuat>> },
-    Follow { up: DVec3, frame: FrameKind, bank: Option<(f64, f64)>, model_t: DMat3 },
+    Follow { up: DVec3, frame: FrameKind, bank: Option<(f64, f64)>, model_t: DMat3, model_t32: Mat3A },
     LookAt { target: TargetRef, up: DVec3, model_t: DMat3 },
 }
 
@@ -215,6 +215,7 @@ impl Orientation {
                     frame: *frame,
                     bank: bank.map(|b| (b.max_deg.to_radians(), b.strength)),
                     model_t,
+                    model_t32: model_t.as_mat3().into(),
                 }
             }
             Orientation::LookAt { target, up, forward, model_up } => {
@@ -294,7 +295,7 @@ impl OrientMap {
         match self {
             OrientMap::Fixed(q) => DMat3::from_quat(*q),
             OrientMap::Keyed { .. } => DMat3::from_quat(self.keyed(t)),
-            OrientMap::Follow { up, frame, bank, model_t } => {
+            OrientMap::Follow { up, frame, bank, model_t, .. } => {
                 let curve = path.curve();
                 let (tan, mut nrm) = match frame {
                     FrameKind::RotationMinimizing => {

@@ -1,6 +1,6 @@
 //! A path built from keyframes: the fitted curve with its arc-length table and frames.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
 use kinema_curve::{ArcLengthTable, RotationMinimizingFrames, UniformBSpline};
 
 use crate::error::Problem;
@@ -26,6 +26,12 @@ pub struct Path {
     /// Parameters where the direction of travel reverses (`S'` passes through zero and
     /// points back: the curve doubles back, e.g. at repeated keys), sorted.
     reversals: Vec<f64>,
+    /// The frames' normal interpolant per sample interval in power form, in `f32` (one
+    /// 64-byte line each): what the batch evaluation reads.
+    normal_poly: Vec<[Vec3A; 4]>,
+    /// `max(noise_floor², 1e-30)`: squared speeds above it have a direction worth taking, and
+    /// one in `f32` that neither underflows nor loses precision.
+    speed_floor2: f64,
 }
 
 /// Where the curve's velocity reverses: between samples whose velocities point opposite
@@ -121,7 +127,11 @@ impl Path {
         let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
         let keyed = MonotoneCubic::new(times.clone(), (0..keys.len()).map(|i| i as f64).collect(), closed);
         let reversals = find_reversals(&curve);
-        Ok(Path { times, closed, curve, table, frames, keyed, reversals })
+        let normal_poly = (0..frames.interval_count())
+            .map(|k| frames.normal_polynomial(k).map(|c| c.as_vec3().into()))
+            .collect();
+        let speed_floor2 = (curve.noise_floor() * curve.noise_floor()).max(1e-30);
+        Ok(Path { times, closed, curve, table, frames, keyed, reversals, normal_poly, speed_floor2 })
     }
 
     /// `+1`, or `-1` after an odd number of reversals of the direction of travel below `u`
@@ -178,6 +188,23 @@ impl Path {
 
     pub(crate) fn keyed(&self) -> &MonotoneCubic {
         &self.keyed
+    }
+
+    /// [`RotationMinimizingFrames::normal_hint`] in `f32` from the power-form table, at `u`
+    /// already clamped or wrapped into `[0, n]`.
+    #[inline]
+    pub(crate) fn normal_hint_f32(&self, u: f64) -> Vec3A {
+        let x = u * self.frames.per_segment() as f64;
+        let k = (x.max(0.0) as usize).min(self.normal_poly.len() - 1);
+        let s = (x - k as f64) as f32;
+        let [c0, c1, c2, c3] = self.normal_poly[k];
+        c0 + (c1 + (c2 + c3 * s) * s) * s
+    }
+
+    /// See the field: squared speeds above it give the batch evaluation's `f32` tangent.
+    #[inline]
+    pub(crate) fn speed_floor2(&self) -> f64 {
+        self.speed_floor2
     }
 }
 

@@ -9,8 +9,9 @@
 //! - `PingPong`: a triangle wave `0 → D → 0 → ...`, each leg counting as one repeat.
 //!
 //! A negative speed plays the clip backwards: clip time is `end - x'` instead of
-//! `start + x'`. All arithmetic is in `f64`; a lap is taken with `rem_euclid`, which is exact
-//! for the values involved, so `t = 1e7 s` gives the same pose as `t mod D`.
+//! `start + x'`. All arithmetic is in `f64`; a lap is taken exactly (the value of
+//! `rem_euclid`, by an error-free product instead of the slow software `fmod`), so
+//! `t = 1e7 s` gives the same pose as `t mod D`.
 
 use serde::{Deserialize, Serialize};
 
@@ -68,18 +69,54 @@ impl Playback {
         let local = match self.mode {
             LoopMode::Once => x.min(d),
             LoopMode::Loop if held => d,
-            LoopMode::Loop => x.rem_euclid(d),
+            LoopMode::Loop => rem(x, d),
             LoopMode::PingPong => {
                 if held {
                     // Hold where the last leg ended: at the end after an odd count of legs.
                     if self.repeat.unwrap_or(0) % 2 == 1 { d } else { 0.0 }
                 } else {
-                    let y = x.rem_euclid(2.0 * d);
+                    let y = rem(x, 2.0 * d);
                     if y <= d { y } else { 2.0 * d - y }
                 }
             }
         };
         if self.speed < 0.0 { end - local } else { start + local }
+    }
+}
+
+/// `x mod d` for `x >= 0` and `d > 0`, finite: exactly `x.rem_euclid(d)`, without the bit-by-bit
+/// long division of the software `fmod` behind `%` (its cost grows with `log2(x / d)`).
+///
+/// With `q = floor(x / d)` (possibly one off after rounding), `q d = p + e` exactly (Dekker's
+/// error-free product, no FMA needed), and `r = (x - p) - e`: `x - p` is exact by Sterbenz's
+/// lemma (`p` is within a factor 2 of `x` once `q >= 1`), and `x - q d` is a multiple of
+/// `ulp(d)` below `d` in magnitude, hence representable, so the last subtraction is exact too.
+/// A one-off `q` is corrected by adding or subtracting `d`, again exactly. Quotients beyond
+/// `2^52` (where `q` itself may not be the integer intended) take `rem_euclid`.
+#[inline]
+pub(crate) fn rem(x: f64, d: f64) -> f64 {
+    if x < d {
+        return x;
+    }
+    let q = (x / d).floor();
+    if !(q < 4_503_599_627_370_496.0 && x < 1e290 && d > 1e-290) {
+        return x.rem_euclid(d);
+    }
+    let p = q * d;
+    let split = |a: f64| {
+        let c = 134_217_729.0 * a; // 2^27 + 1
+        let hi = c - (c - a);
+        (hi, a - hi)
+    };
+    let ((qh, ql), (dh, dl)) = (split(q), split(d));
+    let e = ((qh * dh - p) + qh * dl + ql * dh) + ql * dl;
+    let r = (x - p) - e;
+    if r < 0.0 {
+        r + d
+    } else if r >= d {
+        r - d
+    } else {
+        r
     }
 }
 
@@ -164,6 +201,29 @@ mod tests {
         assert!((t - 0.25).abs() < 1e-8, "{t}");
         let t = lp.clip_time(1e9 + 0.5, 0.0, 3.0);
         assert!((t - (1e9f64 + 0.5).rem_euclid(3.0)).abs() < 1e-12);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn rem_is_rem_euclid(x in 0.0..1e12f64, d in 1e-6..1e4f64, scale in -20i32..20) {
+            let x = x * 2f64.powi(scale);
+            proptest::prop_assert_eq!(rem(x, d), x.rem_euclid(d), "x = {:e}, d = {:e}", x, d);
+        }
+    }
+
+    #[test]
+    fn rem_at_the_edges() {
+        // Quotients that round up to an integer, exact multiples, huge and tiny ratios.
+        let d = 0.1;
+        for k in 1..100_000u32 {
+            let x = k as f64 * d;
+            for x in [x, f64::from_bits(x.to_bits() - 1), f64::from_bits(x.to_bits() + 1)] {
+                assert_eq!(rem(x, d), x.rem_euclid(d), "x = {x:e}");
+            }
+        }
+        for (x, d) in [(1e300, 3.0), (5e15, 1e-300), (1e20, 0.7), (2.0, 2.0), (0.0, 1.0), (1e-310, 1e-308)] {
+            assert_eq!(rem(x, d), x.rem_euclid(d), "x = {x:e}, d = {d:e}");
+        }
     }
 
     #[test]

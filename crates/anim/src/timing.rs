@@ -232,6 +232,33 @@ impl TimeMap {
         (u, du)
     }
 
+    /// `(u, rate, by_length)` at clip time `t`: for the keyed modes `rate = du/dt`; for the
+    /// arc-length modes (`by_length`) `rate = ds/dt`, and `du/dt = rate / |S'(u)|` needs the
+    /// curve's speed at `u` — which the caller computes along with the position, once.
+    #[inline]
+    pub(crate) fn eval_param(&self, path: &Path, t: f64, cursor: &mut TimeCursor) -> (f64, f64, bool) {
+        let (t0, t1) = (path.start(), path.end());
+        let t = if t.is_nan() { t0 } else { t.clamp(t0, t1) };
+        match self {
+            TimeMap::Keyed => {
+                let (u, du) = path.keyed().eval(t, &mut cursor.key);
+                (u, du, false)
+            }
+            TimeMap::KeyedLinear => {
+                let times = path.times();
+                let k = path.keyed().interval(t, &mut cursor.key);
+                let h = times[k + 1] - times[k];
+                (k as f64 + (t - times[k]) / h, 1.0 / h, false)
+            }
+            TimeMap::Length(p) => {
+                let table = path.arc_length();
+                let (x, dx, is_length) = p.eval(t, t0, t1 - t0, &mut cursor.key);
+                let (s, ds) = if is_length { (x, dx) } else { (x * table.length(), dx * table.length()) };
+                (table.param_at_length_cached(s, &mut cursor.length), ds, true)
+            }
+        }
+    }
+
     /// `(u, du/dt, T(u))` at clip time `t`; the unit tangent `S'(u)/|S'(u)|` comes along
     /// where the timing computes the velocity anyway (the arc-length modes), so orientation
     /// can reuse it.
@@ -242,35 +269,19 @@ impl TimeMap {
         t: f64,
         cursor: &mut TimeCursor,
     ) -> (f64, f64, Option<glam::DVec3>) {
-        let (t0, t1) = (path.start(), path.end());
-        let t = if t.is_nan() { t0 } else { t.clamp(t0, t1) };
-        match self {
-            TimeMap::Keyed => {
-                let (u, du) = path.keyed().eval(t, &mut cursor.key);
-                (u, du, None)
-            }
-            TimeMap::KeyedLinear => {
-                let times = path.times();
-                let k = path.keyed().interval(t, &mut cursor.key);
-                let h = times[k + 1] - times[k];
-                (k as f64 + (t - times[k]) / h, 1.0 / h, None)
-            }
-            TimeMap::Length(p) => {
-                let table = path.arc_length();
-                let (x, dx, is_length) = p.eval(t, t0, t1 - t0, &mut cursor.key);
-                let (s, ds) = if is_length { (x, dx) } else { (x * table.length(), dx * table.length()) };
-                let u = table.param_at_length_cached(s, &mut cursor.length);
-                let v = path.curve().velocity(u);
-                let speed = v.length();
-                if speed > 1e-300 {
-                    // One reciprocal serves du/dt and the unit tangent handed to orientation
-                    // (not below the curve's rounding noise, where the direction is noise).
-                    let inv = speed.recip();
-                    (u, ds * inv, (speed > path.curve().noise_floor()).then(|| v * inv))
-                } else {
-                    (u, 0.0, None)
-                }
-            }
+        let (u, rate, by_length) = self.eval_param(path, t, cursor);
+        if !by_length {
+            return (u, rate, None);
+        }
+        let v = path.curve().velocity(u);
+        let speed = v.length();
+        if speed > 1e-300 {
+            // One reciprocal serves du/dt and the unit tangent handed to orientation
+            // (not below the curve's rounding noise, where the direction is noise).
+            let inv = speed.recip();
+            (u, rate * inv, (speed > path.curve().noise_floor()).then(|| v * inv))
+        } else {
+            (u, 0.0, None)
         }
     }
 }
@@ -360,6 +371,75 @@ mod tests {
                 prev = f;
             }
         }
+    }
+
+    /// The constant-speed time → u map on the benchmark's 1000-segment path, against an
+    /// independent arc length (composite Simpson on `|S'|`, 256 intervals per segment): the
+    /// length reached at `u(t)` is within the path's stated accuracy of `L (t - t0) / T`, both
+    /// through a playback-like cursor and with cold lookups.
+    #[test]
+    fn constant_speed_u_meets_the_stated_accuracy() {
+        let keys: Vec<(f64, DVec3)> = (0..=1000)
+            .map(|i| {
+                let x = i as f64;
+                (
+                    x * 0.1,
+                    DVec3::new(
+                        (x * 0.1).sin() * 10.0 + x * 0.05,
+                        (x * 0.037).cos() * 3.0,
+                        (x * 0.13).cos() * 8.0,
+                    ),
+                )
+            })
+            .collect();
+        let p = Path::new(&keys, false, DVec3::Y).unwrap();
+        let curve = p.curve();
+        let simpson = |a: f64, b: f64, m: usize| {
+            let h = (b - a) / m as f64;
+            let f = |u: f64| curve.velocity(u).length();
+            let mut sum = f(a) + f(b);
+            for k in 1..m {
+                sum += f(a + k as f64 * h) * if k % 2 == 1 { 4.0 } else { 2.0 };
+            }
+            sum * h / 3.0
+        };
+        let n = curve.segment_count();
+        let mut prefix = vec![0.0];
+        for i in 0..n {
+            let l = simpson(i as f64, i as f64 + 1.0, 256);
+            // The reference is far more accurate than what it checks.
+            assert!((l - simpson(i as f64, i as f64 + 1.0, 512)).abs() < 1e-11);
+            prefix.push(prefix[i] + l);
+        }
+        let total = prefix[n];
+        let s_ref = |u: f64| {
+            let i = (u as usize).min(n - 1);
+            prefix[i] + simpson(i as f64, u, 256)
+        };
+        let accuracy = p.arc_length().accuracy();
+        assert!((p.arc_length().length() - total).abs() < accuracy);
+        let m = Timing::ConstantSpeed.build("t").unwrap();
+        let (t0, t1) = (p.start(), p.end());
+        let mut cursor = TimeCursor::default();
+        let (mut worst_s, mut worst_u) = (0.0f64, 0.0f64);
+        let samples = 20_000;
+        for k in 0..=samples {
+            // Forward playback with a cursor, then a scattered order without one.
+            let t = t0 + (t1 - t0) * k as f64 / samples as f64;
+            let scattered = t0 + (t1 - t0) * ((k * 7919) % (samples + 1)) as f64 / samples as f64;
+            for (t, cursor) in [(t, &mut cursor), (scattered, &mut TimeCursor::default())] {
+                let (u, _) = m.eval(&p, t, cursor);
+                let want = total * (t - t0) / (t1 - t0);
+                let err = s_ref(u) - want;
+                worst_s = worst_s.max(err.abs());
+                worst_u = worst_u.max(err.abs() / curve.velocity(u).length());
+            }
+        }
+        eprintln!(
+            "constant speed on 1000 segments: length error {worst_s:.2e} (accuracy {accuracy:.2e}, \
+             length {total:.3}), u error {worst_u:.2e}"
+        );
+        assert!(worst_s <= accuracy, "{worst_s:e} > {accuracy:e}");
     }
 
     #[test]

@@ -218,6 +218,16 @@ impl RotationMinimizingFrames {
     /// curves); it is continuous in `u`.
     #[inline]
     pub fn normal_interpolated(&self, u: f64, tangent: DVec3) -> DVec3 {
+        perpendicular(tangent, self.normal_hint(u))
+    }
+
+    /// The Hermite interpolant of the sampled normals at `u` (already clamped or wrapped into
+    /// `[0, n]`) before it is made perpendicular to the tangent: nearly unit and nearly
+    /// perpendicular (within the O(h⁴) interpolation error). For batch callers that
+    /// orthonormalise many of them at once; [`Self::normal_interpolated`] is
+    /// `perpendicular(tangent, normal_hint(u))`.
+    #[inline]
+    pub fn normal_hint(&self, u: f64) -> DVec3 {
         let m = self.smooth.len() - 1;
         let x = u * self.per_segment as f64;
         let k = (x.max(0.0) as usize).min(m - 1);
@@ -226,11 +236,37 @@ impl RotationMinimizingFrames {
         let [w0, d0] = self.smooth[k];
         let [w1, d1] = self.smooth[k + 1];
         let (s2, s3) = (s * s, s * s * s);
-        let p = w0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+        w0 * (2.0 * s3 - 3.0 * s2 + 1.0)
             + d0 * (h * (s3 - 2.0 * s2 + s))
             + w1 * (3.0 * s2 - 2.0 * s3)
-            + d1 * (h * (s3 - s2));
-        perpendicular(tangent, p)
+            + d1 * (h * (s3 - s2))
+    }
+
+    /// Samples per segment (`1 / h`).
+    pub fn per_segment(&self) -> usize {
+        self.per_segment
+    }
+
+    /// Number of sample intervals, `per_segment · n`.
+    pub fn interval_count(&self) -> usize {
+        self.smooth.len() - 1
+    }
+
+    /// The interpolant of [`Self::normal_hint`] on sample interval `k` (`u` in
+    /// `[k h, (k + 1) h]`) in power form `[c0, c1, c2, c3]`:
+    /// `normal_hint(u) = c0 + s (c1 + s (c2 + s c3))` with `s = u / h - k`. From the Hermite
+    /// form: `c0 = w_k`, `c1 = h w'_k`, `c2 = 3 (w_{k+1} - w_k) - h (2 w'_k + w'_{k+1})`,
+    /// `c3 = 2 (w_k - w_{k+1}) + h (w'_k + w'_{k+1})`. For callers that tabulate it (in
+    /// `f32`, say) for batch evaluation.
+    ///
+    /// # Panics
+    /// If `k >= interval_count()`.
+    pub fn normal_polynomial(&self, k: usize) -> [DVec3; 4] {
+        let h = 1.0 / self.per_segment as f64;
+        let [w0, d0] = self.smooth[k];
+        let [w1, d1] = self.smooth[k + 1];
+        let (hd0, hd1) = (d0 * h, d1 * h);
+        [w0, hd0, (w1 - w0) * 3.0 - hd0 * 2.0 - hd1, (w0 - w1) * 2.0 + hd0 + hd1]
     }
 
     /// The angle (radians) by which the propagated frame came back rotated about the tangent
@@ -270,6 +306,21 @@ impl RotationMinimizingFrames {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normal_polynomial_is_the_hermite_interpolant() {
+        let c = UniformBSpline::fit(&helix(9, 1.5)).unwrap();
+        let f = RotationMinimizingFrames::new(&c, DVec3::Z, 4);
+        assert_eq!(f.interval_count(), 8 * 4);
+        for k in 0..f.interval_count() {
+            let [c0, c1, c2, c3] = f.normal_polynomial(k);
+            for s in [0.0, 0.3, 0.75, 1.0] {
+                let u = (k as f64 + s) / 4.0;
+                let p = c0 + (c1 + (c2 + c3 * s) * s) * s;
+                assert!((p - f.normal_hint(u)).length() < 1e-13, "k = {k}, s = {s}");
+            }
+        }
+    }
     use glam::{DVec2, Vec3A};
 
     fn helix(n: usize, turns: f64) -> Vec<DVec3> {

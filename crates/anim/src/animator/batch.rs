@@ -1,0 +1,140 @@
+//! Staged batch evaluation of a block of tracks.
+//!
+//! One track's transform is a long chain of dependent operations: clip time, arc length, the
+//! inverse cubic for `u`, the segment polynomial, `|S'(u)|` (a square root), its reciprocal,
+//! the frame normal made unit (another square root and reciprocal), the matrix. Evaluated one
+//! track at a time, the core waits on that chain. Here a block of [`BLOCK`] tracks goes
+//! through it stage by stage, each stage a short loop with independent iterations, so the
+//! latencies of many tracks overlap and the arithmetic stages vectorize. The scratch arrays
+//! live on the stack: no allocation.
+//!
+//! The stages compute exactly what the one-track path ([`Animator::affine_of`]) computes, in
+//! the same order of operations; tracks whose rotation is not a plain rotation-minimizing
+//! `Follow` (and the rare degenerate cases of those: stops, tangents below the curve's noise
+//! floor) take the one-track orientation code with the stages' `u`, `du/dt` and position.
+
+use glam::{Affine3A, DVec3, Mat3A, Vec3A};
+
+use super::{Animator, Kind, affine};
+use crate::orientation::OrientMap;
+use crate::timing::TimeCursor;
+
+/// Tracks per block: large enough to fill the out-of-order window with independent work,
+/// small enough that the scratch arrays (about 11 KiB) stay in L1.
+pub const BLOCK: usize = 64;
+
+impl Animator {
+    /// Tracks `first .. first + out.len()` (at most [`BLOCK`]) at wall time `wall`, into `out`,
+    /// with their cursors `cursors`. Tracks looking at another object are written with the
+    /// others' positions as zero; [`Animator::finish_deferred`] redoes them.
+    pub(super) fn evaluate_block(
+        &self,
+        first: usize,
+        wall: f64,
+        out: &mut [Affine3A],
+        cursors: &mut [TimeCursor],
+    ) {
+        let n = out.len();
+        assert!(n <= BLOCK && cursors.len() == n, "evaluate_block: a block of at most {BLOCK}");
+        let tracks = &self.tracks[first..first + n];
+
+        // Stage 1: wall time → clip time → u, and du/dt or ds/dt.
+        let mut clip = [0.0f64; BLOCK];
+        let mut u = [0.0f64; BLOCK];
+        let mut rate = [0.0f64; BLOCK];
+        let mut by_length = [false; BLOCK];
+        for k in 0..n {
+            let track = &tracks[k];
+            let path = self.path_of(track);
+            let c = track.playback.clip_time(wall, path.start(), path.end());
+            let (uk, r, l) = self.timing_of(track).eval_param(path, c, &mut cursors[k]);
+            (clip[k], u[k], rate[k], by_length[k]) = (c, uk, r, l);
+        }
+
+        // Stage 2: one segment lookup per track for the position and velocity; the frames'
+        // interpolated normal where the track follows the path. The velocity and the normal
+        // also go into structure-of-arrays `f32` scratch for stage 3.
+        let mut pos = [DVec3::ZERO; BLOCK];
+        let mut vel = [DVec3::ZERO; BLOCK];
+        let mut moving = [false; BLOCK];
+        let [mut vx, mut vy, mut vz] = [[0.0f32; BLOCK]; 3];
+        let [mut hx, mut hy, mut hz] = [[0.0f32; BLOCK]; 3];
+        for k in 0..n {
+            let track = &tracks[k];
+            let path = self.path_of(track);
+            let curve = path.curve();
+            let (i, t) = curve.locate(u[k]);
+            let [a0, a1, a2, a3] = curve.segments()[i];
+            pos[k] = a0 + (a1 + (a2 + a3 * t) * t) * t + track.offset;
+            let v = a1 + (a2 + a2 + a3 * (3.0 * t)) * t;
+            vel[k] = v;
+            moving[k] = v.length_squared() > path.speed_floor2();
+            (vx[k], vy[k], vz[k]) = (v.x as f32, v.y as f32, v.z as f32);
+            if track.kind == Kind::FollowRmf {
+                let h = path.normal_hint_f32(i as f64 + t);
+                (hx[k], hy[k], hz[k]) = (h.x, h.y, h.z);
+            }
+        }
+
+        // Stage 3, in `f32` over the arrays (it vectorizes): unit tangents `T = v / |v|` and
+        // unit normals `N = r / |r|`, `r = h - T (T · h)`. No branches: lanes that are not
+        // usable (no hint, a stop) come out as NaN or are caught by stage 4's tests.
+        let [mut tx, mut ty, mut tz] = [[0.0f32; BLOCK]; 3];
+        let [mut nx, mut ny, mut nz] = [[0.0f32; BLOCK]; 3];
+        let [mut r2, mut h2] = [[0.0f32; BLOCK]; 2];
+        for k in 0..BLOCK {
+            let inv = (vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k]).sqrt().recip();
+            let (a, b, c) = (vx[k] * inv, vy[k] * inv, vz[k] * inv);
+            let d = a * hx[k] + b * hy[k] + c * hz[k];
+            let (rx, ry, rz) = (hx[k] - a * d, hy[k] - b * d, hz[k] - c * d);
+            let rr = rx * rx + ry * ry + rz * rz;
+            let ir = rr.sqrt().recip();
+            (tx[k], ty[k], tz[k]) = (a, b, c);
+            (nx[k], ny[k], nz[k]) = (rx * ir, ry * ir, rz * ir);
+            r2[k] = rr;
+            h2[k] = hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k];
+        }
+
+        // Stage 4: matrices. The general code, in `f64`, where the fast frame does not apply:
+        // other orientations, stops, and a hint within 1e-3 rad of the tangent (never on a
+        // rotation-minimizing frame, whose normal is perpendicular to the tangent).
+        for k in 0..n {
+            let track = &tracks[k];
+            let path = self.path_of(track);
+            let orient = self.orient_of(track);
+            let s = track.scale;
+            out[k] = match orient {
+                OrientMap::Follow { model_t32, .. }
+                    if track.kind == Kind::FollowRmf && moving[k] && r2[k] > 1e-6 * h2[k] =>
+                {
+                    let t = Vec3A::new(tx[k], ty[k], tz[k]) * path.travel_sign(u[k]) as f32;
+                    let nrm = Vec3A::new(nx[k], ny[k], nz[k]);
+                    let m = Mat3A::from_cols(t, nrm, t.cross(nrm)) * *model_t32;
+                    let p = pos[k];
+                    Affine3A {
+                        matrix3: Mat3A::from_cols(
+                            m.x_axis * s.x as f32,
+                            m.y_axis * s.y as f32,
+                            m.z_axis * s.z as f32,
+                        ),
+                        translation: Vec3A::new(p.x as f32, p.y as f32, p.z as f32),
+                    }
+                }
+                _ => {
+                    let speed = vel[k].length();
+                    let du = match (by_length[k], speed > 1e-300) {
+                        (false, _) => rate[k],
+                        (true, true) => rate[k] / speed,
+                        (true, false) => 0.0,
+                    };
+                    let floor = path.curve().noise_floor();
+                    let hint = (by_length[k] && speed > floor).then(|| vel[k] / speed);
+                    let speed_abs = track.playback.speed.abs();
+                    let m =
+                        orient.matrix(path, clip[k], u[k], du * speed_abs, pos[k], hint, &|_| DVec3::ZERO);
+                    affine(&m, s, pos[k])
+                }
+            };
+        }
+    }
+}
