@@ -12,6 +12,12 @@ use glam::{Affine3A, DVec3};
 use kinema_anim::{Animator, Orientation, Path, Playback, Timing, TrackSpec};
 
 fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animator {
+    animator_with(objects, timing, orientation, false)
+}
+
+/// `scattered`: track `k` gets the offset of a pseudo-random slot (a fixed permutation), so
+/// neighbouring tracks are far apart on the path (no cache locality between them).
+fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scattered: bool) -> Animator {
     let keys: Vec<(f64, DVec3)> = (0..=1000)
         .map(|i| {
             let x = i as f64;
@@ -29,10 +35,13 @@ fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animato
     let p = a.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
     let duration = 100.0;
     for k in 0..objects {
+        // 2654435761 is prime and not a factor of the object counts used here, so
+        // k -> k * 2654435761 mod objects is a permutation.
+        let slot = if scattered { (k as u64 * 2_654_435_761 % objects as u64) as usize } else { k };
         let spec = TrackSpec {
             timing: timing.clone(),
             orientation: orientation.clone(),
-            playback: Playback { offset: -(k as f64) * duration / objects as f64, ..Playback::default() },
+            playback: Playback { offset: -(slot as f64) * duration / objects as f64, ..Playback::default() },
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
         };
@@ -63,6 +72,14 @@ fn frame(c: &mut Criterion) {
             })
         });
         if n == 100_000 {
+            let mut a = animator_with(n, Timing::ConstantSpeed, Orientation::default(), true);
+            let mut t = 0.0;
+            g.bench_with_input(BenchmarkId::new("constant_speed_follow_scattered", n), &n, |b, _| {
+                b.iter(|| {
+                    t += 1.0 / 60.0;
+                    a.evaluate(black_box(t), &mut out)
+                })
+            });
             let mut a = animator(n, Timing::KeyedLinear, Orientation::default());
             g.bench_with_input(BenchmarkId::new("keyed_linear_follow", n), &n, |b, _| {
                 b.iter(|| a.evaluate(black_box(0.5), &mut out))

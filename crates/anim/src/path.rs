@@ -9,6 +9,11 @@ use crate::monotone::MonotoneCubic;
 /// Samples per segment of the rotation-minimizing frames.
 const FRAMES_PER_SEGMENT: usize = 16;
 
+/// How far (radians) the batch evaluation's coarser normal pieces may stray from the full
+/// interpolant of the frames: below the interpolant's own error (about 3e-7 rad at 16 samples
+/// per segment) and near `f32` resolution.
+const NORMAL_PIECE_TOLERANCE: f64 = 1e-7;
+
 /// A keyframed path: keys `(t_i, D_i)` with strictly increasing times, the uniform cubic
 /// B-spline through the positions (`S(i) = D_i`), its arc-length table and its
 /// rotation-minimizing frames. Built once; evaluation never fails.
@@ -26,9 +31,13 @@ pub struct Path {
     /// Parameters where the direction of travel reverses (`S'` passes through zero and
     /// points back: the curve doubles back, e.g. at repeated keys), sorted.
     reversals: Vec<f64>,
-    /// The frames' normal interpolant per sample interval in power form, in `f32` (one
-    /// 64-byte line each): what the batch evaluation reads.
+    /// The frames' normal interpolant in power-form pieces, as few per segment as keep it
+    /// within [`NORMAL_PIECE_TOLERANCE`] (in `f32`, one 64-byte line each): what the batch
+    /// evaluation reads. A smaller table than one piece per sample interval (a quarter of it
+    /// on the benchmark's path) means fewer cache misses for objects spread along a long path.
     normal_poly: Vec<[Vec3A; 4]>,
+    /// Per segment, its first piece in `normal_poly` and its number of pieces.
+    normal_seg: Vec<(u32, u32)>,
     /// `max(noise_floor², 1e-30)`: squared speeds above it have a direction worth taking, and
     /// one in `f32` that neither underflows nor loses precision.
     speed_floor2: f64,
@@ -127,11 +136,27 @@ impl Path {
         let times: Vec<f64> = keys.iter().map(|k| k.0).collect();
         let keyed = MonotoneCubic::new(times.clone(), (0..keys.len()).map(|i| i as f64).collect(), closed);
         let reversals = find_reversals(&curve);
-        let normal_poly = (0..frames.interval_count())
-            .map(|k| frames.normal_polynomial(k).map(|c| c.as_vec3().into()))
-            .collect();
+        let pieces = frames.normal_pieces(NORMAL_PIECE_TOLERANCE);
+        let mut normal_poly = Vec::with_capacity(pieces.len());
+        let mut normal_seg = Vec::with_capacity(pieces.segment_count());
+        for i in 0..pieces.segment_count() {
+            let seg = pieces.segment(i);
+            normal_seg.push((normal_poly.len() as u32, seg.len() as u32));
+            normal_poly.extend(seg.iter().map(|p| p.map(|c| Vec3A::from(c.as_vec3()))));
+        }
         let speed_floor2 = (curve.noise_floor() * curve.noise_floor()).max(1e-30);
-        Ok(Path { times, closed, curve, table, frames, keyed, reversals, normal_poly, speed_floor2 })
+        Ok(Path {
+            times,
+            closed,
+            curve,
+            table,
+            frames,
+            keyed,
+            reversals,
+            normal_poly,
+            normal_seg,
+            speed_floor2,
+        })
     }
 
     /// `+1`, or `-1` after an odd number of reversals of the direction of travel below `u`
@@ -190,14 +215,15 @@ impl Path {
         &self.keyed
     }
 
-    /// [`RotationMinimizingFrames::normal_hint`] in `f32` from the power-form table, at `u`
-    /// already clamped or wrapped into `[0, n]`.
+    /// [`RotationMinimizingFrames::normal_hint`] in `f32` from the power-form pieces, at
+    /// segment `i`, local `t` (as [`UniformBSpline::locate`] gives them).
     #[inline]
-    pub(crate) fn normal_hint_f32(&self, u: f64) -> Vec3A {
-        let x = u * self.frames.per_segment() as f64;
-        let k = (x.max(0.0) as usize).min(self.normal_poly.len() - 1);
-        let s = (x - k as f64) as f32;
-        let [c0, c1, c2, c3] = self.normal_poly[k];
+    pub(crate) fn normal_hint_f32(&self, i: usize, t: f64) -> Vec3A {
+        let (first, count) = self.normal_seg[i];
+        let x = t * count as f64;
+        let j = (x.max(0.0) as u32).min(count - 1);
+        let s = (x - j as f64) as f32;
+        let [c0, c1, c2, c3] = self.normal_poly[(first + j) as usize];
         c0 + (c1 + (c2 + c3 * s) * s) * s
     }
 
@@ -224,6 +250,39 @@ mod tests {
         let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::Y), (3.0, DVec3::Z)];
         let p = Path::new(&keys, true, DVec3::Y).unwrap_err();
         assert_eq!(p[0].at, "keys[3].position");
+    }
+
+    #[test]
+    fn batch_normal_table_matches_the_frames() {
+        // The benchmark's 1000-segment path.
+        let keys: Vec<(f64, DVec3)> = (0..=1000)
+            .map(|i| {
+                let x = i as f64;
+                let p = DVec3::new(
+                    (x * 0.1).sin() * 10.0 + x * 0.05,
+                    (x * 0.037).cos() * 3.0,
+                    (x * 0.13).cos() * 8.0,
+                );
+                (x * 0.1, p)
+            })
+            .collect();
+        let p = Path::new(&keys, false, DVec3::Y).unwrap();
+        let mut worst = 0.0f64;
+        for k in 0..=100_000 {
+            let u = k as f64 * 0.01;
+            let (i, t) = p.curve().locate(u);
+            let tan = p.curve().tangent(u);
+            let fast = kinema_curve::perpendicular(tan, p.normal_hint_f32(i, t).as_dvec3());
+            worst = worst.max(fast.angle_between(p.frames().normal_interpolated(i as f64 + t, tan)));
+        }
+        eprintln!(
+            "{} normal pieces for {} sample intervals; worst {worst:.2e} rad",
+            p.normal_poly.len(),
+            p.frames().interval_count()
+        );
+        // The tolerance plus f32 rounding.
+        assert!(worst < NORMAL_PIECE_TOLERANCE + 1e-7, "{worst}");
+        assert!(p.normal_poly.len() < p.frames().interval_count() / 2);
     }
 
     #[test]

@@ -159,6 +159,56 @@ fn double_reflect(x0: DVec3, t0: DVec3, r0: DVec3, x1: DVec3, t1: DVec3) -> DVec
     perpendicular(t1, r1)
 }
 
+/// The cubic Hermite interpolant through `(w0, d0)` and `(w1, d1)` over a parameter width
+/// `h`, in power form in `s` in `[0, 1]`: `c0 = w0`, `c1 = h d0`,
+/// `c2 = 3 (w1 - w0) - h (2 d0 + d1)`, `c3 = 2 (w0 - w1) + h (d0 + d1)`.
+fn hermite_power([w0, d0]: [DVec3; 2], [w1, d1]: [DVec3; 2], h: f64) -> [DVec3; 4] {
+    let (hd0, hd1) = (d0 * h, d1 * h);
+    [w0, hd0, (w1 - w0) * 3.0 - hd0 * 2.0 - hd1, (w0 - w1) * 2.0 + hd0 + hd1]
+}
+
+/// The rotation-minimizing normal interpolant in power-form pieces, a variable number per
+/// segment (see [`RotationMinimizingFrames::normal_pieces`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NormalPieces {
+    /// Segment `i`'s pieces are `polys[first[i] .. first[i + 1]]`.
+    first: Vec<u32>,
+    polys: Vec<[DVec3; 4]>,
+}
+
+impl NormalPieces {
+    /// Segment `i`'s pieces, in order, equal widths; piece `j` of `m` covers local `t` in
+    /// `[j / m, (j + 1) / m]` and is evaluated at `s = t m - j`.
+    pub fn segment(&self, i: usize) -> &[[DVec3; 4]] {
+        &self.polys[self.first[i] as usize..self.first[i + 1] as usize]
+    }
+
+    /// Number of segments.
+    pub fn segment_count(&self) -> usize {
+        self.first.len() - 1
+    }
+
+    /// Number of pieces in all.
+    pub fn len(&self) -> usize {
+        self.polys.len()
+    }
+
+    /// `true` when there are no pieces (a curve with no segments).
+    pub fn is_empty(&self) -> bool {
+        self.polys.is_empty()
+    }
+
+    /// The interpolated (not yet orthonormalised) normal at segment `i`, local `t` in `[0, 1]`.
+    pub fn eval(&self, i: usize, t: f64) -> DVec3 {
+        let p = self.segment(i);
+        let x = t * p.len() as f64;
+        let j = (x.max(0.0) as usize).min(p.len() - 1);
+        let s = x - j as f64;
+        let [c0, c1, c2, c3] = p[j];
+        c0 + (c1 + (c2 + c3 * s) * s) * s
+    }
+}
+
 impl RotationMinimizingFrames {
     /// Propagates frames along `curve` starting from the normal nearest to `up` at `u = 0`,
     /// with `per_segment` samples per segment (at least 1; 8 keeps the angular error below
@@ -254,19 +304,60 @@ impl RotationMinimizingFrames {
 
     /// The interpolant of [`Self::normal_hint`] on sample interval `k` (`u` in
     /// `[k h, (k + 1) h]`) in power form `[c0, c1, c2, c3]`:
-    /// `normal_hint(u) = c0 + s (c1 + s (c2 + s c3))` with `s = u / h - k`. From the Hermite
-    /// form: `c0 = w_k`, `c1 = h w'_k`, `c2 = 3 (w_{k+1} - w_k) - h (2 w'_k + w'_{k+1})`,
-    /// `c3 = 2 (w_k - w_{k+1}) + h (w'_k + w'_{k+1})`. For callers that tabulate it (in
-    /// `f32`, say) for batch evaluation.
+    /// `normal_hint(u) = c0 + s (c1 + s (c2 + s c3))` with `s = u / h - k`.
     ///
     /// # Panics
     /// If `k >= interval_count()`.
     pub fn normal_polynomial(&self, k: usize) -> [DVec3; 4] {
-        let h = 1.0 / self.per_segment as f64;
-        let [w0, d0] = self.smooth[k];
-        let [w1, d1] = self.smooth[k + 1];
-        let (hd0, hd1) = (d0 * h, d1 * h);
-        [w0, hd0, (w1 - w0) * 3.0 - hd0 * 2.0 - hd1, (w0 - w1) * 2.0 + hd0 + hd1]
+        hermite_power(self.smooth[k], self.smooth[k + 1], 1.0 / self.per_segment as f64)
+    }
+
+    /// The normal interpolant cut into as few power-form pieces per segment as keep it within
+    /// `tolerance` of [`Self::normal_hint`]: for batch evaluation, where a smaller table
+    /// means fewer cache misses. Segment `i` gets `2^j` equal pieces (the smallest `j` that
+    /// passes, at most the sample count), each the cubic Hermite interpolant of the sampled
+    /// normals and their exact derivatives at its ends; the test compares it with the full
+    /// interpolant at every sample and at every sample interval's quarter points. Since the
+    /// vectors are unit length to within the interpolation error, `tolerance` is also the
+    /// angle in radians.
+    pub fn normal_pieces(&self, tolerance: f64) -> NormalPieces {
+        let per = self.per_segment;
+        // Candidate piece counts: the powers of two that divide the sample count, then every
+        // sample interval.
+        let counts: Vec<usize> = (0..usize::BITS)
+            .map(|j| 1usize << j)
+            .take_while(|&c| c < per)
+            .filter(|&c| per.is_multiple_of(c))
+            .chain([per])
+            .collect();
+        let piece = |i: usize, count: usize, j: usize| {
+            let stride = per / count;
+            let k0 = i * per + j * stride;
+            hermite_power(self.smooth[k0], self.smooth[k0 + stride], stride as f64 / per as f64)
+        };
+        let mut first = Vec::with_capacity(self.segments + 1);
+        let mut polys = Vec::with_capacity(self.segments * 4);
+        for i in 0..self.segments {
+            first.push(polys.len() as u32);
+            let fits = |count: usize| {
+                let stride = per / count;
+                (0..count).all(|j| {
+                    let c = piece(i, count, j);
+                    (0..stride).all(|f| {
+                        [0.0, 0.25, 0.5, 0.75].iter().all(|&q| {
+                            let s = (f as f64 + q) / stride as f64;
+                            let coarse = c[0] + (c[1] + (c[2] + c[3] * s) * s) * s;
+                            let u = ((i * per + j * stride + f) as f64 + q) / per as f64;
+                            (coarse - self.normal_hint(u)).length() <= tolerance
+                        })
+                    })
+                })
+            };
+            let count = counts.iter().copied().find(|&c| c == per || fits(c)).unwrap_or(per);
+            polys.extend((0..count).map(|j| piece(i, count, j)));
+        }
+        first.push(polys.len() as u32);
+        NormalPieces { first, polys }
     }
 
     /// The angle (radians) by which the propagated frame came back rotated about the tangent
@@ -306,6 +397,28 @@ impl RotationMinimizingFrames {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normal_pieces_stay_within_the_tolerance_and_are_fewer() {
+        let c = UniformBSpline::fit(&helix(40, 3.0)).unwrap();
+        let f = RotationMinimizingFrames::new(&c, DVec3::Z, 16);
+        for tol in [1e-5, 1e-7, 1e-9] {
+            let p = f.normal_pieces(tol);
+            assert_eq!(p.segment_count(), 39);
+            let mut worst = 0.0f64;
+            for k in 0..=39 * 200 {
+                let u = k as f64 / 200.0;
+                let (i, t) = c.locate(u);
+                worst = worst.max((p.eval(i, t) - f.normal_hint(i as f64 + t)).length());
+            }
+            assert!(worst <= tol * 1.05, "tolerance {tol}: {worst}");
+            assert!(p.len() <= f.interval_count(), "{}", p.len());
+            eprintln!("tolerance {tol:e}: {} pieces of {}, worst {worst:.2e}", p.len(), f.interval_count());
+        }
+        // Coarse tolerances really merge samples; a tolerance of 0 keeps every one.
+        assert!(f.normal_pieces(1e-5).len() < f.interval_count() / 2);
+        assert_eq!(f.normal_pieces(0.0).len(), f.interval_count());
+    }
 
     #[test]
     fn normal_polynomial_is_the_hermite_interpolant() {

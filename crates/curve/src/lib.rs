@@ -47,5 +47,5 @@ mod vector;
 pub use arclength::{ArcLengthTable, LengthCursor};
 pub use bspline::{Samples, UniformBSpline};
 pub use error::CurveError;
-pub use frame::{Frame, RotationMinimizingFrames, perpendicular};
+pub use frame::{Frame, NormalPieces, RotationMinimizingFrames, perpendicular};
 pub use vector::{Scalar, Vector, Vector3};

@@ -71,7 +71,7 @@ impl Animator {
             moving[k] = v.length_squared() > path.speed_floor2();
             (vx[k], vy[k], vz[k]) = (v.x as f32, v.y as f32, v.z as f32);
             if track.kind == Kind::FollowRmf {
-                let h = path.normal_hint_f32(i as f64 + t);
+                let h = path.normal_hint_f32(i, t);
                 (hx[k], hy[k], hz[k]) = (h.x, h.y, h.z);
             }
         }
