@@ -1,10 +1,12 @@
 //! Batch evaluation: many objects on shared paths, one pose each per frame.
 //!
 //! Layout in the spirit of ozz-animation's sampling jobs: validated, immutable runtime data
-//! (paths, per-track time maps and orientations) separate from the small mutable per-track
-//! cache (a [`TimeCursor`] each), so evaluation is a linear walk over tracks that writes into
-//! the caller's slice and never allocates. Steady forward playback finds each track's
-//! interval from its cursor in O(1).
+//! (paths; compact 96-byte tracks pointing into shared tables of time maps and orientations)
+//! separate from the small mutable per-track cache (a [`TimeCursor`] each), so evaluation is
+//! a linear walk over tracks that writes into the caller's slice and never allocates. Steady
+//! forward playback finds each track's interval from its cursor in O(1). The walk goes by
+//! blocks of tracks through short stages (`batch`), so many tracks' dependency chains and
+//! cache misses overlap.
 
 use glam::{Affine3A, DMat3, DQuat, DVec3, Quat, Vec3A};
 
@@ -384,10 +386,13 @@ impl Animator {
 
     /// Every track's transform at wall time `wall`, as `f32` affine matrices. No allocation.
     ///
-    /// Tracks are evaluated in blocks of [`batch::BLOCK`] by stages (time → `u`; position,
+    /// Tracks are evaluated in blocks of 64 by stages (time → `u`; position,
     /// velocity and frame samples; tangents and normals; matrices), each a short loop over
     /// the block, so the out-of-order core overlaps many tracks' dependency chains instead of
-    /// waiting on one track's square roots and divisions at a time.
+    /// waiting on one track's square roots and divisions at a time. Time → `u` and the
+    /// positions are `f64`; the tangent and normal of rotation-minimizing `Follow` tracks
+    /// are computed in `f32` (the precision of the output) and agree with
+    /// [`poses`](Self::poses) to about 1e-6.
     ///
     /// # Panics
     /// If `out.len() != self.len()`.
