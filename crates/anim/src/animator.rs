@@ -656,3 +656,46 @@ mod batch_tests {
         assert!(std::mem::size_of::<Track>() <= 96, "{}", std::mem::size_of::<Track>());
     }
 }
+
+#[cfg(test)]
+mod degenerate_tests {
+    use super::*;
+
+    /// Paths that barely move, or at extreme scales, through the staged evaluation: finite
+    /// transforms equal to the one-track code's.
+    #[test]
+    fn staged_evaluation_of_degenerate_paths_is_finite() {
+        let p = DVec3::new(1.0, 2.0, 3.0);
+        let cases: Vec<(Vec<(f64, DVec3)>, bool)> = vec![
+            (vec![(0.0, p), (1.0, p)], false),
+            (vec![(0.0, p), (1.0, p), (2.0, p), (3.0, p)], true),
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e-200), (2.0, DVec3::Y * 1e-200)], false),
+            // Speeds whose squares overflow f32 (positions still within it).
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e30), (2.0, DVec3::Y * 1e30)], false),
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e14), (2.0, DVec3::Y * 1e14)], false),
+            (vec![(0.0, DVec3::ZERO), (1e-9, DVec3::Y), (3e9, DVec3::new(0.0, 2.0, 1e-12))], false),
+        ];
+        for (keys, closed) in cases {
+            let mut a = Animator::new();
+            let path = a.add_path(Path::new(&keys, closed, DVec3::Y).unwrap());
+            for timing in [Timing::ConstantSpeed, Timing::Keyed] {
+                let spec = TrackSpec { timing, ..TrackSpec::default() };
+                a.add_track(path, &spec, "t", &|_| None).unwrap();
+            }
+            let mut out = vec![Affine3A::IDENTITY; a.len()];
+            let mut poses = vec![Pose::default(); a.len()];
+            for k in 0..50 {
+                let t = keys[keys.len() - 1].0 * k as f64 / 37.0;
+                a.evaluate(t, &mut out);
+                a.poses(t, &mut poses);
+                for (m, p) in out.iter().zip(&poses) {
+                    assert!(m.is_finite(), "{keys:?} at {t}: {m:?}");
+                    let want = p.to_affine();
+                    let tol = 1e-5 * want.translation.abs().max_element().max(1.0);
+                    assert!((want.translation - m.translation).abs().max_element() <= tol);
+                    assert!(want.matrix3.abs_diff_eq(m.matrix3, 1e-5), "{keys:?} at {t}: {want:?} vs {m:?}");
+                }
+            }
+        }
+    }
+}

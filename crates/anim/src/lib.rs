@@ -36,7 +36,7 @@ pub use animator::{Animator, Pose, Track, TrackSpec};
 pub use error::{AnimError, GltfError, Problem};
 pub use monotone::MonotoneCubic;
 pub use orientation::{Bank, FrameKind, Orientation, Target};
-pub use path::Path;
+pub use path::{MAX_COORDINATE, Path};
 pub use playback::{LoopMode, Playback, Player};
 pub use scene::{
     CameraPose, CameraSpec, KeySpec, LightSpec, Model, ObjectInfo, ObjectSpec, PathSpec, Scene, SceneSpec,

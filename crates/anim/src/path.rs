@@ -6,6 +6,10 @@ use kinema_curve::{ArcLengthTable, RotationMinimizingFrames, UniformBSpline};
 use crate::error::Problem;
 use crate::monotone::MonotoneCubic;
 
+/// The largest key coordinate accepted: far inside `f32` (the output transforms, glTF), with
+/// room for the curve's overshoot between keys.
+pub const MAX_COORDINATE: f64 = 1e30;
+
 /// Samples per segment of the rotation-minimizing frames.
 const FRAMES_PER_SEGMENT: usize = 16;
 
@@ -108,6 +112,14 @@ impl Path {
             }
             if !p.is_finite() {
                 problems.push(problem(format!("keys[{i}].position"), "not a finite position"));
+            } else if p.abs().max_element() > MAX_COORDINATE {
+                problems.push(problem(
+                    format!("keys[{i}].position"),
+                    format!(
+                        "{p} is beyond ±{MAX_COORDINATE:e}: transforms and glTF are f32 (at most 3.4e38), \
+                         and the curve may overshoot its keys"
+                    ),
+                ));
             }
         }
         if !problems.is_empty() {
@@ -245,6 +257,10 @@ mod tests {
         assert_eq!(p.len(), 2);
         assert_eq!(p[0].to_string(), "keys[2].time: times must increase (1 does not come after 1)");
         assert_eq!(p[1].to_string(), "keys[3].time: not a finite number");
+        let far = [(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e31)];
+        let p = Path::new(&far, false, DVec3::Y).unwrap_err();
+        assert_eq!(p[0].at, "keys[1].position");
+        assert!(p[0].message.contains("beyond ±1e30"), "{}", p[0].message);
         let p = Path::new(&keys[..3], true, DVec3::Y).unwrap_err();
         assert!(p[0].message.starts_with("a closed path needs at least 4 keys"));
         let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::Y), (3.0, DVec3::Z)];

@@ -8,10 +8,14 @@
 //! latencies of many tracks overlap and the arithmetic stages vectorize. The scratch arrays
 //! live on the stack: no allocation.
 //!
-//! The stages compute exactly what the one-track path ([`Animator::affine_of`]) computes, in
-//! the same order of operations; tracks whose rotation is not a plain rotation-minimizing
-//! `Follow` (and the rare degenerate cases of those: stops, tangents below the curve's noise
-//! floor) take the one-track orientation code with the stages' `u`, `du/dt` and position.
+//! Clip time, `u`, `du/dt` and the position are computed exactly as the one-track path
+//! ([`Animator::affine_of`]) computes them, in `f64`. The frame of a rotation-minimizing
+//! `Follow` track is computed in `f32` (the output's precision) from the path's adaptive
+//! normal table (within 1e-7 rad of the full interpolant), so its matrix agrees with the
+//! one-track code to about 1e-6. Every other track (banking, Frenet, fixed, keyed, look-at
+//! rotations) and the rare degenerate cases (stops, tangents below the curve's noise floor
+//! or too fast for `f32` squares) take the one-track orientation code with the stages' `u`,
+//! `du/dt` and position.
 
 use glam::{Affine3A, DVec3, Mat3A, Vec3A};
 
@@ -20,7 +24,7 @@ use crate::orientation::OrientMap;
 use crate::timing::TimeCursor;
 
 /// Tracks per block: large enough to fill the out-of-order window with independent work,
-/// small enough that the scratch arrays (about 11 KiB) stay in L1.
+/// small enough that the scratch arrays (about 8 KiB) stay in L1.
 pub const BLOCK: usize = 64;
 
 impl Animator {
@@ -68,7 +72,10 @@ impl Animator {
             pos[k] = a0 + (a1 + (a2 + a3 * t) * t) * t + track.offset;
             let v = a1 + (a2 + a2 + a3 * (3.0 * t)) * t;
             vel[k] = v;
-            moving[k] = v.length_squared() > path.speed_floor2();
+            // A direction worth taking, and one whose square fits `f32` (beyond 1e15 units
+            // per u the general code normalises in `f64`).
+            let s2 = v.length_squared();
+            moving[k] = s2 > path.speed_floor2() && s2 < 1e30;
             (vx[k], vy[k], vz[k]) = (v.x as f32, v.y as f32, v.z as f32);
             if track.kind == Kind::FollowRmf {
                 let h = path.normal_hint_f32(i, t);
