@@ -246,6 +246,23 @@ impl Path {
     }
 }
 
+/// The keys of the benchmark's path (`benches/anim.rs`): 1001 keys 0.1 s apart, 1000
+/// segments, a wavy 3-D line about 980 units long.
+#[cfg(test)]
+pub(crate) fn bench_keys() -> Vec<(f64, DVec3)> {
+    (0..=1000)
+        .map(|i| {
+            let x = i as f64;
+            let p = DVec3::new(
+                (x * 0.1).sin() * 10.0 + x * 0.05,
+                (x * 0.037).cos() * 3.0,
+                (x * 0.13).cos() * 8.0,
+            );
+            (x * 0.1, p)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -270,18 +287,7 @@ mod tests {
 
     #[test]
     fn batch_normal_table_matches_the_frames() {
-        // The benchmark's 1000-segment path.
-        let keys: Vec<(f64, DVec3)> = (0..=1000)
-            .map(|i| {
-                let x = i as f64;
-                let p = DVec3::new(
-                    (x * 0.1).sin() * 10.0 + x * 0.05,
-                    (x * 0.037).cos() * 3.0,
-                    (x * 0.13).cos() * 8.0,
-                );
-                (x * 0.1, p)
-            })
-            .collect();
+        let keys = bench_keys();
         let p = Path::new(&keys, false, DVec3::Y).unwrap();
         let mut worst = 0.0f64;
         for k in 0..=100_000 {

@@ -379,19 +379,7 @@ mod tests {
     /// through a playback-like cursor and with cold lookups.
     #[test]
     fn constant_speed_u_meets_the_stated_accuracy() {
-        let keys: Vec<(f64, DVec3)> = (0..=1000)
-            .map(|i| {
-                let x = i as f64;
-                (
-                    x * 0.1,
-                    DVec3::new(
-                        (x * 0.1).sin() * 10.0 + x * 0.05,
-                        (x * 0.037).cos() * 3.0,
-                        (x * 0.13).cos() * 8.0,
-                    ),
-                )
-            })
-            .collect();
+        let keys = crate::path::bench_keys();
         let p = Path::new(&keys, false, DVec3::Y).unwrap();
         let curve = p.curve();
         let simpson = |a: f64, b: f64, m: usize| {
