@@ -84,6 +84,17 @@ fn frame(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new("keyed_linear_follow", n), &n, |b, _| {
                 b.iter(|| a.evaluate(black_box(0.5), &mut out))
             });
+            let bank = Orientation::Follow {
+                up: DVec3::Y,
+                frame: kinema_anim::FrameKind::RotationMinimizing,
+                bank: Some(kinema_anim::Bank { max_deg: 45.0, strength: 1.0 }),
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            };
+            let mut a = animator(n, Timing::ConstantSpeed, bank);
+            g.bench_with_input(BenchmarkId::new("constant_speed_follow_banked", n), &n, |b, _| {
+                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+            });
             let mut a = animator(n, Timing::ConstantSpeed, Orientation::Fixed(glam::DQuat::IDENTITY));
             g.bench_with_input(BenchmarkId::new("constant_speed_fixed_rotation", n), &n, |b, _| {
                 b.iter(|| a.evaluate(black_box(0.5), &mut out))

@@ -91,6 +91,8 @@ pub struct Track {
 enum Kind {
     /// Rotation-minimizing `Follow` without banking: the frame comes from the batch stages.
     FollowRmf,
+    /// The same with banking: the roll comes from the batch stages too.
+    FollowRmfBank,
     /// Anything else: the rotation comes from [`OrientMap::matrix`].
     General,
 }
@@ -206,6 +208,9 @@ impl Animator {
         }
         let kind = match orientation {
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
+            OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: Some(_), .. } => {
+                Kind::FollowRmfBank
+            }
             _ => Kind::General,
         };
         let timing = intern(&mut self.timings, timing);
