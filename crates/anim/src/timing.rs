@@ -273,16 +273,22 @@ impl TimeMap {
         if !by_length {
             return (u, rate, None);
         }
-        let v = path.curve().velocity(u);
-        let speed = v.length();
-        if speed > 1e-300 {
-            // One reciprocal serves du/dt and the unit tangent handed to orientation
-            // (not below the curve's rounding noise, where the direction is noise).
-            let inv = speed.recip();
-            (u, rate * inv, (speed > path.curve().noise_floor()).then(|| v * inv))
-        } else {
-            (u, 0.0, None)
-        }
+        let (du, tangent) = per_length(rate, path.curve().velocity(u), path.curve().noise_floor());
+        (u, du, tangent)
+    }
+}
+
+/// For the arc-length timings: `du/dt = (ds/dt) / |S'(u)|` from `rate = ds/dt` and the
+/// velocity `v = S'(u)`, and the unit tangent `v / |v|` where `|v|` is above the curve's
+/// rounding noise `floor` (below it the direction is noise). One reciprocal serves both.
+#[inline]
+pub(crate) fn per_length(rate: f64, v: glam::DVec3, floor: f64) -> (f64, Option<glam::DVec3>) {
+    let speed = v.length();
+    if speed > 1e-300 {
+        let inv = speed.recip();
+        (rate * inv, (speed > floor).then(|| v * inv))
+    } else {
+        (0.0, None)
     }
 }
 

@@ -21,7 +21,7 @@ use glam::{Affine3A, DVec3, Mat3A, Vec3A};
 
 use super::{Animator, Kind, affine};
 use crate::orientation::OrientMap;
-use crate::timing::TimeCursor;
+use crate::timing::{TimeCursor, per_length};
 
 /// Tracks per block: large enough to fill the out-of-order window with independent work,
 /// small enough that the scratch arrays (about 8 KiB) stay in L1.
@@ -158,14 +158,11 @@ impl Animator {
                     }
                 }
                 _ => {
-                    let speed = vel[k].length();
-                    let du = match (by_length[k], speed > 1e-300) {
-                        (false, _) => rate[k],
-                        (true, true) => rate[k] / speed,
-                        (true, false) => 0.0,
+                    let (du, hint) = if by_length[k] {
+                        per_length(rate[k], vel[k], path.curve().noise_floor())
+                    } else {
+                        (rate[k], None)
                     };
-                    let floor = path.curve().noise_floor();
-                    let hint = (by_length[k] && speed > floor).then(|| vel[k] / speed);
                     let speed_abs = track.playback.speed.abs();
                     let m =
                         orient.matrix(path, clip[k], u[k], du * speed_abs, pos[k], hint, &|_| DVec3::ZERO);
