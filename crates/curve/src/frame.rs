@@ -292,24 +292,9 @@ impl RotationMinimizingFrames {
             + d1 * (h * (s3 - s2))
     }
 
-    /// Samples per segment (`1 / h`).
-    pub fn per_segment(&self) -> usize {
-        self.per_segment
-    }
-
     /// Number of sample intervals, `per_segment · n`.
     pub fn interval_count(&self) -> usize {
         self.smooth.len() - 1
-    }
-
-    /// The interpolant of [`Self::normal_hint`] on sample interval `k` (`u` in
-    /// `[k h, (k + 1) h]`) in power form `[c0, c1, c2, c3]`:
-    /// `normal_hint(u) = c0 + s (c1 + s (c2 + s c3))` with `s = u / h - k`.
-    ///
-    /// # Panics
-    /// If `k >= interval_count()`.
-    pub fn normal_polynomial(&self, k: usize) -> [DVec3; 4] {
-        hermite_power(self.smooth[k], self.smooth[k + 1], 1.0 / self.per_segment as f64)
     }
 
     /// The normal interpolant cut into as few power-form pieces per segment as keep it within
@@ -421,12 +406,12 @@ mod tests {
     }
 
     #[test]
-    fn normal_polynomial_is_the_hermite_interpolant() {
+    fn hermite_power_form_is_the_normal_interpolant() {
         let c = UniformBSpline::fit(&helix(9, 1.5)).unwrap();
         let f = RotationMinimizingFrames::new(&c, DVec3::Z, 4);
         assert_eq!(f.interval_count(), 8 * 4);
         for k in 0..f.interval_count() {
-            let [c0, c1, c2, c3] = f.normal_polynomial(k);
+            let [c0, c1, c2, c3] = hermite_power(f.smooth[k], f.smooth[k + 1], 0.25);
             for s in [0.0, 0.3, 0.75, 1.0] {
                 let u = (k as f64 + s) / 4.0;
                 let p = c0 + (c1 + (c2 + c3 * s) * s) * s;

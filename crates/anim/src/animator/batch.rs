@@ -28,16 +28,23 @@ use crate::timing::{TimeCursor, per_length};
 pub const BLOCK: usize = 64;
 
 impl Animator {
-    /// Tracks `first .. first + out.len()` (at most [`BLOCK`]) at wall time `wall`, into `out`,
-    /// with their cursors `cursors`. Tracks looking at another object are written with the
-    /// others' positions as zero; [`Animator::finish_deferred`] redoes them.
-    pub(super) fn evaluate_block(
+    /// Tracks `first .. first + out.len()` block by block (see [`Self::evaluate_block`]).
+    pub(super) fn evaluate_blocks(
         &self,
         first: usize,
         wall: f64,
         out: &mut [Affine3A],
         cursors: &mut [TimeCursor],
     ) {
+        for (block, (o, c)) in out.chunks_mut(BLOCK).zip(cursors.chunks_mut(BLOCK)).enumerate() {
+            self.evaluate_block(first + block * BLOCK, wall, o, c);
+        }
+    }
+
+    /// Tracks `first .. first + out.len()` (at most [`BLOCK`]) at wall time `wall`, into `out`,
+    /// with their cursors `cursors`. Tracks looking at another object are written with the
+    /// others' positions as zero; [`Animator::finish_deferred`] redoes them.
+    fn evaluate_block(&self, first: usize, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
         let n = out.len();
         assert!(n <= BLOCK && cursors.len() == n, "evaluate_block: a block of at most {BLOCK}");
         let tracks = &self.tracks[first..first + n];
@@ -87,9 +94,9 @@ impl Animator {
             }
             if track.kind == Kind::FollowRmfBank {
                 let uk = u[k];
-                let a =
-                    (curve.acceleration(uk - 0.1) + curve.acceleration(uk) + curve.acceleration(uk + 0.1))
-                        / 3.0;
+                // S''(u) from the segment at hand, as `UniformBSpline::acceleration` computes it.
+                let here = a2 + a2 + a3 * (6.0 * t);
+                let a = (curve.acceleration(uk - 0.1) + here + curve.acceleration(uk + 0.1)) / 3.0;
                 (ax[k], ay[k], az[k]) = (a.x as f32, a.y as f32, a.z as f32);
                 du_num[k] = (rate[k] * track.playback.speed.abs()) as f32;
                 per_speed[k] = if by_length[k] { 1.0 } else { 0.0 };
@@ -169,6 +176,197 @@ impl Animator {
                     affine(&m, s, pos[k])
                 }
             };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DQuat, DVec3};
+
+    use super::*;
+    use crate::animator::{Pose, Track, TrackSpec};
+    use crate::orientation::{Bank, FrameKind, Orientation, Target};
+    use crate::path::Path;
+    use crate::playback::{LoopMode, Playback};
+    use crate::timing::Timing;
+
+    /// Every kind of track on every kind of path, over several blocks (one partial): the
+    /// staged `evaluate` against `poses` (the one-track `f64` code) to `f32` rounding, and the
+    /// rayon variant bit for bit.
+    #[test]
+    fn staged_evaluation_equals_the_one_track_code() {
+        let wavy: Vec<(f64, DVec3)> = (0..30)
+            .map(|i| {
+                let x = i as f64;
+                (x * 0.5, DVec3::new(x.sin() * 6.0 + x, (x * 0.3).cos() * 2.0, (x * 0.7).cos() * 5.0))
+            })
+            .collect();
+        // Out and back along a line (the velocity passes through zero and reverses), a
+        // vertical run (tangent parallel to up), a repeated key, and a closed loop.
+        let back = [
+            (0.0, DVec3::ZERO),
+            (1.0, DVec3::new(2.0, 0.0, 0.0)),
+            (2.0, DVec3::new(3.0, 0.0, 0.0)),
+            (3.0, DVec3::new(1.0, 0.0, 0.0)),
+            (4.0, DVec3::new(0.0, 0.0, 0.0)),
+        ];
+        let up = [
+            (0.0, DVec3::ZERO),
+            (1.0, DVec3::new(0.0, 2.0, 0.0)),
+            (2.0, DVec3::new(0.0, 2.0, 0.0)),
+            (3.0, DVec3::new(0.0, 5.0, 0.0)),
+            (4.0, DVec3::new(1.0, 6.0, 0.0)),
+        ];
+        let ring: Vec<(f64, DVec3)> = (0..=8)
+            .map(|i| {
+                let a = std::f64::consts::TAU * (i % 8) as f64 / 8.0;
+                (i as f64 * 0.75, DVec3::new(a.cos() * 4.0, (2.0 * a).sin(), a.sin() * 4.0))
+            })
+            .collect();
+        let mut a = Animator::new();
+        let paths = [
+            a.add_path(Path::new(&wavy, false, DVec3::Y).unwrap()),
+            a.add_path(Path::new(&back, false, DVec3::Z).unwrap()),
+            a.add_path(Path::new(&ring, true, DVec3::Y).unwrap()),
+            a.add_path(Path::new(&up, false, DVec3::Y).unwrap()),
+        ];
+        assert!(!a.paths()[1].reversals().is_empty(), "the line path doubles back");
+        let timings = [
+            Timing::ConstantSpeed,
+            Timing::Keyed,
+            Timing::KeyedLinear,
+            Timing::EaseSine,
+            Timing::Speed(vec![(0.0, 0.5), (2.0, 3.0), (6.0, 1.0)]),
+        ];
+        let rmf = |forward, model_up| Orientation::Follow {
+            up: DVec3::Y,
+            frame: FrameKind::RotationMinimizing,
+            bank: None,
+            forward,
+            model_up,
+        };
+        let orientations = [
+            Orientation::default(),
+            rmf(DVec3::X, DVec3::Z),
+            rmf(-DVec3::Y, DVec3::X),
+            Orientation::Follow {
+                up: DVec3::Y,
+                frame: FrameKind::RotationMinimizing,
+                bank: Some(Bank { max_deg: 40.0, strength: 1.0 }),
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::Follow {
+                up: DVec3::Y,
+                frame: FrameKind::Frenet,
+                bank: None,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::Fixed(DQuat::from_rotation_z(0.4)),
+            Orientation::Keyed {
+                keys: vec![(0.0, DQuat::IDENTITY), (3.0, DQuat::from_rotation_y(2.0))],
+                smooth: true,
+            },
+            Orientation::LookAt {
+                target: Target::Point(DVec3::new(1.0, 9.0, 2.0)),
+                up: DVec3::Y,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            Orientation::LookAt {
+                target: Target::Object("first".into()),
+                up: DVec3::Y,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+        ];
+        let modes = [LoopMode::Loop, LoopMode::PingPong, LoopMode::Once];
+        let count = 3 * BLOCK + 37;
+        for k in 0..count {
+            let spec = TrackSpec {
+                timing: timings[k % timings.len()].clone(),
+                orientation: orientations[(k / 3) % orientations.len()].clone(),
+                playback: Playback {
+                    speed: if k % 7 == 3 { -1.5 } else { 1.0 + (k % 4) as f64 * 0.25 },
+                    offset: -(k as f64) * 0.173,
+                    mode: modes[k % modes.len()],
+                    repeat: (k % 11 == 5).then_some(3),
+                },
+                scale: DVec3::new(1.0, 1.0 + (k % 3) as f64, 0.5),
+                offset: DVec3::new((k % 5) as f64, 0.0, -((k % 2) as f64)),
+            };
+            a.add_track(paths[k % paths.len()], &spec, "t", &|name| (name == "first").then_some(0)).unwrap();
+        }
+        let mut poses = vec![Pose::default(); count];
+        let mut staged = vec![Affine3A::IDENTITY; count];
+        let mut worst = (0.0f32, 0.0f32);
+        for step in 0..240 {
+            let t = step as f64 * 0.0417 - 0.5;
+            a.poses(t, &mut poses);
+            a.evaluate(t, &mut staged);
+            #[cfg(feature = "rayon")]
+            {
+                let mut par = vec![Affine3A::IDENTITY; count];
+                a.evaluate_par(t, &mut par);
+                assert_eq!(par, staged, "t = {t}");
+            }
+            for (i, (p, m)) in poses.iter().zip(&staged).enumerate() {
+                let want = p.to_affine();
+                let dt = (want.translation - m.translation).abs().max_element();
+                let dm = (0..3)
+                    .map(|c| (want.matrix3.col(c) - m.matrix3.col(c)).abs().max_element())
+                    .fold(0.0f32, f32::max);
+                worst = (worst.0.max(dt), worst.1.max(dm));
+                assert!(dt <= 2e-5 && dm <= 2e-6 * 3.0, "track {i} at t = {t}: {want:?} vs {m:?}");
+            }
+        }
+        // The comparison is not vacuous: the two differ by f32 rounding, not by nothing.
+        eprintln!("worst translation, matrix difference: {worst:?}");
+        assert!(worst.1 > 0.0, "{worst:?}");
+    }
+
+    #[test]
+    fn tracks_are_compact() {
+        assert!(std::mem::size_of::<Track>() <= 96, "{}", std::mem::size_of::<Track>());
+    }
+
+    /// Paths that barely move, or at extreme scales, through the staged evaluation: finite
+    /// transforms equal to the one-track code's.
+    #[test]
+    fn staged_evaluation_of_degenerate_paths_is_finite() {
+        let p = DVec3::new(1.0, 2.0, 3.0);
+        let cases: Vec<(Vec<(f64, DVec3)>, bool)> = vec![
+            (vec![(0.0, p), (1.0, p)], false),
+            (vec![(0.0, p), (1.0, p), (2.0, p), (3.0, p)], true),
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e-200), (2.0, DVec3::Y * 1e-200)], false),
+            // Speeds whose squares overflow f32 (positions still within it).
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e30), (2.0, DVec3::Y * 1e30)], false),
+            (vec![(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e14), (2.0, DVec3::Y * 1e14)], false),
+            (vec![(0.0, DVec3::ZERO), (1e-9, DVec3::Y), (3e9, DVec3::new(0.0, 2.0, 1e-12))], false),
+        ];
+        for (keys, closed) in cases {
+            let mut a = Animator::new();
+            let path = a.add_path(Path::new(&keys, closed, DVec3::Y).unwrap());
+            for timing in [Timing::ConstantSpeed, Timing::Keyed] {
+                let spec = TrackSpec { timing, ..TrackSpec::default() };
+                a.add_track(path, &spec, "t", &|_| None).unwrap();
+            }
+            let mut out = vec![Affine3A::IDENTITY; a.len()];
+            let mut poses = vec![Pose::default(); a.len()];
+            for k in 0..50 {
+                let t = keys[keys.len() - 1].0 * k as f64 / 37.0;
+                a.evaluate(t, &mut out);
+                a.poses(t, &mut poses);
+                for (m, p) in out.iter().zip(&poses) {
+                    assert!(m.is_finite(), "{keys:?} at {t}: {m:?}");
+                    let want = p.to_affine();
+                    let tol = 1e-5 * want.translation.abs().max_element().max(1.0);
+                    assert!((want.translation - m.translation).abs().max_element() <= tol);
+                    assert!(want.matrix3.abs_diff_eq(m.matrix3, 1e-5), "{keys:?} at {t}: {want:?} vs {m:?}");
+                }
+            }
         }
     }
 }
