@@ -5,11 +5,11 @@
 use std::path::Path;
 
 use glam::DVec3;
-use kinema::anim::gltf::{ExportOptions, export_scene};
 use kinema::anim::{
-    CameraSpec, KeySpec, LightSpec, Model, ObjectSpec, Orientation, PathSpec, Playback, Scene, SceneSpec,
-    Shape, Timing,
+    CameraSpec, KeySpec, LightSpec, ModelSource, ObjectSpec, Orientation, PathSpec, Playback, Scene,
+    SceneSpec, Shape, Timing,
 };
+use kinema::gltf::{ExportOptions, export_scene};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let keys = |dx: f64| {
@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let object = |name: &str, dx: f64, timing: Timing| ObjectSpec {
         name: name.into(),
-        model: Model::Builtin(Shape::Arrow),
+        model: ModelSource::Builtin(Shape::Arrow),
         scale: 1.0,
         color: None,
         path: PathSpec { keys: keys(dx), closed: false },

@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 use kinema::anim::{
-    Animator, Bank, FrameKind, LoopMode, Orientation, Path, Playback, Pose, Timing, TrackSpec,
+    Animator, Bank, FrameKind, LoopMode, MotionPath, Orientation, Playback, Pose, Timing, TrackSpec,
 };
 
 fn main() {
@@ -16,7 +16,7 @@ fn main() {
         (4.0, DVec3::new(2.0, 1.0, 6.0)),
     ];
     let mut animator = Animator::new();
-    let path = animator.add_path(Path::new(&keys, false, DVec3::Y).expect("valid keys"));
+    let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
     let follow = Orientation::Follow {
         up: DVec3::Y,
         frame: FrameKind::RotationMinimizing,

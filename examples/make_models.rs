@@ -4,7 +4,7 @@
 //! `cargo run --example make_models` (a test regenerates them and compares the bytes).
 
 use kinema::anim::Shape;
-use kinema::anim::gltf::shape_glb;
+use kinema::gltf::shape_glb;
 
 /// The file name and colour (linear RGB) of each model.
 pub const MODELS: [(Shape, &str, [f32; 3]); 5] = [

@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use glam::{Affine3A, DVec3};
-use kinema::anim::{Animator, Orientation, Path, Playback, Timing, TrackSpec};
+use kinema::anim::{Animator, MotionPath, Orientation, Playback, Timing, TrackSpec};
 
 fn main() {
     let keys: Vec<(f64, DVec3)> = (0..=200)
@@ -16,7 +16,7 @@ fn main() {
         })
         .collect();
     let mut animator = Animator::new();
-    let path = animator.add_path(Path::new(&keys, false, DVec3::Y).expect("valid keys"));
+    let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
     let n = 100_000;
     for k in 0..n {
         let spec = TrackSpec {

@@ -49,7 +49,7 @@ fn scene_regressions() {
 
 #[test]
 fn gltf_regressions() {
-    use kinema::anim::gltf::{AnimationSet, NodePose, parse_gltf};
+    use kinema::gltf::{AnimationSet, NodePose, parse_gltf};
     for f in inputs("gltf") {
         let bytes = std::fs::read(&f).unwrap();
         let r = std::panic::catch_unwind(|| {

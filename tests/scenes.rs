@@ -178,10 +178,10 @@ fn committed_models_are_reproducible() {
         let path = format!("{}/assets/models/{name}", env!("CARGO_MANIFEST_DIR"));
         let committed = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
         assert!(
-            committed == kinema::anim::gltf::shape_glb(shape, color),
+            committed == kinema::gltf::shape_glb(shape, color),
             "{name} differs: run `cargo run --example make_models`"
         );
-        let g = kinema::anim::gltf::parse_gltf(&committed, name, std::path::Path::new("")).unwrap();
+        let g = kinema::gltf::parse_gltf(&committed, name, std::path::Path::new("")).unwrap();
         assert_eq!(g.document.meshes().count(), 1);
     }
 }

@@ -2,7 +2,7 @@
 //! allocate far beyond the input's size; sampled values must be finite.
 #![no_main]
 
-use kinema_anim::gltf::{AnimationSet, NodePose, parse_gltf};
+use kinema_gltf::{AnimationSet, NodePose, parse_gltf};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

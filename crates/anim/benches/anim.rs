@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Affine3A, DVec3};
-use kinema_anim::{Animator, Orientation, Path, Playback, Timing, TrackSpec};
+use kinema_anim::{Animator, MotionPath, Orientation, Playback, Timing, TrackSpec};
 
 fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animator {
     animator_with(objects, timing, orientation, false)
@@ -32,7 +32,7 @@ fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scatt
         })
         .collect();
     let mut a = Animator::new();
-    let p = a.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+    let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
     let duration = 100.0;
     for k in 0..objects {
         // 2654435761 is prime and not a factor of the object counts used here, so

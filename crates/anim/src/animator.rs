@@ -14,7 +14,7 @@ mod batch;
 
 use crate::error::Problem;
 use crate::orientation::{FrameKind, OrientMap, Orientation, TargetRef};
-use crate::path::Path;
+use crate::path::MotionPath;
 use crate::playback::Playback;
 use crate::timing::{TimeCursor, TimeMap, Timing};
 
@@ -110,12 +110,16 @@ impl Track {
     pub fn offset(&self) -> DVec3 {
         self.offset
     }
+    /// Its per-axis scale.
+    pub fn scale(&self) -> DVec3 {
+        self.scale
+    }
 }
 
 /// The part of a pose every output form shares.
 struct Placed<'a> {
     track: &'a Track,
-    path: &'a Path,
+    path: &'a MotionPath,
     clip: f64,
     u: f64,
     du: f64,
@@ -126,7 +130,7 @@ struct Placed<'a> {
 /// Paths and the tracks that move along them.
 #[derive(Clone, Debug, Default)]
 pub struct Animator {
-    paths: Vec<Path>,
+    paths: Vec<MotionPath>,
     tracks: Vec<Track>,
     /// Validated timings, shared by consecutive tracks with equal ones.
     timings: Vec<TimeMap>,
@@ -144,13 +148,13 @@ impl Animator {
     }
 
     /// Adds a path; returns its index.
-    pub fn add_path(&mut self, path: Path) -> usize {
+    pub fn add_path(&mut self, path: MotionPath) -> usize {
         self.paths.push(path);
         self.paths.len() - 1
     }
 
     /// The paths.
-    pub fn paths(&self) -> &[Path] {
+    pub fn paths(&self) -> &[MotionPath] {
         &self.paths
     }
 
@@ -278,7 +282,7 @@ impl Animator {
     }
 
     #[inline]
-    fn path_of(&self, track: &Track) -> &Path {
+    fn path_of(&self, track: &Track) -> &MotionPath {
         &self.paths[track.path as usize]
     }
 
@@ -306,8 +310,10 @@ impl Animator {
 
     /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
     /// second: position, velocity per wall second and rotation. `positions` gives the other
-    /// tracks' positions (for `LookAt` an object). Used by the glTF export.
-    pub(crate) fn at_clip(
+    /// tracks' positions (for `LookAt` an object). What an exporter samples between the
+    /// [`Playback::breaks`] of the track.
+    #[must_use]
+    pub fn at_clip(
         &self,
         i: usize,
         clip: f64,
@@ -333,7 +339,8 @@ impl Animator {
 
     /// Whether track `i`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or
     /// `Keyed` with evenly spaced key times), so its translation is a cubic in time there.
-    pub(crate) fn piecewise_linear_u(&self, i: usize) -> bool {
+    #[must_use]
+    pub fn piecewise_linear_u(&self, i: usize) -> bool {
         let track = &self.tracks[i];
         let times = self.path_of(track).times();
         match self.timing_of(track) {
@@ -347,28 +354,30 @@ impl Animator {
     }
 
     /// Track `i`'s constant rotation, if its orientation is `Fixed`.
-    pub(crate) fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
+    #[must_use]
+    pub fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
         match *self.orient_of(&self.tracks[i]) {
             OrientMap::Fixed(q) => Some(q),
             _ => None,
         }
     }
 
-    /// Whether track `i`'s rotation looks at track `j`.
-    pub(crate) fn depends_on(&self, i: usize, j: usize) -> bool {
-        matches!(*self.orient_of(&self.tracks[i]), OrientMap::LookAt { target: TargetRef::Object(t), .. } if t == j)
+    /// The track whose position track `i`'s rotation looks at (`LookAt` an object), if any:
+    /// that track's wraps and turns are kinks of track `i`'s rotation.
+    #[must_use]
+    pub fn look_at_track(&self, i: usize) -> Option<usize> {
+        match *self.orient_of(&self.tracks[i]) {
+            OrientMap::LookAt { target: TargetRef::Object(t), .. } => Some(t),
+            _ => None,
+        }
     }
 
     /// Track `i`'s pose at wall time `wall`, evaluated alone (other tracks' positions as
     /// needed); no cursor state is changed.
-    pub(crate) fn pose_at(&self, i: usize, wall: f64) -> Pose {
+    #[must_use]
+    pub fn pose_at(&self, i: usize, wall: f64) -> Pose {
         let mut cursor = self.cursors[i];
         self.pose_of(i, wall, &mut cursor, &|j| self.position(j, wall))
-    }
-
-    /// Track `i`'s scale.
-    pub(crate) fn scale(&self, i: usize) -> DVec3 {
-        self.tracks[i].scale
     }
 
     /// Every track's pose at wall time `wall`, into `out` (one per track). No allocation.
@@ -472,7 +481,7 @@ mod tests {
             })
             .collect();
         let mut a = Animator::new();
-        let p = a.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+        let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
         let follow = Orientation::Follow {
             up: DVec3::Y,
             frame: crate::FrameKind::RotationMinimizing,

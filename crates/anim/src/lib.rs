@@ -1,6 +1,6 @@
 //! # kinema-anim
 //!
-//! Keyframes to motion. A [`Path`] is built once from keys `(time, position)`: the uniform
+//! Keyframes to motion. A [`MotionPath`] is built once from keys `(time, position)`: the uniform
 //! cubic B-spline through the positions (from `kinema-curve`), its arc-length table and
 //! rotation-minimizing frames. Per object, a [`Timing`] maps clip time to the curve parameter
 //! `u`, an [`Orientation`] gives the rotation, and a [`Playback`] maps wall time to clip time.
@@ -9,11 +9,11 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use kinema_anim::{Animator, Path, Pose, Timing, TrackSpec};
+//! use kinema_anim::{Animator, MotionPath, Pose, Timing, TrackSpec};
 //!
 //! let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 1.0)), (3.0, DVec3::new(4.0, 1.0, 0.0))];
 //! let mut animator = Animator::new();
-//! let path = animator.add_path(Path::new(&keys, false, DVec3::Y).unwrap());
+//! let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
 //! let spec = TrackSpec { timing: Timing::Keyed, ..TrackSpec::default() };
 //! animator.add_track(path, &spec, "track", &|_| None).unwrap();
 //! let mut poses = [Pose::default()];
@@ -22,8 +22,8 @@
 //! ```
 
 mod animator;
+mod cycle;
 mod error;
-pub mod gltf;
 mod monotone;
 mod orientation;
 mod path;
@@ -33,14 +33,15 @@ mod shape;
 mod timing;
 
 pub use animator::{Animator, Pose, Track, TrackSpec};
-pub use error::{AnimError, GltfError, Problem};
+pub use cycle::{Cycle, MAX_CYCLE};
+pub use error::{AnimError, Problem};
 pub use monotone::MonotoneCubic;
 pub use orientation::{Bank, FrameKind, Orientation, Target};
-pub use path::{MAX_COORDINATE, Path};
-pub use playback::{LoopMode, Playback, Player};
+pub use path::{MAX_COORDINATE, MotionPath};
+pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
 pub use scene::{
-    CameraPose, CameraSpec, KeySpec, LightSpec, Model, ObjectInfo, ObjectSpec, PathSpec, Scene, SceneSpec,
-    Shape, parse_scene,
+    CameraPose, CameraSpec, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
+    SceneSpec, Shape, parse_scene,
 };
 pub use shape::Mesh;
 pub use timing::{TimeCursor, Timing};

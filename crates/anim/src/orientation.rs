@@ -9,11 +9,12 @@
 //! onto the path's frame.
 
 use glam::{DMat3, DQuat, DVec3, Mat3A};
-use kinema_curve::perpendicular;
+use kinema_curve::rotation::slerp;
+use kinema_curve::{UniformBSpline, perpendicular};
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
-use crate::path::Path;
+use crate::path::MotionPath;
 
 fn y() -> DVec3 {
     DVec3::Y
@@ -34,8 +35,9 @@ pub enum FrameKind {
 }
 
 /// Banking into turns: a roll about the tangent of `atan(a_lat / g)` scaled by `strength`,
-/// where `a_lat` is the lateral acceleration of the motion, limited to `max_deg`. The lateral
-/// acceleration is averaged over a short window of the path to smooth the roll.
+/// where `a_lat` is the lateral acceleration of the motion ([`GRAVITY`] is `g`), limited to
+/// `max_deg`. The lateral acceleration is averaged over `u ± `[`BANK_WINDOW`] to smooth the
+/// roll.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bank {
@@ -48,6 +50,45 @@ pub struct Bank {
 
 fn one() -> f64 {
     1.0
+}
+
+/// The `g` of banking's coordinated-turn angle `atan(a_lat / g)`, in scene units per second²
+/// (9.81: metres and seconds).
+pub const GRAVITY: f64 = 9.81;
+
+/// Banking averages the path's acceleration `S''` at `u - BANK_WINDOW`, `u` and
+/// `u + BANK_WINDOW`.
+pub const BANK_WINDOW: f64 = 0.1;
+
+/// A validated [`Bank`]: the one implementation of the banking rule, used by the per-track
+/// and the staged batch evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct BankRule {
+    /// The largest roll, radians.
+    max: f64,
+    strength: f64,
+}
+
+impl BankRule {
+    /// `S''` averaged over the banking window around `u`, given `S''(u)` (which callers
+    /// usually have at hand).
+    #[inline]
+    pub(crate) fn mean_acceleration(curve: &UniformBSpline<DVec3>, u: f64, here: DVec3) -> DVec3 {
+        (curve.acceleration(u - BANK_WINDOW) + here + curve.acceleration(u + BANK_WINDOW)) / 3.0
+    }
+
+    /// The roll angle (radians) for a lateral acceleration of `a_lat`.
+    #[inline]
+    pub(crate) fn roll(&self, a_lat: f64) -> f64 {
+        (self.strength * (a_lat / GRAVITY).atan()).clamp(-self.max, self.max)
+    }
+
+    /// [`Self::roll`] in `f32`, for the batch stages: `a_lat` and the result in `f32`.
+    #[inline]
+    pub(crate) fn roll_f32(&self, a_lat: f32) -> f32 {
+        let max = self.max as f32;
+        (self.strength as f32 * (a_lat * (1.0 / GRAVITY as f32)).atan()).clamp(-max, max)
+    }
 }
 
 /// What a `LookAt` object looks at.
@@ -124,7 +165,7 @@ impl Default for Orientation {
 pub(crate) enum OrientMap {
     Fixed(DQuat),
     Keyed { times: Vec<f64>, quats: Vec<DQuat>, controls: Option<Vec<DQuat>> },
-    Follow { up: DVec3, frame: FrameKind, bank: Option<(f64, f64)>, model_t: DMat3, model_t32: Mat3A },
+    Follow { up: DVec3, frame: FrameKind, bank: Option<BankRule>, model_t: DMat3, model_t32: Mat3A },
     LookAt { target: TargetRef, up: DVec3, model_t: DMat3 },
 }
 
@@ -213,7 +254,7 @@ impl Orientation {
                 OrientMap::Follow {
                     up: up.normalize_or(DVec3::Y),
                     frame: *frame,
-                    bank: bank.map(|b| (b.max_deg.to_radians(), b.strength)),
+                    bank: bank.map(|b| BankRule { max: b.max_deg.to_radians(), strength: b.strength }),
                     model_t,
                     model_t32: model_t.as_mat3().into(),
                 }
@@ -263,7 +304,7 @@ impl OrientMap {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn eval(
         &self,
-        path: &Path,
+        path: &MotionPath,
         t: f64,
         u: f64,
         du_dt: f64,
@@ -284,7 +325,7 @@ impl OrientMap {
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn matrix(
         &self,
-        path: &Path,
+        path: &MotionPath,
         t: f64,
         u: f64,
         du_dt: f64,
@@ -313,14 +354,11 @@ impl OrientMap {
                 // Through a reversal the object backs up: the facing direction stays
                 // continuous (the curve's tangent flips there).
                 let tan = tan * path.travel_sign(u);
-                if let Some((max, strength)) = bank {
+                if let Some(rule) = bank {
                     let side = tan.cross(nrm);
-                    // Lateral acceleration (S'' · side)(du/dt)², averaged over ±0.1 in u.
-                    let lat =
-                        [-0.1, 0.0, 0.1].iter().map(|d| curve.acceleration(u + d).dot(side)).sum::<f64>()
-                            / 3.0;
-                    let a_lat = lat * du_dt * du_dt;
-                    let roll = (strength * (a_lat / 9.81).atan()).clamp(-max, *max);
+                    // Lateral acceleration (mean S'' · side)(du/dt)².
+                    let mean = BankRule::mean_acceleration(curve, u, curve.acceleration(u));
+                    let roll = rule.roll(mean.dot(side) * du_dt * du_dt);
                     nrm = nrm * roll.cos() + side * roll.sin();
                 }
                 rotation(tan, nrm, model_t)
@@ -351,10 +389,10 @@ impl OrientMap {
         }
         let k = times.partition_point(|&x| x <= t).clamp(1, n - 1) - 1;
         let tau = (t - times[k]) / (times[k + 1] - times[k]);
-        let q = quats[k].slerp(quats[k + 1], tau);
+        let q = slerp(quats[k], quats[k + 1], tau);
         match controls {
-            None => q.normalize(),
-            Some(s) => q.slerp(s[k].slerp(s[k + 1], tau), 2.0 * tau * (1.0 - tau)).normalize(),
+            None => q,
+            Some(s) => slerp(q, slerp(s[k], s[k + 1], tau), 2.0 * tau * (1.0 - tau)),
         }
     }
 }
@@ -363,14 +401,14 @@ impl OrientMap {
 mod tests {
     use super::*;
 
-    fn keys_path() -> Path {
+    fn keys_path() -> MotionPath {
         let k = [
             (0.0, DVec3::ZERO),
             (1.0, DVec3::new(1.0, 0.0, 1.0)),
             (2.0, DVec3::new(2.0, 0.0, 0.0)),
             (3.0, DVec3::new(3.0, 0.0, 1.0)),
         ];
-        Path::new(&k, false, DVec3::Y).unwrap()
+        MotionPath::new(&k, false, DVec3::Y).unwrap()
     }
 
     #[test]
@@ -392,7 +430,7 @@ mod tests {
     #[test]
     fn vertical_tangent_and_look_at_stay_finite() {
         let k = [(0.0, DVec3::ZERO), (1.0, DVec3::Y), (2.0, DVec3::Y * 2.0)];
-        let p = Path::new(&k, false, DVec3::Y).unwrap();
+        let p = MotionPath::new(&k, false, DVec3::Y).unwrap();
         let m = Orientation::default().build("o", &|_| None).unwrap();
         let q = m.eval(&p, 0.0, 1.0, 1.0, DVec3::Y, None, &|_| DVec3::ZERO);
         assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);

@@ -25,7 +25,7 @@ const NORMAL_PIECE_TOLERANCE: f64 = 1e-7;
 /// A closed path's last key returns to the first position; its time is the loop period
 /// (the curve is the closed C2 loop through the distinct positions).
 #[derive(Clone, Debug)]
-pub struct Path {
+pub struct MotionPath {
     times: Vec<f64>,
     closed: bool,
     curve: UniformBSpline<DVec3>,
@@ -85,7 +85,7 @@ fn problem(at: impl Into<String>, message: impl Into<String>) -> Problem {
     Problem { at: at.into(), message: message.into() }
 }
 
-impl Path {
+impl MotionPath {
     /// Builds the path. `up` seeds the rotation-minimizing frames (the frame's normal at
     /// the start is the direction perpendicular to the path nearest to `up`). Problems are
     /// reported relative to the path (`keys[3].time`).
@@ -157,7 +157,7 @@ impl Path {
             normal_poly.extend(seg.iter().map(|p| p.map(|c| Vec3A::from(c.as_vec3()))));
         }
         let speed_floor2 = (curve.noise_floor() * curve.noise_floor()).max(1e-30);
-        Ok(Path {
+        Ok(MotionPath {
             times,
             closed,
             curve,
@@ -270,25 +270,25 @@ mod tests {
     #[test]
     fn validation_lists_every_problem() {
         let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (1.0, DVec3::Y), (f64::NAN, DVec3::Z)];
-        let p = Path::new(&keys, false, DVec3::Y).unwrap_err();
+        let p = MotionPath::new(&keys, false, DVec3::Y).unwrap_err();
         assert_eq!(p.len(), 2);
         assert_eq!(p[0].to_string(), "keys[2].time: times must increase (1 does not come after 1)");
         assert_eq!(p[1].to_string(), "keys[3].time: not a finite number");
         let far = [(0.0, DVec3::ZERO), (1.0, DVec3::X * 1e31)];
-        let p = Path::new(&far, false, DVec3::Y).unwrap_err();
+        let p = MotionPath::new(&far, false, DVec3::Y).unwrap_err();
         assert_eq!(p[0].at, "keys[1].position");
         assert!(p[0].message.contains("beyond ±1e30"), "{}", p[0].message);
-        let p = Path::new(&keys[..3], true, DVec3::Y).unwrap_err();
+        let p = MotionPath::new(&keys[..3], true, DVec3::Y).unwrap_err();
         assert!(p[0].message.starts_with("a closed path needs at least 4 keys"));
         let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::Y), (3.0, DVec3::Z)];
-        let p = Path::new(&keys, true, DVec3::Y).unwrap_err();
+        let p = MotionPath::new(&keys, true, DVec3::Y).unwrap_err();
         assert_eq!(p[0].at, "keys[3].position");
     }
 
     #[test]
     fn batch_normal_table_matches_the_frames() {
         let keys = bench_keys();
-        let p = Path::new(&keys, false, DVec3::Y).unwrap();
+        let p = MotionPath::new(&keys, false, DVec3::Y).unwrap();
         let mut worst = 0.0f64;
         for k in 0..=100_000 {
             let u = k as f64 * 0.01;
@@ -310,7 +310,7 @@ mod tests {
     #[test]
     fn closed_path_interpolates_and_loops() {
         let keys = [(0.0, DVec3::X), (1.0, DVec3::Z), (2.0, -DVec3::X), (3.0, -DVec3::Z), (4.0, DVec3::X)];
-        let p = Path::new(&keys, true, DVec3::Y).unwrap();
+        let p = MotionPath::new(&keys, true, DVec3::Y).unwrap();
         assert_eq!(p.curve().segment_count(), 4);
         assert_eq!((p.start(), p.end()), (0.0, 4.0));
         assert!((p.curve().position(3.0) + DVec3::Z).length() < 1e-12);

@@ -8,6 +8,13 @@
 //! - `Loop`: `x mod D`, after `repeat` laps (if set) the last pose is held;
 //! - `PingPong`: a triangle wave `0 → D → 0 → ...`, each leg counting as one repeat.
 //!
+//! **The offset of an endless loop is a phase.** A `Loop` or `PingPong` without a repeat
+//! count is periodic for all wall times: before `o` it is already playing (`x < 0` wraps like
+//! any other `x`), so a swarm of copies with staggered offsets starts spread along its path
+//! and the scene is periodic from `t = 0` (as Unity's SplineAnimate start offset behaves, and
+//! as a looping glTF clip can show). With `Once` or a repeat count the offset is a delay:
+//! the first pose is held until `o`.
+//!
 //! A negative speed plays the clip backwards: clip time is `end - x'` instead of
 //! `start + x'`. All arithmetic is in `f64`; a lap is taken exactly (the value of
 //! `rem_euclid`, by an error-free product instead of the slow software `fmod`), so
@@ -25,6 +32,18 @@ pub enum LoopMode {
     Loop,
     /// Play forward, then backward, and so on.
     PingPong,
+}
+
+impl LoopMode {
+    /// The mode's name as a scene writes it (`"Loop"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            LoopMode::Once => "Once",
+            LoopMode::Loop => "Loop",
+            LoopMode::PingPong => "PingPong",
+        }
+    }
 }
 
 fn one() -> f64 {
@@ -58,29 +77,103 @@ impl Default for Playback {
 impl Playback {
     /// Clip time in `[start, end]` at wall time `wall`.
     #[inline]
+    #[must_use]
     pub fn clip_time(&self, wall: f64, start: f64, end: f64) -> f64 {
         let d = end - start;
         if d.is_nan() || d <= 0.0 || !wall.is_finite() {
             return start;
         }
-        let x = ((wall - self.offset) * self.speed.abs()).max(0.0);
+        let x = (wall - self.offset) * self.speed.abs();
+        // Endless loops are periodic in x (the offset is a phase); the others wait at 0.
+        let x = if self.is_periodic() { x } else { x.max(0.0) };
         let laps = x / d;
         let held = self.repeat.is_some_and(|r| laps >= r as f64);
         let local = match self.mode {
             LoopMode::Once => x.min(d),
             LoopMode::Loop if held => d,
-            LoopMode::Loop => rem(x, d),
+            LoopMode::Loop => wrap(x, d),
             LoopMode::PingPong => {
                 if held {
                     // Hold where the last leg ended: at the end after an odd count of legs.
                     if self.repeat.unwrap_or(0) % 2 == 1 { d } else { 0.0 }
                 } else {
-                    let y = rem(x, 2.0 * d);
+                    let y = wrap(x, 2.0 * d);
                     if y <= d { y } else { 2.0 * d - y }
                 }
             }
         };
         if self.speed < 0.0 { end - local } else { start + local }
+    }
+
+    /// Whether the motion repeats forever (`Loop` or `PingPong` without a repeat count): then
+    /// it is periodic in wall time for all times, the offset being a phase.
+    #[inline]
+    #[must_use]
+    pub fn is_periodic(&self) -> bool {
+        self.repeat.is_none() && !matches!(self.mode, LoopMode::Once)
+    }
+
+    /// The wall-time period of a clip of `[start, end]` played this way: one lap `D / |v|`
+    /// for `Loop`, two (there and back) for `PingPong`; `None` when the motion is not
+    /// periodic (`Once`, a repeat count, zero speed, an empty clip).
+    #[must_use]
+    pub fn period(&self, start: f64, end: f64) -> Option<f64> {
+        let (d, v) = (end - start, self.speed.abs());
+        if !(self.is_periodic() && d > 0.0 && v > 0.0) {
+            return None;
+        }
+        let lap = d / v;
+        let period = if self.mode == LoopMode::PingPong { 2.0 * lap } else { lap };
+        period.is_finite().then_some(period)
+    }
+
+    /// The wall times in `(0, until)` at which a clip of `[start, end]` starts, wraps, turns
+    /// or stops: between two of them clip time is affine in wall time (what an export must
+    /// put a key at). At most [`MAX_LAPS`]` + 1` times are listed.
+    #[must_use]
+    pub fn breaks(&self, start: f64, end: f64, until: f64) -> Vec<f64> {
+        let d = end - start;
+        let v = self.speed.abs();
+        let mut out = Vec::new();
+        if d.is_nan() || d <= 0.0 || v == 0.0 {
+            return out;
+        }
+        let o = self.offset;
+        let lap = d / v;
+        // Laps are counted from the offset; an endless loop also wrapped before it.
+        let (first, laps) = match (self.mode, self.repeat) {
+            (LoopMode::Once, _) => (0, 1),
+            (_, Some(r)) => (0, r as i64),
+            (_, None) => {
+                let first = (-o / lap).floor() as i64;
+                (first, ((until - o) / lap).ceil().max(0.0) as i64 + 1)
+            }
+        };
+        for k in first..=laps {
+            let w = o + k as f64 * lap;
+            if w >= until || out.len() > MAX_LAPS {
+                break;
+            }
+            if w > 0.0 {
+                out.push(w);
+            }
+        }
+        out
+    }
+}
+
+/// The most laps [`Playback::breaks`] lists; an export of more laps than this is refused
+/// (the file would be huge).
+pub const MAX_LAPS: usize = 100_000;
+
+/// `x mod d` in `[0, d)` for any finite `x` (an endless loop before its offset has `x < 0`).
+#[inline]
+fn wrap(x: f64, d: f64) -> f64 {
+    if x >= 0.0 {
+        rem(x, d)
+    } else {
+        let r = x.rem_euclid(d);
+        if r >= d { 0.0 } else { r }
     }
 }
 
@@ -192,6 +285,42 @@ mod tests {
         assert_eq!(back.clip_time(0.25, 0.0, 2.0), 1.5);
         let off = Playback { offset: 10.0, ..pb(1.0, LoopMode::Once, None) };
         assert_eq!(off.clip_time(10.5, 0.0, 2.0), 0.5);
+        assert_eq!(off.clip_time(3.0, 0.0, 2.0), 0.0); // a delay: waits at the start
+    }
+
+    #[test]
+    fn an_endless_loop_offset_is_a_phase() {
+        // Loop of 2 s offset by 0.5 s: at t = 0 it is 1.5 s into its lap (already playing).
+        let lp = Playback { offset: 0.5, ..pb(1.0, LoopMode::Loop, None) };
+        assert_eq!(lp.clip_time(0.0, 0.0, 2.0), 1.5);
+        assert_eq!(lp.clip_time(0.25, 0.0, 2.0), 1.75);
+        assert_eq!(lp.clip_time(0.5, 0.0, 2.0), 0.0);
+        let pp = Playback { offset: 1.0, ..pb(2.0, LoopMode::PingPong, None) };
+        // x = (t - 1) · 2; at t = 0, x = -2 ≡ 6 (mod 8 = 2 legs of 4): 8 - 6 = 2 on the way back.
+        assert_eq!(pp.clip_time(0.0, 0.0, 4.0), 2.0);
+        // Periodic from t = 0 with the period the mode gives.
+        for (p, start, end) in [(lp, 0.0, 2.0), (pp, 0.0, 4.0)] {
+            let period = p.period(start, end).unwrap();
+            for k in 0..40 {
+                let t = k as f64 * 0.173;
+                assert!((p.clip_time(t, start, end) - p.clip_time(t + period, start, end)).abs() < 1e-12);
+            }
+        }
+        assert_eq!(lp.period(0.0, 2.0), Some(2.0));
+        assert_eq!(pp.period(0.0, 4.0), Some(4.0)); // two legs of 2 s
+        // Repeats and Once keep the delay meaning and have no period.
+        let counted = Playback { offset: 3.0, ..pb(1.0, LoopMode::Loop, Some(2)) };
+        assert_eq!(counted.clip_time(1.0, 0.0, 2.0), 0.0);
+        assert_eq!(counted.period(0.0, 2.0), None);
+        assert_eq!(pb(1.0, LoopMode::Once, None).period(0.0, 2.0), None);
+    }
+
+    #[test]
+    fn breaks_of_a_phased_loop_include_wraps_before_the_offset() {
+        let lp = Playback { offset: 2.5, ..pb(1.0, LoopMode::Loop, None) };
+        assert_eq!(lp.breaks(0.0, 1.0, 4.0), vec![0.5, 1.5, 2.5, 3.5]);
+        let delayed = Playback { offset: 2.5, ..pb(1.0, LoopMode::Loop, Some(1)) };
+        assert_eq!(delayed.breaks(0.0, 1.0, 4.0), vec![2.5, 3.5]);
     }
 
     #[test]

@@ -5,15 +5,16 @@
 //! path in the scene (`objects[2].path.keys[3].time: times must increase ...`).
 
 use std::collections::HashMap;
-use std::path::{Path as FsPath, PathBuf};
+use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::animator::{Animator, Pose, TrackSpec};
+use crate::cycle::{Cycle, cycle_of};
 use crate::error::{AnimError, Problem};
 use crate::orientation::{Orientation, Target};
-use crate::path::Path;
+use crate::path::MotionPath;
 use crate::playback::Playback;
 use crate::timing::{TimeCursor, TimeMap, Timing};
 
@@ -34,16 +35,16 @@ pub enum Shape {
 
 /// What an object looks like.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Model {
+pub enum ModelSource {
     /// A built-in shape.
     Builtin(Shape),
     /// A glTF file (`.glb`/`.gltf`), relative to the scene file.
     File(PathBuf),
 }
 
-impl Default for Model {
+impl Default for ModelSource {
     fn default() -> Self {
-        Model::Builtin(Shape::Arrow)
+        ModelSource::Builtin(Shape::Arrow)
     }
 }
 
@@ -80,7 +81,7 @@ pub struct ObjectSpec {
     pub name: String,
     /// Model; default the built-in arrow.
     #[serde(default)]
-    pub model: Model,
+    pub model: ModelSource,
     /// Uniform scale; default 1.
     #[serde(default = "one")]
     pub scale: f64,
@@ -104,7 +105,8 @@ pub struct ObjectSpec {
 }
 
 /// Many copies of one object: copy `k` (named `NAME.k`) moves along the object's path shifted
-/// by `spread × r_k` and starts `k × time_step` seconds later. `r_k` is the `k`-th point of
+/// by `spread × r_k`, its playback offset `k × time_step` seconds later (on an endless loop
+/// a phase: the copies start spread along the path; see [`Playback`]). `r_k` is the `k`-th point of
 /// the R3 low-discrepancy sequence mapped to `[-1, 1]³` (`r_k = 2 frac(1/2 + k α) - 1` with
 /// `α = (1/φ₃, 1/φ₃², 1/φ₃³)`, `φ₃ ≈ 1.22074`), so copies fill the box evenly and the same
 /// scene always gives the same swarm.
@@ -273,7 +275,7 @@ pub struct ObjectInfo {
     /// Name.
     pub name: String,
     /// Model; a file path is resolved against the scene's folder.
-    pub model: Model,
+    pub model: ModelSource,
     /// Colour.
     pub color: Option<Vec3>,
 }
@@ -316,7 +318,7 @@ pub struct CameraPose {
 #[derive(Clone, Debug)]
 struct CameraRig {
     position: DVec3,
-    path: Option<(Path, TimeMap, Playback)>,
+    path: Option<(MotionPath, TimeMap, Playback)>,
     target: CameraTarget,
     fov_deg: f64,
 }
@@ -362,24 +364,24 @@ fn keys_of(spec: &PathSpec) -> Vec<(f64, DVec3)> {
 
 impl Scene {
     /// Loads and validates a scene file.
-    pub fn load(path: &FsPath) -> Result<Scene, AnimError> {
+    pub fn load(path: &Path) -> Result<Scene, AnimError> {
         Scene::load_with_spec(path).map(|(scene, _)| scene)
     }
 
     /// Loads and validates a scene file, returning the parsed spec as well (for tools that
     /// show the scene as written).
-    pub fn load_with_spec(path: &FsPath) -> Result<(Scene, SceneSpec), AnimError> {
+    pub fn load_with_spec(path: &Path) -> Result<(Scene, SceneSpec), AnimError> {
         let file = path.display().to_string();
         let text =
             std::fs::read_to_string(path).map_err(|source| AnimError::Io { file: file.clone(), source })?;
         let spec = parse_scene(&text, &file)?;
-        let base = path.parent().map(FsPath::to_path_buf).unwrap_or_default();
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok((Scene::build(&spec, &file, &base)?, spec))
     }
 
     /// Validates and builds a scene. `file` names it in errors; `base_dir` resolves model
     /// files (which must exist).
-    pub fn build(spec: &SceneSpec, file: &str, base_dir: &FsPath) -> Result<Scene, AnimError> {
+    pub fn build(spec: &SceneSpec, file: &str, base_dir: &Path) -> Result<Scene, AnimError> {
         let mut problems = Vec::new();
         let expanded = expand(spec, &mut problems);
         let mut names: HashMap<&str, usize> = HashMap::new();
@@ -404,7 +406,7 @@ impl Scene {
             if problems.len() > 1000 {
                 break; // enough to act on; a swarm of broken copies would repeat itself
             }
-            if let Model::File(rel) = &o.model {
+            if let ModelSource::File(rel) = &o.model {
                 let full = base_dir.join(rel);
                 if !full.is_file() {
                     problems.push(Problem {
@@ -424,7 +426,7 @@ impl Scene {
                 _ => DVec3::Y,
             };
             let path = *built.entry(*source).or_insert_with(|| {
-                match Path::new(&keys_of(&o.path), o.path.closed, up) {
+                match MotionPath::new(&keys_of(&o.path), o.path.closed, up) {
                     Ok(path) => Some(animator.add_path(path)),
                     Err(e) => {
                         problems.extend(prefix(&format!("{at}.path"), e));
@@ -467,7 +469,7 @@ impl Scene {
             });
         }
         let path = cam.path.as_ref().and_then(|ps| {
-            let path = Path::new(&keys_of(ps), ps.closed, DVec3::Y)
+            let path = MotionPath::new(&keys_of(ps), ps.closed, DVec3::Y)
                 .map_err(|e| problems.extend(prefix("camera.path", e)))
                 .ok()?;
             let timing = cam.timing.build("camera.timing").map_err(|e| problems.extend(e)).ok()?;
@@ -504,30 +506,38 @@ impl Scene {
 
     /// Every wall time at which some object's or the camera's clip wraps, turns or stops
     /// within `[0, until]` (what an export must put a key at).
-    pub(crate) fn camera_breaks(&self, until: f64) -> Vec<f64> {
+    #[must_use]
+    pub fn camera_breaks(&self, until: f64) -> Vec<f64> {
         let mut out = Vec::new();
         if let Some((path, _, playback)) = &self.camera.path {
-            out.extend(crate::gltf::export::playback_breaks(playback, path.start(), path.end(), until));
+            out.extend(playback.breaks(path.start(), path.end(), until));
         }
         if let CameraTarget::Object(i) = self.camera.target {
             let t = &self.animator.tracks()[i];
             let p = &self.animator.paths()[t.path()];
-            out.extend(crate::gltf::export::playback_breaks(t.playback(), p.start(), p.end(), until));
+            out.extend(t.playback().breaks(p.start(), p.end(), until));
         }
         out
     }
 
-    /// The longest clip (one lap of the longest path at its playback speed), in seconds:
-    /// a sensible length for previews and renders.
+    /// The length of the scene's whole motion before it repeats, and why (see [`Cycle`]):
+    /// two laps for a ping-pong, the least common multiple of mixed periods, stretched over
+    /// tracks that stop. What the export writes and the window's timeline loops over.
+    #[must_use]
+    pub fn cycle(&self) -> Cycle {
+        let a = &self.animator;
+        let tracks = a.tracks().iter().map(|t| {
+            let p = &a.paths()[t.path()];
+            (*t.playback(), p.end() - p.start())
+        });
+        let camera = self.camera.path.as_ref().map(|(p, _, pb)| (*pb, p.end() - p.start()));
+        cycle_of(tracks.chain(camera))
+    }
+
+    /// [`Self::cycle`]'s duration, seconds.
+    #[must_use]
     pub fn duration(&self) -> f64 {
-        self.animator
-            .tracks()
-            .iter()
-            .map(|t| {
-                let p = &self.animator.paths()[t.path()];
-                (p.end() - p.start()) / t.playback().speed.abs().max(1e-9) + t.playback().offset.max(0.0)
-            })
-            .fold(0.0, f64::max)
+        self.cycle().duration
     }
 }
 
@@ -562,7 +572,7 @@ mod tests {
     #[test]
     fn parses_builds_and_evaluates() {
         let spec = parse_scene(GOOD, "good.ron").unwrap();
-        let mut scene = Scene::build(&spec, "good.ron", FsPath::new(".")).unwrap();
+        let mut scene = Scene::build(&spec, "good.ron", Path::new(".")).unwrap();
         let mut poses = vec![Pose::default(); 2];
         scene.poses(0.5, &mut poses);
         assert!(poses.iter().all(|p| p.translation.is_finite() && (p.rotation.length() - 1.0).abs() < 1e-9));
@@ -596,7 +606,7 @@ mod tests {
         )"#;
         let spec = parse_scene(text, "bad.ron").unwrap();
         let AnimError::Invalid { problems, .. } =
-            Scene::build(&spec, "bad.ron", FsPath::new("/nonexistent")).unwrap_err()
+            Scene::build(&spec, "bad.ron", Path::new("/nonexistent")).unwrap_err()
         else {
             panic!()
         };

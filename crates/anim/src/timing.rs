@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
 use crate::monotone::MonotoneCubic;
-use crate::path::Path;
+use crate::path::MotionPath;
 
 /// How an object's clip time maps to its path parameter.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -227,7 +227,7 @@ impl Profile {
 impl TimeMap {
     /// `(u, du/dt)` at clip time `t` on `path`.
     #[inline]
-    pub(crate) fn eval(&self, path: &Path, t: f64, cursor: &mut TimeCursor) -> (f64, f64) {
+    pub(crate) fn eval(&self, path: &MotionPath, t: f64, cursor: &mut TimeCursor) -> (f64, f64) {
         let (u, du, _) = self.eval_with_velocity(path, t, cursor);
         (u, du)
     }
@@ -236,7 +236,7 @@ impl TimeMap {
     /// arc-length modes (`by_length`) `rate = ds/dt`, and `du/dt = rate / |S'(u)|` needs the
     /// curve's speed at `u` — which the caller computes along with the position, once.
     #[inline]
-    pub(crate) fn eval_param(&self, path: &Path, t: f64, cursor: &mut TimeCursor) -> (f64, f64, bool) {
+    pub(crate) fn eval_param(&self, path: &MotionPath, t: f64, cursor: &mut TimeCursor) -> (f64, f64, bool) {
         let (t0, t1) = (path.start(), path.end());
         let t = if t.is_nan() { t0 } else { t.clamp(t0, t1) };
         match self {
@@ -265,7 +265,7 @@ impl TimeMap {
     #[inline]
     pub(crate) fn eval_with_velocity(
         &self,
-        path: &Path,
+        path: &MotionPath,
         t: f64,
         cursor: &mut TimeCursor,
     ) -> (f64, f64, Option<glam::DVec3>) {
@@ -297,7 +297,7 @@ mod tests {
     use super::*;
     use glam::DVec3;
 
-    fn path(times: &[f64], closed: bool) -> Path {
+    fn path(times: &[f64], closed: bool) -> MotionPath {
         let pts =
             [DVec3::ZERO, DVec3::new(1.0, 0.0, 2.0), DVec3::new(3.0, 1.0, 3.0), DVec3::new(4.0, 0.0, 0.0)];
         let mut keys: Vec<(f64, DVec3)> =
@@ -306,7 +306,7 @@ mod tests {
             let last = keys.len() - 1;
             keys[last].1 = keys[0].1;
         }
-        Path::new(&keys, closed, DVec3::Y).unwrap()
+        MotionPath::new(&keys, closed, DVec3::Y).unwrap()
     }
 
     #[test]
@@ -386,7 +386,7 @@ mod tests {
     #[test]
     fn constant_speed_u_meets_the_stated_accuracy() {
         let keys = crate::path::bench_keys();
-        let p = Path::new(&keys, false, DVec3::Y).unwrap();
+        let p = MotionPath::new(&keys, false, DVec3::Y).unwrap();
         let curve = p.curve();
         let simpson = |a: f64, b: f64, m: usize| {
             let h = (b - a) / m as f64;

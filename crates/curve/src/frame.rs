@@ -107,16 +107,35 @@ impl<V: Vector3> UniformBSpline<V> {
     /// is undefined; there `N` is the unit vector perpendicular to `T` nearest to `up` (see
     /// [`perpendicular`]). The Frenet normal flips at inflections by nature; use
     /// [`RotationMinimizingFrames`] to orient objects.
+    ///
+    /// At the ends of an open curve the natural end conditions make `S''` vanish exactly, so
+    /// the frame there is the one-sided limit: near `u = 0`, `S''(u) ≈ u S'''`, so `N` is the
+    /// direction of `S'''` perpendicular to `T`; near `u = n`, `S''(u) ≈ (u - n) S'''`, so it
+    /// is that of `-S'''`. Only where that vanishes too (a straight end) does `up` decide.
     pub fn frenet_frame(&self, u: V::Scalar, up: V) -> Frame<V> {
         let t = self.tangent(u).to_dvec3();
         let a = self.acceleration(u).to_dvec3();
-        let a_perp = a - t * t.dot(a);
         let floor = self.noise_floor().to_f64();
-        let n = if a_perp.length() > floor.max(1e-12 * a.length()) {
-            a_perp.normalize()
-        } else {
-            perpendicular(t, up.to_dvec3())
+        let across = |a: DVec3| {
+            let a_perp = a - t * t.dot(a);
+            (a_perp.length() > floor.max(1e-12 * a.length())).then(|| a_perp.normalize())
         };
+        let n = across(a)
+            .or_else(|| {
+                if self.is_closed() {
+                    return None;
+                }
+                let (i, lt) = self.locate(u);
+                let side = if i == 0 && lt <= V::Scalar::ZERO {
+                    1.0
+                } else if i + 1 == self.segment_count() && lt >= V::Scalar::ONE {
+                    -1.0
+                } else {
+                    return None;
+                };
+                across(self.segments()[i][3].to_dvec3() * side)
+            })
+            .unwrap_or_else(|| perpendicular(t, up.to_dvec3()));
         Frame::from_dvec3(t, n)
     }
 }
@@ -159,12 +178,9 @@ fn double_reflect(x0: DVec3, t0: DVec3, r0: DVec3, x1: DVec3, t1: DVec3) -> DVec
     perpendicular(t1, r1)
 }
 
-/// The cubic Hermite interpolant through `(w0, d0)` and `(w1, d1)` over a parameter width
-/// `h`, in power form in `s` in `[0, 1]`: `c0 = w0`, `c1 = h d0`,
-/// `c2 = 3 (w1 - w0) - h (2 d0 + d1)`, `c3 = 2 (w0 - w1) + h (d0 + d1)`.
+/// The Hermite interpolant of two samples `[value, derivative]` in power form.
 fn hermite_power([w0, d0]: [DVec3; 2], [w1, d1]: [DVec3; 2], h: f64) -> [DVec3; 4] {
-    let (hd0, hd1) = (d0 * h, d1 * h);
-    [w0, hd0, (w1 - w0) * 3.0 - hd0 * 2.0 - hd1, (w0 - w1) * 2.0 + hd0 + hd1]
+    crate::hermite::hermite_power(w0, d0, w1, d1, h)
 }
 
 /// The rotation-minimizing normal interpolant in power-form pieces, a variable number per
@@ -285,11 +301,7 @@ impl RotationMinimizingFrames {
         let h = 1.0 / self.per_segment as f64;
         let [w0, d0] = self.smooth[k];
         let [w1, d1] = self.smooth[k + 1];
-        let (s2, s3) = (s * s, s * s * s);
-        w0 * (2.0 * s3 - 3.0 * s2 + 1.0)
-            + d0 * (h * (s3 - 2.0 * s2 + s))
-            + w1 * (3.0 * s2 - 2.0 * s3)
-            + d1 * (h * (s3 - s2))
+        crate::hermite::hermite(w0, d0, w1, d1, h, s)
     }
 
     /// Number of sample intervals, `per_segment · n`.
@@ -477,6 +489,26 @@ mod tests {
             }
             assert!(worst < 1e-6, "closed = {closed}: {worst} rad");
         }
+    }
+
+    #[test]
+    fn frenet_frame_at_open_ends_is_the_one_sided_limit() {
+        // A bent open curve: S'' = 0 exactly at both ends (natural ends).
+        let keys =
+            [DVec3::ZERO, DVec3::new(1.0, 1.0, 0.0), DVec3::new(2.0, 0.5, 1.0), DVec3::new(3.0, 2.0, 0.0)];
+        let c = UniformBSpline::fit(&keys).unwrap();
+        let n = c.segment_count() as f64;
+        assert!(c.acceleration(0.0).length() < 1e-12 && c.acceleration(n).length() < 1e-12);
+        for (end, inside) in [(0.0, 1e-6), (n, n - 1e-6)] {
+            let f = c.frenet_frame(end, DVec3::Y);
+            let g = c.frenet_frame(inside, DVec3::Y);
+            assert_orthonormal(&f);
+            let angle = f.normal.dot(g.normal).clamp(-1.0, 1.0).acos();
+            assert!(angle < 1e-4, "u = {end}: {:?} vs {:?} just inside ({angle} rad)", f.normal, g.normal);
+        }
+        // A straight open curve still falls back to `up`.
+        let line = UniformBSpline::fit(&[DVec3::ZERO, DVec3::X, DVec3::X * 2.0]).unwrap();
+        assert!((line.frenet_frame(0.0, DVec3::Y).normal - DVec3::Y).length() < 1e-12);
     }
 
     #[test]

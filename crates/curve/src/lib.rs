@@ -15,6 +15,8 @@
 //! - Arc length: [`ArcLengthTable`] (`length_at(u)`, `param_at_length(s)`, explicit accuracy).
 //! - Geometry: [`tangent`](UniformBSpline::tangent), [`curvature`](UniformBSpline::curvature),
 //!   [`frenet_frame`](UniformBSpline::frenet_frame), [`RotationMinimizingFrames`].
+//! - Shared interpolation math, one home each: [`hermite`] (the cubic Hermite basis) and
+//!   [`rotation`] (slerp, nlerp, the angle between rotations).
 //!
 //! The curve is generic over [`Vector`]: `f32`, `f64`, and glam's `Vec2`, `Vec3`, `Vec3A`,
 //! `Vec4`, `DVec2`, `DVec3`. Naming: `u` is the curve parameter (domain `[0, n]`), `t` only
@@ -40,7 +42,9 @@ mod arclength;
 mod bspline;
 mod error;
 mod frame;
+pub mod hermite;
 pub mod quadrature;
+pub mod rotation;
 pub mod solve;
 mod vector;
 

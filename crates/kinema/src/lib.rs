@@ -5,8 +5,8 @@
 //! shares with library users.
 //!
 //! - [`curve`] (`kinema-curve`): the curve fit, evaluation, arc length and frames.
-//! - [`anim`] (`kinema-anim`): timing, orientation, playback, RON scenes, glTF runtime and
-//!   export.
+//! - [`anim`] (`kinema-anim`): the runtime: timing, orientation, playback, RON scenes.
+//! - [`gltf`] (`kinema-gltf`): glTF files: checked reading, animation sampling, export.
 //! - `viewer` (`kinema-viewer`, default feature `viewer`): the wgpu renderer, window and
 //!   headless rendering.
 //! - [`points`]: reading point lists from CSV, JSON or RON files with located errors.
@@ -25,6 +25,7 @@
 
 pub use kinema_anim as anim;
 pub use kinema_curve as curve;
+pub use kinema_gltf as gltf;
 #[cfg(feature = "viewer")]
 pub use kinema_viewer as viewer;
 

@@ -11,8 +11,8 @@ use anyhow::Context;
 use clap::CommandFactory;
 use clap::{Parser, Subcommand};
 use glam::DVec3;
-use kinema::anim::gltf::{AnimationSet, ExportOptions, NodePose, Property, export_scene, read_gltf};
 use kinema::curve::{CurveError, UniformBSpline};
+use kinema::gltf::{AnimationSet, ExportOptions, NodePose, Property, export_scene, read_gltf};
 use kinema::output::{self, OutputError};
 use kinema::plot::{PlotInput, plot_svg};
 use kinema::points::{PointSet, read_points};
@@ -500,11 +500,12 @@ fn export(
     let worst_d = r.nodes.iter().map(|n| n.max_distance).fold(0.0, f64::max);
     let worst_a = r.nodes.iter().map(|n| n.max_angle_deg).fold(0.0, f64::max);
     eprintln!(
-        "wrote {}: {} nodes animated over {:.3} s; {tk} translation keys, {rk} rotation keys; \
+        "wrote {}: {} nodes animated over {:.3} s ({}); {tk} translation keys, {rk} rotation keys; \
          measured max error {worst_d:.3e} (tolerance {:.3e}), {worst_a:.4}° (tolerance {}°)",
         output.display(),
         r.nodes.len(),
         r.duration,
+        r.duration_reason,
         r.tolerance,
         r.angle_deg
     );
@@ -617,7 +618,7 @@ fn render(
     fps: f64,
     overlays: &str,
 ) -> Result<(), Failure> {
-    use kinema_viewer::headless::{gif_bytes, png_bytes, write_atomic};
+    use kinema_viewer::headless::{gif_bytes, png_bytes};
     let (w, h) = parse_size(size)?;
     let overlays = parse_overlays(overlays)?;
     if !time.is_finite() {
@@ -642,16 +643,13 @@ fn render(
             )));
         }
     }
-    if output == file {
-        return Err(Failure::input(anyhow::anyhow!("{}: refusing to overwrite the input", output.display())));
-    }
     let mut content = kinema_viewer::Content::load(file).map_err(viewer_failure)?;
     let mut headless = kinema_viewer::Headless::new(w, h).map_err(viewer_failure)?;
     headless.load(&content);
     match range {
         None => {
             let img = headless.render(&mut content, time, overlays, None).map_err(viewer_failure)?;
-            write_atomic(output, &png_bytes(&img).map_err(viewer_failure)?).map_err(viewer_failure)?;
+            output::write_atomic(output, &png_bytes(&img).map_err(viewer_failure)?, &[file])?;
             eprintln!("wrote {} ({w}x{h}, t = {time} s, {})", output.display(), headless.ctx.describe());
         }
         Some((a, b)) => {
@@ -682,14 +680,13 @@ fn render(
                     frames.push(img);
                 } else {
                     let path = output.join(format!("frame_{k:05}.png"));
-                    write_atomic(&path, &png_bytes(&img).map_err(viewer_failure)?).map_err(viewer_failure)?;
+                    output::write_atomic(&path, &png_bytes(&img).map_err(viewer_failure)?, &[file])?;
                 }
                 bar.inc(1);
             }
             bar.finish_and_clear();
             if gif {
-                write_atomic(output, &gif_bytes(&frames, fps).map_err(viewer_failure)?)
-                    .map_err(viewer_failure)?;
+                output::write_atomic(output, &gif_bytes(&frames, fps).map_err(viewer_failure)?, &[file])?;
             }
             eprintln!("wrote {count} frames to {} ({w}x{h}, {fps} fps)", output.display());
         }

@@ -11,7 +11,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use kinema_anim::{Scene, parse_scene};
 use kinema_viewer::content::SceneContent;
-use kinema_viewer::{Content, Frame, Headless, Overlays};
+use kinema_viewer::{Content, FrameData, Headless, Overlays};
 
 const NONE: Overlays =
     Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: true };
@@ -62,7 +62,7 @@ fn frames(c: &mut Criterion) {
     let mut g = c.benchmark_group("viewer");
     g.sample_size(20).measurement_time(Duration::from_secs(5));
     let mut content = swarm(10_000);
-    let mut frame = Frame::default();
+    let mut frame = FrameData::default();
     let mut t = 0.0;
     g.bench_function("build_frame 10^4 instances (animation + instance data)", |b| {
         b.iter(|| {

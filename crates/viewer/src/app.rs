@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
-use kinema_anim::Player;
+use kinema_anim::{LoopMode, Playback, Player};
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, KeyEvent, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
@@ -19,7 +19,7 @@ use winit::keyboard::{Key, NamedKey};
 use winit::window::{Window, WindowId};
 
 use crate::camera::Orbit;
-use crate::content::{Content, Frame, Overlays};
+use crate::content::{Content, FrameData, Overlays};
 use crate::error::ViewerError;
 use crate::gpu::{self, GpuContext};
 use crate::renderer::Renderer;
@@ -49,42 +49,19 @@ pub struct ViewReport {
     pub adapter: String,
 }
 
-/// How the viewer's own timeline repeats.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum LoopMode {
-    Loop,
-    Once,
-    PingPong,
+/// The viewer's own timeline repeats as a clip of the scene's duration would, by
+/// kinema-anim's [`Playback`] rule; `L` steps through the modes.
+fn next_mode(mode: LoopMode) -> LoopMode {
+    match mode {
+        LoopMode::Loop => LoopMode::Once,
+        LoopMode::Once => LoopMode::PingPong,
+        LoopMode::PingPong => LoopMode::Loop,
+    }
 }
 
-impl LoopMode {
-    fn name(self) -> &'static str {
-        match self {
-            LoopMode::Loop => "Loop",
-            LoopMode::Once => "Once",
-            LoopMode::PingPong => "PingPong",
-        }
-    }
-
-    fn next(self) -> LoopMode {
-        match self {
-            LoopMode::Loop => LoopMode::Once,
-            LoopMode::Once => LoopMode::PingPong,
-            LoopMode::PingPong => LoopMode::Loop,
-        }
-    }
-
-    /// Display time for playhead time `t` over `[0, d]`.
-    fn apply(self, t: f64, d: f64) -> f64 {
-        match self {
-            LoopMode::Loop => t.rem_euclid(d),
-            LoopMode::Once => t.clamp(0.0, d),
-            LoopMode::PingPong => {
-                let y = t.rem_euclid(2.0 * d);
-                if y <= d { y } else { 2.0 * d - y }
-            }
-        }
-    }
+/// Display time for playhead time `t` over `[0, d]`.
+fn timeline_time(mode: LoopMode, t: f64, d: f64) -> f64 {
+    Playback { mode, ..Playback::default() }.clip_time(t, 0.0, d)
 }
 
 struct Gfx {
@@ -102,7 +79,7 @@ struct App {
     opts: ViewOptions,
     started: Instant,
     content: Content,
-    frame: Frame,
+    frame: FrameData,
     gfx: Option<Gfx>,
     error: Option<ViewerError>,
     player: Player,
@@ -160,7 +137,7 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         opts,
         started,
         content,
-        frame: Frame::default(),
+        frame: FrameData::default(),
         gfx: None,
         error: None,
         player: Player::default(),
@@ -305,7 +282,7 @@ impl App {
                 "[" => self.player.rate = (self.player.rate * 0.5).max(1.0 / 64.0),
                 "]" => self.player.rate = (self.player.rate * 2.0).min(64.0),
                 "r" | "R" => self.player.seek(0.0),
-                "l" | "L" => self.loop_mode = self.loop_mode.next(),
+                "l" | "L" => self.loop_mode = next_mode(self.loop_mode),
                 "1" => self.overlays.curve = !self.overlays.curve,
                 "2" => self.overlays.keys = !self.overlays.keys,
                 "3" => self.overlays.control = !self.overlays.control,
@@ -327,7 +304,7 @@ impl App {
         }
         self.last_instant = Some(now);
         let duration = self.content.duration();
-        let t = self.loop_mode.apply(self.player.time(), duration);
+        let t = timeline_time(self.loop_mode, self.player.time(), duration);
         let cpu_start = Instant::now();
         self.content.build_frame(t, self.overlays, &mut self.frame);
         let camera = if self.follow_scene_camera {
@@ -547,9 +524,9 @@ mod tests {
 
     #[test]
     fn loop_modes_wrap_the_timeline() {
-        assert_eq!(LoopMode::Loop.apply(5.5, 2.0), 1.5);
-        assert_eq!(LoopMode::Once.apply(5.5, 2.0), 2.0);
-        assert_eq!(LoopMode::PingPong.apply(3.5, 2.0), 0.5);
-        assert_eq!(LoopMode::Loop.next().next().next(), LoopMode::Loop);
+        assert_eq!(timeline_time(LoopMode::Loop, 5.5, 2.0), 1.5);
+        assert_eq!(timeline_time(LoopMode::Once, 5.5, 2.0), 2.0);
+        assert_eq!(timeline_time(LoopMode::PingPong, 3.5, 2.0), 0.5);
+        assert_eq!(next_mode(next_mode(next_mode(LoopMode::Loop))), LoopMode::Loop);
     }
 }

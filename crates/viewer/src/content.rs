@@ -1,7 +1,7 @@
 //! What the viewer plays — a kinema scene or a glTF file's own animations — and the CPU
 //! side of a frame: instance data, batches, camera and overlay lines.
 //!
-//! [`Content::build_frame`] is the per-frame CPU work. It reuses the [`Frame`]'s buffers, so
+//! [`Content::build_frame`] is the per-frame CPU work. It reuses the [`FrameData`]'s buffers, so
 //! after the first frame it does not allocate.
 
 use std::collections::HashMap;
@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
-use kinema_anim::gltf::{AnimationSet, NodePose, read_gltf};
-use kinema_anim::{LightSpec, Model as ModelSpec, Scene};
+use kinema_anim::{LightSpec, ModelSource, Scene};
+use kinema_gltf::{AnimationSet, NodePose, read_gltf};
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
@@ -69,7 +69,7 @@ impl From<&LightSpec> for Light {
 
 /// One frame's CPU data.
 #[derive(Clone, Debug)]
-pub struct Frame {
+pub struct FrameData {
     /// Instances, grouped by batch.
     pub instances: Vec<InstanceRaw>,
     /// Draws: one per `(model, primitive)` with its instance range.
@@ -85,18 +85,14 @@ pub struct Frame {
     affines: Vec<Affine3A>,
 }
 
-impl Default for Frame {
+impl Default for FrameData {
     fn default() -> Self {
-        Frame {
+        FrameData {
             instances: Vec::new(),
             batches: Vec::new(),
             lines: Vec::new(),
             camera: Camera::look_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 10.0),
-            light: Light {
-                direction: Vec3::new(-0.4, -1.0, -0.3).normalize(),
-                color: Vec3::ONE,
-                ambient: 0.25,
-            },
+            light: Light::from(&LightSpec::default()),
             background: Vec3::new(0.012, 0.014, 0.02),
             affines: Vec::new(),
         }
@@ -210,14 +206,14 @@ impl SceneContent {
         let mut by_key: HashMap<String, usize> = HashMap::new();
         for (i, info) in scene.objects.iter().enumerate() {
             let (key, make): (String, Box<dyn Fn() -> Result<Model, ViewerError>>) = match &info.model {
-                ModelSpec::Builtin(shape) => {
+                ModelSource::Builtin(shape) => {
                     let c = info.color_or_default(i);
                     (
                         format!("{shape:?}{:?}", c.to_array()),
                         Box::new(move || Ok(Model::from_shape(*shape, c))),
                     )
                 }
-                ModelSpec::File(rel) => {
+                ModelSource::File(rel) => {
                     let full = scene.base_dir.join(rel);
                     (full.display().to_string(), Box::new(move || Model::load(&full)))
                 }
@@ -408,7 +404,7 @@ impl Content {
 
     /// Fills `frame` for time `t` (seconds): animation, instances, batches, scene camera,
     /// light and the enabled overlays. Reuses the frame's buffers.
-    pub fn build_frame(&mut self, t: f64, overlays: Overlays, frame: &mut Frame) {
+    pub fn build_frame(&mut self, t: f64, overlays: Overlays, frame: &mut FrameData) {
         frame.instances.clear();
         frame.batches.clear();
         frame.lines.clear();
@@ -486,11 +482,7 @@ impl Content {
                 }
                 let o = Orbit::framing(g.center, g.radius);
                 frame.camera = o.camera(45.0, g.radius);
-                frame.light = Light {
-                    direction: Vec3::new(-0.4, -1.0, -0.3).normalize(),
-                    color: Vec3::ONE,
-                    ambient: 0.3,
-                };
+                frame.light = Light::from(&LightSpec::default());
                 if overlays.grid {
                     frame.lines.extend_from_slice(&g.grid);
                 }
@@ -510,7 +502,7 @@ mod tests {
     #[test]
     fn scene_frames_have_one_instance_per_object_and_primitive() {
         let mut c = Content::load(&assets().join("timing.ron")).unwrap();
-        let mut f = Frame::default();
+        let mut f = FrameData::default();
         c.build_frame(1.0, Overlays::default(), &mut f);
         let Content::Scene(s) = &c else { panic!() };
         let objects = s.scene.objects.len();

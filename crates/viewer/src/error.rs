@@ -28,7 +28,7 @@ pub enum ViewerError {
     Scene(#[from] kinema_anim::AnimError),
     /// A glTF file failed to load.
     #[error(transparent)]
-    Gltf(#[from] kinema_anim::GltfError),
+    Gltf(#[from] kinema_gltf::GltfError),
     /// An image could not be decoded or written.
     #[error("{file}: {message}")]
     Image {

@@ -1,10 +1,8 @@
 //! Headless rendering: the window's renderer drawing into an offscreen texture that is read
 //! back as an image, for `kinema render` and the tests.
 
-use std::path::{Path, PathBuf};
-
 use crate::camera::Camera;
-use crate::content::{Content, Frame, Overlays};
+use crate::content::{Content, FrameData, Overlays};
 use crate::error::ViewerError;
 use crate::gpu::GpuContext;
 use crate::renderer::Renderer;
@@ -23,7 +21,7 @@ pub struct Headless {
     readback: wgpu::Buffer,
     padded_row: u32,
     /// The last frame's CPU data.
-    pub frame: Frame,
+    pub frame: FrameData,
 }
 
 impl Headless {
@@ -55,7 +53,7 @@ impl Headless {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        Ok(Headless { ctx, renderer, target, view, readback, padded_row, frame: Frame::default() })
+        Ok(Headless { ctx, renderer, target, view, readback, padded_row, frame: FrameData::default() })
     }
 
     /// The offscreen colour target.
@@ -136,23 +134,6 @@ impl Headless {
         self.readback.unmap();
         image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| ViewerError::Render("readback size".into()))
     }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
-/// failure never leaves a partial file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ViewerError> {
-    let io = |source| ViewerError::Io { file: path.display().to_string(), source };
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
 }
 
 /// Encodes an image as PNG bytes.

@@ -2,7 +2,7 @@
 //!
 //! Plays kinema scenes (objects moving along fitted B-spline paths) and glTF files (their own
 //! animations) with wgpu: in a winit window with an egui timeline, or headless into PNG
-//! images. One [`Renderer`] draws a [`Frame`] into either target, so every picture the
+//! images. One [`Renderer`] draws a [`FrameData`] into either target, so every picture the
 //! window shows can be rendered without a display.
 //!
 //! Layout, by job: [`gpu`] (device), [`mesh`] (models on the CPU), [`instance`] (per-copy
@@ -33,7 +33,7 @@ pub mod renderer;
 
 pub use app::{ViewOptions, run_window};
 pub use camera::{Camera, Orbit};
-pub use content::{Content, Frame, Overlays};
+pub use content::{Content, FrameData, Overlays};
 pub use error::ViewerError;
 pub use gpu::GpuContext;
 pub use headless::Headless;

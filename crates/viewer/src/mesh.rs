@@ -11,7 +11,7 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat4, Quat, Vec3};
 use kinema_anim::Shape;
-use kinema_anim::gltf::{GltfFile, NodePose, read_gltf};
+use kinema_gltf::{GltfFile, NodePose, read_gltf};
 
 use crate::error::ViewerError;
 
@@ -117,7 +117,7 @@ impl Model {
     pub fn from_gltf(g: &GltfFile) -> Result<Model, ViewerError> {
         let file = &g.file;
         let invalid = |at: String, m: String| {
-            ViewerError::Gltf(kinema_anim::GltfError::Invalid { file: file.clone(), at, message: m })
+            ViewerError::Gltf(kinema_gltf::GltfError::Invalid { file: file.clone(), at, message: m })
         };
         let mut images = Vec::new();
         let mut image_of_gltf = vec![None; g.document.images().len()];

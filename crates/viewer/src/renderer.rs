@@ -1,5 +1,5 @@
 //! The renderer: pipelines, GPU meshes, instance and line buffers, and one render pass that
-//! draws a [`Frame`] into any colour target — a window's surface texture or an offscreen
+//! draws a [`FrameData`] into any colour target — a window's surface texture or an offscreen
 //! texture — with the same code.
 
 use bytemuck::{Pod, Zeroable};
@@ -7,7 +7,7 @@ use glam::Vec3;
 use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
-use crate::content::{Frame, LineVertex};
+use crate::content::{FrameData, LineVertex};
 use crate::gpu::GpuContext;
 use crate::instance::InstanceRaw;
 use crate::mesh::{Model, Vertex};
@@ -364,7 +364,7 @@ impl Renderer {
 
     /// Writes the frame's camera, light, instances and lines to the GPU. `camera` overrides
     /// the frame's own (for an orbiting view).
-    pub fn prepare(&mut self, ctx: &GpuContext, frame: &Frame, camera: &Camera) {
+    pub fn prepare(&mut self, ctx: &GpuContext, frame: &FrameData, camera: &Camera) {
         let aspect = self.size.0 as f32 / self.size.1.max(1) as f32;
         let l = &frame.light;
         let g = Globals {
@@ -407,7 +407,7 @@ impl Renderer {
 
     /// Records the pass that draws the prepared frame into `target` (a view of a texture of
     /// the renderer's format and size).
-    pub fn draw(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, frame: &Frame) {
+    pub fn draw(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, frame: &FrameData) {
         let (view, resolve) = match &self.msaa {
             Some(m) => (m, Some(target)),
             None => (target, None),

@@ -20,7 +20,7 @@
 use glam::{Affine3A, DVec3, Mat3A, Vec3A};
 
 use super::{Animator, Kind, affine};
-use crate::orientation::OrientMap;
+use crate::orientation::{BankRule, OrientMap};
 use crate::timing::{TimeCursor, per_length};
 
 /// Tracks per block: large enough to fill the out-of-order window with independent work,
@@ -64,7 +64,7 @@ impl Animator {
 
         // Stage 2: one segment lookup per track for the position and velocity; for tracks on
         // the fast frame, the frames' interpolated normal, the direction of travel and, when
-        // they bank, the acceleration averaged over ±0.1 in u and `du/dt` (up to the speed's
+        // they bank, the acceleration averaged over the banking window and `du/dt` (up to the speed's
         // reciprocal, applied in stage 3). These go into structure-of-arrays `f32` scratch.
         let mut pos = [DVec3::ZERO; BLOCK];
         let mut vel = [DVec3::ZERO; BLOCK];
@@ -96,7 +96,7 @@ impl Animator {
                 let uk = u[k];
                 // S''(u) from the segment at hand, as `UniformBSpline::acceleration` computes it.
                 let here = a2 + a2 + a3 * (6.0 * t);
-                let a = (curve.acceleration(uk - 0.1) + here + curve.acceleration(uk + 0.1)) / 3.0;
+                let a = BankRule::mean_acceleration(curve, uk, here);
                 (ax[k], ay[k], az[k]) = (a.x as f32, a.y as f32, a.z as f32);
                 du_num[k] = (rate[k] * track.playback.speed.abs()) as f32;
                 per_speed[k] = if by_length[k] { 1.0 } else { 0.0 };
@@ -105,7 +105,7 @@ impl Animator {
 
         // Stage 3, in `f32` over the arrays (it vectorizes): unit tangents `T = ±v / |v|` (the
         // sign of travel), unit normals `N = r / |r|` with `r = h - T (T · h)`, the side
-        // `B = T × N`, and for banking `y = a_lat / g = (A · B) (du/dt)² / 9.81`. No branches:
+        // `B = T × N`, and for banking `a_lat = (A · B) (du/dt)²`. No branches:
         // lanes that are not usable (no hint, a stop) come out as NaN or are caught by
         // stage 4's tests.
         let [mut tx, mut ty, mut tz] = [[0.0f32; BLOCK]; 3];
@@ -124,7 +124,7 @@ impl Animator {
             let (sx, sy, sz) = (b * r - c * q, c * p - a * r, a * q - b * p);
             // du/dt = rate · |speed| / |S'| for the arc-length timings, rate · |speed| else.
             let du = du_num[k] * (per_speed[k] * inv + (1.0 - per_speed[k]));
-            lat[k] = (ax[k] * sx + ay[k] * sy + az[k] * sz) * du * du * (1.0 / 9.81);
+            lat[k] = (ax[k] * sx + ay[k] * sy + az[k] * sz) * du * du;
             (tx[k], ty[k], tz[k]) = (a, b, c);
             (nx[k], ny[k], nz[k]) = (p, q, r);
             (bx[k], by[k], bz[k]) = (sx, sy, sz);
@@ -133,7 +133,7 @@ impl Animator {
         }
 
         // Stage 4: matrices. Banking rolls the normal about the tangent by
-        // `clamp(strength · atan(y), ±max)`. The general code, in `f64`, where the fast frame
+        // the banking rule's roll. The general code, in `f64`, where the fast frame
         // does not apply: other orientations, stops, and a hint within 1e-3 rad of the tangent
         // (never on a rotation-minimizing frame, whose normal is perpendicular to the tangent).
         for k in 0..n {
@@ -147,9 +147,8 @@ impl Animator {
                 {
                     let t = Vec3A::new(tx[k], ty[k], tz[k]);
                     let mut nrm = Vec3A::new(nx[k], ny[k], nz[k]);
-                    if let Some((max, strength)) = *bank {
-                        let max = max as f32;
-                        let roll = (strength as f32 * lat[k].atan()).clamp(-max, max);
+                    if let Some(rule) = *bank {
+                        let roll = rule.roll_f32(lat[k]);
                         let (sn, cs) = roll.sin_cos();
                         nrm = nrm * cs + Vec3A::new(bx[k], by[k], bz[k]) * sn;
                     }
@@ -187,7 +186,7 @@ mod tests {
     use super::*;
     use crate::animator::{Pose, Track, TrackSpec};
     use crate::orientation::{Bank, FrameKind, Orientation, Target};
-    use crate::path::Path;
+    use crate::path::MotionPath;
     use crate::playback::{LoopMode, Playback};
     use crate::timing::Timing;
 
@@ -226,10 +225,10 @@ mod tests {
             .collect();
         let mut a = Animator::new();
         let paths = [
-            a.add_path(Path::new(&wavy, false, DVec3::Y).unwrap()),
-            a.add_path(Path::new(&back, false, DVec3::Z).unwrap()),
-            a.add_path(Path::new(&ring, true, DVec3::Y).unwrap()),
-            a.add_path(Path::new(&up, false, DVec3::Y).unwrap()),
+            a.add_path(MotionPath::new(&wavy, false, DVec3::Y).unwrap()),
+            a.add_path(MotionPath::new(&back, false, DVec3::Z).unwrap()),
+            a.add_path(MotionPath::new(&ring, true, DVec3::Y).unwrap()),
+            a.add_path(MotionPath::new(&up, false, DVec3::Y).unwrap()),
         ];
         assert!(!a.paths()[1].reversals().is_empty(), "the line path doubles back");
         let timings = [
@@ -348,7 +347,7 @@ mod tests {
         ];
         for (keys, closed) in cases {
             let mut a = Animator::new();
-            let path = a.add_path(Path::new(&keys, closed, DVec3::Y).unwrap());
+            let path = a.add_path(MotionPath::new(&keys, closed, DVec3::Y).unwrap());
             for timing in [Timing::ConstantSpeed, Timing::Keyed] {
                 let spec = TrackSpec { timing, ..TrackSpec::default() };
                 a.add_track(path, &spec, "t", &|_| None).unwrap();

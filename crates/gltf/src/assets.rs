@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use serde_json::{Value, json};
 
 use crate::error::GltfError;
-use crate::gltf::load::read_gltf;
-use crate::scene::Shape;
+use crate::load::read_gltf;
+use kinema_anim::Shape;
 
 /// Pads `v` with `byte` to a multiple of 4 bytes (glTF alignment).
 pub(crate) fn pad4(v: &mut Vec<u8>, byte: u8) {

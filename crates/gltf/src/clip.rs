@@ -15,10 +15,12 @@
 //! Times before the first key give the first value, after the last key the last value. The
 //! interpolation runs in `f64` on the file's `f32` data.
 
-use glam::{Quat, Vec3};
+use glam::{DQuat, Quat, Vec3};
+use kinema_curve::hermite::hermite_basis;
+use kinema_curve::rotation;
 
 use crate::error::GltfError;
-use crate::gltf::load::GltfFile;
+use crate::load::GltfFile;
 
 /// What a channel animates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -160,11 +162,8 @@ impl Channel {
                 }
             }
             Interpolation::CubicSpline => {
-                let (s2, s3) = (s * s, s * s * s);
-                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-                let h10 = (s3 - 2.0 * s2 + s) * td;
-                let h01 = -2.0 * s3 + 3.0 * s2;
-                let h11 = (s3 - s2) * td;
+                let [h00, h10, h01, h11] = hermite_basis(s);
+                let (h10, h11) = (h10 * td, h11 * td);
                 let (v0, b0, v1, a1) =
                     (self.value(k), self.tangent_out(k), self.value(k + 1), self.tangent_in(k + 1));
                 let mut acc = [0.0f64; 4];
@@ -192,28 +191,10 @@ impl Channel {
     }
 }
 
-/// Spherical linear interpolation on the shortest arc, normalized.
+/// Appendix C's slerp of two `f32` keys, in `f64`.
 fn slerp(a: &[f32], b: &[f32], s: f64) -> [f64; 4] {
-    let a = [a[0] as f64, a[1] as f64, a[2] as f64, a[3] as f64];
-    let b = [b[0] as f64, b[1] as f64, b[2] as f64, b[3] as f64];
-    let d: f64 = (0..4).map(|i| a[i] * b[i]).sum();
-    let sign = if d < 0.0 { -1.0 } else { 1.0 };
-    let angle = d.abs().min(1.0).acos();
-    let (wa, wb) = if angle < 1e-6 {
-        (1.0 - s, sign * s)
-    } else {
-        let sa = angle.sin();
-        ((angle * (1.0 - s)).sin() / sa, sign * (angle * s).sin() / sa)
-    };
-    let mut q = [0.0; 4];
-    for i in 0..4 {
-        q[i] = wa * a[i] + wb * b[i];
-    }
-    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if n > 0.0 {
-        q.iter_mut().for_each(|x| *x /= n);
-    }
-    q
+    let q = |v: &[f32]| DQuat::from_xyzw(v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64);
+    rotation::slerp(q(a), q(b), s).to_array()
 }
 
 /// A node's local transform and morph weights.

@@ -49,6 +49,7 @@ pub fn read_gltf(path: &Path) -> Result<GltfFile, GltfError> {
 
 /// Parses glTF bytes (JSON or GLB); `file` names it in errors, `dir` resolves relative URIs.
 pub fn parse_gltf(bytes: &[u8], file: &str, dir: &Path) -> Result<GltfFile, GltfError> {
+    check_glb_header(bytes, file)?;
     let gltf = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| parse_error(file, e))?;
     let root = gltf.document.as_json();
     for (i, ext) in root.extensions_required.iter().enumerate() {
@@ -71,6 +72,38 @@ pub fn parse_gltf(bytes: &[u8], file: &str, dir: &Path) -> Result<GltfFile, Gltf
     check_views(&gltf.document, &buffers, file)?;
     check_accessors(&gltf.document, &buffers, file)?;
     Ok(GltfFile { document: gltf.document, buffers, file: file.to_string(), dir: dir.to_path_buf() })
+}
+
+/// The GLB header's checks the `gltf` crate does not make before using it: a declared length
+/// under the 12-byte header makes gltf 1.4.1 subtract with overflow (found by fuzzing).
+fn check_glb_header(bytes: &[u8], file: &str) -> Result<(), GltfError> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let Some(header) = bytes.get(..12) else {
+        return Err(GltfError::invalid(
+            file,
+            "GLB container",
+            format!("{} bytes, shorter than the 12-byte header", bytes.len()),
+        ));
+    };
+    let word = |i: usize| u32::from_le_bytes([header[i], header[i + 1], header[i + 2], header[i + 3]]);
+    let (version, length) = (word(4), word(8));
+    if version != 2 {
+        return Err(GltfError::invalid(
+            file,
+            "GLB container",
+            format!("version {version}, only 2 is supported"),
+        ));
+    }
+    if length < 12 {
+        return Err(GltfError::invalid(
+            file,
+            "GLB container",
+            format!("declared length {length} is shorter than the 12-byte header"),
+        ));
+    }
+    Ok(())
 }
 
 fn parse_error(file: &str, e: ::gltf::Error) -> GltfError {
@@ -499,6 +532,19 @@ impl GltfFile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn glb_header_shorter_than_itself_is_refused() {
+        // `glTF`, version 55, length 0: the fuzzer's input, and the same with version 2.
+        let mut bytes = *b"glTF\x37\0\0\0\0\0\0\0";
+        let e = parse_gltf(&bytes, "f.glb", Path::new("")).unwrap_err().to_string();
+        assert!(e.contains("GLB container") && e.contains("version 55"), "{e}");
+        bytes[4] = 2;
+        let e = parse_gltf(&bytes, "f.glb", Path::new("")).unwrap_err().to_string();
+        assert!(e.contains("declared length 0"), "{e}");
+        let e = parse_gltf(b"glTF\x02\0", "f.glb", Path::new("")).unwrap_err().to_string();
+        assert!(e.contains("6 bytes"), "{e}");
+    }
 
     #[test]
     fn uris_that_leave_the_folder_are_refused() {

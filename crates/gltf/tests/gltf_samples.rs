@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use kinema_anim::gltf::{AnimationSet, NodePose, read_gltf};
+use kinema_gltf::{AnimationSet, NodePose, read_gltf};
 use serde_json::Value;
 
 fn samples_dir() -> Option<PathBuf> {
@@ -232,7 +232,7 @@ fn interpolation_test_has_all_three_modes() {
     let Some(dir) = samples_dir() else { return };
     let g = read_gltf(&dir.join("InterpolationTest/glTF-Binary/InterpolationTest.glb")).unwrap();
     let set = AnimationSet::from_gltf(&g).unwrap();
-    use kinema_anim::gltf::Interpolation::*;
+    use kinema_gltf::Interpolation::*;
     for mode in [Step, Linear, CubicSpline] {
         assert!(set.clips.iter().flat_map(|c| &c.channels).any(|c| c.interpolation == mode), "{mode:?}");
     }

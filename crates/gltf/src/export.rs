@@ -28,13 +28,15 @@
 //! errors measured.
 
 use glam::{DQuat, DVec3};
+use kinema_curve::hermite::hermite;
+use kinema_curve::rotation::{angle_between as angle, slerp};
 use serde_json::{Value, json};
 
+use crate::assets::{Assets, Bin, builtin_mesh, copy_model, pad4};
+use crate::clip::{Channel, Interpolation, Property};
 use crate::error::GltfError;
-use crate::gltf::assets::{Assets, Bin, builtin_mesh, copy_model, pad4};
-use crate::gltf::clip::{Channel, Interpolation, Property};
-use crate::playback::{LoopMode, Playback};
-use crate::scene::{Model, Scene, Shape};
+use kinema_anim::{LoopMode, MAX_LAPS};
+use kinema_anim::{ModelSource, Scene, Shape};
 
 /// Export settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,6 +82,8 @@ pub struct ExportReport {
     pub angle_deg: f64,
     /// Animation length, seconds.
     pub duration: f64,
+    /// Why that length: the scene's [`Cycle`](kinema_anim::Cycle) reason, or "as asked".
+    pub duration_reason: String,
     /// One entry per object, then the camera.
     pub nodes: Vec<NodeReport>,
 }
@@ -143,37 +147,6 @@ impl Exported {
     }
 }
 
-/// The wall times in `(0, until)` at which a clip of `[start, end]` played with `playback`
-/// starts, wraps, turns or stops: between them clip time is affine in wall time.
-pub(crate) fn playback_breaks(playback: &Playback, start: f64, end: f64, until: f64) -> Vec<f64> {
-    let d = end - start;
-    let v = playback.speed.abs();
-    let mut out = Vec::new();
-    if d.is_nan() || d <= 0.0 || v == 0.0 {
-        return out;
-    }
-    let o = playback.offset;
-    let lap = d / v;
-    let laps = match (playback.mode, playback.repeat) {
-        (LoopMode::Once, _) => 1,
-        (_, Some(r)) => r as usize,
-        (_, None) => ((until - o) / lap).ceil().max(0.0) as usize + 1,
-    };
-    for k in 0..=laps.min(MAX_LAPS + 1) {
-        let w = o + k as f64 * lap;
-        if w >= until {
-            break;
-        }
-        if w > 0.0 {
-            out.push(w);
-        }
-    }
-    out
-}
-
-/// More laps than this in one export is refused (the file would be huge).
-const MAX_LAPS: usize = 100_000;
-
 /// One key of a channel being built: time, value, in- and out-tangent (per second).
 #[derive(Clone, Copy, Debug)]
 struct Key<const N: usize> {
@@ -198,14 +171,6 @@ fn append<const N: usize>(keys: &mut Vec<Key<N>>, new: &[Key<N>]) {
         }
     }
     keys.extend_from_slice(new);
-}
-
-fn hermite(p0: DVec3, v0: DVec3, p1: DVec3, v1: DVec3, h: f64, s: f64) -> DVec3 {
-    let (s2, s3) = (s * s, s * s * s);
-    p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
-        + v0 * (h * (s3 - 2.0 * s2 + s))
-        + p1 * (3.0 * s2 - 2.0 * s3)
-        + v1 * (h * (s3 - s2))
 }
 
 const PROBES: [f64; 5] = [0.125, 0.3125, 0.5, 0.6875, 0.875];
@@ -244,15 +209,6 @@ fn bisect_hermite(
     let fm = f(m);
     bisect_hermite(f, a, fa, m, fm, tol, depth + 1, out);
     bisect_hermite(f, m, fm, b, fb, tol, depth + 1, out);
-}
-
-fn slerp(a: DQuat, b: DQuat, s: f64) -> DQuat {
-    let b = if a.dot(b) < 0.0 { -b } else { b };
-    a.slerp(b, s)
-}
-
-fn angle(a: DQuat, b: DQuat) -> f64 {
-    2.0 * a.dot(b).abs().min(1.0).acos()
 }
 
 fn k4(t: f64, q: DQuat) -> Key<4> {
@@ -398,13 +354,12 @@ fn object_keys(
             format!("`{}` plays {laps:.0} laps in {duration} s; export a shorter duration", info.name),
         ));
     }
-    let mut breaks = playback_breaks(&pb, start, end, duration);
+    let mut breaks = pb.breaks(start, end, duration);
     // A look-at target's own wraps are kinks of this object's rotation.
-    for (j, t) in anim.tracks().iter().enumerate() {
-        if j != i && anim.depends_on(i, j) {
-            let p = &anim.paths()[t.path()];
-            breaks.extend(playback_breaks(t.playback(), p.start(), p.end(), duration));
-        }
+    if let Some(j) = anim.look_at_track(i).filter(|&j| j != i) {
+        let t = &anim.tracks()[j];
+        let p = &anim.paths()[t.path()];
+        breaks.extend(t.playback().breaks(p.start(), p.end(), duration));
     }
     let breaks = breakpoints(breaks, duration);
     let exact = anim.piecewise_linear_u(i);
@@ -547,14 +502,26 @@ pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
         "accessors": bin.accessors,
         "bufferViews": bin.views,
     });
-    let report = ExportReport { tolerance: 0.0, angle_deg: 0.0, duration: 0.0, nodes: Vec::new() };
+    let report = ExportReport {
+        tolerance: 0.0,
+        angle_deg: 0.0,
+        duration: 0.0,
+        duration_reason: String::new(),
+        nodes: Vec::new(),
+    };
     Exported { root, bin: bin.data, report }.glb()
 }
 
 /// Builds the animated glTF document of `scene`.
 pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, GltfError> {
     let file = "<export>";
-    let duration = options.duration.unwrap_or_else(|| scene.duration());
+    let (duration, duration_reason) = match options.duration {
+        Some(d) => (d, "as asked".to_string()),
+        None => {
+            let c = scene.cycle();
+            (c.duration, c.reason)
+        }
+    };
     if !(duration.is_finite() && duration > 0.0 && duration <= 1e7) {
         return Err(GltfError::invalid(
             file,
@@ -597,7 +564,7 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
     for (i, (info, keys)) in scene.objects.iter().zip(all_keys).enumerate() {
         let ObjectKeys { tkeys, rkeys, exact, fixed } = keys?;
         // The object's node and its model.
-        let scale = anim.scale(i);
+        let scale = anim.tracks()[i].scale();
         let rest = fixed.unwrap_or(DQuat::IDENTITY);
         let me = nodes.len();
         nodes.push(json!({
@@ -608,11 +575,11 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         }));
         scene_roots.push(me);
         match &info.model {
-            Model::Builtin(shape) => {
+            ModelSource::Builtin(shape) => {
                 let m = builtin_mesh(&mut bin, &mut assets, *shape, info.color_or_default(i).to_array());
                 nodes[me]["mesh"] = json!(m);
             }
-            Model::File(rel) => {
+            ModelSource::File(rel) => {
                 let model = copy_model(&mut bin, &mut assets, &scene.base_dir.join(rel))?;
                 let base = nodes.len();
                 for (v, _) in &model.nodes {
@@ -769,11 +736,17 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
     let exported = Exported {
         root,
         bin: bin.data,
-        report: ExportReport { tolerance: tol, angle_deg: options.angle_deg, duration, nodes: reports },
+        report: ExportReport {
+            tolerance: tol,
+            angle_deg: options.angle_deg,
+            duration,
+            duration_reason,
+            nodes: reports,
+        },
     };
     // Check the document with gltf-json's own types and validation before anyone writes it.
     let glb = exported.glb();
-    crate::gltf::load::parse_gltf(&glb, file, std::path::Path::new(""))?;
+    crate::load::parse_gltf(&glb, file, std::path::Path::new(""))?;
     Ok(exported)
 }
 

@@ -1,7 +1,7 @@
 //! glTF: exporting a scene of 1000 objects with 100 keys each, and sampling a glTF animation
 //! of 1000 channels at 10^4 times.
 //!
-//! `cargo bench -p kinema-anim --bench gltf`
+//! `cargo bench -p kinema-gltf --bench gltf`
 
 use std::hint::black_box;
 use std::path::Path;
@@ -9,12 +9,12 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
-use kinema_anim::gltf::{
-    AnimationSet, Channel, Clip, ExportOptions, Interpolation, NodePose, Property, export_scene,
-};
 use kinema_anim::{
-    CameraSpec, KeySpec, LightSpec, LoopMode, Model, ObjectSpec, Orientation, PathSpec, Playback, Scene,
-    SceneSpec, Shape, Timing,
+    CameraSpec, KeySpec, LightSpec, LoopMode, ModelSource, ObjectSpec, Orientation, PathSpec, Playback,
+    Scene, SceneSpec, Shape, Timing,
+};
+use kinema_gltf::{
+    AnimationSet, Channel, Clip, ExportOptions, Interpolation, NodePose, Property, export_scene,
 };
 
 /// 1000 objects, 100 keys each, on offset helices; half keyed (exact), half constant speed.
@@ -33,7 +33,7 @@ fn scene(timing_mix: bool) -> Scene {
                 .collect();
             ObjectSpec {
                 name: format!("o{k}"),
-                model: Model::Builtin(Shape::Arrow),
+                model: ModelSource::Builtin(Shape::Arrow),
                 scale: 1.0,
                 color: None,
                 path: PathSpec { keys, closed: false },

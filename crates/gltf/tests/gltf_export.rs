@@ -4,10 +4,8 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine as _;
 use glam::{DQuat, DVec3};
-use kinema_anim::gltf::{
-    AnimationSet, ExportOptions, Interpolation, NodePose, Property, export_scene, parse_gltf,
-};
 use kinema_anim::{Pose, Scene, parse_scene};
+use kinema_gltf::{AnimationSet, ExportOptions, Interpolation, NodePose, Property, export_scene, parse_gltf};
 
 fn scenes() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
@@ -93,9 +91,8 @@ fn a_tighter_tolerance_is_honoured() {
     let loose = export_scene(&scene, &ExportOptions::default()).unwrap().report;
     let tight_opts = ExportOptions { tolerance: Some(1e-5), angle_deg: 0.01, duration: None };
     let tight = export_scene(&scene, &tight_opts).unwrap().report;
-    let keys = |r: &kinema_anim::gltf::export::ExportReport| {
-        r.nodes.iter().map(|n| n.translation_keys).sum::<usize>()
-    };
+    let keys =
+        |r: &kinema_gltf::export::ExportReport| r.nodes.iter().map(|n| n.translation_keys).sum::<usize>();
     assert!(keys(&tight) > keys(&loose), "{} vs {}", keys(&tight), keys(&loose));
     for n in &tight.nodes {
         assert!(n.max_distance <= 1e-5 + 1e-6, "{}: {}", n.name, n.max_distance);
@@ -512,8 +509,8 @@ fn model_files_are_copied_into_the_export() {
 mod properties {
     use super::*;
     use kinema_anim::{
-        CameraSpec, KeySpec, LightSpec, Model, ObjectSpec, Orientation, PathSpec, Playback, SceneSpec, Shape,
-        Timing,
+        CameraSpec, KeySpec, LightSpec, ModelSource, ObjectSpec, Orientation, PathSpec, Playback, SceneSpec,
+        Shape, Timing,
     };
     use proptest::prelude::*;
 
@@ -542,7 +539,7 @@ mod properties {
                     }
                     ObjectSpec {
                         name: format!("o{i}"),
-                        model: Model::Builtin(Shape::Arrow),
+                        model: ModelSource::Builtin(Shape::Arrow),
                         scale: 1.0,
                         color: None,
                         path: PathSpec { keys, closed },

@@ -1,0 +1,23 @@
+//! # kinema-gltf
+//!
+//! glTF 2.0 for kinema: reading any glTF file, sampling its animations, and exporting a
+//! scene's motion as an animated glTF file. The runtime (`kinema-anim`) knows nothing of
+//! files in this format; this crate is where they are read and written.
+//!
+//! - [`read_gltf`] loads a `.gltf`/`.glb` with its buffers and checks every accessor
+//!   against its buffer before anything is read ([`load`]);
+//! - [`AnimationSet`] holds every animation in a compact runtime form and samples it
+//!   exactly as the specification's Appendix C defines ([`clip`]);
+//! - [`export`] writes a [`Scene`](kinema_anim::Scene)'s motion: exact cubic splines where
+//!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
+
+mod assets;
+pub mod clip;
+mod error;
+pub mod export;
+pub mod load;
+
+pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
+pub use error::GltfError;
+pub use export::{ExportOptions, ExportReport, Exported, export_scene, shape_glb};
+pub use load::{GltfFile, parse_gltf, read_gltf};
