@@ -257,3 +257,42 @@ fn look_at_cycles_and_deep_nesting_are_handled() {
     let deep = format!("(objects: [{}]) ", "[".repeat(50_000));
     assert!(kinema::anim::parse_scene(&deep, "deep.ron").is_err());
 }
+
+/// At every key time and every wrap or turn of every object (ping-pong turns at the ends of
+/// an open path included), each pose equals the limit of the poses beside it: no fallback
+/// frame at an end where `S'' = 0` (the Frenet car at coaster.ron's turn at 10.4 s was 39° off).
+#[test]
+fn poses_at_key_times_and_turns_are_the_limits_beside_them() {
+    for path in scenes() {
+        let scene = Scene::load(&path).unwrap();
+        let a = &scene.animator;
+        let until = scene.duration();
+        for (i, track) in a.tracks().iter().enumerate() {
+            let p = &a.paths()[track.path()];
+            let pb = track.playback();
+            let mut times: Vec<f64> = pb.breaks(p.start(), p.end(), until);
+            // Wall times at which the clip is at a key time (first lap, forward or back).
+            let v = pb.speed.abs().max(1e-9);
+            times.extend(p.times().iter().map(|&k| {
+                let x = if pb.speed < 0.0 { p.end() - k } else { k - p.start() };
+                pb.offset.max(0.0) + x / v
+            }));
+            let name = &scene.objects[i].name;
+            for &t in times.iter().filter(|&&t| t > 1e-3 && t < until - 1e-3) {
+                let here = a.pose_at(i, t);
+                for side in [-1e-7, 1e-7] {
+                    let near = a.pose_at(i, t + side);
+                    if (near.translation - here.translation).length() > 1e-4 {
+                        continue; // an open loop restarting: the jump is the motion
+                    }
+                    let angle = near.rotation.angle_between(here.rotation);
+                    assert!(
+                        angle < 1e-3,
+                        "{} {name}: at t = {t} the pose is {angle} rad from t {side:+e}",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+}

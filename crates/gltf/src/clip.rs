@@ -108,6 +108,12 @@ impl Channel {
         &self.times
     }
 
+    /// The flat output values: `width` a key, three times that (in-tangent, value,
+    /// out-tangent) for `CUBICSPLINE`.
+    pub fn values(&self) -> &[f32] {
+        &self.values
+    }
+
     /// Floats per value (3 for translation/scale, 4 for rotation, targets for weights).
     pub fn width(&self) -> usize {
         self.width

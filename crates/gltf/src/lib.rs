@@ -19,5 +19,7 @@ pub mod load;
 
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
-pub use export::{ExportOptions, ExportReport, Exported, export_scene, shape_glb};
+pub use export::{
+    ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene, shape_glb,
+};
 pub use load::{GltfFile, parse_gltf, read_gltf};

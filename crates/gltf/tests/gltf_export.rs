@@ -89,7 +89,7 @@ fn a_tighter_tolerance_is_honoured() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/timing.ron");
     let mut scene = Scene::load(&path).unwrap();
     let loose = export_scene(&scene, &ExportOptions::default()).unwrap().report;
-    let tight_opts = ExportOptions { tolerance: Some(1e-5), angle_deg: 0.01, duration: None };
+    let tight_opts = ExportOptions { tolerance: Some(1e-5), angle_deg: 0.01, ..ExportOptions::default() };
     let tight = export_scene(&scene, &tight_opts).unwrap().report;
     let keys =
         |r: &kinema_gltf::export::ExportReport| r.nodes.iter().map(|n| n.translation_keys).sum::<usize>();

@@ -12,7 +12,9 @@ use clap::CommandFactory;
 use clap::{Parser, Subcommand};
 use glam::DVec3;
 use kinema::curve::{CurveError, UniformBSpline};
-use kinema::gltf::{AnimationSet, ExportOptions, NodePose, Property, export_scene, read_gltf};
+use kinema::gltf::{
+    AnimationSet, ExportOptions, KeyInterpolation, NodePose, Property, export_scene, read_gltf,
+};
 use kinema::output::{self, OutputError};
 use kinema::plot::{PlotInput, plot_svg};
 use kinema::points::{PointSet, read_points};
@@ -78,9 +80,15 @@ enum Command {
         /// Largest rotation error between keys, degrees.
         #[arg(long, default_value_t = 0.05, allow_negative_numbers = true, value_name = "DEGREES")]
         angle: f64,
-        /// Length of the animation, seconds; default one lap of the longest path.
+        /// Length of the animation, seconds; default the scene's whole cycle (two laps of a
+        /// ping-pong, the least common multiple of mixed periods).
         #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
         duration: Option<f64>,
+        /// Key interpolation: `cubic` (CUBICSPLINE translations, exact where the motion is
+        /// cubic) or `linear` (LINEAR keys valid under slerp and nlerp, for importers such as
+        /// Blender that ignore tangents and interpolate quaternion components).
+        #[arg(long, value_enum, default_value_t = InterpolationArg::Cubic)]
+        interpolation: InterpolationArg,
         /// With a .gltf output, write the buffer to OUT.bin instead of embedding it.
         #[arg(long)]
         separate_bin: bool,
@@ -197,8 +205,17 @@ fn main() -> ExitCode {
                 sample(&file, &times)
             }
         }
-        Some(Command::Export { scene, output, tolerance, angle, duration, separate_bin }) => {
-            export(&scene, &output, ExportOptions { tolerance, angle_deg: angle, duration }, separate_bin)
+        Some(Command::Export { scene, output, tolerance, angle, duration, interpolation, separate_bin }) => {
+            let interpolation = match interpolation {
+                InterpolationArg::Cubic => KeyInterpolation::Cubic,
+                InterpolationArg::Linear => KeyInterpolation::Linear,
+            };
+            export(
+                &scene,
+                &output,
+                ExportOptions { tolerance, angle_deg: angle, duration, interpolation },
+                separate_bin,
+            )
         }
         Some(Command::Plot { points, closed, output, samples }) => plot(&points, closed, &output, samples),
     };
@@ -458,6 +475,15 @@ fn sample_gltf(file: &Path, times: &str, animation: Option<&str>) -> Result<(), 
     }
     println!("{}", serde_json::json!({ "objects": objects }));
     Ok(())
+}
+
+/// `--interpolation` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum InterpolationArg {
+    /// CUBICSPLINE translations, slerp rotations.
+    Cubic,
+    /// LINEAR translations; rotations valid under slerp and nlerp.
+    Linear,
 }
 
 fn export(

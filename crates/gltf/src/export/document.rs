@@ -1,0 +1,246 @@
+//! The exported document: gltf-json's typed structs plus one binary buffer, the accessors
+//! and views written into it, and the one channel writer every animated property goes
+//! through. Serialized as GLB by the `gltf` crate's writer, or as `.gltf` with the buffer
+//! embedded or beside it.
+
+use std::borrow::Cow;
+
+use gltf::json::accessor::{ComponentType, GenericComponentType, Type};
+use gltf::json::animation::{Interpolation as GjInterpolation, Property as GjProperty};
+use gltf::json::buffer::Target;
+use gltf::json::validation::{Checked::Valid, USize64};
+use gltf::json::{self as gj, Index};
+
+use crate::clip::{Channel, Interpolation, Property};
+
+/// GLB stores lengths in 32 bits: a file beyond this is refused before it is written.
+pub const GLB_LIMIT: u64 = u32::MAX as u64;
+
+/// A document being built: the JSON root and the binary chunk.
+#[derive(Clone, Debug)]
+pub(crate) struct Document {
+    pub(crate) root: gj::Root,
+    pub(crate) bin: Vec<u8>,
+}
+
+impl Document {
+    /// An empty document naming `generator`.
+    pub(crate) fn new(generator: &str) -> Self {
+        let mut root = gj::Root::default();
+        root.asset.generator = Some(generator.to_string());
+        Document { root, bin: Vec::new() }
+    }
+
+    /// A buffer view over bytes appended by `write` (4-byte aligned).
+    pub(crate) fn view(
+        &mut self,
+        target: Option<Target>,
+        write: impl FnOnce(&mut Vec<u8>),
+    ) -> Index<gj::buffer::View> {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+        let offset = self.bin.len();
+        write(&mut self.bin);
+        let view = gj::buffer::View {
+            buffer: Index::new(0),
+            byte_length: USize64::from(self.bin.len() - offset),
+            byte_offset: Some(USize64::from(offset)),
+            byte_stride: None,
+            name: None,
+            target: target.map(Valid),
+            extensions: None,
+            extras: Default::default(),
+        };
+        self.root.push(view)
+    }
+
+    /// A view of raw bytes (an image).
+    pub(crate) fn bytes(&mut self, bytes: &[u8]) -> Index<gj::buffer::View> {
+        self.view(None, |bin| bin.extend_from_slice(bytes))
+    }
+
+    /// An `f32` accessor of `ty` over `data`; with `min_max` its bounds are recorded (required
+    /// for POSITION and for animation inputs).
+    pub(crate) fn floats(
+        &mut self,
+        data: &[f32],
+        ty: Type,
+        target: Option<Target>,
+        min_max: bool,
+    ) -> Index<gj::Accessor> {
+        let width = ty.multiplicity();
+        let view = self.view(target, |bin| {
+            bin.reserve(4 * data.len());
+            for f in data {
+                bin.extend_from_slice(&f.to_le_bytes());
+            }
+        });
+        let (min, max) = if min_max {
+            let mut lo = vec![f32::INFINITY; width];
+            let mut hi = vec![f32::NEG_INFINITY; width];
+            for c in data.chunks_exact(width) {
+                for j in 0..width {
+                    lo[j] = lo[j].min(c[j]);
+                    hi[j] = hi[j].max(c[j]);
+                }
+            }
+            (Some(gj::Value::from(lo)), Some(gj::Value::from(hi)))
+        } else {
+            (None, None)
+        };
+        self.root.push(accessor(view, ComponentType::F32, data.len() / width, ty, min, max))
+    }
+
+    /// A triangle index accessor: `u16` when the vertices allow, else `u32`.
+    pub(crate) fn indices(&mut self, idx: &[u32], vertex_count: usize) -> Index<gj::Accessor> {
+        let small = vertex_count <= u16::MAX as usize;
+        let view = self.view(Some(Target::ElementArrayBuffer), |bin| {
+            for &i in idx {
+                if small {
+                    bin.extend_from_slice(&(i as u16).to_le_bytes());
+                } else {
+                    bin.extend_from_slice(&i.to_le_bytes());
+                }
+            }
+        });
+        let ct = if small { ComponentType::U16 } else { ComponentType::U32 };
+        self.root.push(accessor(view, ct, idx.len(), Type::Scalar, None, None))
+    }
+
+    /// Bytes of the GLB this document makes (header, JSON chunk, binary chunk, padding).
+    pub(crate) fn glb_size(&self) -> Result<u64, String> {
+        let json = self.json(None)?.len() as u64;
+        Ok(12 + 8 + json.next_multiple_of(4) + 8 + (self.bin.len() as u64).next_multiple_of(4))
+    }
+
+    /// The JSON text with the one buffer given `uri` (none: the GLB's own chunk).
+    pub(crate) fn json(&self, uri: Option<String>) -> Result<Vec<u8>, String> {
+        let mut root = self.root.clone();
+        root.buffers = vec![gj::Buffer {
+            byte_length: USize64::from(self.bin.len()),
+            name: None,
+            uri,
+            extensions: None,
+            extras: Default::default(),
+        }];
+        root.to_vec().map_err(|e| e.to_string())
+    }
+
+    /// The `.glb` file, written by the `gltf` crate.
+    pub(crate) fn glb(&self) -> Result<Vec<u8>, String> {
+        let json = self.json(None)?;
+        let size = self.glb_size()?;
+        if size > GLB_LIMIT {
+            return Err(format!(
+                "{size} bytes is beyond GLB's 4 GiB limit; export a shorter duration or fewer objects"
+            ));
+        }
+        let glb = gltf::binary::Glb {
+            header: gltf::binary::Header { magic: *b"glTF", version: 2, length: size as u32 },
+            json: Cow::Owned(json),
+            bin: Some(Cow::Borrowed(&self.bin)),
+        };
+        glb.to_vec().map_err(|e| e.to_string())
+    }
+}
+
+fn accessor(
+    view: Index<gj::buffer::View>,
+    ct: ComponentType,
+    count: usize,
+    ty: Type,
+    min: Option<gj::Value>,
+    max: Option<gj::Value>,
+) -> gj::Accessor {
+    gj::Accessor {
+        buffer_view: Some(view),
+        byte_offset: None,
+        count: USize64::from(count),
+        component_type: Valid(GenericComponentType(ct)),
+        extensions: None,
+        extras: Default::default(),
+        type_: Valid(ty),
+        min,
+        max,
+        name: None,
+        normalized: false,
+        sparse: None,
+    }
+}
+
+/// The samplers and channels of one animation being written.
+#[derive(Default)]
+pub(crate) struct AnimationWriter {
+    samplers: Vec<gj::animation::Sampler>,
+    channels: Vec<gj::animation::Channel>,
+}
+
+/// One channel to write: the keys of one property of one node.
+pub(crate) struct ChannelKeys {
+    pub(crate) node: usize,
+    pub(crate) property: Property,
+    pub(crate) interpolation: Interpolation,
+    pub(crate) times: Vec<f32>,
+    /// Flat values: `width` a key, three times that (in-tangent, value, out-tangent) for
+    /// `CUBICSPLINE`.
+    pub(crate) values: Vec<f32>,
+    /// Values per key (morph weights: the target count).
+    pub(crate) width: usize,
+}
+
+impl AnimationWriter {
+    /// Writes one channel (input and output accessors, sampler, channel) and returns it in
+    /// runtime form, for measuring. Every target path of glTF has its own arm.
+    pub(crate) fn add(&mut self, doc: &mut Document, keys: ChannelKeys) -> Result<Channel, String> {
+        let ChannelKeys { node, property, interpolation, times, values, width } = keys;
+        // Check before writing: the runtime form refuses what a player could not read.
+        let channel = Channel::new(node, property, interpolation, times, values, width)?;
+        let (ty, path) = match property {
+            Property::Translation => (Type::Vec3, GjProperty::Translation),
+            Property::Rotation => (Type::Vec4, GjProperty::Rotation),
+            Property::Scale => (Type::Vec3, GjProperty::Scale),
+            Property::Weights => (Type::Scalar, GjProperty::MorphTargetWeights),
+        };
+        let interpolation = match interpolation {
+            Interpolation::CubicSpline => GjInterpolation::CubicSpline,
+            Interpolation::Step => GjInterpolation::Step,
+            Interpolation::Linear => GjInterpolation::Linear,
+        };
+        let input = doc.floats(channel.times(), Type::Scalar, None, true);
+        let output = doc.floats(channel.values(), ty, None, false);
+        let sampler = Index::push(
+            &mut self.samplers,
+            gj::animation::Sampler {
+                extensions: None,
+                extras: Default::default(),
+                input,
+                interpolation: Valid(interpolation),
+                output,
+            },
+        );
+        self.channels.push(gj::animation::Channel {
+            sampler,
+            target: gj::animation::Target {
+                extensions: None,
+                extras: Default::default(),
+                node: Index::new(node as u32),
+                path: Valid(path),
+            },
+            extensions: None,
+            extras: Default::default(),
+        });
+        Ok(channel)
+    }
+
+    /// The animation, named `name`, when it has any channel.
+    pub(crate) fn finish(self, name: &str) -> Option<gj::Animation> {
+        (!self.channels.is_empty()).then(|| gj::Animation {
+            extensions: None,
+            extras: Default::default(),
+            channels: self.channels,
+            name: Some(name.to_string()),
+            samplers: self.samplers,
+        })
+    }
+}

@@ -1,0 +1,513 @@
+//! Exporting a scene's motion as an animated glTF 2.0 file (offline: the runtime never calls
+//! this).
+//!
+//! Every object becomes a node named after it (with its model's meshes), the camera a node
+//! with a perspective camera, and one animation holds a channel per animated property. The
+//! animated node carries the object's *world* transform over wall time `[0, duration]`, so
+//! any glTF player shows what `kinema sample SCENE` prints. The default duration is the
+//! scene's whole [`Cycle`](kinema_anim::Cycle), so a player that loops the clip shows the
+//! scene as it repeats.
+//!
+//! **Exact where the format allows.** When `u` is linear in clip time on each key interval
+//! (`KeyedLinear`, or `Keyed` with evenly spaced key times) and the clip runs at a constant
+//! rate between wraps, the translation on each key interval is the curve's cubic segment
+//! reparametrized linearly in time. A cubic is reproduced exactly by cubic Hermite
+//! interpolation of its end values and end derivatives, so the translation is written as a
+//! `CUBICSPLINE` sampler whose keys are the data points `D_i` and whose tangents are
+//! `dS/dt = S'(u) · du/dt` at each end. glTF's Appendix C multiplies tangents by the
+//! interval duration `t_d`, so with per-second tangents the formula reproduces the segment;
+//! uneven key times give different in- and out-tangents at a key.
+//!
+//! **Adaptive elsewhere** ([`fit`]'s bisections): constant-speed and eased timing make
+//! `S(u(t))` a non-polynomial curve; translations are then cubic Hermite keys with analytic
+//! tangents. Rotations are `LINEAR` (slerp) keys, consecutive quaternions in one hemisphere.
+//! With [`KeyInterpolation::Linear`] translations are `LINEAR` keys too and rotation keys
+//! also satisfy nlerp, for importers that ignore cubic tangents or interpolate quaternion
+//! components (Blender).
+//!
+//! After writing, every channel is sampled with this crate's glTF runtime and compared with
+//! the scene at probe times between keys; the report gives key counts and the largest errors
+//! measured.
+
+pub(crate) mod document;
+pub mod fit;
+
+use glam::{DMat3, DQuat, DVec3};
+use gltf::json::{self as gj, Index};
+use kinema_anim::{ModelSource, Scene, Shape};
+use kinema_curve::rotation::angle_between;
+
+use self::document::{AnimationWriter, ChannelKeys, Document, GLB_LIMIT};
+pub use self::fit::KeyInterpolation;
+use self::fit::{
+    Key, MARGIN, ObjectKeys, Targets, append, breakpoints, linear_keys, one_hemisphere, rotation_keys,
+    times_f32,
+};
+use crate::assets::{Assets, builtin_mesh, copy_model};
+use crate::clip::{Channel, Interpolation, Property};
+use crate::error::GltfError;
+
+/// Export settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExportOptions {
+    /// Largest allowed distance between exported and true positions; `None` picks
+    /// `1e-4 ×` the diagonal of the scene's key bounding box.
+    pub tolerance: Option<f64>,
+    /// Largest allowed rotation error, degrees.
+    pub angle_deg: f64,
+    /// Length of the exported animation in seconds; `None` uses [`Scene::cycle`].
+    pub duration: Option<f64>,
+    /// How the keys are interpolated (cubic splines, or linear keys for importers that
+    /// ignore tangents).
+    pub interpolation: KeyInterpolation,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        ExportOptions {
+            tolerance: None,
+            angle_deg: 0.05,
+            duration: None,
+            interpolation: KeyInterpolation::Cubic,
+        }
+    }
+}
+
+/// What was written for one animated node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeReport {
+    /// Object name (or `camera`).
+    pub name: String,
+    /// Translation keys written.
+    pub translation_keys: usize,
+    /// Whether the translation is exact (cubic segments written as cubic splines).
+    pub exact: bool,
+    /// Rotation keys written (0 when the rotation is constant).
+    pub rotation_keys: usize,
+    /// Largest distance between the exported and the scene's position, measured.
+    pub max_distance: f64,
+    /// Largest angle between the exported and the scene's rotation, degrees, measured.
+    pub max_angle_deg: f64,
+}
+
+/// What an export wrote and how close it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportReport {
+    /// Distance tolerance used.
+    pub tolerance: f64,
+    /// Angular tolerance used, degrees.
+    pub angle_deg: f64,
+    /// Animation length, seconds.
+    pub duration: f64,
+    /// Why that length: the scene's [`Cycle`](kinema_anim::Cycle) reason, or "as asked".
+    pub duration_reason: String,
+    /// One entry per object, then the camera.
+    pub nodes: Vec<NodeReport>,
+}
+
+/// An exported document: glTF JSON plus one binary buffer.
+#[derive(Clone, Debug)]
+pub struct Exported {
+    doc: Document,
+    /// Key counts and measured errors.
+    pub report: ExportReport,
+}
+
+impl Exported {
+    /// A binary `.glb` file.
+    #[must_use]
+    pub fn glb(&self) -> Vec<u8> {
+        self.doc.glb().expect("checked within GLB's limit when exported")
+    }
+
+    /// A `.gltf` file with the buffer embedded as a base64 data URI.
+    #[must_use]
+    pub fn gltf_embedded(&self) -> Vec<u8> {
+        use base64::Engine as _;
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&self.doc.bin);
+        self.doc
+            .json(Some(format!("data:application/octet-stream;base64,{b64}")))
+            .expect("typed JSON serializes")
+    }
+
+    /// A `.gltf` file referring to the buffer as the side file `bin_uri`, and that file's
+    /// contents.
+    #[must_use]
+    pub fn gltf_with_bin(&self, bin_uri: &str) -> (Vec<u8>, &[u8]) {
+        let uri = percent_encoding::utf8_percent_encode(bin_uri, percent_encoding::NON_ALPHANUMERIC)
+            .to_string()
+            .replace("%2E", ".")
+            .replace("%2D", "-")
+            .replace("%5F", "_");
+        (self.doc.json(Some(uri)).expect("typed JSON serializes"), &self.doc.bin)
+    }
+}
+
+/// Runs `f(i)` for `i in 0..n` on all cores, results in order.
+fn par_map<T: Send>(n: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get()).min(n.max(1));
+    if threads <= 1 || n < 8 {
+        return (0..n).map(f).collect();
+    }
+    let chunk = n.div_ceil(threads);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|t| s.spawn(move || (t * chunk..((t + 1) * chunk).min(n)).map(f).collect::<Vec<T>>()))
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("export worker panicked")).collect()
+    })
+}
+
+/// The largest distance and angle (radians) between exported channels and `truth` (position
+/// and rotation at a time), at probe times between keys.
+fn measure(
+    truth: &dyn Fn(f64) -> (DVec3, DQuat),
+    tchannel: &Channel,
+    rchannel: Option<&Channel>,
+) -> (f64, f64) {
+    let (mut max_d, mut max_a) = (0.0f64, 0.0f64);
+    let mut probe = |w: f64| {
+        let (pos, rot) = truth(w);
+        let mut v = [0.0f32; 4];
+        tchannel.sample(w, &mut v[..3]);
+        max_d = max_d.max((DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) - pos).length());
+        if let Some(rc) = rchannel {
+            rc.sample(w, &mut v);
+            let q = DQuat::from_xyzw(v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64);
+            max_a = max_a.max(angle_between(q, rot));
+        }
+    };
+    for chan in std::iter::once(tchannel).chain(rchannel) {
+        for w in chan.times().windows(2) {
+            let (a, b) = (w[0] as f64, w[1] as f64);
+            if b - a < 1e-5 {
+                continue; // a jump
+            }
+            for s in [0.21, 0.5, 0.79] {
+                probe(a + s * (b - a));
+            }
+        }
+    }
+    (max_d, max_a)
+}
+
+/// Flat `f32` values of translation keys: `[in, value, out]` per key for cubic splines,
+/// the value alone for linear keys.
+fn translation_values(keys: &[Key<3>], cubic: bool) -> Vec<f32> {
+    let mut out = Vec::with_capacity(keys.len() * if cubic { 9 } else { 3 });
+    for k in keys {
+        if cubic {
+            for part in [k.tan_in, k.value, k.tan_out] {
+                out.extend(part.iter().map(|&x| x as f32));
+            }
+        } else {
+            out.extend(k.value.iter().map(|&x| x as f32));
+        }
+    }
+    out
+}
+
+/// Unit `f32` quaternions of rotation keys.
+fn rotation_values(keys: &[Key<4>]) -> Vec<f32> {
+    keys.iter().flat_map(|k| DQuat::from_array(k.value).as_quat().normalize().to_array()).collect()
+}
+
+/// A node with a name and a rest transform.
+fn node(name: &str, translation: DVec3, rotation: DQuat, scale: Option<DVec3>) -> gj::Node {
+    gj::Node {
+        name: Some(name.to_string()),
+        translation: Some(translation.as_vec3().to_array()),
+        rotation: Some(gj::scene::UnitQuaternion(rotation.as_quat().normalize().to_array())),
+        scale: scale.map(|s| s.as_vec3().to_array()),
+        ..Default::default()
+    }
+}
+
+/// Pushes one scene whose roots are `roots`, as the default scene.
+fn finish_scene(doc: &mut Document, name: Option<&str>, roots: Vec<Index<gj::Node>>) {
+    let scene = doc.root.push(gj::Scene {
+        extensions: None,
+        extras: Default::default(),
+        name: name.map(str::to_string),
+        nodes: roots,
+    });
+    doc.root.scene = Some(scene);
+}
+
+/// A static `.glb` of a built-in shape (one node, one mesh, one material of linear colour
+/// `color`): how kinema's own `assets/models` are made.
+#[must_use]
+pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
+    let mut doc = Document::new("kinema shape_glb");
+    let mesh = builtin_mesh(&mut doc, &mut Assets::default(), shape, color);
+    let n = doc.root.push(gj::Node {
+        name: Some(shape.name().to_string()),
+        mesh: Some(mesh),
+        ..Default::default()
+    });
+    finish_scene(&mut doc, None, vec![n]);
+    doc.glb().expect("a shape is far below GLB's limit")
+}
+
+/// The distance tolerance: given, or `1e-4 ×` the diagonal of the scene's key bounds.
+fn distance_tolerance(scene: &Scene, given: Option<f64>) -> f64 {
+    given.unwrap_or_else(|| {
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for p in scene.animator.paths() {
+            for i in 0..p.curve().segment_count() + 1 {
+                let x = p.curve().position(i as f64);
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        1e-4 * if lo.is_finite() { (hi - lo).length().max(1e-6) } else { 1.0 }
+    })
+}
+
+/// Builds the animated glTF document of `scene`.
+pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, GltfError> {
+    let file = "<export>";
+    let (duration, duration_reason) = match options.duration {
+        Some(d) => (d, "as asked".to_string()),
+        None => {
+            let c = scene.cycle();
+            (c.duration, c.reason)
+        }
+    };
+    if !(duration.is_finite() && duration > 0.0 && duration <= 1e7) {
+        return Err(GltfError::invalid(
+            file,
+            "duration",
+            format!("must be in (0, 1e7] seconds, got {duration}"),
+        ));
+    }
+    let tol = distance_tolerance(scene, options.tolerance);
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(GltfError::invalid(file, "tolerance", format!("must be positive, got {tol}")));
+    }
+    let angle = options.angle_deg.to_radians();
+    if !(angle.is_finite() && angle > 0.0) {
+        return Err(GltfError::invalid(
+            file,
+            "angle",
+            format!("must be positive, got {}", options.angle_deg),
+        ));
+    }
+    let targets = Targets { duration, tol, angle, interpolation: options.interpolation };
+    let cubic = options.interpolation == KeyInterpolation::Cubic;
+
+    let mut doc = Document::new(concat!("kinema ", env!("CARGO_PKG_VERSION")));
+    let mut assets = Assets::default();
+    let mut animation = AnimationWriter::default();
+    let mut roots = Vec::new();
+    let all_keys = par_map(scene.objects.len(), &|i| fit::object_keys(scene, i, targets));
+    let mut built = Vec::with_capacity(all_keys.len());
+    for (i, (info, keys)) in scene.objects.iter().zip(all_keys).enumerate() {
+        let ObjectKeys { tkeys, rkeys, exact, fixed } = keys?;
+        // The object's node and its model.
+        let scale = scene.animator.tracks()[i].scale();
+        let mut object = node(
+            &info.name,
+            DVec3::from_array(tkeys[0].value),
+            fixed.unwrap_or(DQuat::IDENTITY),
+            Some(scale),
+        );
+        match &info.model {
+            ModelSource::Builtin(shape) => {
+                object.mesh =
+                    Some(builtin_mesh(&mut doc, &mut assets, *shape, info.color_or_default(i).to_array()));
+            }
+            ModelSource::File(rel) => {
+                let model = copy_model(&mut doc, &mut assets, &scene.base_dir.join(rel))?;
+                let base = doc.root.nodes.len() as u32;
+                for (template, kids) in &model.nodes {
+                    let mut n = template.clone();
+                    if !kids.is_empty() {
+                        n.children = Some(kids.iter().map(|&c| Index::new(base + c as u32)).collect());
+                    }
+                    doc.root.push(n);
+                }
+                object.children = Some(model.roots.iter().map(|&r| Index::new(base + r as u32)).collect());
+            }
+        }
+        let me = doc.root.push(object);
+        roots.push(me);
+        let at = format!("objects[{i}]");
+        let tchannel = animation
+            .add(
+                &mut doc,
+                ChannelKeys {
+                    node: me.value(),
+                    property: Property::Translation,
+                    interpolation: if cubic { Interpolation::CubicSpline } else { Interpolation::Linear },
+                    times: times_f32(&tkeys),
+                    values: translation_values(&tkeys, cubic),
+                    width: 3,
+                },
+            )
+            .map_err(|e| GltfError::invalid(file, &at, format!("translation keys: {e}")))?;
+        let rchannel = match fixed {
+            Some(_) => None,
+            None => Some(
+                animation
+                    .add(
+                        &mut doc,
+                        ChannelKeys {
+                            node: me.value(),
+                            property: Property::Rotation,
+                            interpolation: Interpolation::Linear,
+                            times: times_f32(&rkeys),
+                            values: rotation_values(&rkeys),
+                            width: 4,
+                        },
+                    )
+                    .map_err(|e| GltfError::invalid(file, &at, format!("rotation keys: {e}")))?,
+            ),
+        };
+        built.push((tchannel, rchannel, tkeys.len(), rkeys.len(), exact));
+    }
+    let errors = par_map(built.len(), &|i| {
+        let truth = |w: f64| {
+            let p = scene.animator.pose_at(i, w);
+            (p.translation, p.rotation)
+        };
+        measure(&truth, &built[i].0, built[i].1.as_ref())
+    });
+    let mut reports: Vec<NodeReport> = built
+        .iter()
+        .zip(errors)
+        .enumerate()
+        .map(|(i, ((_, _, tk, rk, exact), (max_d, max_a)))| NodeReport {
+            name: scene.objects[i].name.clone(),
+            translation_keys: *tk,
+            exact: *exact,
+            rotation_keys: *rk,
+            max_distance: max_d,
+            max_angle_deg: max_a.to_degrees(),
+        })
+        .collect();
+    let (cam_node, cam_report) = camera(scene, &mut doc, &mut animation, targets)?;
+    roots.push(cam_node);
+    reports.push(cam_report);
+    if let Some(a) = animation.finish("kinema") {
+        doc.root.push(a);
+    }
+    finish_scene(&mut doc, Some("kinema scene"), roots);
+
+    let size = doc.glb_size().map_err(|e| GltfError::invalid(file, "document", e))?;
+    if size > GLB_LIMIT {
+        return Err(GltfError::invalid(
+            file,
+            "size",
+            format!(
+                "the file would be {size} bytes, beyond GLB's 4 GiB limit; export a shorter duration, fewer objects or a larger tolerance"
+            ),
+        ));
+    }
+    let exported = Exported {
+        doc,
+        report: ExportReport {
+            tolerance: tol,
+            angle_deg: options.angle_deg,
+            duration,
+            duration_reason,
+            nodes: reports,
+        },
+    };
+    // Check the document with gltf-json's own validation before anyone writes it.
+    crate::load::parse_gltf(&exported.glb(), file, std::path::Path::new(""))?;
+    Ok(exported)
+}
+
+/// The camera: a node looking down its -Z at the target, keyed adaptively (linear
+/// positions, slerp rotations), and its report.
+fn camera(
+    scene: &Scene,
+    doc: &mut Document,
+    animation: &mut AnimationWriter,
+    targets: Targets,
+) -> Result<(Index<gj::Node>, NodeReport), GltfError> {
+    let Targets { duration, tol, angle, interpolation } = targets;
+    let cam = |w: f64| {
+        let c = scene.camera(w);
+        let fwd = (c.target - c.eye).normalize_or(DVec3::NEG_Z);
+        let up = if fwd.cross(DVec3::Y).length_squared() < 1e-12 { DVec3::Z } else { DVec3::Y };
+        let right = fwd.cross(up).normalize();
+        let up = right.cross(fwd);
+        (c.eye, DQuat::from_mat3(&DMat3::from_cols(right, up, -fwd)).normalize())
+    };
+    let breaks = breakpoints(scene.camera_breaks(duration), duration);
+    let mut ckeys: Vec<Key<3>> = Vec::new();
+    let mut crkeys: Vec<Key<4>> = Vec::new();
+    let nlerp_too = interpolation == KeyInterpolation::Linear;
+    for piece in breaks.windows(2) {
+        let (a, b) = (piece[0], piece[1]);
+        append(&mut ckeys, &linear_keys(&|w| cam(w).0, a, b, MARGIN * tol));
+        append(&mut crkeys, &rotation_keys(&|w| cam(w).1, a, b, MARGIN * angle, nlerp_too));
+    }
+    one_hemisphere(&mut crkeys);
+    let fov = scene.camera(0.0).fov_deg;
+    let camera = doc.root.push(gj::Camera {
+        name: None,
+        orthographic: None,
+        perspective: Some(gj::camera::Perspective {
+            aspect_ratio: Some(16.0 / 9.0),
+            yfov: fov.to_radians() as f32,
+            zfar: None,
+            znear: 0.05,
+            extensions: None,
+            extras: Default::default(),
+        }),
+        type_: gltf::json::validation::Checked::Valid(gj::camera::Type::Perspective),
+        extensions: None,
+        extras: Default::default(),
+    });
+    let (eye0, rot0) = cam(0.0);
+    let mut n = node("camera", eye0, rot0, None);
+    n.camera = Some(camera);
+    let me = doc.root.push(n);
+    let animated = ckeys.len() > 2 || crkeys.len() > 2 || {
+        let (e1, r1) = cam(duration);
+        (e1 - eye0).length() > 1e-12 || angle_between(r1, rot0) > 1e-12
+    };
+    let (mut max_d, mut max_a) = (0.0f64, 0.0f64);
+    if animated {
+        let err = |e| GltfError::invalid("<export>", "camera", e);
+        let tc = animation
+            .add(
+                doc,
+                ChannelKeys {
+                    node: me.value(),
+                    property: Property::Translation,
+                    interpolation: Interpolation::Linear,
+                    times: times_f32(&ckeys),
+                    values: translation_values(&ckeys, false),
+                    width: 3,
+                },
+            )
+            .map_err(err)?;
+        let rc = animation
+            .add(
+                doc,
+                ChannelKeys {
+                    node: me.value(),
+                    property: Property::Rotation,
+                    interpolation: Interpolation::Linear,
+                    times: times_f32(&crkeys),
+                    values: rotation_values(&crkeys),
+                    width: 4,
+                },
+            )
+            .map_err(err)?;
+        (max_d, max_a) = measure(&cam, &tc, Some(&rc));
+    }
+    let report = NodeReport {
+        name: "camera".into(),
+        translation_keys: if animated { ckeys.len() } else { 0 },
+        exact: false,
+        rotation_keys: if animated { crkeys.len() } else { 0 },
+        max_distance: max_d,
+        max_angle_deg: max_a.to_degrees(),
+    };
+    Ok((me, report))
+}
