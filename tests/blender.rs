@@ -8,10 +8,11 @@
 //! missing Blender is a failure.
 
 use std::path::{Path, PathBuf};
+
+mod common;
 use std::process::Command;
 
-use glam::{DQuat, DVec3};
-use kinema::anim::{Pose, Scene};
+use kinema::anim::Scene;
 use kinema::gltf::{ExportOptions, KeyInterpolation, export_scene};
 
 fn blender() -> Option<PathBuf> {
@@ -35,13 +36,7 @@ fn blender_replays_every_scene_linear_export() {
     let script = root.join("tests/blender/replay.py");
     let out_dir = std::env::temp_dir().join(format!("kinema-blender-{}", std::process::id()));
     std::fs::create_dir_all(&out_dir).unwrap();
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(root.join("assets/scenes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    scenes.sort();
-    for path in scenes {
+    for path in common::scene_files() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let mut scene = Scene::load(&path).unwrap();
         let options = ExportOptions { interpolation: KeyInterpolation::Linear, ..ExportOptions::default() };
@@ -53,8 +48,7 @@ fn blender_replays_every_scene_linear_export() {
         let n = 48;
         let times: Vec<f64> = (0..n).map(|k| report.duration * (k as f64 + 0.37) / n as f64).collect();
         // A swarm is checked on a sample of its copies (Blender imports all of them).
-        let step = (scene.objects.len() / 40).max(1);
-        let picked: Vec<usize> = (0..scene.objects.len()).step_by(step).collect();
+        let picked = common::picked_objects(&scene);
         let names: Vec<String> = picked.iter().map(|&i| scene.objects[i].name.clone()).collect();
         let json = out_dir.join(format!("{name}.json"));
         let time_list = times.iter().map(|t| format!("{t}")).collect::<Vec<_>>().join(",");
@@ -75,32 +69,8 @@ fn blender_replays_every_scene_linear_export() {
             String::from_utf8_lossy(&run.stderr)
         );
         let replay: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-        let mut poses = vec![Pose::default(); scene.objects.len()];
-        let (mut worst_d, mut worst_a) = (0.0f64, 0.0f64);
-        for (k, &t) in times.iter().enumerate() {
-            scene.poses(t, &mut poses);
-            for (&i, obj) in picked.iter().zip(&names) {
-                let got = &replay["objects"][obj.as_str()][k];
-                let v = |key: &str| -> Vec<f64> {
-                    got[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-                };
-                let p = v("translation");
-                let q = v("rotation");
-                let d = (DVec3::new(p[0], p[1], p[2]) - poses[i].translation).length();
-                let a = DQuat::from_xyzw(q[0], q[1], q[2], q[3]).normalize().angle_between(poses[i].rotation);
-                worst_d = worst_d.max(d);
-                worst_a = worst_a.max(a.to_degrees());
-                // f32 keys and Blender's f32 evaluation add a little to the export's bounds.
-                let d_tol = report.tolerance + 1e-5 * (1.0 + poses[i].translation.length());
-                assert!(d <= d_tol, "{name} {obj} at t = {t}: Blender is {d} away (tolerance {d_tol})");
-                assert!(
-                    a.to_degrees() <= report.angle_deg + 0.01,
-                    "{name} {obj} at t = {t}: Blender is {}° off (tolerance {}°)",
-                    a.to_degrees(),
-                    report.angle_deg
-                );
-            }
-        }
+        let (worst_d, worst_a) =
+            common::check_replay("Blender", &mut scene, report, &picked, &times, &replay);
         eprintln!(
             "{name}: Blender within {worst_d:.2e} (tolerance {:.2e}) and {worst_a:.4}° over {:.2} s, {} objects",
             report.tolerance,

@@ -4,16 +4,10 @@ use std::path::PathBuf;
 
 use kinema::anim::{AnimError, Pose, Scene};
 
+mod common;
+
 fn scenes() -> Vec<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    v.sort();
-    assert!(v.len() >= 6, "expected the example scenes in {}", dir.display());
-    v
+    common::scene_files()
 }
 
 fn poses(scene: &mut Scene, t: f64) -> Vec<Pose> {

@@ -8,10 +8,11 @@
 //! (`CI=true`), where it is a failure.
 
 use std::path::{Path, PathBuf};
+
+mod common;
 use std::process::Command;
 
-use glam::{DQuat, DVec3};
-use kinema::anim::{Pose, Scene};
+use kinema::anim::Scene;
 use kinema::gltf::{ExportOptions, export_scene};
 
 fn node_modules() -> Option<PathBuf> {
@@ -38,13 +39,7 @@ fn threejs_replays_every_scene_export_over_two_cycles() {
     let script = root.join("tests/threejs/replay.mjs");
     let out_dir = std::env::temp_dir().join(format!("kinema-three-{}", std::process::id()));
     std::fs::create_dir_all(&out_dir).unwrap();
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(root.join("assets/scenes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    scenes.sort();
-    for path in scenes {
+    for path in common::scene_files() {
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let mut scene = Scene::load(&path).unwrap();
         let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
@@ -56,8 +51,7 @@ fn threejs_replays_every_scene_export_over_two_cycles() {
         let span = if cycle.periodic { 2.0 * report.duration } else { report.duration };
         let n = 96;
         let times: Vec<f64> = (0..n).map(|k| span * (k as f64 + 0.37) / n as f64).collect();
-        let step = (scene.objects.len() / 40).max(1);
-        let picked: Vec<usize> = (0..scene.objects.len()).step_by(step).collect();
+        let picked = common::picked_objects(&scene);
         let names: Vec<String> = picked.iter().map(|&i| scene.objects[i].name.clone()).collect();
         let time_list = times.iter().map(|t| format!("{t}")).collect::<Vec<_>>().join(",");
         let run = Command::new("node")
@@ -74,30 +68,8 @@ fn threejs_replays_every_scene_export_over_two_cycles() {
             String::from_utf8_lossy(&run.stderr)
         );
         let replay: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
-        let mut poses = vec![Pose::default(); scene.objects.len()];
-        let (mut worst_d, mut worst_a) = (0.0f64, 0.0f64);
-        for (k, &t) in times.iter().enumerate() {
-            scene.poses(t, &mut poses);
-            for (&i, obj) in picked.iter().zip(&names) {
-                let got = &replay["objects"][obj.as_str()][k];
-                let v = |key: &str| -> Vec<f64> {
-                    got[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
-                };
-                let (p, q) = (v("translation"), v("rotation"));
-                let d = (DVec3::new(p[0], p[1], p[2]) - poses[i].translation).length();
-                let a = DQuat::from_xyzw(q[0], q[1], q[2], q[3]).normalize().angle_between(poses[i].rotation);
-                worst_d = worst_d.max(d);
-                worst_a = worst_a.max(a.to_degrees());
-                let d_tol = report.tolerance + 1e-5 * (1.0 + poses[i].translation.length());
-                assert!(d <= d_tol, "{name} {obj} at t = {t}: three.js is {d} away (tolerance {d_tol})");
-                assert!(
-                    a.to_degrees() <= report.angle_deg + 0.01,
-                    "{name} {obj} at t = {t}: three.js is {}° off (tolerance {}°)",
-                    a.to_degrees(),
-                    report.angle_deg
-                );
-            }
-        }
+        let (worst_d, worst_a) =
+            common::check_replay("three.js", &mut scene, report, &picked, &times, &replay);
         eprintln!(
             "{name}: three.js within {worst_d:.2e} (tolerance {:.2e}) and {worst_a:.4}° over {span:.2} s ({}), {} objects",
             report.tolerance,

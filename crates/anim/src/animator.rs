@@ -13,7 +13,7 @@ use glam::{Affine3A, DMat3, DQuat, DVec3, Quat, Vec3A};
 mod batch;
 
 use crate::error::Problem;
-use crate::orientation::{FrameKind, OrientMap, Orientation, TargetRef};
+use crate::orientation::{FrameKind, OrientMap, Orientation, PathPoint, TargetRef};
 use crate::path::MotionPath;
 use crate::playback::Playback;
 use crate::timing::{TimeCursor, TimeMap, Timing};
@@ -262,7 +262,8 @@ impl Animator {
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Pose {
         let Placed { track, path, clip, u, du, vel, pos } = self.place(i, wall, cursor);
-        let rotation = self.orient_of(track).eval(path, clip, u, du, pos, vel, positions);
+        let at = PathPoint { t: clip, u, du_dt: du, pos, tangent_hint: vel };
+        let rotation = self.orient_of(track).eval(path, at, positions);
         Pose { translation: pos, rotation, scale: track.scale }
     }
 
@@ -277,7 +278,8 @@ impl Animator {
         positions: &dyn Fn(usize) -> DVec3,
     ) -> Affine3A {
         let Placed { track, path, clip, u, du, vel, pos: translation } = self.place(i, wall, cursor);
-        let m = self.orient_of(track).matrix(path, clip, u, du, translation, vel, positions);
+        let at = PathPoint { t: clip, u, du_dt: du, pos: translation, tangent_hint: vel };
+        let m = self.orient_of(track).matrix(path, at, positions);
         affine(&m, track.scale, translation)
     }
 
@@ -325,8 +327,8 @@ impl Animator {
         let (u, du) = self.timing_of(track).eval(path, clip, &mut TimeCursor::default());
         let pos = path.curve().position(u) + track.offset;
         let vel = path.curve().velocity(u) * (du * slope);
-        let rot =
-            self.orient_of(track).eval(path, clip, u, du * track.playback.speed.abs(), pos, None, positions);
+        let at = PathPoint { t: clip, u, du_dt: du * track.playback.speed.abs(), pos, tangent_hint: None };
+        let rot = self.orient_of(track).eval(path, at, positions);
         (pos, vel, rot)
     }
 

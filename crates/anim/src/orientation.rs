@@ -298,41 +298,42 @@ fn squad_controls(q: &[DQuat]) -> Vec<DQuat> {
         .collect()
 }
 
+/// Where an object is on its path when its rotation is evaluated.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PathPoint {
+    /// Clip time.
+    pub(crate) t: f64,
+    /// Curve parameter.
+    pub(crate) u: f64,
+    /// `du/dt` per wall second (banking's lateral acceleration needs it).
+    pub(crate) du_dt: f64,
+    /// World position.
+    pub(crate) pos: DVec3,
+    /// The timing's unit tangent, when it has one (saves evaluating it again).
+    pub(crate) tangent_hint: Option<DVec3>,
+}
+
 impl OrientMap {
-    /// The rotation at clip time `t`, parameter `u` (with `du/dt`), position `pos`;
-    /// `positions` holds the other objects' current positions (for `LookAt` an object).
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn eval(
-        &self,
-        path: &MotionPath,
-        t: f64,
-        u: f64,
-        du_dt: f64,
-        pos: DVec3,
-        tangent_hint: Option<DVec3>,
-        positions: &dyn Fn(usize) -> DVec3,
-    ) -> DQuat {
+    /// The rotation at `at`; `positions` holds the other objects' current positions (for
+    /// `LookAt` an object).
+    pub(crate) fn eval(&self, path: &MotionPath, at: PathPoint, positions: &dyn Fn(usize) -> DVec3) -> DQuat {
         match self {
             OrientMap::Fixed(q) => *q,
-            OrientMap::Keyed { .. } => self.keyed(t),
-            _ => DQuat::from_mat3(&self.matrix(path, t, u, du_dt, pos, tangent_hint, positions)).normalize(),
+            OrientMap::Keyed { .. } => self.keyed(at.t),
+            _ => DQuat::from_mat3(&self.matrix(path, at, positions)).normalize(),
         }
     }
 
     /// The rotation as a matrix: what the batch evaluation writes, with no quaternion round
     /// trip for the frame-based modes.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub(crate) fn matrix(
         &self,
         path: &MotionPath,
-        t: f64,
-        u: f64,
-        du_dt: f64,
-        pos: DVec3,
-        tangent_hint: Option<DVec3>,
+        at: PathPoint,
         positions: &dyn Fn(usize) -> DVec3,
     ) -> DMat3 {
+        let PathPoint { t, u, du_dt, pos, tangent_hint } = at;
         match self {
             OrientMap::Fixed(q) => DMat3::from_quat(*q),
             OrientMap::Keyed { .. } => DMat3::from_quat(self.keyed(t)),
@@ -417,7 +418,11 @@ mod tests {
         let m = Orientation::default().build("o", &|_| None).unwrap();
         for k in 0..=30 {
             let u = k as f64 * 0.1;
-            let q = m.eval(&p, 0.0, u, 1.0, p.curve().position(u), None, &|_| DVec3::ZERO);
+            let q = m.eval(
+                &p,
+                PathPoint { t: 0.0, u, du_dt: 1.0, pos: p.curve().position(u), tangent_hint: None },
+                &|_| DVec3::ZERO,
+            );
             assert!((q.length() - 1.0).abs() < 1e-12);
             let f = p.frames().frame(p.curve(), u);
             assert!((q * DVec3::Z - f.tangent).length() < 1e-9);
@@ -432,7 +437,10 @@ mod tests {
         let k = [(0.0, DVec3::ZERO), (1.0, DVec3::Y), (2.0, DVec3::Y * 2.0)];
         let p = MotionPath::new(&k, false, DVec3::Y).unwrap();
         let m = Orientation::default().build("o", &|_| None).unwrap();
-        let q = m.eval(&p, 0.0, 1.0, 1.0, DVec3::Y, None, &|_| DVec3::ZERO);
+        let q =
+            m.eval(&p, PathPoint { t: 0.0, u: 1.0, du_dt: 1.0, pos: DVec3::Y, tangent_hint: None }, &|_| {
+                DVec3::ZERO
+            });
         assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
         let look = Orientation::LookAt {
             target: Target::Point(DVec3::Y * 5.0),
@@ -441,10 +449,18 @@ mod tests {
             model_up: DVec3::Y,
         };
         let m = look.build("o", &|_| None).unwrap();
-        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::ZERO, None, &|_| DVec3::ZERO);
+        let q = m.eval(
+            &p,
+            PathPoint { t: 0.0, u: 0.5, du_dt: 1.0, pos: DVec3::ZERO, tangent_hint: None },
+            &|_| DVec3::ZERO,
+        );
         assert!(q.is_finite() && (q * DVec3::Z - DVec3::Y).length() < 1e-9);
         // Looking at itself: falls back to the tangent.
-        let q = m.eval(&p, 0.0, 0.5, 1.0, DVec3::Y * 5.0, None, &|_| DVec3::ZERO);
+        let q = m.eval(
+            &p,
+            PathPoint { t: 0.0, u: 0.5, du_dt: 1.0, pos: DVec3::Y * 5.0, tangent_hint: None },
+            &|_| DVec3::ZERO,
+        );
         assert!(q.is_finite());
     }
 
@@ -455,7 +471,11 @@ mod tests {
         let p = keys_path();
         for smooth in [false, true] {
             let m = Orientation::Keyed { keys: keys.clone(), smooth }.build("o", &|_| None).unwrap();
-            let at = |t: f64| m.eval(&p, t, 0.0, 0.0, DVec3::ZERO, None, &|_| DVec3::ZERO);
+            let at = |t: f64| {
+                m.eval(&p, PathPoint { t, u: 0.0, du_dt: 0.0, pos: DVec3::ZERO, tangent_hint: None }, &|_| {
+                    DVec3::ZERO
+                })
+            };
             // -q1 is the same rotation: the hemisphere is fixed so the arc is the short one.
             assert!(at(0.5).angle_between(DQuat::from_rotation_y(0.5)) < 0.02, "smooth = {smooth}");
             assert!(at(1.0).angle_between(q1) < 1e-9);

@@ -104,7 +104,8 @@ impl ArcLengthTable {
         for i in 0..n {
             table.seg_first.push(table.pieces.len() as u32);
             let q = table.quartics[i];
-            s = split(&q, i as f64, 0.0, 1.0, q.gauss8(0.0, 1.0), s, quad_tol, inv_tol, 0, &mut table.pieces);
+            let splitter = Splitter { q: &q, seg: i as f64, quad_tol, inv_tol };
+            s = splitter.split(0.0, 1.0, q.gauss8(0.0, 1.0), s, 0, &mut table.pieces);
         }
         table.seg_first.push(table.pieces.len() as u32);
         table.total = s;
@@ -237,68 +238,68 @@ impl ArcLengthTable {
     }
 }
 
-/// Cuts `[ta, tb]` of segment `seg` into accepted pieces, appended to `out` in order; returns
-/// the arc length at `tb`.
-#[allow(clippy::too_many_arguments)]
-fn split(
-    q: &SpeedQuartic,
+/// One segment's arc-length speed and the accuracy its pieces must meet.
+struct Splitter<'a> {
+    q: &'a SpeedQuartic,
     seg: f64,
-    ta: f64,
-    tb: f64,
-    whole: f64,
-    s0: f64,
     quad_tol: f64,
     inv_tol: f64,
-    depth: u32,
-    out: &mut Vec<Piece>,
-) -> f64 {
-    let dt = tb - ta;
-    let tm = 0.5 * (ta + tb);
-    let (l, r) = (q.gauss8(ta, tm), q.gauss8(tm, tb));
-    let len = l + r;
-    // Below a few ulps of the length, the comparison measures rounding, not error.
-    let quad_ok = (len - whole).abs() <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
-    let mut piece = Piece {
-        s0,
-        len,
-        inv_len: if len > 0.0 { 1.0 / len } else { 0.0 },
-        u0: seg + ta,
-        du: dt,
-        h: [1.0, 0.0, 0.0],
-        exact: false,
-    };
-    let inv_ok = len <= 1e-300 || {
-        let (va, vb) = (q.speed(ta), q.speed(tb));
-        let alpha = len / (dt * va);
-        let beta = len / (dt * vb);
-        if alpha.is_finite() && beta.is_finite() && alpha * alpha + beta * beta <= 9.0 {
-            piece.h = [alpha, 3.0 - 2.0 * alpha - beta, alpha + beta - 2.0];
-            // Check the cubic where the true length is known: at the quarter points and the
-            // midpoint (s(tm) = l). Where the speed's variation changes the remainder's sign
-            // inside the piece, the midpoint alone can sit near a zero of the error.
-            let (t1, t3) = (ta + 0.25 * dt, tm + 0.25 * dt);
-            let checks = [(t1, q.gauss8(ta, t1)), (tm, l), (t3, l + q.gauss8(tm, t3))];
-            let [h1, h2, h3] = piece.h;
-            checks.iter().all(|&(tk, sk)| {
-                let sigma = sk / len;
-                let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
-                (t_est - tk).abs() * q.speed(tk) <= inv_tol
-            })
-        } else {
-            false
+}
+
+impl Splitter<'_> {
+    /// Cuts `[ta, tb]` of the segment into accepted pieces (whose length is `whole` by the
+    /// coarse rule and which starts at arc length `s0`), appended to `out` in order; returns
+    /// the arc length at `tb`.
+    fn split(&self, ta: f64, tb: f64, whole: f64, s0: f64, depth: u32, out: &mut Vec<Piece>) -> f64 {
+        let Splitter { q, seg, quad_tol, inv_tol } = *self;
+        let dt = tb - ta;
+        let tm = 0.5 * (ta + tb);
+        let (l, r) = (q.gauss8(ta, tm), q.gauss8(tm, tb));
+        let len = l + r;
+        // Below a few ulps of the length, the comparison measures rounding, not error.
+        let quad_ok = (len - whole).abs() <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
+        let mut piece = Piece {
+            s0,
+            len,
+            inv_len: if len > 0.0 { 1.0 / len } else { 0.0 },
+            u0: seg + ta,
+            du: dt,
+            h: [1.0, 0.0, 0.0],
+            exact: false,
+        };
+        let inv_ok = len <= 1e-300 || {
+            let (va, vb) = (q.speed(ta), q.speed(tb));
+            let alpha = len / (dt * va);
+            let beta = len / (dt * vb);
+            if alpha.is_finite() && beta.is_finite() && alpha * alpha + beta * beta <= 9.0 {
+                piece.h = [alpha, 3.0 - 2.0 * alpha - beta, alpha + beta - 2.0];
+                // Check the cubic where the true length is known: at the quarter points and the
+                // midpoint (s(tm) = l). Where the speed's variation changes the remainder's sign
+                // inside the piece, the midpoint alone can sit near a zero of the error.
+                let (t1, t3) = (ta + 0.25 * dt, tm + 0.25 * dt);
+                let checks = [(t1, q.gauss8(ta, t1)), (tm, l), (t3, l + q.gauss8(tm, t3))];
+                let [h1, h2, h3] = piece.h;
+                checks.iter().all(|&(tk, sk)| {
+                    let sigma = sk / len;
+                    let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
+                    (t_est - tk).abs() * q.speed(tk) <= inv_tol
+                })
+            } else {
+                false
+            }
+        };
+        if quad_ok && inv_ok {
+            out.push(piece);
+            return s0 + len;
         }
-    };
-    if quad_ok && inv_ok {
-        out.push(piece);
-        return s0 + len;
+        if depth >= MAX_DEPTH {
+            piece.exact = !inv_ok;
+            out.push(piece);
+            return s0 + len;
+        }
+        let sm = self.split(ta, tm, l, s0, depth + 1, out);
+        self.split(tm, tb, r, sm, depth + 1, out)
     }
-    if depth >= MAX_DEPTH {
-        piece.exact = !inv_ok;
-        out.push(piece);
-        return s0 + len;
-    }
-    let sm = split(q, seg, ta, tm, l, s0, quad_tol, inv_tol, depth + 1, out);
-    split(q, seg, tm, tb, r, sm, quad_tol, inv_tol, depth + 1, out)
 }
 
 #[cfg(test)]

@@ -20,7 +20,7 @@
 use glam::{Affine3A, DVec3, Mat3A, Vec3A};
 
 use super::{Animator, Kind, affine};
-use crate::orientation::{BankRule, OrientMap};
+use crate::orientation::{BankRule, OrientMap, PathPoint};
 use crate::timing::{TimeCursor, per_length};
 
 /// Tracks per block: large enough to fill the out-of-order window with independent work,
@@ -170,8 +170,14 @@ impl Animator {
                         (rate[k], None)
                     };
                     let speed_abs = track.playback.speed.abs();
-                    let m =
-                        orient.matrix(path, clip[k], u[k], du * speed_abs, pos[k], hint, &|_| DVec3::ZERO);
+                    let at = PathPoint {
+                        t: clip[k],
+                        u: u[k],
+                        du_dt: du * speed_abs,
+                        pos: pos[k],
+                        tangent_hint: hint,
+                    };
+                    let m = orient.matrix(path, at, &|_| DVec3::ZERO);
                     affine(&m, s, pos[k])
                 }
             };
