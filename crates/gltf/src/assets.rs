@@ -17,6 +17,7 @@ use kinema_anim::Shape;
 use crate::error::GltfError;
 use crate::export::document::Document;
 use crate::load::read_gltf;
+use crate::mesh::read_primitive;
 
 /// Meshes written so far, shared between objects: a built-in shape of one colour, or a model
 /// file, is written once.
@@ -119,7 +120,6 @@ pub(crate) fn copy_model(
         return Ok(m.clone());
     }
     let g = read_gltf(path)?;
-    let file = g.file.clone();
     // Images and textures.
     let mut image_map = HashMap::new();
     for img in g.document.images() {
@@ -185,53 +185,35 @@ pub(crate) fn copy_model(
     for m in g.document.meshes() {
         let mut prims = Vec::new();
         for prim in m.primitives() {
-            let at = format!("meshes[{}].primitives[{}]", m.index(), prim.index());
-            let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
-                return Err(GltfError::invalid(&file, at, "has no POSITION"));
-            };
-            if pos.dimensions() != gltf::accessor::Dimensions::Vec3 {
-                return Err(GltfError::invalid(&file, at, "POSITION must be VEC3"));
-            }
-            let pos = g.read_floats(&pos);
-            let n = pos.len() / 3;
+            let data = read_primitive(&g, m.index(), &prim)?;
+            let n = data.positions.len();
             let vertex = Some(Target::ArrayBuffer);
             let mut attributes = BTreeMap::new();
-            attributes.insert(Valid(Semantic::Positions), doc.floats(&pos, Type::Vec3, vertex, true));
-            if let Some(acc) = prim.get(&gltf::Semantic::Normals).filter(|a| a.count() == n) {
-                let normals: Vec<f32> = g
-                    .read_floats(&acc)
-                    .chunks(3)
-                    .flat_map(|c| {
-                        glam::Vec3::from_slice(c).try_normalize().unwrap_or(glam::Vec3::Y).to_array()
-                    })
-                    .collect();
-                attributes.insert(Valid(Semantic::Normals), doc.floats(&normals, Type::Vec3, vertex, false));
+            let flat = |v: &[[f32; 3]]| v.iter().flatten().copied().collect::<Vec<f32>>();
+            attributes.insert(
+                Valid(Semantic::Positions),
+                doc.floats(&flat(&data.positions), Type::Vec3, vertex, true),
+            );
+            if let Some(normals) = &data.normals {
+                attributes
+                    .insert(Valid(Semantic::Normals), doc.floats(&flat(normals), Type::Vec3, vertex, false));
             }
-            for set in 0..2 {
-                if let Some(acc) = prim.get(&gltf::Semantic::TexCoords(set)).filter(|a| a.count() == n) {
-                    let uv = g.read_floats(&acc);
-                    attributes
-                        .insert(Valid(Semantic::TexCoords(set)), doc.floats(&uv, Type::Vec2, vertex, false));
+            for (set, uv) in data.uvs.iter().enumerate() {
+                if let Some(uv) = uv {
+                    let uv: Vec<f32> = uv.iter().flatten().copied().collect();
+                    attributes.insert(
+                        Valid(Semantic::TexCoords(set as u32)),
+                        doc.floats(&uv, Type::Vec2, vertex, false),
+                    );
                 }
             }
-            if let Some(acc) = prim.get(&gltf::Semantic::Colors(0)).filter(|a| a.count() == n) {
-                let w = acc.dimensions().multiplicity();
-                let c: Vec<f32> = g
-                    .read_floats(&acc)
-                    .chunks(w)
-                    .flat_map(|c| [c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }])
-                    .collect();
+            if let Some(colors) = &data.colors {
+                let c: Vec<f32> = colors.iter().flatten().copied().collect();
                 attributes.insert(Valid(Semantic::Colors(0)), doc.floats(&c, Type::Vec4, vertex, false));
             }
-            let indices = match prim.indices() {
-                Some(acc) => {
-                    let idx = g.read_indices(&acc, n, &format!("{at}.indices"))?;
-                    Some(doc.indices(&idx, n))
-                }
-                None => None,
-            };
-            let material = prim.material().index().and_then(|i| material_map.get(&i).copied());
-            prims.push(primitive(attributes, indices, material, prim.mode()));
+            let indices = data.indices.as_ref().map(|idx| doc.indices(idx, n));
+            let material = data.material.and_then(|i| material_map.get(&i).copied());
+            prims.push(primitive(attributes, indices, material, data.mode));
         }
         mesh_map.insert(m.index(), doc.root.push(mesh(m.name().map(str::to_string), prims)));
     }

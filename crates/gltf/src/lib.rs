@@ -8,6 +8,8 @@
 //!   against its buffer before anything is read ([`load`]);
 //! - [`AnimationSet`] holds every animation in a compact runtime form and samples it
 //!   exactly as the specification's Appendix C defines ([`clip`]);
+//! - [`read_primitive`] reads a mesh primitive's vertex data, for the viewer and the export
+//!   alike ([`mesh`]);
 //! - [`export`] writes a [`Scene`](kinema_anim::Scene)'s motion: exact cubic splines where
 //!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
@@ -16,6 +18,7 @@ pub mod clip;
 mod error;
 pub mod export;
 pub mod load;
+pub mod mesh;
 
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
@@ -23,3 +26,4 @@ pub use export::{
     ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene, shape_glb,
 };
 pub use load::{GltfFile, parse_gltf, read_gltf};
+pub use mesh::{PrimitiveData, read_primitive};

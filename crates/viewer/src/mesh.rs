@@ -142,41 +142,21 @@ impl Model {
                     notes.push(format!("{at}: {mode:?} primitives are not drawn"));
                     continue;
                 }
-                let pos = prim
-                    .get(&gltf::Semantic::Positions)
-                    .ok_or_else(|| invalid(at.clone(), "has no POSITION".into()))?;
-                if pos.dimensions() != gltf::accessor::Dimensions::Vec3 {
-                    return Err(invalid(at, "POSITION must be VEC3".into()));
-                }
-                let p = g.read_floats(&pos);
-                let n = p.len() / 3;
-                let attr = |s: gltf::Semantic, w: usize| -> Option<Vec<f32>> {
-                    prim.get(&s)
-                        .filter(|a| a.count() == n && a.dimensions().multiplicity() == w)
-                        .map(|a| g.read_floats(&a))
-                };
-                let normals = attr(gltf::Semantic::Normals, 3);
-                let uvs = attr(gltf::Semantic::TexCoords(0), 2);
-                let colors = prim.get(&gltf::Semantic::Colors(0)).filter(|a| a.count() == n).map(|a| {
-                    let w = a.dimensions().multiplicity();
-                    (g.read_floats(&a), w)
-                });
-                let mut vertices: Vec<Vertex> = (0..n)
-                    .map(|i| Vertex {
-                        position: [p[3 * i], p[3 * i + 1], p[3 * i + 2]],
-                        normal: normals.as_ref().map_or([0.0; 3], |v| {
-                            Vec3::from_slice(&v[3 * i..]).try_normalize().unwrap_or(Vec3::Y).to_array()
-                        }),
-                        uv: uvs.as_ref().map_or([0.0; 2], |v| [v[2 * i], v[2 * i + 1]]),
-                        color: colors.as_ref().map_or([1.0; 4], |(v, w)| {
-                            [v[w * i], v[w * i + 1], v[w * i + 2], if *w == 4 { v[w * i + 3] } else { 1.0 }]
-                        }),
+                let data = kinema_gltf::read_primitive(g, mesh.index(), &prim)?;
+                let normals = data.normals.as_ref();
+                let mut vertices: Vec<Vertex> = data
+                    .positions
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &position)| Vertex {
+                        position,
+                        normal: normals.map_or([0.0; 3], |v| v[i]),
+                        uv: data.uvs[0].as_ref().map_or([0.0; 2], |v| v[i]),
+                        color: data.colors.as_ref().map_or([1.0; 4], |v| v[i]),
                     })
                     .collect();
-                let raw: Vec<u32> = match prim.indices() {
-                    Some(acc) => g.read_indices(&acc, n, &format!("{at}.indices"))?,
-                    None => (0..n as u32).collect(),
-                };
+                let raw: Vec<u32> =
+                    data.indices.clone().unwrap_or_else(|| (0..vertices.len() as u32).collect());
                 let mut indices = triangulate(mode, &raw);
                 if normals.is_none() {
                     // Flat normals: every triangle gets its own corners.
