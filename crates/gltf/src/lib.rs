@@ -23,7 +23,8 @@ pub mod mesh;
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{
-    ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene, shape_glb,
+    ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene,
+    export_scene_with_progress, shape_glb,
 };
 pub use load::{GltfFile, parse_gltf, read_gltf};
 pub use mesh::{PrimitiveData, read_primitive};

@@ -106,6 +106,16 @@ fn check_glb_header(bytes: &[u8], file: &str) -> Result<(), GltfError> {
     Ok(())
 }
 
+/// Checks a document about to be written, as [`parse_gltf`] checks one read: `json` (the
+/// `gltf` crate's validation and kinema's) and every view and accessor against `bin`, the
+/// one buffer, without copying it.
+pub(crate) fn check_written(json: &[u8], bin: &[u8], file: &str) -> Result<(), GltfError> {
+    let gltf = ::gltf::Gltf::from_slice_without_validation(json).map_err(|e| parse_error(file, e))?;
+    validate_json(gltf.document.as_json(), file)?;
+    check_views(&gltf.document, &[bin], file)?;
+    check_accessors(&gltf.document, &[bin], file)
+}
+
 fn parse_error(file: &str, e: ::gltf::Error) -> GltfError {
     match e {
         ::gltf::Error::Deserialize(e) => {
@@ -262,9 +272,9 @@ fn load_buffers(
     Ok(out)
 }
 
-fn check_views(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> Result<(), GltfError> {
+fn check_views<B: AsRef<[u8]>>(doc: &::gltf::Document, buffers: &[B], file: &str) -> Result<(), GltfError> {
     for view in doc.views() {
-        let len = buffers[view.buffer().index()].len().min(view.buffer().length());
+        let len = buffers[view.buffer().index()].as_ref().len().min(view.buffer().length());
         let end = view.offset().checked_add(view.length());
         if end.is_none_or(|e| e > len) {
             return Err(GltfError::invalid(
@@ -313,7 +323,11 @@ fn fits(count: usize, elem: usize, stride: usize, offset: usize, len: usize) -> 
 /// The most elements an accessor without a buffer view may claim.
 const MAX_VIEWLESS: usize = 1 << 24;
 
-fn check_accessors(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> Result<(), GltfError> {
+fn check_accessors<B: AsRef<[u8]>>(
+    doc: &::gltf::Document,
+    buffers: &[B],
+    file: &str,
+) -> Result<(), GltfError> {
     for acc in doc.accessors() {
         let at = format!("accessors[{}]", acc.index());
         let err = |m: String| GltfError::invalid(file, &at, m);
@@ -379,7 +393,7 @@ fn check_accessors(doc: &::gltf::Document, buffers: &[Vec<u8>], file: &str) -> R
                     "does not fit in its buffer view",
                 ));
             }
-            let data = &buffers[view.buffer().index()][view.offset() + iv.offset()..];
+            let data = &buffers[view.buffer().index()].as_ref()[view.offset() + iv.offset()..];
             let mut last: Option<u64> = None;
             for k in 0..n {
                 let b = &data[k * isize_..(k + 1) * isize_];

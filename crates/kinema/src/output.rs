@@ -41,6 +41,16 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// the old file or nothing — never a truncated file. Refuses when `path` is one of
 /// `inputs`.
 pub fn write_atomic(path: &Path, bytes: &[u8], inputs: &[&Path]) -> Result<(), OutputError> {
+    write_atomic_with(path, inputs, &mut |w| w.write_all(bytes))
+}
+
+/// [`write_atomic`] for data produced by `write` into a buffered writer (a large file is
+/// streamed, never held in memory whole).
+pub fn write_atomic_with(
+    path: &Path,
+    inputs: &[&Path],
+    write: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), OutputError> {
     if let Some(input) = inputs.iter().find(|i| same_file(path, i)) {
         return Err(OutputError::WouldOverwriteInput {
             output: path.display().to_string(),
@@ -55,8 +65,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8], inputs: &[&Path]) -> Result<(), O
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let mut f = std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(&tmp)?);
+        write(&mut f)?;
+        let f = f.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)
     })();

@@ -108,12 +108,6 @@ impl Document {
         self.root.push(accessor(view, ct, idx.len(), Type::Scalar, None, None))
     }
 
-    /// Bytes of the GLB this document makes (header, JSON chunk, binary chunk, padding).
-    pub(crate) fn glb_size(&self) -> Result<u64, String> {
-        let json = self.json(None)?.len() as u64;
-        Ok(12 + 8 + json.next_multiple_of(4) + 8 + (self.bin.len() as u64).next_multiple_of(4))
-    }
-
     /// The JSON text with the one buffer given `uri` (none: the GLB's own chunk).
     pub(crate) fn json(&self, uri: Option<String>) -> Result<Vec<u8>, String> {
         let mut root = self.root.clone();
@@ -127,22 +121,37 @@ impl Document {
         root.to_vec().map_err(|e| e.to_string())
     }
 
-    /// The `.glb` file, written by the `gltf` crate.
-    pub(crate) fn glb(&self) -> Result<Vec<u8>, String> {
-        let json = self.json(None)?;
-        let size = self.glb_size()?;
+    /// Writes the `.glb` file to `w` with the `gltf` crate's GLB writer, streaming the
+    /// binary chunk (no copy of it is made).
+    pub(crate) fn write_glb(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        let json = self.json(None).map_err(std::io::Error::other)?;
+        let size = glb_size(json.len(), self.bin.len());
         if size > GLB_LIMIT {
-            return Err(format!(
-                "{size} bytes is beyond GLB's 4 GiB limit; export a shorter duration or fewer objects"
-            ));
+            return Err(std::io::Error::other(format!("{size} bytes is beyond GLB's 4 GiB limit")));
         }
         let glb = gltf::binary::Glb {
             header: gltf::binary::Header { magic: *b"glTF", version: 2, length: size as u32 },
             json: Cow::Owned(json),
             bin: Some(Cow::Borrowed(&self.bin)),
         };
-        glb.to_vec().map_err(|e| e.to_string())
+        glb.to_writer(w).map_err(|e| match e {
+            gltf::Error::Io(e) => e,
+            other => std::io::Error::other(other.to_string()),
+        })
     }
+
+    /// The `.glb` file in memory.
+    pub(crate) fn glb(&self) -> std::io::Result<Vec<u8>> {
+        let mut out = Vec::with_capacity(self.bin.len() + (1 << 16));
+        self.write_glb(&mut out)?;
+        Ok(out)
+    }
+}
+
+/// Bytes of a GLB with a JSON chunk of `json` and a binary chunk of `bin` bytes (headers and
+/// padding included).
+pub(crate) fn glb_size(json: usize, bin: usize) -> u64 {
+    12 + 8 + (json as u64).next_multiple_of(4) + 8 + (bin as u64).next_multiple_of(4)
 }
 
 fn accessor(
@@ -176,33 +185,18 @@ pub(crate) struct AnimationWriter {
     channels: Vec<gj::animation::Channel>,
 }
 
-/// One channel to write: the keys of one property of one node.
-pub(crate) struct ChannelKeys {
-    pub(crate) node: usize,
-    pub(crate) property: Property,
-    pub(crate) interpolation: Interpolation,
-    pub(crate) times: Vec<f32>,
-    /// Flat values: `width` a key, three times that (in-tangent, value, out-tangent) for
-    /// `CUBICSPLINE`.
-    pub(crate) values: Vec<f32>,
-    /// Values per key (morph weights: the target count).
-    pub(crate) width: usize,
-}
-
 impl AnimationWriter {
-    /// Writes one channel (input and output accessors, sampler, channel) and returns it in
-    /// runtime form, for measuring. Every target path of glTF has its own arm.
-    pub(crate) fn add(&mut self, doc: &mut Document, keys: ChannelKeys) -> Result<Channel, String> {
-        let ChannelKeys { node, property, interpolation, times, values, width } = keys;
-        // Check before writing: the runtime form refuses what a player could not read.
-        let channel = Channel::new(node, property, interpolation, times, values, width)?;
-        let (ty, path) = match property {
+    /// Writes one channel (input and output accessors, sampler, channel) targeting `node`.
+    /// Every target path of glTF has its own arm; the channel was checked when it was built
+    /// ([`Channel::new`] refuses what a player could not read).
+    pub(crate) fn add(&mut self, doc: &mut Document, node: Index<gj::Node>, channel: &Channel) {
+        let (ty, path) = match channel.property {
             Property::Translation => (Type::Vec3, GjProperty::Translation),
             Property::Rotation => (Type::Vec4, GjProperty::Rotation),
             Property::Scale => (Type::Vec3, GjProperty::Scale),
             Property::Weights => (Type::Scalar, GjProperty::MorphTargetWeights),
         };
-        let interpolation = match interpolation {
+        let interpolation = match channel.interpolation {
             Interpolation::CubicSpline => GjInterpolation::CubicSpline,
             Interpolation::Step => GjInterpolation::Step,
             Interpolation::Linear => GjInterpolation::Linear,
@@ -224,13 +218,12 @@ impl AnimationWriter {
             target: gj::animation::Target {
                 extensions: None,
                 extras: Default::default(),
-                node: Index::new(node as u32),
+                node,
                 path: Valid(path),
             },
             extensions: None,
             extras: Default::default(),
         });
-        Ok(channel)
     }
 
     /// The animation, named `name`, when it has any channel.

@@ -37,7 +37,7 @@ use gltf::json::{self as gj, Index};
 use kinema_anim::{ModelSource, Scene, Shape};
 use kinema_curve::rotation::angle_between;
 
-use self::document::{AnimationWriter, ChannelKeys, Document, GLB_LIMIT};
+use self::document::{AnimationWriter, Document, GLB_LIMIT, glb_size};
 pub use self::fit::KeyInterpolation;
 use self::fit::{
     Key, MARGIN, ObjectKeys, Targets, append, breakpoints, linear_keys, one_hemisphere, rotation_keys,
@@ -118,6 +118,12 @@ impl Exported {
     #[must_use]
     pub fn glb(&self) -> Vec<u8> {
         self.doc.glb().expect("checked within GLB's limit when exported")
+    }
+
+    /// Writes the `.glb` file to `w`, streaming the binary chunk (no copy of it in memory:
+    /// what a large export should use).
+    pub fn write_glb(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        self.doc.write_glb(w)
     }
 
     /// A `.gltf` file with the buffer embedded as a base64 data URI.
@@ -266,6 +272,77 @@ fn distance_tolerance(scene: &Scene, given: Option<f64>) -> f64 {
 
 /// Builds the animated glTF document of `scene`.
 pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, GltfError> {
+    export_scene_with_progress(scene, options, &|_, _| {})
+}
+
+/// One object's exported channels, checked and measured.
+struct Fitted {
+    translation: Channel,
+    rotation: Option<Channel>,
+    fixed: Option<DQuat>,
+    report: NodeReport,
+}
+
+impl Fitted {
+    fn channels(&self) -> impl Iterator<Item = &Channel> {
+        std::iter::once(&self.translation).chain(&self.rotation)
+    }
+}
+
+/// Fits object `i`'s keys, turns them into `f32` channels (checked as a reader checks them)
+/// and measures them against the scene.
+fn fit_object(scene: &Scene, i: usize, targets: Targets) -> Result<Fitted, GltfError> {
+    let ObjectKeys { tkeys, rkeys, exact, fixed } = fit::object_keys(scene, i, targets)?;
+    let cubic = targets.interpolation == KeyInterpolation::Cubic;
+    let at = format!("objects[{i}]");
+    let invalid = |what: &str, e: String| GltfError::invalid("<export>", &at, format!("{what} keys: {e}"));
+    let interpolation = if cubic { Interpolation::CubicSpline } else { Interpolation::Linear };
+    let translation = Channel::new(
+        i,
+        Property::Translation,
+        interpolation,
+        times_f32(&tkeys),
+        translation_values(&tkeys, cubic),
+        3,
+    )
+    .map_err(|e| invalid("translation", e))?;
+    let rotation = match fixed {
+        Some(_) => None,
+        None => Some(
+            Channel::new(
+                i,
+                Property::Rotation,
+                Interpolation::Linear,
+                times_f32(&rkeys),
+                rotation_values(&rkeys),
+                4,
+            )
+            .map_err(|e| invalid("rotation", e))?,
+        ),
+    };
+    let truth = |w: f64| {
+        let p = scene.animator.pose_at(i, w);
+        (p.translation, p.rotation)
+    };
+    let (max_d, max_a) = measure(&truth, &translation, rotation.as_ref());
+    let report = NodeReport {
+        name: scene.objects[i].name.clone(),
+        translation_keys: tkeys.len(),
+        exact,
+        rotation_keys: rkeys.len(),
+        max_distance: max_d,
+        max_angle_deg: max_a.to_degrees(),
+    };
+    Ok(Fitted { translation, rotation, fixed, report })
+}
+
+/// [`export_scene`], calling `progress(done, total)` as objects are fitted (from worker
+/// threads; for a progress bar on long exports).
+pub fn export_scene_with_progress(
+    scene: &Scene,
+    options: &ExportOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Exported, GltfError> {
     let file = "<export>";
     let (duration, duration_reason) = match options.duration {
         Some(d) => (d, "as asked".to_string()),
@@ -294,24 +371,32 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         ));
     }
     let targets = Targets { duration, tol, angle, interpolation: options.interpolation };
-    let cubic = options.interpolation == KeyInterpolation::Cubic;
-
+    // Fit, check and measure every object on all cores; only the f32 channels are kept.
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let n = scene.objects.len();
+    let fitted = par_map(n, &|i| {
+        let out = fit_object(scene, i, targets);
+        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
+        out
+    });
+    let bytes: usize = fitted
+        .iter()
+        .flatten()
+        .map(|f| 4 * f.channels().map(|c| c.times().len() + c.values().len()).sum::<usize>() + 64)
+        .sum();
     let mut doc = Document::new(concat!("kinema ", env!("CARGO_PKG_VERSION")));
+    doc.bin.reserve(bytes);
     let mut assets = Assets::default();
     let mut animation = AnimationWriter::default();
     let mut roots = Vec::new();
-    let all_keys = par_map(scene.objects.len(), &|i| fit::object_keys(scene, i, targets));
-    let mut built = Vec::with_capacity(all_keys.len());
-    for (i, (info, keys)) in scene.objects.iter().zip(all_keys).enumerate() {
-        let ObjectKeys { tkeys, rkeys, exact, fixed } = keys?;
+    let mut reports = Vec::with_capacity(n + 1);
+    for (i, (info, fitted)) in scene.objects.iter().zip(fitted).enumerate() {
+        let Fitted { translation, rotation, fixed, report } = fitted?;
         // The object's node and its model.
+        let first = translation.value(0);
+        let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
         let scale = scene.animator.tracks()[i].scale();
-        let mut object = node(
-            &info.name,
-            DVec3::from_array(tkeys[0].value),
-            fixed.unwrap_or(DQuat::IDENTITY),
-            Some(scale),
-        );
+        let mut object = node(&info.name, first, fixed.unwrap_or(DQuat::IDENTITY), Some(scale));
         match &info.model {
             ModelSource::Builtin(shape) => {
                 object.mesh =
@@ -332,60 +417,12 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
         }
         let me = doc.root.push(object);
         roots.push(me);
-        let at = format!("objects[{i}]");
-        let tchannel = animation
-            .add(
-                &mut doc,
-                ChannelKeys {
-                    node: me.value(),
-                    property: Property::Translation,
-                    interpolation: if cubic { Interpolation::CubicSpline } else { Interpolation::Linear },
-                    times: times_f32(&tkeys),
-                    values: translation_values(&tkeys, cubic),
-                    width: 3,
-                },
-            )
-            .map_err(|e| GltfError::invalid(file, &at, format!("translation keys: {e}")))?;
-        let rchannel = match fixed {
-            Some(_) => None,
-            None => Some(
-                animation
-                    .add(
-                        &mut doc,
-                        ChannelKeys {
-                            node: me.value(),
-                            property: Property::Rotation,
-                            interpolation: Interpolation::Linear,
-                            times: times_f32(&rkeys),
-                            values: rotation_values(&rkeys),
-                            width: 4,
-                        },
-                    )
-                    .map_err(|e| GltfError::invalid(file, &at, format!("rotation keys: {e}")))?,
-            ),
-        };
-        built.push((tchannel, rchannel, tkeys.len(), rkeys.len(), exact));
+        animation.add(&mut doc, me, &translation);
+        if let Some(r) = &rotation {
+            animation.add(&mut doc, me, r);
+        }
+        reports.push(report);
     }
-    let errors = par_map(built.len(), &|i| {
-        let truth = |w: f64| {
-            let p = scene.animator.pose_at(i, w);
-            (p.translation, p.rotation)
-        };
-        measure(&truth, &built[i].0, built[i].1.as_ref())
-    });
-    let mut reports: Vec<NodeReport> = built
-        .iter()
-        .zip(errors)
-        .enumerate()
-        .map(|(i, ((_, _, tk, rk, exact), (max_d, max_a)))| NodeReport {
-            name: scene.objects[i].name.clone(),
-            translation_keys: *tk,
-            exact: *exact,
-            rotation_keys: *rk,
-            max_distance: max_d,
-            max_angle_deg: max_a.to_degrees(),
-        })
-        .collect();
     let (cam_node, cam_report) = camera(scene, &mut doc, &mut animation, targets)?;
     roots.push(cam_node);
     reports.push(cam_report);
@@ -394,7 +431,8 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
     }
     finish_scene(&mut doc, Some("kinema scene"), roots);
 
-    let size = doc.glb_size().map_err(|e| GltfError::invalid(file, "document", e))?;
+    let json = doc.json(None).map_err(|e| GltfError::invalid(file, "document", e))?;
+    let size = glb_size(json.len(), doc.bin.len());
     if size > GLB_LIMIT {
         return Err(GltfError::invalid(
             file,
@@ -404,7 +442,11 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
             ),
         ));
     }
-    let exported = Exported {
+    // Check the document as a reader would (gltf-json's validation, every accessor against
+    // the buffer) before anyone writes it.
+    crate::load::check_written(&json, &doc.bin, file)?;
+    drop(json);
+    Ok(Exported {
         doc,
         report: ExportReport {
             tolerance: tol,
@@ -413,10 +455,7 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
             duration_reason,
             nodes: reports,
         },
-    };
-    // Check the document with gltf-json's own validation before anyone writes it.
-    crate::load::parse_gltf(&exported.glb(), file, std::path::Path::new(""))?;
-    Ok(exported)
+    })
 }
 
 /// The camera: a node looking down its -Z at the target, keyed adaptively (linear
@@ -473,32 +512,26 @@ fn camera(
     let (mut max_d, mut max_a) = (0.0f64, 0.0f64);
     if animated {
         let err = |e| GltfError::invalid("<export>", "camera", e);
-        let tc = animation
-            .add(
-                doc,
-                ChannelKeys {
-                    node: me.value(),
-                    property: Property::Translation,
-                    interpolation: Interpolation::Linear,
-                    times: times_f32(&ckeys),
-                    values: translation_values(&ckeys, false),
-                    width: 3,
-                },
-            )
-            .map_err(err)?;
-        let rc = animation
-            .add(
-                doc,
-                ChannelKeys {
-                    node: me.value(),
-                    property: Property::Rotation,
-                    interpolation: Interpolation::Linear,
-                    times: times_f32(&crkeys),
-                    values: rotation_values(&crkeys),
-                    width: 4,
-                },
-            )
-            .map_err(err)?;
+        let tc = Channel::new(
+            me.value(),
+            Property::Translation,
+            Interpolation::Linear,
+            times_f32(&ckeys),
+            translation_values(&ckeys, false),
+            3,
+        )
+        .map_err(err)?;
+        let rc = Channel::new(
+            me.value(),
+            Property::Rotation,
+            Interpolation::Linear,
+            times_f32(&crkeys),
+            rotation_values(&crkeys),
+            4,
+        )
+        .map_err(err)?;
+        animation.add(doc, me, &tc);
+        animation.add(doc, me, &rc);
         (max_d, max_a) = measure(&cam, &tc, Some(&rc));
     }
     let report = NodeReport {
