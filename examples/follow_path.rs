@@ -30,7 +30,7 @@ fn main() {
         // Play once and hold the last pose (the default loops).
         let playback = Playback { mode: LoopMode::Once, ..Playback::default() };
         let spec = TrackSpec { timing, orientation: follow.clone(), playback, ..TrackSpec::default() };
-        animator.add_track(path, &spec, name, &|_| None).expect("valid track");
+        animator.add_track(path, &spec, &|_| None).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
     let mut poses = vec![Pose::default(); animator.len()];
     for step in 0..=8 {

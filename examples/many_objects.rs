@@ -26,7 +26,7 @@ fn main() {
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
         };
-        animator.add_track(path, &spec, "object", &|_| None).expect("valid track");
+        animator.add_track(path, &spec, &|_| None).expect("valid track");
     }
     let mut out = vec![Affine3A::IDENTITY; n];
     let frames = 30;

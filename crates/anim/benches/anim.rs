@@ -45,7 +45,7 @@ fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scatt
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
         };
-        a.add_track(p, &spec, "bench", &|_| None).unwrap();
+        a.add_track(p, &spec, &|_| None).unwrap();
     }
     a
 }

@@ -127,6 +127,39 @@ struct Placed<'a> {
     pos: DVec3,
 }
 
+/// A path of an [`Animator`] (what [`Animator::add_path`] returns).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PathId(u32);
+
+impl PathId {
+    /// The path's position in [`Animator::paths`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A track of an [`Animator`] (what [`Animator::add_track`] returns). Tracks are numbered
+/// in the order they are added: the `k`-th track added is `TrackId::new(k)`, which is how a
+/// loader refers to a track it has yet to add (a `LookAt` target further down a scene).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TrackId(u32);
+
+impl TrackId {
+    /// The handle of the `index`-th track added.
+    #[must_use]
+    pub fn new(index: usize) -> TrackId {
+        TrackId(index as u32)
+    }
+
+    /// The track's position in [`Animator::tracks`] (and in the outputs of
+    /// [`Animator::poses`] and [`Animator::evaluate`]).
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
 /// Paths and the tracks that move along them.
 #[derive(Clone, Debug, Default)]
 pub struct Animator {
@@ -139,6 +172,9 @@ pub struct Animator {
     cursors: Vec<TimeCursor>,
     /// Tracks that look at another object: evaluated after the others.
     deferred: Vec<usize>,
+    /// One past the highest track a `LookAt` targets (must not exceed the track count when
+    /// evaluated).
+    targets_end: usize,
 }
 
 impl Animator {
@@ -147,10 +183,10 @@ impl Animator {
         Self::default()
     }
 
-    /// Adds a path; returns its index.
-    pub fn add_path(&mut self, path: MotionPath) -> usize {
+    /// Adds a path; returns its handle.
+    pub fn add_path(&mut self, path: MotionPath) -> PathId {
         self.paths.push(path);
-        self.paths.len() - 1
+        PathId(self.paths.len() as u32 - 1)
     }
 
     /// The paths.
@@ -173,42 +209,46 @@ impl Animator {
         self.tracks.is_empty()
     }
 
-    /// Adds a track on path `path`. `resolve` maps object names (for `LookAt` an object) to
-    /// track indices; `at` prefixes problem paths.
+    /// Adds a track on path `path`. `resolve` maps the names a `LookAt` orientation targets
+    /// to tracks (a scene's object names; the track may be added later, and must exist
+    /// before the animator is evaluated). Problems are located relative to the track
+    /// (`timing`, `orientation.target`, ...): a caller such as the scene loader prefixes
+    /// its own place.
     pub fn add_track(
         &mut self,
-        path: usize,
+        path: PathId,
         spec: &TrackSpec,
-        at: &str,
-        resolve: &dyn Fn(&str) -> Option<usize>,
-    ) -> Result<usize, Vec<Problem>> {
+        resolve: &dyn Fn(&str) -> Option<TrackId>,
+    ) -> Result<TrackId, Vec<Problem>> {
         let TrackSpec { timing, orientation, playback, scale, offset } = spec;
         let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
         let mut problems = Vec::new();
+        let path = path.index();
         if path >= self.paths.len() {
-            problems.push(Problem { at: at.to_string(), message: format!("no path {path}") });
+            problems.push(Problem { at: "path".into(), message: format!("no path {path} in this animator") });
         }
         if !(playback.speed.is_finite() && playback.offset.is_finite()) {
-            problems.push(Problem {
-                at: format!("{at}.playback"),
-                message: "speed and offset must be finite".into(),
-            });
+            problems
+                .push(Problem { at: "playback".into(), message: "speed and offset must be finite".into() });
         }
         if !offset.is_finite() {
-            problems.push(Problem { at: format!("{at}.offset"), message: "not finite".into() });
+            problems.push(Problem { at: "offset".into(), message: "not finite".into() });
         }
         if !scale.is_finite() {
-            problems.push(Problem { at: format!("{at}.scale"), message: "not finite".into() });
+            problems.push(Problem { at: "scale".into(), message: "not finite".into() });
         }
-        let timing = timing.build(&format!("{at}.timing")).map_err(|p| problems.extend(p)).ok();
-        let orientation =
-            orientation.build(&format!("{at}.orientation"), resolve).map_err(|p| problems.extend(p)).ok();
+        let timing = timing.build("timing").map_err(|p| problems.extend(p)).ok();
+        let orientation = orientation
+            .build("orientation", &|name| resolve(name).map(TrackId::index))
+            .map_err(|p| problems.extend(p))
+            .ok();
         let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
             return Err(problems);
         };
         let index = self.tracks.len();
-        if matches!(orientation, OrientMap::LookAt { target: TargetRef::Object(_), .. }) {
+        if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
             self.deferred.push(index);
+            self.targets_end = self.targets_end.max(t + 1);
         }
         let kind = match orientation {
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
@@ -229,7 +269,7 @@ impl Animator {
             offset: *offset,
         });
         self.cursors.push(TimeCursor::default());
-        Ok(index)
+        Ok(TrackId(index as u32))
     }
 
     /// Clip time, `u`, `du/dt` and (where the timing has it) the unit tangent of track `i` at wall
@@ -382,12 +422,23 @@ impl Animator {
         self.pose_of(i, wall, &mut cursor, &|j| self.position(j, wall))
     }
 
+    /// Panics unless every `LookAt` target track has been added.
+    fn assert_targets_exist(&self) {
+        assert!(
+            self.targets_end <= self.tracks.len(),
+            "a LookAt orientation targets track {}, but the animator has {} tracks",
+            self.targets_end - 1,
+            self.tracks.len()
+        );
+    }
+
     /// Every track's pose at wall time `wall`, into `out` (one per track). No allocation.
     ///
     /// # Panics
-    /// If `out.len() != self.len()`.
+    /// If `out.len() != self.len()`, or a `LookAt` target track was never added.
     pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
         assert_eq!(out.len(), self.tracks.len(), "poses: one output per track");
+        self.assert_targets_exist();
         let mut cursors = std::mem::take(&mut self.cursors);
         for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
             *o = self.pose_of(i, wall, c, &|_| DVec3::ZERO);
@@ -411,9 +462,10 @@ impl Animator {
     /// [`poses`](Self::poses) to about 1e-6.
     ///
     /// # Panics
-    /// If `out.len() != self.len()`.
+    /// If `out.len() != self.len()`, or a `LookAt` target track was never added.
     pub fn evaluate(&mut self, wall: f64, out: &mut [Affine3A]) {
         assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
+        self.assert_targets_exist();
         let mut cursors = std::mem::take(&mut self.cursors);
         self.evaluate_blocks(0, wall, out, &mut cursors);
         self.finish_deferred(wall, out, &mut cursors);
@@ -438,6 +490,7 @@ impl Animator {
         // the scheduling; a whole number of blocks.
         const CHUNK: usize = 16 * batch::BLOCK;
         assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
+        self.assert_targets_exist();
         let mut cursors = std::mem::take(&mut self.cursors);
         let this = &*self;
         out.par_chunks_mut(CHUNK)
@@ -473,7 +526,42 @@ fn intern<T: PartialEq>(table: &mut Vec<T>, item: T) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::orientation::Bank;
+    use crate::orientation::{Bank, Target};
+
+    #[test]
+    fn typed_handles_forward_targets_and_relative_problems() {
+        let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::new(2.0, 1.0, 0.0))];
+        let mut a = Animator::new();
+        let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
+        let look = TrackSpec {
+            orientation: Orientation::LookAt {
+                target: Target::Object("later".into()),
+                up: DVec3::Y,
+                forward: DVec3::Z,
+                model_up: DVec3::Y,
+            },
+            ..TrackSpec::default()
+        };
+        // The target is named before its track exists: the resolver hands out its future id.
+        let first = a.add_track(p, &look, &|n| (n == "later").then_some(TrackId::new(1))).unwrap();
+        assert_eq!(first, TrackId::new(0));
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let mut out = vec![Pose::default(); 1];
+            a.clone().poses(0.5, &mut out);
+        }));
+        let message = *caught.unwrap_err().downcast::<String>().unwrap();
+        assert!(message.contains("targets track 1, but the animator has 1 tracks"), "{message}");
+        let later = a.add_track(p, &TrackSpec::default(), &|_| None).unwrap();
+        assert_eq!((later, a.look_at_track(0)), (TrackId::new(1), Some(1)));
+        let mut out = vec![Pose::default(); 2];
+        a.poses(0.5, &mut out); // now fine
+        // Problems are relative to the track; the caller prefixes its place.
+        let bad = TrackSpec { timing: Timing::EaseSineConstant { k1: 0.8, k2: 0.2 }, ..TrackSpec::default() };
+        let problems = a.add_track(p, &bad, &|_| None).unwrap_err();
+        assert!(problems.iter().all(|q| q.at.starts_with("timing")), "{problems:?}");
+        let unknown = a.add_track(p, &look, &|_| None).unwrap_err();
+        assert_eq!(unknown[0].at, "orientation.target");
+    }
 
     #[test]
     fn affine_batch_equals_poses() {
@@ -502,7 +590,7 @@ mod tests {
                 scale: DVec3::new(1.0, 2.0, 0.5),
                 offset: DVec3::ZERO,
             };
-            a.add_track(p, &spec, "t", &|_| None).unwrap();
+            a.add_track(p, &spec, &|_| None).unwrap();
         }
         let mut poses = vec![Pose::default(); 3];
         let mut affines = vec![Affine3A::IDENTITY; 3];

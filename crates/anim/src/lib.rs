@@ -15,7 +15,7 @@
 //! let mut animator = Animator::new();
 //! let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
 //! let spec = TrackSpec { timing: Timing::Keyed, ..TrackSpec::default() };
-//! animator.add_track(path, &spec, "track", &|_| None).unwrap();
+//! animator.add_track(path, &spec, &|_| None).unwrap();
 //! let mut poses = [Pose::default()];
 //! animator.poses(1.0, &mut poses);
 //! assert!((poses[0].translation - keys[1].1).length() < 1e-12); // keyed: at D_1 at t_1
@@ -32,7 +32,7 @@ mod scene;
 mod shape;
 mod timing;
 
-pub use animator::{Animator, Pose, Track, TrackSpec};
+pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
 pub use error::{AnimError, Problem};
 pub use monotone::MonotoneCubic;

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
-use crate::animator::{Animator, Pose, TrackSpec};
+use crate::animator::{Animator, PathId, Pose, TrackId, TrackSpec};
 use crate::cycle::{Cycle, cycle_of};
 use crate::error::{AnimError, Problem};
 use crate::orientation::{Orientation, Target};
@@ -278,6 +278,9 @@ pub struct ObjectInfo {
     pub model: ModelSource,
     /// Colour.
     pub color: Option<Vec3>,
+    /// Its track in the scene's [`Animator`]: the scene, not an index convention, says which
+    /// motion is whose.
+    pub track: TrackId,
 }
 
 impl ObjectInfo {
@@ -326,13 +329,13 @@ struct CameraRig {
 #[derive(Clone, Debug)]
 enum CameraTarget {
     Point(DVec3),
-    Object(usize),
+    Object(TrackId),
 }
 
 /// A validated scene, ready to evaluate.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    /// Objects, in scene order (track `i` is object `i`).
+    /// Objects, in scene order, each with its track.
     pub objects: Vec<ObjectInfo>,
     /// The light.
     pub light: LightSpec,
@@ -396,11 +399,13 @@ impl Scene {
                 names.insert(&o.name, first);
             }
         }
-        let resolve = |n: &str| names.get(n).copied();
+        // Object k's track is the k-th added (any object that fails fails the scene), so a
+        // name further down the scene resolves before its track exists.
+        let resolve = |n: &str| names.get(n).map(|&k| TrackId::new(k));
         let mut animator = Animator::new();
         let mut objects = Vec::with_capacity(expanded.len());
         // Copies of one scene object share its path (built once).
-        let mut built: HashMap<usize, Option<usize>> = HashMap::new();
+        let mut built: HashMap<usize, Option<PathId>> = HashMap::new();
         for Expanded { at, source, object: o, offset } in &expanded {
             let at = at.as_str();
             if problems.len() > 1000 {
@@ -434,6 +439,7 @@ impl Scene {
                     }
                 }
             });
+            let mut track = TrackId::new(objects.len());
             if let Some(p) = path {
                 let spec = TrackSpec {
                     timing: o.timing.clone(),
@@ -442,17 +448,18 @@ impl Scene {
                     scale: DVec3::splat(o.scale),
                     offset: *offset,
                 };
-                if let Err(e) = animator.add_track(p, &spec, at, &resolve) {
-                    problems.extend(e);
+                match animator.add_track(p, &spec, &resolve) {
+                    Ok(t) => track = t,
+                    Err(e) => problems.extend(prefix(at, e)),
                 }
             }
-            objects.push(ObjectInfo { name: o.name.clone(), model: o.model.clone(), color: o.color });
+            objects.push(ObjectInfo { name: o.name.clone(), model: o.model.clone(), color: o.color, track });
         }
         let cam = &spec.camera;
         let target = match &cam.target {
             Target::Point(p) => CameraTarget::Point(*p),
             Target::Object(n) => match resolve(n) {
-                Some(i) => CameraTarget::Object(i),
+                Some(t) => CameraTarget::Object(t),
                 None => {
                     problems.push(Problem {
                         at: "camera.target".into(),
@@ -499,7 +506,7 @@ impl Scene {
         };
         let target = match self.camera.target {
             CameraTarget::Point(p) => p,
-            CameraTarget::Object(i) => self.animator.position(i, wall),
+            CameraTarget::Object(t) => self.animator.position(t.index(), wall),
         };
         CameraPose { eye, target, fov_deg: self.camera.fov_deg }
     }
@@ -513,7 +520,7 @@ impl Scene {
             out.extend(playback.breaks(path.start(), path.end(), until));
         }
         if let CameraTarget::Object(i) = self.camera.target {
-            let t = &self.animator.tracks()[i];
+            let t = &self.animator.tracks()[i.index()];
             let p = &self.animator.paths()[t.path()];
             out.extend(t.playback().breaks(p.start(), p.end(), until));
         }

@@ -112,7 +112,7 @@ pub struct SceneContent {
     models: Vec<Model>,
     /// Rest world matrices of each model's nodes.
     rest_world: Vec<Vec<Mat4>>,
-    /// Objects drawn with each model.
+    /// The tracks (animator outputs) of the objects drawn with each model.
     groups: Vec<Vec<usize>>,
     /// Static overlay lines: curve, keys, control polygon, frames, speed, grid.
     overlay: [Vec<LineVertex>; 6],
@@ -227,7 +227,7 @@ impl SceneContent {
                     models.len() - 1
                 }
             };
-            groups[m].push(i);
+            groups[m].push(info.track.index());
         }
         let rest_world = models
             .iter()
@@ -316,7 +316,7 @@ impl SceneContent {
 
     /// World position of object `i` at time `t`.
     pub fn position(&self, i: usize, t: f64) -> Vec3 {
-        self.scene.animator.position(i, t).as_vec3()
+        self.scene.animator.position(self.scene.objects[i].track.index(), t).as_vec3()
     }
 }
 
@@ -410,7 +410,7 @@ impl Content {
         frame.lines.clear();
         match self {
             Content::Scene(s) => {
-                let n = s.scene.objects.len();
+                let n = s.scene.animator.len();
                 frame.affines.resize(n, Affine3A::IDENTITY);
                 // Large scenes animate on all cores (rayon); small ones are cheaper on one.
                 if n >= 4096 {

@@ -302,7 +302,10 @@ mod tests {
                 scale: DVec3::new(1.0, 1.0 + (k % 3) as f64, 0.5),
                 offset: DVec3::new((k % 5) as f64, 0.0, -((k % 2) as f64)),
             };
-            a.add_track(paths[k % paths.len()], &spec, "t", &|name| (name == "first").then_some(0)).unwrap();
+            a.add_track(paths[k % paths.len()], &spec, &|name| {
+                (name == "first").then_some(crate::TrackId::new(0))
+            })
+            .unwrap();
         }
         let mut poses = vec![Pose::default(); count];
         let mut staged = vec![Affine3A::IDENTITY; count];
@@ -356,7 +359,7 @@ mod tests {
             let path = a.add_path(MotionPath::new(&keys, closed, DVec3::Y).unwrap());
             for timing in [Timing::ConstantSpeed, Timing::Keyed] {
                 let spec = TrackSpec { timing, ..TrackSpec::default() };
-                a.add_track(path, &spec, "t", &|_| None).unwrap();
+                a.add_track(path, &spec, &|_| None).unwrap();
             }
             let mut out = vec![Affine3A::IDENTITY; a.len()];
             let mut poses = vec![Pose::default(); a.len()];

@@ -209,12 +209,13 @@ pub(crate) struct ObjectKeys {
     pub(crate) fixed: Option<DQuat>,
 }
 
-/// Fits the keys of object `i` of `scene` over `[0, duration]`.
-pub(crate) fn object_keys(scene: &Scene, i: usize, targets: Targets) -> Result<ObjectKeys, GltfError> {
+/// Fits the keys of object `object` of `scene` over `[0, duration]`.
+pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Result<ObjectKeys, GltfError> {
     let Targets { duration, tol, angle, interpolation } = targets;
     let linear = interpolation == KeyInterpolation::Linear;
     let anim = &scene.animator;
-    let info = &scene.objects[i];
+    let info = &scene.objects[object];
+    let i = info.track.index();
     let track = &anim.tracks()[i];
     let path = &anim.paths()[track.path()];
     let pb = *track.playback();
@@ -226,7 +227,7 @@ pub(crate) fn object_keys(scene: &Scene, i: usize, targets: Targets) -> Result<O
     {
         return Err(GltfError::invalid(
             "<export>",
-            format!("objects[{i}]"),
+            format!("objects[{object}]"),
             format!("`{}` plays {laps:.0} laps in {duration} s; export a shorter duration", info.name),
         ));
     }

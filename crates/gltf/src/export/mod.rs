@@ -321,7 +321,7 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets) -> Result<Fitted, GltfE
         ),
     };
     let truth = |w: f64| {
-        let p = scene.animator.pose_at(i, w);
+        let p = scene.animator.pose_at(scene.objects[i].track.index(), w);
         (p.translation, p.rotation)
     };
     let (max_d, max_a) = measure(&truth, &translation, rotation.as_ref());
@@ -395,7 +395,7 @@ pub fn export_scene_with_progress(
         // The object's node and its model.
         let first = translation.value(0);
         let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
-        let scale = scene.animator.tracks()[i].scale();
+        let scale = scene.animator.tracks()[info.track.index()].scale();
         let mut object = node(&info.name, first, fixed.unwrap_or(DQuat::IDENTITY), Some(scale));
         match &info.model {
             ModelSource::Builtin(shape) => {
