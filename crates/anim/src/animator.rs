@@ -8,113 +8,18 @@
 //! blocks of tracks through short stages (`batch`), so many tracks' dependency chains and
 //! cache misses overlap.
 
-use glam::{Affine3A, DMat3, DQuat, DVec3, Quat, Vec3A};
+use glam::{Affine3A, DMat3, DQuat, DVec3, Vec3A};
 
 mod batch;
+mod track;
+
+use track::Kind;
+pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 
 use crate::error::Problem;
-use crate::orientation::{FrameKind, OrientMap, Orientation, PathPoint, TargetRef};
+use crate::orientation::{FrameKind, OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
-use crate::playback::Playback;
-use crate::timing::{TimeCursor, TimeMap, Timing};
-
-/// A transform: translation, rotation, scale (applied scale, then rotation, then
-/// translation).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// World position.
-    pub translation: DVec3,
-    /// Unit quaternion.
-    pub rotation: DQuat,
-    /// Per-axis scale.
-    pub scale: DVec3,
-}
-
-impl Default for Pose {
-    fn default() -> Self {
-        Pose { translation: DVec3::ZERO, rotation: DQuat::IDENTITY, scale: DVec3::ONE }
-    }
-}
-
-impl Pose {
-    /// As an `f32` affine transform.
-    #[inline]
-    pub fn to_affine(&self) -> Affine3A {
-        Affine3A::from_scale_rotation_translation(
-            self.scale.as_vec3(),
-            Quat::from_xyzw(
-                self.rotation.x as f32,
-                self.rotation.y as f32,
-                self.rotation.z as f32,
-                self.rotation.w as f32,
-            ),
-            self.translation.as_vec3(),
-        )
-    }
-}
-
-/// What to add as a track: timing, orientation, playback and scale.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TrackSpec {
-    /// Time → u.
-    pub timing: Timing,
-    /// Rotation.
-    pub orientation: Orientation,
-    /// Wall time → clip time.
-    pub playback: Playback,
-    /// Per-axis scale (zero is replaced by one).
-    pub scale: DVec3,
-    /// A constant added to the path's positions: many tracks can share one path shape at
-    /// different places (scene copies) without a path each.
-    pub offset: DVec3,
-}
-
-/// One animated object: which path, how time maps to it, how it turns, how it plays.
-///
-/// Compact (96 bytes): the timing and orientation live in the animator's tables, shared by
-/// consecutive tracks with equal ones (scene copies, swarms), so a frame streams through
-/// small records and a few hot table entries.
-#[derive(Clone, Debug)]
-pub struct Track {
-    path: u32,
-    timing: u32,
-    orientation: u32,
-    /// What the staged batch evaluation can do for this track without the general code.
-    kind: Kind,
-    playback: Playback,
-    scale: DVec3,
-    offset: DVec3,
-}
-
-/// A track's class for the staged batch evaluation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kind {
-    /// Rotation-minimizing `Follow` without banking: the frame comes from the batch stages.
-    FollowRmf,
-    /// The same with banking: the roll comes from the batch stages too.
-    FollowRmfBank,
-    /// Anything else: the rotation comes from [`OrientMap::matrix`].
-    General,
-}
-
-impl Track {
-    /// The index of the track's path.
-    pub fn path(&self) -> usize {
-        self.path as usize
-    }
-    /// Its playback settings.
-    pub fn playback(&self) -> &Playback {
-        &self.playback
-    }
-    /// The constant added to its path's positions.
-    pub fn offset(&self) -> DVec3 {
-        self.offset
-    }
-    /// Its per-axis scale.
-    pub fn scale(&self) -> DVec3 {
-        self.scale
-    }
-}
+use crate::timing::{TimeCursor, TimeMap};
 
 /// The part of a pose every output form shares.
 struct Placed<'a> {
@@ -125,39 +30,6 @@ struct Placed<'a> {
     du: f64,
     vel: Option<DVec3>,
     pos: DVec3,
-}
-
-/// A path of an [`Animator`] (what [`Animator::add_path`] returns).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct PathId(u32);
-
-impl PathId {
-    /// The path's position in [`Animator::paths`].
-    #[must_use]
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
-
-/// A track of an [`Animator`] (what [`Animator::add_track`] returns). Tracks are numbered
-/// in the order they are added: the `k`-th track added is `TrackId::new(k)`, which is how a
-/// loader refers to a track it has yet to add (a `LookAt` target further down a scene).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct TrackId(u32);
-
-impl TrackId {
-    /// The handle of the `index`-th track added.
-    #[must_use]
-    pub fn new(index: usize) -> TrackId {
-        TrackId(index as u32)
-    }
-
-    /// The track's position in [`Animator::tracks`] (and in the outputs of
-    /// [`Animator::poses`] and [`Animator::evaluate`]).
-    #[must_use]
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
 }
 
 /// Paths and the tracks that move along them.
@@ -526,7 +398,9 @@ fn intern<T: PartialEq>(table: &mut Vec<T>, item: T) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::orientation::{Bank, Target};
+    use crate::orientation::{Bank, Orientation, Target};
+    use crate::playback::Playback;
+    use crate::timing::Timing;
 
     #[test]
     fn typed_handles_forward_targets_and_relative_problems() {

@@ -40,7 +40,7 @@ pub use orientation::{Bank, FrameKind, Orientation, Target};
 pub use path::{MAX_COORDINATE, MotionPath};
 pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
 pub use scene::{
-    CameraPose, CameraSpec, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
+    CameraPose, CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
     SceneSpec, Shape, parse_scene,
 };
 pub use shape::Mesh;

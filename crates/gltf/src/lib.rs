@@ -14,6 +14,7 @@
 //!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
 mod assets;
+mod check;
 pub mod clip;
 mod error;
 pub mod export;

@@ -1,0 +1,139 @@
+//! What a track is: its spec as given, its compact runtime record, the handles of paths and
+//! tracks, and the pose it evaluates to.
+
+use glam::{Affine3A, DQuat, DVec3, Quat};
+
+use crate::orientation::Orientation;
+use crate::playback::Playback;
+use crate::timing::Timing;
+
+/// A transform: translation, rotation, scale (applied scale, then rotation, then
+/// translation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// World position.
+    pub translation: DVec3,
+    /// Unit quaternion.
+    pub rotation: DQuat,
+    /// Per-axis scale.
+    pub scale: DVec3,
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Pose { translation: DVec3::ZERO, rotation: DQuat::IDENTITY, scale: DVec3::ONE }
+    }
+}
+
+impl Pose {
+    /// As an `f32` affine transform.
+    #[inline]
+    pub fn to_affine(&self) -> Affine3A {
+        Affine3A::from_scale_rotation_translation(
+            self.scale.as_vec3(),
+            Quat::from_xyzw(
+                self.rotation.x as f32,
+                self.rotation.y as f32,
+                self.rotation.z as f32,
+                self.rotation.w as f32,
+            ),
+            self.translation.as_vec3(),
+        )
+    }
+}
+
+/// What to add as a track: timing, orientation, playback and scale.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackSpec {
+    /// Time → u.
+    pub timing: Timing,
+    /// Rotation.
+    pub orientation: Orientation,
+    /// Wall time → clip time.
+    pub playback: Playback,
+    /// Per-axis scale (zero is replaced by one).
+    pub scale: DVec3,
+    /// A constant added to the path's positions: many tracks can share one path shape at
+    /// different places (scene copies) without a path each.
+    pub offset: DVec3,
+}
+
+/// One animated object: which path, how time maps to it, how it turns, how it plays.
+///
+/// Compact (96 bytes): the timing and orientation live in the animator's tables, shared by
+/// consecutive tracks with equal ones (scene copies, swarms), so a frame streams through
+/// small records and a few hot table entries.
+#[derive(Clone, Debug)]
+pub struct Track {
+    pub(super) path: u32,
+    pub(super) timing: u32,
+    pub(super) orientation: u32,
+    /// What the staged batch evaluation can do for this track without the general code.
+    pub(super) kind: Kind,
+    pub(super) playback: Playback,
+    pub(super) scale: DVec3,
+    pub(super) offset: DVec3,
+}
+
+/// A track's class for the staged batch evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Kind {
+    /// Rotation-minimizing `Follow` without banking: the frame comes from the batch stages.
+    FollowRmf,
+    /// The same with banking: the roll comes from the batch stages too.
+    FollowRmfBank,
+    /// Anything else: the rotation comes from [`OrientMap::matrix`].
+    General,
+}
+
+impl Track {
+    /// The index of the track's path.
+    pub fn path(&self) -> usize {
+        self.path as usize
+    }
+    /// Its playback settings.
+    pub fn playback(&self) -> &Playback {
+        &self.playback
+    }
+    /// The constant added to its path's positions.
+    pub fn offset(&self) -> DVec3 {
+        self.offset
+    }
+    /// Its per-axis scale.
+    pub fn scale(&self) -> DVec3 {
+        self.scale
+    }
+}
+
+/// A path of an [`Animator`] (what [`Animator::add_path`] returns).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PathId(pub(super) u32);
+
+impl PathId {
+    /// The path's position in [`Animator::paths`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// A track of an [`Animator`] (what [`Animator::add_track`] returns). Tracks are numbered
+/// in the order they are added: the `k`-th track added is `TrackId::new(k)`, which is how a
+/// loader refers to a track it has yet to add (a `LookAt` target further down a scene).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TrackId(pub(super) u32);
+
+impl TrackId {
+    /// The handle of the `index`-th track added.
+    #[must_use]
+    pub fn new(index: usize) -> TrackId {
+        TrackId(index as u32)
+    }
+
+    /// The track's position in [`Animator::tracks`] (and in the outputs of
+    /// [`Animator::poses`] and [`Animator::evaluate`]).
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
