@@ -225,7 +225,7 @@ impl Animator {
     /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
     /// second: position, velocity per wall second and rotation. `positions` gives the other
     /// tracks' positions (for `LookAt` an object). What an exporter samples between the
-    /// [`Playback::breaks`] of the track.
+    /// [`Playback::breaks`](crate::Playback::breaks) of the track.
     #[must_use]
     pub fn at_clip(
         &self,

@@ -36,7 +36,7 @@ pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
 pub use error::{AnimError, Problem};
 pub use monotone::MonotoneCubic;
-pub use orientation::{Bank, FrameKind, Orientation, Target};
+pub use orientation::{BANK_WINDOW, Bank, FrameKind, GRAVITY, Orientation, Target};
 pub use path::{MAX_COORDINATE, MotionPath};
 pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
 pub use scene::{

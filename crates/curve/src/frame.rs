@@ -106,7 +106,7 @@ impl<V: Vector3> UniformBSpline<V> {
     /// Where the curvature vanishes (straight runs, inflections, stops) the principal normal
     /// is undefined; there `N` is the unit vector perpendicular to `T` nearest to `up` (see
     /// [`perpendicular`]). The Frenet normal flips at inflections by nature; use
-    /// [`RotationMinimizingFrames`] to orient objects.
+    /// [`RotationMinimizingFrames`](crate::RotationMinimizingFrames) to orient objects.
     ///
     /// At the ends of an open curve the natural end conditions make `S''` vanish exactly, so
     /// the frame there is the one-sided limit: near `u = 0`, `S''(u) ≈ u S'''`, so `N` is the

@@ -3,6 +3,8 @@
 
 use glam::{Affine3A, DQuat, DVec3, Quat};
 
+#[cfg(doc)]
+use super::Animator;
 use crate::orientation::Orientation;
 use crate::playback::Playback;
 use crate::timing::Timing;
