@@ -7,6 +7,10 @@
 //! An [`Animator`] evaluates many objects per frame into a caller's slice without
 //! allocating; a [`Scene`] is the same loaded from RON with a camera and a light.
 //!
+//! This is the runtime: it reads RON scenes and nothing else. File formats for models and
+//! exports (glTF, JSON, base64 URIs) live in `kinema-gltf`, which builds on the public query
+//! API here ([`Animator::at_clip`], [`Playback::breaks`], [`Scene::cycle`], ...).
+//!
 //! ```
 //! use glam::DVec3;
 //! use kinema_anim::{Animator, MotionPath, Pose, Timing, TrackSpec};

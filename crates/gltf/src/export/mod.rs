@@ -253,6 +253,22 @@ pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
     doc.glb().expect("a shape is far below GLB's limit")
 }
 
+/// Refuses a document whose GLB would pass the format's 32-bit length (checked before
+/// anything is written).
+fn check_glb_size(json: usize, bin: usize) -> Result<(), GltfError> {
+    let size = glb_size(json, bin);
+    if size > GLB_LIMIT {
+        return Err(GltfError::invalid(
+            "<export>",
+            "size",
+            format!(
+                "the file would be {size} bytes, beyond GLB's 4 GiB limit; export a shorter duration, fewer objects or a larger tolerance"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// The distance tolerance: given, or `1e-4 ×` the diagonal of the scene's key bounds.
 fn distance_tolerance(scene: &Scene, given: Option<f64>) -> f64 {
     given.unwrap_or_else(|| {
@@ -430,16 +446,7 @@ pub fn export_scene_with_progress(
     finish_scene(&mut doc, Some("kinema scene"), roots);
 
     let json = doc.json(None).map_err(|e| GltfError::invalid(file, "document", e))?;
-    let size = glb_size(json.len(), doc.bin.len());
-    if size > GLB_LIMIT {
-        return Err(GltfError::invalid(
-            file,
-            "size",
-            format!(
-                "the file would be {size} bytes, beyond GLB's 4 GiB limit; export a shorter duration, fewer objects or a larger tolerance"
-            ),
-        ));
-    }
+    check_glb_size(json.len(), doc.bin.len())?;
     // Check the document as a reader would (gltf-json's validation, every accessor against
     // the buffer) before anyone writes it.
     crate::load::check_written(&json, &doc.bin, file)?;
@@ -454,4 +461,19 @@ pub fn export_scene_with_progress(
             nodes: reports,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glb_size_limit_is_checked_with_headers_and_padding() {
+        // 12-byte header, two 8-byte chunk headers, chunks padded to 4.
+        assert_eq!(glb_size(5, 7), 12 + 8 + 8 + 8 + 8);
+        let bin = GLB_LIMIT as usize - 35; // 4294967260, a multiple of 4: with a 4-byte JSON chunk 3 bytes to spare
+        assert!(check_glb_size(1, bin).is_ok());
+        let e = check_glb_size(5, bin).unwrap_err().to_string();
+        assert!(e.contains("beyond GLB's 4 GiB limit") && e.contains("4294967296 bytes"), "{e}");
+    }
 }
