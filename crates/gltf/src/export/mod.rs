@@ -289,18 +289,16 @@ pub fn export_scene(scene: &Scene, options: &ExportOptions) -> Result<Exported, 
     export_scene_with_progress(scene, options, &|_, _| {})
 }
 
+/// Objects fitted at a time before their channels are written (bounds the memory of keys
+/// not yet in the buffer).
+const EXPORT_CHUNK: usize = 4096;
+
 /// One object's exported channels, checked and measured.
 struct Fitted {
     translation: Channel,
     rotation: Option<Channel>,
     fixed: Option<DQuat>,
     report: NodeReport,
-}
-
-impl Fitted {
-    fn channels(&self) -> impl Iterator<Item = &Channel> {
-        std::iter::once(&self.translation).chain(&self.rotation)
-    }
 }
 
 /// Fits object `i`'s keys, turns them into `f32` channels (checked as a reader checks them)
@@ -385,57 +383,63 @@ pub fn export_scene_with_progress(
         ));
     }
     let targets = Targets { duration, tol, angle, interpolation: options.interpolation };
-    // Fit, check and measure every object on all cores; only the f32 channels are kept.
+    // Fit, check and measure the objects on all cores, a chunk at a time, and write each
+    // chunk's f32 channels into the buffer before fitting the next: memory holds the buffer
+    // being written and one chunk, not every object's keys.
     let done = std::sync::atomic::AtomicUsize::new(0);
     let n = scene.objects.len();
-    let fitted = par_map(n, &|i| {
-        let out = fit_object(scene, i, targets);
-        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
-        out
-    });
-    let bytes: usize = fitted
-        .iter()
-        .flatten()
-        .map(|f| 4 * f.channels().map(|c| c.times().len() + c.values().len()).sum::<usize>() + 64)
-        .sum();
     let mut doc = Document::new(concat!("kinema ", env!("CARGO_PKG_VERSION")));
-    doc.bin.reserve(bytes);
     let mut assets = Assets::default();
     let mut animation = AnimationWriter::default();
     let mut roots = Vec::new();
     let mut reports = Vec::with_capacity(n + 1);
-    for (i, (info, fitted)) in scene.objects.iter().zip(fitted).enumerate() {
-        let Fitted { translation, rotation, fixed, report } = fitted?;
-        // The object's node and its model.
-        let first = translation.value(0);
-        let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
-        let scale = scene.animator.tracks()[info.track.index()].scale();
-        let mut object = node(&info.name, first, fixed.unwrap_or(DQuat::IDENTITY), Some(scale));
-        match &info.model {
-            ModelSource::Builtin(shape) => {
-                object.mesh =
-                    Some(builtin_mesh(&mut doc, &mut assets, *shape, info.color_or_default(i).to_array()));
-            }
-            ModelSource::File(rel) => {
-                let model = copy_model(&mut doc, &mut assets, &scene.base_dir.join(rel))?;
-                let base = doc.root.nodes.len() as u32;
-                for (template, kids) in &model.nodes {
-                    let mut n = template.clone();
-                    if !kids.is_empty() {
-                        n.children = Some(kids.iter().map(|&c| Index::new(base + c as u32)).collect());
-                    }
-                    doc.root.push(n);
+    for chunk in (0..n).step_by(EXPORT_CHUNK) {
+        let count = EXPORT_CHUNK.min(n - chunk);
+        let fitted = par_map(count, &|k| {
+            let out = fit_object(scene, chunk + k, targets);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
+            out
+        });
+        for (k, fitted) in fitted.into_iter().enumerate() {
+            let i = chunk + k;
+            let info = &scene.objects[i];
+            let Fitted { translation, rotation, fixed, report } = fitted?;
+            // The object's node and its model.
+            let first = translation.value(0);
+            let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
+            let scale = scene.animator.tracks()[info.track.index()].scale();
+            let mut object = node(&info.name, first, fixed.unwrap_or(DQuat::IDENTITY), Some(scale));
+            match &info.model {
+                ModelSource::Builtin(shape) => {
+                    object.mesh = Some(builtin_mesh(
+                        &mut doc,
+                        &mut assets,
+                        *shape,
+                        info.color_or_default(i).to_array(),
+                    ));
                 }
-                object.children = Some(model.roots.iter().map(|&r| Index::new(base + r as u32)).collect());
+                ModelSource::File(rel) => {
+                    let model = copy_model(&mut doc, &mut assets, &scene.base_dir.join(rel))?;
+                    let base = doc.root.nodes.len() as u32;
+                    for (template, kids) in &model.nodes {
+                        let mut n = template.clone();
+                        if !kids.is_empty() {
+                            n.children = Some(kids.iter().map(|&c| Index::new(base + c as u32)).collect());
+                        }
+                        doc.root.push(n);
+                    }
+                    object.children =
+                        Some(model.roots.iter().map(|&r| Index::new(base + r as u32)).collect());
+                }
             }
+            let me = doc.root.push(object);
+            roots.push(me);
+            animation.add(&mut doc, me, &translation);
+            if let Some(r) = &rotation {
+                animation.add(&mut doc, me, r);
+            }
+            reports.push(report);
         }
-        let me = doc.root.push(object);
-        roots.push(me);
-        animation.add(&mut doc, me, &translation);
-        if let Some(r) = &rotation {
-            animation.add(&mut doc, me, r);
-        }
-        reports.push(report);
     }
     let (cam_node, cam_report) = camera::camera(scene, &mut doc, &mut animation, targets)?;
     roots.push(cam_node);
