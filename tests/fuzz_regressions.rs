@@ -61,6 +61,14 @@ fn gltf_regressions() {
                 set.sample_into(&all, t, &mut poses);
                 assert!(poses.iter().all(|p| p.translation.is_finite() && p.scale.is_finite()));
             }
+            if let Ok(skeleton) = kinema::gltf::Skeleton::from_gltf(&file) {
+                let mut world = vec![glam::Mat4::IDENTITY; poses.len()];
+                skeleton.world_matrices(&poses, &mut world);
+                for s in 0..skeleton.skins.len() {
+                    let mut m = vec![glam::Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+                    skeleton.skinning_matrices(s, &world, &mut m);
+                }
+            }
         });
         assert!(r.is_ok(), "{} panics", f.display());
     }

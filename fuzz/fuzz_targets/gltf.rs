@@ -1,8 +1,8 @@
-//! glTF files (JSON or GLB): load, read every animation, sample it. Must never panic or
+//! glTF files (JSON or GLB): load, read every animation, sample it, build the skeleton. Must never panic or
 //! allocate far beyond the input's size; sampled values must be finite.
 #![no_main]
 
-use kinema_gltf::{AnimationSet, NodePose, parse_gltf};
+use kinema_gltf::{AnimationSet, NodePose, Skeleton, parse_gltf};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -19,5 +19,14 @@ fuzz_target!(|data: &[u8]| {
     }
     for acc in file.document.accessors() {
         let _ = file.read_floats(&acc);
+    }
+    // Skeletons: world and skinning matrices of the sampled poses.
+    if let Ok(skeleton) = Skeleton::from_gltf(&file) {
+        let mut world = vec![glam::Mat4::IDENTITY; poses.len()];
+        skeleton.world_matrices(&poses, &mut world);
+        for s in 0..skeleton.skins.len() {
+            let mut m = vec![glam::Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+            skeleton.skinning_matrices(s, &world, &mut m);
+        }
     }
 });

@@ -8,6 +8,8 @@
 //!   against its buffer before anything is read ([`load`]);
 //! - [`AnimationSet`] holds every animation in a compact runtime form and samples it
 //!   exactly as the specification's Appendix C defines ([`clip`]);
+//! - [`Skeleton`] holds a file's node hierarchy and skins: world and skinning matrices from
+//!   node-local poses ([`skin`]);
 //! - [`read_primitive`] reads a mesh primitive's vertex data, for the viewer and the export
 //!   alike ([`mesh`]);
 //! - [`export`] writes a [`Scene`](kinema_anim::Scene)'s motion: exact cubic splines where
@@ -20,6 +22,7 @@ mod error;
 pub mod export;
 pub mod load;
 pub mod mesh;
+pub mod skin;
 
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
@@ -29,3 +32,4 @@ pub use export::{
 };
 pub use load::{GltfFile, parse_gltf, read_gltf};
 pub use mesh::{PrimitiveData, read_primitive};
+pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};
