@@ -151,6 +151,42 @@ impl Channel {
             return;
         }
         let k = self.times.partition_point(|&x| x as f64 <= t) - 1;
+        self.interpolate(k, t, out);
+    }
+
+    /// [`Self::sample`] with a key cursor for playback that moves forward a little each call
+    /// (the key interval of the previous call is checked first, then the next one; anything
+    /// else is a binary search). `cursor` is the key index found, kept by the caller per
+    /// channel; the value is the same as `sample`'s.
+    #[inline]
+    pub fn sample_from(&self, t: f64, cursor: &mut u32, out: &mut [f32]) {
+        let n = self.times.len();
+        let last = n - 1;
+        if n == 1 || t.is_nan() || t <= self.times[0] as f64 {
+            *cursor = 0;
+            out.copy_from_slice(self.value(0));
+            return;
+        }
+        if t >= self.times[last] as f64 {
+            *cursor = last as u32;
+            out.copy_from_slice(self.value(last));
+            return;
+        }
+        let times = &self.times;
+        let mut k = (*cursor as usize).min(last - 1);
+        if !(times[k] as f64 <= t && t < times[k + 1] as f64) {
+            k += 1;
+            if !(k < last && times[k] as f64 <= t && t < times[k + 1] as f64) {
+                k = times.partition_point(|&x| x as f64 <= t) - 1;
+            }
+        }
+        *cursor = k as u32;
+        self.interpolate(k, t, out);
+    }
+
+    /// Interpolates between keys `k` and `k + 1` (`t_k <= t < t_{k+1}`).
+    #[inline]
+    fn interpolate(&self, k: usize, t: f64, out: &mut [f32]) {
         let (t0, t1) = (self.times[k] as f64, self.times[k + 1] as f64);
         let td = t1 - t0;
         let s = (t - t0) / td;
@@ -224,23 +260,30 @@ impl Default for NodePose {
 
 impl NodePose {
     fn apply(&mut self, channel: &Channel, t: f64) {
+        let mut cursor = u32::MAX;
+        self.apply_from(channel, t, &mut cursor);
+    }
+
+    /// Sets the property `channel` animates to its value at `t`, searching from `cursor`.
+    #[inline]
+    pub(crate) fn apply_from(&mut self, channel: &Channel, t: f64, cursor: &mut u32) {
         let mut v = [0.0f32; 4];
         match channel.property {
             Property::Translation => {
-                channel.sample(t, &mut v[..3]);
+                channel.sample_from(t, cursor, &mut v[..3]);
                 self.translation = Vec3::new(v[0], v[1], v[2]);
             }
             Property::Scale => {
-                channel.sample(t, &mut v[..3]);
+                channel.sample_from(t, cursor, &mut v[..3]);
                 self.scale = Vec3::new(v[0], v[1], v[2]);
             }
             Property::Rotation => {
-                channel.sample(t, &mut v);
+                channel.sample_from(t, cursor, &mut v);
                 self.rotation = Quat::from_array(v);
             }
             Property::Weights => {
                 self.weights.resize(channel.width, 0.0);
-                channel.sample(t, &mut self.weights);
+                channel.sample_from(t, cursor, &mut self.weights);
             }
         }
     }

@@ -10,12 +10,15 @@
 //!   exactly as the specification's Appendix C defines ([`clip`]);
 //! - [`Skeleton`] holds a file's node hierarchy and skins: world and skinning matrices from
 //!   node-local poses ([`skin`]);
+//! - [`Rig`] and [`CharacterState`] evaluate many characters, each at its own time, without
+//!   allocating ([`character`]);
 //! - [`read_primitive`] reads a mesh primitive's vertex data, for the viewer and the export
 //!   alike ([`mesh`]);
 //! - [`export`] writes a [`Scene`](kinema_anim::Scene)'s motion: exact cubic splines where
 //!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
 mod assets;
+pub mod character;
 mod check;
 pub mod clip;
 mod error;
@@ -24,6 +27,7 @@ pub mod load;
 pub mod mesh;
 pub mod skin;
 
+pub use character::{CharacterState, Rig};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{

@@ -1,0 +1,77 @@
+//! Many characters, each at its own time: 10^4 (and 10^3) Foxes (24 joints; Survey, Walk and
+//! Run in turn), advancing 1/60 s per frame. One frame: sampling, world matrices and
+//! skinning matrices. The plain reference does the same work per character with a binary
+//! search per channel (`AnimationSet::sample_into`), in the same run.
+//!
+//! `cargo bench -p kinema-gltf --features rayon --bench characters`
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::Mat4;
+use kinema_gltf::{CharacterState, Rig, read_gltf};
+
+fn rig() -> Rig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
+    Rig::from_gltf(&read_gltf(&path).expect("the Fox test model")).unwrap()
+}
+
+fn characters(rig: &Rig, n: usize) -> Vec<CharacterState> {
+    (0..n).map(|k| rig.character(k % rig.animations.clips.len(), k as f64 * 0.618_034 % 3.0)).collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let rig = rig();
+    let mut g = c.benchmark_group("characters");
+    for n in [1_000, 10_000] {
+        let mut chars = characters(&rig, n);
+        g.bench_function(format!("{n} foxes, cursors, one core"), |b| {
+            b.iter(|| {
+                for ch in chars.iter_mut() {
+                    ch.time += 1.0 / 60.0;
+                }
+                rig.evaluate_all(&mut chars);
+                black_box(chars[n / 2].skinning[3]);
+            })
+        });
+        let mut chars = characters(&rig, n);
+        g.bench_function(format!("{n} foxes, cursors, rayon"), |b| {
+            b.iter(|| {
+                for ch in chars.iter_mut() {
+                    ch.time += 1.0 / 60.0;
+                }
+                rig.evaluate_all_par(&mut chars);
+                black_box(chars[n / 2].skinning[3]);
+            })
+        });
+        // The plain reference: the same values with a binary search per channel.
+        let mut chars = characters(&rig, n);
+        let mut poses = rig.animations.rest.clone();
+        let mut world = vec![Mat4::IDENTITY; poses.len()];
+        let joints = rig.skeleton.skins[0].joints.len();
+        let mut skin = vec![Mat4::IDENTITY; joints];
+        g.bench_function(format!("{n} foxes, plain binary search, one core"), |b| {
+            b.iter(|| {
+                for ch in chars.iter_mut() {
+                    ch.time += 1.0 / 60.0;
+                    let clip = &rig.animations.clips[ch.clip];
+                    let t = ch.playback.clip_time(ch.time, clip.start as f64, clip.end as f64);
+                    rig.animations.sample_into(&[ch.clip], t, &mut poses);
+                    rig.skeleton.world_matrices(&poses, &mut world);
+                    rig.skeleton.skinning_matrices(0, &world, &mut skin);
+                    black_box(skin[3]);
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20);
+    targets = bench
+}
+criterion_main!(benches);
