@@ -10,12 +10,12 @@ use std::path::{Path, PathBuf};
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
 use kinema_anim::{LightSpec, ModelSource, Scene};
-use kinema_gltf::{AnimationSet, NodePose, read_gltf};
+use kinema_gltf::{AnimationSet, NodePose, Skeleton, read_gltf};
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
-use crate::instance::{Batch, InstanceRaw};
-use crate::mesh::Model;
+use crate::instance::{Batch, InstanceRaw, Morph};
+use crate::mesh::{Model, morph_offsets};
 
 /// A coloured line vertex (line lists: two per segment).
 #[repr(C)]
@@ -82,6 +82,10 @@ pub struct FrameData {
     pub light: Light,
     /// Background colour (linear RGB).
     pub background: Vec3,
+    /// Joint (skinning) matrices that instances index (`InstanceRaw::deform`).
+    pub joints: Vec<Mat4>,
+    /// Morph target weights that instances index.
+    pub morph_weights: Vec<f32>,
     affines: Vec<Affine3A>,
 }
 
@@ -94,6 +98,8 @@ impl Default for FrameData {
             camera: Camera::look_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 10.0),
             light: Light::from(&LightSpec::default()),
             background: Vec3::new(0.012, 0.014, 0.02),
+            joints: Vec::new(),
+            morph_weights: Vec::new(),
             affines: Vec::new(),
         }
     }
@@ -131,9 +137,27 @@ pub struct GltfContent {
     pub clips: Vec<usize>,
     poses: Vec<NodePose>,
     world: Vec<Mat4>,
+    skeleton: Skeleton,
+    /// Where each primitive's morph deltas start in the renderer's delta buffer.
+    morph_offsets: Vec<u32>,
     grid: Vec<LineVertex>,
     center: Vec3,
     radius: f32,
+}
+
+/// The clips a file plays by default: all of them when they animate different nodes (each
+/// part of the scene its own clip), else the first (the Fox's Survey, Walk and Run drive
+/// the same joints and are alternatives).
+pub fn default_clips(set: &AnimationSet) -> Vec<usize> {
+    let mut seen = vec![false; set.rest.len()];
+    for clip in 0..set.clips.len() {
+        let nodes = set.animated_nodes(&[clip]);
+        if nodes.iter().any(|&n| seen[n]) {
+            return vec![0];
+        }
+        nodes.iter().for_each(|&n| seen[n] = true);
+    }
+    (0..set.clips.len()).collect()
 }
 
 /// What the viewer shows.
@@ -326,8 +350,10 @@ impl GltfContent {
         let g = read_gltf(path)?;
         let model = Model::from_gltf(&g)?;
         let set = AnimationSet::from_gltf(&g)?;
-        let clips = (0..set.clips.len()).collect();
+        let skeleton = Skeleton::from_gltf(&g)?;
+        let clips = default_clips(&set);
         let poses = set.rest.clone();
+        let morph_offsets = morph_offsets(&[&model]).remove(0);
         let (lo, hi) = model.bounds();
         let center = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
@@ -338,7 +364,9 @@ impl GltfContent {
             set,
             clips,
             poses,
-            world: Vec::new(),
+            world: vec![Mat4::IDENTITY; skeleton.parents.len()],
+            skeleton,
+            morph_offsets,
             grid,
             center,
             radius,
@@ -472,11 +500,32 @@ impl Content {
             }
             Content::Gltf(g) => {
                 g.set.sample_into(&g.clips, t, &mut g.poses);
-                g.model.world_matrices(&g.poses, &mut g.world);
+                g.skeleton.world_matrices(&g.poses, &mut g.world);
+                // Every skin's joint matrices, skin after skin.
+                frame.joints.clear();
+                frame.morph_weights.clear();
+                let mut skin_base = Vec::with_capacity(g.skeleton.skins.len());
+                for (s, skin) in g.skeleton.skins.iter().enumerate() {
+                    skin_base.push(frame.joints.len() as u32);
+                    let at = frame.joints.len();
+                    frame.joints.resize(at + skin.joints.len(), Mat4::IDENTITY);
+                    g.skeleton.skinning_matrices(s, &g.world, &mut frame.joints[at..]);
+                }
                 for &node in &g.model.order {
-                    for &prim in &g.model.nodes[node].primitives {
+                    let n = &g.model.nodes[node];
+                    let weights = frame.morph_weights.len() as u32;
+                    frame.morph_weights.extend_from_slice(&g.poses[node].weights);
+                    for &prim in &n.primitives {
                         let start = frame.instances.len() as u32;
-                        frame.instances.push(InstanceRaw::new(g.world[node]));
+                        let morph = g.model.primitives[prim].morphs.as_ref().map(|m| Morph {
+                            deltas: g.morph_offsets[prim],
+                            weights,
+                            targets: m.targets.min(g.poses[node].weights.len() as u32),
+                        });
+                        let skin = n.skin.map(|s| skin_base[s]);
+                        // A skinned mesh is placed by its joints alone (its node's transform is ignored).
+                        let model = if skin.is_some() { Mat4::IDENTITY } else { g.world[node] };
+                        frame.instances.push(InstanceRaw::deformed(model, skin, morph));
                         frame.batches.push(Batch { model: 0, primitive: prim, start, count: 1 });
                     }
                 }

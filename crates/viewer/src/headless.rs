@@ -89,10 +89,22 @@ impl Headless {
     ) -> Result<image::RgbaImage, ViewerError> {
         content.build_frame(t, overlays, &mut self.frame);
         let cam = camera.unwrap_or(self.frame.camera);
-        self.renderer.prepare(&self.ctx, &self.frame, &cam);
+        let frame = std::mem::take(&mut self.frame);
+        let img = self.render_frame(&frame, &cam);
+        self.frame = frame;
+        img
+    }
+
+    /// Renders a frame built by the caller (with the models last uploaded) into an image.
+    pub fn render_frame(
+        &mut self,
+        frame: &FrameData,
+        camera: &Camera,
+    ) -> Result<image::RgbaImage, ViewerError> {
+        self.renderer.prepare(&self.ctx, frame, camera);
         let mut encoder =
             self.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("render") });
-        self.renderer.draw(&mut encoder, &self.view, &self.frame);
+        self.renderer.draw(&mut encoder, &self.view, frame);
         let (w, h) = self.renderer.size();
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {

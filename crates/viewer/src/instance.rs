@@ -7,7 +7,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
-/// What the vertex shader reads per instance (112 bytes).
+/// What the vertex shader reads per instance (128 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct InstanceRaw {
@@ -15,6 +15,10 @@ pub struct InstanceRaw {
     pub model: [[f32; 4]; 4],
     /// Normal matrix (inverse transpose of the model's 3×3), columns padded to 4.
     pub normal: [[f32; 4]; 3],
+    /// Deformation: `[first joint matrix + 1 (0: not skinned), first morph delta, first
+    /// morph weight, morph target count (0: none)]`, indices into the frame's joint and
+    /// weight buffers and the renderer's delta buffer.
+    pub deform: [u32; 4],
 }
 
 impl InstanceRaw {
@@ -32,8 +36,33 @@ impl InstanceRaw {
         InstanceRaw {
             model: model.to_cols_array_2d(),
             normal: [n0.extend(0.0).to_array(), n1.extend(0.0).to_array(), n2.extend(0.0).to_array()],
+            deform: [0; 4],
         }
     }
+
+    /// The same, deformed: skinned with the joint matrices from `joints` (index of the first in
+    /// the frame's joint buffer), morphed by `targets` weights from `weights` applied to the
+    /// deltas from `deltas`.
+    #[inline]
+    pub fn deformed(model: Mat4, joints: Option<u32>, morph: Option<Morph>) -> InstanceRaw {
+        let mut raw = InstanceRaw::new(model);
+        raw.deform[0] = joints.map_or(0, |j| j + 1);
+        if let Some(m) = morph {
+            raw.deform[1..].copy_from_slice(&[m.deltas, m.weights, m.targets]);
+        }
+        raw
+    }
+}
+
+/// Where an instance's morph data lies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Morph {
+    /// First delta of the primitive in the renderer's delta buffer.
+    pub deltas: u32,
+    /// First weight in the frame's weight buffer.
+    pub weights: u32,
+    /// Number of targets.
+    pub targets: u32,
 }
 
 /// A run of instances drawn with one primitive of one model.
@@ -78,6 +107,6 @@ mod tests {
         // A mirror keeps outward normals outward.
         let mirror = InstanceRaw::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
         assert_eq!(mirror.normal[0][0], -1.0);
-        assert_eq!(std::mem::size_of::<InstanceRaw>(), 112);
+        assert_eq!(std::mem::size_of::<InstanceRaw>(), 128);
     }
 }

@@ -37,5 +37,6 @@ pub use content::{Content, FrameData, Overlays};
 pub use error::ViewerError;
 pub use gpu::GpuContext;
 pub use headless::Headless;
-pub use mesh::Model;
+pub use instance::{Batch, InstanceRaw, Morph};
+pub use mesh::{Model, Morphs, Vertex, morph_offsets};
 pub use renderer::Renderer;

@@ -3,8 +3,9 @@
 //!
 //! glTF meshes keep their node hierarchy (so a file's own animations can move the nodes);
 //! triangle strips and fans become lists; missing normals are computed flat, as the
-//! specification asks; points and lines are skipped (noted). Skins and morph targets are
-//! drawn in their bind pose.
+//! specification asks; points and lines are skipped (noted). Skinned vertices carry their
+//! joints and weights (JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1, weights renormalized to sum
+//! to one) and primitives their morph targets' POSITION and NORMAL deltas, for the shader.
 
 use std::path::Path;
 
@@ -27,6 +28,24 @@ pub struct Vertex {
     pub uv: [f32; 2],
     /// Vertex colour (linear RGBA), white when the file has none.
     pub color: [f32; 4],
+    /// Joints of the first four influences (indices into the skin's joints).
+    pub joints0: [u32; 4],
+    /// Their weights (all zero: not skinned).
+    pub weights0: [f32; 4],
+    /// Joints of the next four influences.
+    pub joints1: [u32; 4],
+    /// Their weights.
+    pub weights1: [f32; 4],
+}
+
+/// A primitive's morph targets: `deltas[2 (v · targets + t)]` is target `t`'s POSITION delta
+/// of vertex `v` and the entry after it its NORMAL delta (xyz; w unused).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Morphs {
+    /// Number of targets.
+    pub targets: u32,
+    /// Interleaved deltas, vertex-major.
+    pub deltas: Vec<[f32; 4]>,
 }
 
 /// A triangle list with one material.
@@ -40,6 +59,8 @@ pub struct Primitive {
     pub base_color: [f32; 4],
     /// Index into [`Model::images`] of the base colour texture.
     pub texture: Option<usize>,
+    /// Morph targets, when the primitive has any.
+    pub morphs: Option<Morphs>,
 }
 
 /// A node of a model: its rest transform, parent and primitives.
@@ -53,6 +74,8 @@ pub struct ModelNode {
     pub rest: NodePose,
     /// Indices into [`Model::primitives`].
     pub primitives: Vec<usize>,
+    /// The skin the node's mesh is bound to.
+    pub skin: Option<usize>,
 }
 
 /// A drawable model.
@@ -72,6 +95,26 @@ pub struct Model {
     pub notes: Vec<String>,
 }
 
+/// Where each primitive's morph deltas start (in `[f32; 4]` entries) when every model's
+/// deltas are concatenated in model and primitive order: the layout of the renderer's delta
+/// buffer, which instances index.
+pub fn morph_offsets(models: &[&Model]) -> Vec<Vec<u32>> {
+    let mut at = 0u32;
+    models
+        .iter()
+        .map(|m| {
+            m.primitives
+                .iter()
+                .map(|p| {
+                    let here = at;
+                    at += p.morphs.as_ref().map_or(0, |d| d.deltas.len() as u32);
+                    here
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// A node's local matrix from its pose.
 pub fn local_matrix(p: &NodePose) -> Mat4 {
     Mat4::from_scale_rotation_translation(p.scale, p.rotation, p.translation)
@@ -85,7 +128,13 @@ impl Model {
             .positions
             .iter()
             .zip(&mesh.normals)
-            .map(|(p, n)| Vertex { position: *p, normal: *n, uv: [0.0; 2], color: [1.0; 4] })
+            .map(|(p, n)| Vertex {
+                position: *p,
+                normal: *n,
+                uv: [0.0; 2],
+                color: [1.0; 4],
+                ..Vertex::default()
+            })
             .collect();
         Model {
             name: shape.name().to_string(),
@@ -94,12 +143,14 @@ impl Model {
                 indices: mesh.indices,
                 base_color: [color.x, color.y, color.z, 1.0],
                 texture: None,
+                morphs: None,
             }],
             nodes: vec![ModelNode {
                 name: shape.name().to_string(),
                 parent: None,
                 rest: NodePose::default(),
                 primitives: vec![0],
+                skin: None,
             }],
             order: vec![0],
             images: Vec::new(),
@@ -129,6 +180,15 @@ impl Model {
             image_of_gltf[img.index()] = Some(images.len());
             images.push(decoded.to_rgba8());
         }
+        // A mesh's joint indices must fit every skin it is bound with.
+        let mut mesh_joints: Vec<Option<usize>> = vec![None; g.document.meshes().len()];
+        for node in g.document.nodes() {
+            if let (Some(m), Some(skin)) = (node.mesh(), node.skin()) {
+                let n = skin.joints().len();
+                let e = &mut mesh_joints[m.index()];
+                *e = Some(e.map_or(n, |k| k.min(n)));
+            }
+        }
         let mut primitives = Vec::new();
         let mut mesh_prims: Vec<Vec<usize>> = Vec::new();
         let mut notes = Vec::new();
@@ -153,13 +213,38 @@ impl Model {
                         normal: normals.map_or([0.0; 3], |v| v[i]),
                         uv: data.uvs[0].as_ref().map_or([0.0; 2], |v| v[i]),
                         color: data.colors.as_ref().map_or([1.0; 4], |v| v[i]),
+                        ..Vertex::default()
                     })
                     .collect();
+                if let Some(joints) = mesh_joints[mesh.index()] {
+                    let influences = kinema_gltf::read_influences(g, mesh.index(), &prim, joints)?;
+                    if influences.iter().any(|v| v.joints.len() > 2) {
+                        notes.push(format!("{at}: influences beyond JOINTS_1/WEIGHTS_1 are left out"));
+                    }
+                    for (v, inf) in vertices.iter_mut().zip(&influences) {
+                        let total: f32 = inf.weights.iter().take(2).flatten().sum();
+                        let scale = if total > 0.0 && total.is_finite() { 1.0 / total } else { 0.0 };
+                        if let (Some(j), Some(w)) = (inf.joints.first(), inf.weights.first()) {
+                            (v.joints0, v.weights0) = (*j, w.map(|x| x * scale));
+                        }
+                        if let (Some(j), Some(w)) = (inf.joints.get(1), inf.weights.get(1)) {
+                            (v.joints1, v.weights1) = (*j, w.map(|x| x * scale));
+                        }
+                    }
+                }
+                let mut morphs = read_morphs(g, &prim, vertices.len());
                 let raw: Vec<u32> =
                     data.indices.clone().unwrap_or_else(|| (0..vertices.len() as u32).collect());
                 let mut indices = triangulate(mode, &raw);
                 if normals.is_none() {
-                    // Flat normals: every triangle gets its own corners.
+                    // Flat normals: every triangle gets its own corners (and their deltas).
+                    if let Some(m) = &mut morphs {
+                        let t = m.targets as usize;
+                        m.deltas = indices
+                            .iter()
+                            .flat_map(|&i| m.deltas[2 * i as usize * t..2 * (i as usize + 1) * t].to_vec())
+                            .collect();
+                    }
                     let mut flat = Vec::with_capacity(indices.len());
                     for t in indices.chunks(3) {
                         let [a, b, c] = [t[0], t[1], t[2]].map(|i| vertices[i as usize]);
@@ -187,6 +272,7 @@ impl Model {
                     indices,
                     base_color: pbr.base_color_factor(),
                     texture,
+                    morphs,
                 });
             }
             mesh_prims.push(list);
@@ -204,10 +290,8 @@ impl Model {
                     weights: Vec::new(),
                 },
                 primitives: node.mesh().map(|m| mesh_prims[m.index()].clone()).unwrap_or_default(),
+                skin: node.skin().filter(|_| node.mesh().is_some()).map(|s| s.index()),
             });
-            if node.skin().is_some() {
-                notes.push(format!("nodes[{}]: skinned mesh drawn in its bind pose", node.index()));
-            }
         }
         for node in g.document.nodes() {
             for c in node.children() {
@@ -283,6 +367,30 @@ impl Model {
     }
 }
 
+/// The POSITION and NORMAL deltas of `prim`'s morph targets, vertex-major (see [`Morphs`]);
+/// a target without an attribute (or of another vertex count) contributes zero deltas.
+fn read_morphs(g: &GltfFile, prim: &gltf::Primitive, n: usize) -> Option<Morphs> {
+    let targets: Vec<_> = prim.morph_targets().collect();
+    if targets.is_empty() {
+        return None;
+    }
+    let t = targets.len();
+    let mut deltas = vec![[0.0f32; 4]; 2 * n * t];
+    for (k, target) in targets.iter().enumerate() {
+        for (slot, acc) in [(0, target.positions()), (1, target.normals())] {
+            let Some(acc) =
+                acc.filter(|a| a.count() == n && a.dimensions() == gltf::accessor::Dimensions::Vec3)
+            else {
+                continue;
+            };
+            for (v, d) in g.read_floats(&acc).chunks_exact(3).enumerate() {
+                deltas[2 * (v * t + k) + slot] = [d[0], d[1], d[2], 0.0];
+            }
+        }
+    }
+    Some(Morphs { targets: t as u32, deltas })
+}
+
 /// A triangle list from `indices` drawn with `mode` (strips alternate their winding).
 fn triangulate(mode: gltf::mesh::Mode, idx: &[u32]) -> Vec<u32> {
     use gltf::mesh::Mode;
@@ -329,6 +437,7 @@ mod tests {
             parent: Some(0),
             rest: NodePose { translation: Vec3::X, ..NodePose::default() },
             primitives: vec![0],
+            skin: None,
         });
         m.order.push(1);
         let mut poses = m.rest_poses();

@@ -12,6 +12,88 @@ use crate::gpu::GpuContext;
 use crate::instance::InstanceRaw;
 use crate::mesh::{Model, Vertex};
 
+/// The deformation buffers the vertex shader reads: joint matrices and morph weights (per
+/// frame) and morph deltas (per model set).
+struct Deform {
+    layout: wgpu::BindGroupLayout,
+    group: wgpu::BindGroup,
+    joints: wgpu::Buffer,
+    weights: wgpu::Buffer,
+    deltas: wgpu::Buffer,
+}
+
+impl Deform {
+    fn storage(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.max(64).next_multiple_of(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn new(device: &wgpu::Device) -> Deform {
+        let entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("deform"),
+            entries: &[entry(0), entry(1), entry(2)],
+        });
+        let joints = Self::storage(device, "joints", 64);
+        let weights = Self::storage(device, "morph weights", 64);
+        let deltas = Self::storage(device, "morph deltas", 64);
+        let group = Self::bind(device, &layout, [&joints, &weights, &deltas]);
+        Deform { layout, group, joints, weights, deltas }
+    }
+
+    fn bind(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        buffers: [&wgpu::Buffer; 3],
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("deform"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: buffers[0].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: buffers[1].as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: buffers[2].as_entire_binding() },
+            ],
+        })
+    }
+
+    fn rebind(&mut self, device: &wgpu::Device) {
+        self.group = Self::bind(device, &self.layout, [&self.joints, &self.weights, &self.deltas]);
+    }
+
+    /// Writes `bytes` into `which` (0 joints, 1 weights, 2 deltas), growing it as needed.
+    fn write(&mut self, ctx: &GpuContext, which: usize, bytes: &[u8]) {
+        if bytes.is_empty() {
+            return;
+        }
+        let buffer = match which {
+            0 => &mut self.joints,
+            1 => &mut self.weights,
+            _ => &mut self.deltas,
+        };
+        if buffer.size() < bytes.len() as u64 {
+            let label = ["joints", "morph weights", "morph deltas"][which];
+            *buffer = Self::storage(&ctx.device, label, (bytes.len() as u64).next_power_of_two());
+            self.rebind(&ctx.device);
+        }
+        let buffer = [&self.joints, &self.weights, &self.deltas][which];
+        ctx.queue.write_buffer(buffer, 0, bytes);
+    }
+}
+
 const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 #[repr(C)]
@@ -45,6 +127,7 @@ pub struct Renderer {
     depth: wgpu::TextureView,
     msaa: Option<wgpu::TextureView>,
     models: Vec<Vec<GpuPrimitive>>,
+    deform: Deform,
     instances: wgpu::Buffer,
     instance_capacity: usize,
     lines: wgpu::Buffer,
@@ -149,9 +232,10 @@ impl Renderer {
             shader("mesh", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/mesh.wgsl")));
         let line_shader =
             shader("line", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/line.wgsl")));
+        let deform = Deform::new(device);
         let mesh_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mesh"),
-            bind_group_layouts: &[Some(&globals_layout), Some(&material_layout)],
+            bind_group_layouts: &[Some(&globals_layout), Some(&material_layout), Some(&deform.layout)],
             immediate_size: 0,
         });
         let line_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -168,11 +252,13 @@ impl Renderer {
         };
         let multisample =
             wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
-        let vertex_attrs =
-            wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
+        let vertex_attrs = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4,
+            11 => Uint32x4, 12 => Float32x4, 13 => Uint32x4, 14 => Float32x4
+        ];
         let instance_attrs = wgpu::vertex_attr_array![
             4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4,
-            8 => Float32x4, 9 => Float32x4, 10 => Float32x4
+            8 => Float32x4, 9 => Float32x4, 10 => Float32x4, 15 => Uint32x4
         ];
         let target = [Some(wgpu::ColorTargetState {
             format,
@@ -272,6 +358,7 @@ impl Renderer {
             depth,
             msaa,
             models: Vec::new(),
+            deform,
             instances: empty("instances"),
             instance_capacity: 256 / std::mem::size_of::<InstanceRaw>(),
             lines: empty("lines"),
@@ -306,6 +393,14 @@ impl Renderer {
 
     /// Uploads the models (replacing any before), indexed as [`crate::instance::Batch::model`].
     pub fn set_models(&mut self, ctx: &GpuContext, models: &[&Model]) {
+        // Every primitive's morph deltas in one buffer, laid out as `mesh::morph_offsets` says.
+        let deltas: Vec<[f32; 4]> = models
+            .iter()
+            .flat_map(|m| {
+                m.primitives.iter().filter_map(|p| p.morphs.as_ref()).flat_map(|d| d.deltas.iter().copied())
+            })
+            .collect();
+        self.deform.write(ctx, 2, bytemuck::cast_slice(&deltas));
         let device = &ctx.device;
         let one_vertex = [Vertex::default()];
         self.models = models
@@ -400,6 +495,8 @@ impl Renderer {
             ctx.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&frame.lines));
         }
         self.line_count = frame.lines.len() as u32;
+        self.deform.write(ctx, 0, bytemuck::cast_slice(&frame.joints));
+        self.deform.write(ctx, 1, bytemuck::cast_slice(&frame.morph_weights));
         let b: Vec3 = frame.background;
         // Linear components: the sRGB target encodes them.
         self.background = wgpu::Color { r: b.x as f64, g: b.y as f64, b: b.z as f64, a: 1.0 };
@@ -437,6 +534,7 @@ impl Renderer {
         });
         pass.set_bind_group(0, &self.globals_group, &[]);
         pass.set_pipeline(&self.mesh_pipeline);
+        pass.set_bind_group(2, &self.deform.group, &[]);
         pass.set_vertex_buffer(1, self.instances.slice(..));
         for b in &frame.batches {
             let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };

@@ -204,3 +204,116 @@ fn every_mesh_sample_loads_or_fails_clearly() {
     assert!(refused.iter().all(|m| m.contains("Draco") || m.contains("meshopt")), "{refused:?}");
     assert!(!refused.is_empty());
 }
+
+/// A CPU-deformed copy of the content's model at time `t` (morph deltas added, vertices
+/// skinned with `kinema_gltf::skin_point`, node transforms applied), drawn with identity
+/// instances: the reference the GPU's morphing and skinning must reproduce.
+fn cpu_reference(
+    path: &Path,
+    model: &kinema_viewer::Model,
+    t: f64,
+) -> (kinema_viewer::Model, kinema_viewer::FrameData) {
+    use glam::Mat4;
+    use kinema_gltf::{AnimationSet, NodePose, Skeleton, VertexInfluences, read_gltf, skin_point};
+    use kinema_viewer::{Batch, InstanceRaw};
+    let g = read_gltf(path).unwrap();
+    let set = AnimationSet::from_gltf(&g).unwrap();
+    let skeleton = Skeleton::from_gltf(&g).unwrap();
+    let clips = kinema_viewer::content::default_clips(&set);
+    let mut poses = vec![NodePose::default(); set.rest.len()];
+    set.sample_into(&clips, t, &mut poses);
+    let mut world = vec![Mat4::IDENTITY; poses.len()];
+    skeleton.world_matrices(&poses, &mut world);
+    let mut out = model.clone();
+    out.primitives.clear();
+    let mut frame = kinema_viewer::FrameData::default();
+    for &node in &model.order {
+        let n = &model.nodes[node];
+        let matrices: Option<Vec<Mat4>> = n.skin.map(|s| {
+            let mut m = vec![Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+            skeleton.skinning_matrices(s, &world, &mut m);
+            m
+        });
+        for &p in &n.primitives {
+            let mut prim = model.primitives[p].clone();
+            for (i, v) in prim.vertices.iter_mut().enumerate() {
+                let mut pos = Vec3::from(v.position);
+                if let Some(m) = &prim.morphs {
+                    let tn = m.targets as usize;
+                    for (k, w) in poses[node].weights.iter().enumerate().take(tn) {
+                        pos += Vec3::from_slice(&m.deltas[2 * (i * tn + k)][..3]) * *w;
+                    }
+                }
+                let placed = match &matrices {
+                    Some(m) => {
+                        let inf = VertexInfluences {
+                            joints: vec![v.joints0, v.joints1],
+                            weights: vec![v.weights0, v.weights1],
+                        };
+                        skin_point(pos, &inf, m)
+                    }
+                    None => world[node].transform_point3(pos),
+                };
+                v.position = placed.to_array();
+                (v.weights0, v.weights1) = ([0.0; 4], [0.0; 4]);
+            }
+            prim.morphs = None;
+            let start = frame.instances.len() as u32;
+            frame.instances.push(InstanceRaw::new(Mat4::IDENTITY));
+            frame.batches.push(Batch { model: 0, primitive: out.primitives.len(), start, count: 1 });
+            out.primitives.push(prim);
+        }
+    }
+    (out, frame)
+}
+
+/// Pixels that differ from the background, as a mask.
+fn silhouette(img: &image::RgbaImage) -> Vec<bool> {
+    let bg = *img.get_pixel(0, 0);
+    img.pixels().map(|p| p.0.iter().zip(bg.0).any(|(a, b)| a.abs_diff(b) > 6)).collect()
+}
+
+fn iou(a: &[bool], b: &[bool]) -> f64 {
+    let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count();
+    let union = a.iter().zip(b).filter(|(x, y)| **x || **y).count();
+    inter as f64 / union.max(1) as f64
+}
+
+#[test]
+fn skinned_and_morphed_models_match_the_cpu_reference() {
+    let Some(mut h) = headless(160, 120) else { return };
+    let models = [
+        ("CesiumMan/glTF-Binary/CesiumMan.glb", [0.4, 1.3]),
+        ("Fox/glTF-Binary/Fox.glb", [0.9, 2.6]),
+        ("RiggedSimple/glTF-Binary/RiggedSimple.glb", [0.6, 1.9]),
+        ("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb", [0.5, 1.5]),
+    ];
+    for (rel, times) in models {
+        let Some(path) = samples(rel) else { continue };
+        let mut content = Content::load(&path).unwrap();
+        h.load(&content);
+        let rest = silhouette(&h.render(&mut content, 0.0, NO_OVERLAYS, None).unwrap());
+        let model = content.models()[0].clone();
+        for t in times {
+            let gpu_img = h.render(&mut content, t, NO_OVERLAYS, None).unwrap();
+            let camera = h.frame.camera;
+            let gpu = silhouette(&gpu_img);
+            let (cpu_model, mut frame) = cpu_reference(&path, &model, t);
+            frame.camera = camera;
+            frame.light = h.frame.light;
+            frame.background = h.frame.background;
+            h.renderer.set_models(&h.ctx, &[&cpu_model]);
+            let cpu = silhouette(&h.render_frame(&frame, &camera).unwrap());
+            h.load(&content);
+            let (same, moved) = (iou(&gpu, &cpu), iou(&gpu, &rest));
+            eprintln!(
+                "{rel} t = {t}: silhouette IoU with the CPU reference {same:.4}, with t = 0 {moved:.4}"
+            );
+            assert!(same > 0.98, "{rel} at {t}: GPU and CPU silhouettes differ (IoU {same})");
+            assert!(moved < 0.97, "{rel} at {t}: the model did not move (IoU with t = 0: {moved})");
+        }
+    }
+}
+
+const NO_OVERLAYS: Overlays =
+    Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: false };
