@@ -217,3 +217,54 @@ fn render_errors_exit_2_without_output() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--eye/--target/--fov/--background/--animation`: a reproducible camera and clip, and
+/// located errors for bad values.
+#[test]
+fn render_takes_a_camera_a_background_and_an_animation() {
+    let fox =
+        format!("{}/../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb", env!("CARGO_MANIFEST_DIR"));
+    if !Path::new(&fox).is_file() {
+        assert!(!ci(), "test data missing under CI: {fox}");
+        return;
+    }
+    let dir = scratch("look");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let o = kinema()
+            .args(["render", &fox, "-o"])
+            .arg(&out)
+            .args(["--size", "96x72", "--time", "0.3"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), std::fs::read(&out).ok())
+    };
+    let view = ["--eye", "150,60,150", "--target", "0,30,0", "--fov", "35", "--background", "0.2,0.3,0.4"];
+    let (code, err, a) = render("a.png", &[&view[..], &["--animation", "Run"]].concat());
+    if !gpu_or_skip(&err) {
+        return;
+    }
+    assert_eq!(code, Some(0), "{err}");
+    let (_, _, b) = render("b.png", &[&view[..], &["--animation", "2"]].concat());
+    assert_eq!(a, b, "the same camera and clip (by name and by index) give the same image");
+    let (_, _, c) = render("c.png", &[&view[..], &["--animation", "Walk"]].concat());
+    assert_ne!(a, c, "another clip gives another pose");
+    let img = image::load_from_memory(a.as_ref().unwrap()).unwrap().to_rgba8();
+    // The corner shows the background: linear 0.2, 0.3, 0.4 encoded as sRGB.
+    let p = img.get_pixel(0, 0).0;
+    assert!(
+        (p[0] as i32 - 124).abs() <= 2 && (p[1] as i32 - 149).abs() <= 2 && (p[2] as i32 - 170).abs() <= 2,
+        "{p:?}"
+    );
+    for (args, want) in [
+        (&["--animation", "Swim"][..], "no animation `Swim` (has 3: Survey, Walk, Run)"),
+        (&["--eye", "1,2"][..], "--eye: expected three finite numbers"),
+        (&["--background", "2,0,0"][..], "--background: each component must be in 0..1"),
+        (&["--fov", "180"][..], "--fov 180: must be between 1 and 179"),
+    ] {
+        let (code, err, _) = render("bad.png", args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: `{err}` lacks `{want}`");
+    }
+}

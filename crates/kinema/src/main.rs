@@ -104,6 +104,8 @@ enum Command {
         /// Window size in logical pixels.
         #[arg(long, default_value = "1280x720", value_name = "WxH")]
         size: String,
+        #[command(flatten)]
+        look: cli::window::LookArgs,
     },
     /// Render a scene or glTF file headless to PNG: one frame, numbered PNGs in a folder, or
     /// an animated GIF.
@@ -132,6 +134,8 @@ enum Command {
         /// Overlays to draw: comma-separated from curve, keys, control, frames, speed, grid, or `none`.
         #[arg(long, default_value = "curve,keys,grid", value_name = "LIST")]
         overlays: String,
+        #[command(flatten)]
+        look: cli::window::LookArgs,
     },
     /// Draw the data points, control polygon and fitted curve as SVG.
     Plot {
@@ -172,17 +176,28 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         #[cfg(feature = "viewer")]
-        None => view(None, None, "1280x720"),
+        None => view(None, None, "1280x720", &cli::window::LookArgs::default()),
         #[cfg(not(feature = "viewer"))]
         None => {
             let _ = Cli::command().print_help();
             Ok(())
         }
         #[cfg(feature = "viewer")]
-        Some(Command::View { file, exit_after_frames, size }) => view(file, exit_after_frames, &size),
+        Some(Command::View { file, exit_after_frames, size, look }) => {
+            view(file, exit_after_frames, &size, &look)
+        }
         #[cfg(feature = "viewer")]
-        Some(Command::Render { file, output, time, size, from, to, fps, overlays }) => {
-            render(&file, &output, time, &size, from.zip(to), fps, &overlays)
+        Some(Command::Render { file, output, time, size, from, to, fps, overlays, look }) => {
+            render(&cli::window::RenderJob {
+                file,
+                output,
+                time,
+                size,
+                range: from.zip(to),
+                fps,
+                overlays,
+                look,
+            })
         }
         Some(Command::Fit { points, gltf, node, animation, closed, at, samples }) => {
             let source = match (&points, &gltf) {

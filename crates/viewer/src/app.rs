@@ -33,6 +33,8 @@ pub struct ViewOptions {
     pub exit_after_frames: Option<u64>,
     /// Initial window size in logical pixels.
     pub size: (u32, u32),
+    /// Camera, background and animation overrides.
+    pub look: crate::Look,
 }
 
 /// What a window session measured.
@@ -126,12 +128,27 @@ fn fonts() -> egui::FontDefinitions {
     f
 }
 
+/// The orbit the window starts with: around the eye and target given, else the content's.
+fn look_orbit(look: &crate::Look, content: &Content) -> Orbit {
+    let own = content.default_orbit();
+    match (look.eye, look.target) {
+        (None, None) => own,
+        (eye, target) => {
+            let target = target.unwrap_or(own.target);
+            Orbit::from_eye(eye.unwrap_or_else(|| own.eye()), target)
+        }
+    }
+}
+
 /// Opens the window and runs until it is closed (or `exit_after_frames` frames).
 pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
     let started = Instant::now();
     let event_loop = EventLoop::new().map_err(|e| ViewerError::NoDisplay(e.to_string()))?;
-    let content = Content::load(&opts.file)?;
-    let orbit = content.default_orbit();
+    let mut content = Content::load(&opts.file)?;
+    if let Some(a) = &opts.look.animation {
+        content.set_animation(a)?;
+    }
+    let orbit = look_orbit(&opts.look, &content);
     let watched = mtime(&opts.file);
     let mut app = App {
         opts,
@@ -233,11 +250,16 @@ impl App {
 
     fn open(&mut self, path: &Path) {
         match Content::load(path) {
-            Ok(c) => {
+            Ok(mut c) => {
+                if let Some(a) = &self.opts.look.animation
+                    && let Err(e) = c.set_animation(a)
+                {
+                    self.status = e.to_string();
+                }
                 self.content = c;
                 self.opts.file = path.to_path_buf();
                 self.watched = mtime(path);
-                self.orbit = self.content.default_orbit();
+                self.orbit = look_orbit(&self.opts.look, &self.content);
                 self.player.seek(0.0);
                 self.status.clear();
                 self.refresh_labels();
@@ -307,6 +329,7 @@ impl App {
         let t = timeline_time(self.loop_mode, self.player.time(), duration);
         let cpu_start = Instant::now();
         self.content.build_frame(t, self.overlays, &mut self.frame);
+        self.opts.look.apply(&mut self.frame);
         let camera = if self.follow_scene_camera {
             self.frame.camera
         } else {

@@ -145,6 +145,54 @@ pub struct GltfContent {
     radius: f32,
 }
 
+/// Bounds `(min, max)` of what a file draws over its animation: the vertices (at most ~4000
+/// a primitive, evenly picked) morphed, skinned or placed by their node at 17 times across
+/// the clips played, so the framing follows the motion (a walking character, a twisting
+/// column) rather than the bind pose.
+fn animated_bounds(model: &Model, set: &AnimationSet, skeleton: &Skeleton, clips: &[usize]) -> (Vec3, Vec3) {
+    let end = clips.iter().map(|&c| set.clips[c].end as f64).fold(0.0, f64::max);
+    let mut poses = set.rest.clone();
+    let mut world = vec![Mat4::IDENTITY; poses.len()];
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    let mut joints = Vec::new();
+    for k in 0..=16 {
+        set.sample_into(clips, end * k as f64 / 16.0, &mut poses);
+        skeleton.world_matrices(&poses, &mut world);
+        for &node in &model.order {
+            let n = &model.nodes[node];
+            if let Some(s) = n.skin {
+                joints.resize(skeleton.skins[s].joints.len(), Mat4::IDENTITY);
+                skeleton.skinning_matrices(s, &world, &mut joints);
+            }
+            for &p in &n.primitives {
+                let prim = &model.primitives[p];
+                let step = (prim.vertices.len() / 4000).max(1);
+                for (i, v) in prim.vertices.iter().enumerate().step_by(step) {
+                    let mut pos = Vec3::from(v.position);
+                    if let Some(m) = &prim.morphs {
+                        let t = m.targets as usize;
+                        for (j, w) in poses[node].weights.iter().enumerate().take(t) {
+                            pos += Vec3::from_slice(&m.deltas[2 * (i * t + j)][..3]) * *w;
+                        }
+                    }
+                    let q = if n.skin.is_some() {
+                        let inf = kinema_gltf::VertexInfluences {
+                            joints: vec![v.joints0, v.joints1],
+                            weights: vec![v.weights0, v.weights1],
+                        };
+                        kinema_gltf::skin_point(pos, &inf, &joints)
+                    } else {
+                        world[node].transform_point3(pos)
+                    };
+                    lo = lo.min(q);
+                    hi = hi.max(q);
+                }
+            }
+        }
+    }
+    if lo.is_finite() { (lo, hi) } else { (Vec3::ZERO, Vec3::ZERO) }
+}
+
 /// The clips a file plays by default: all of them when they animate different nodes (each
 /// part of the scene its own clip), else the first (the Fox's Survey, Walk and Run drive
 /// the same joints and are alternatives).
@@ -354,7 +402,7 @@ impl GltfContent {
         let clips = default_clips(&set);
         let poses = set.rest.clone();
         let morph_offsets = morph_offsets(&[&model]).remove(0);
-        let (lo, hi) = model.bounds();
+        let (lo, hi) = animated_bounds(&model, &set, &skeleton, &clips);
         let center = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
         let grid = grid_lines(Vec3::new(center.x, lo.y, center.z), radius);
@@ -381,6 +429,29 @@ impl Content {
         match ext.as_deref() {
             Some("glb" | "gltf") => Ok(Content::Gltf(Box::new(GltfContent::load(path)?))),
             _ => Ok(Content::Scene(Box::new(SceneContent::load(path)?))),
+        }
+    }
+
+    /// Plays only the glTF animation `key` (a name or an index). A scene has no animations
+    /// of its own: an error, as for a key the file does not have.
+    pub fn set_animation(&mut self, key: &str) -> Result<(), ViewerError> {
+        match self {
+            Content::Scene(_) => {
+                Err(ViewerError::Settings("--animation applies to glTF files, not scenes".into()))
+            }
+            Content::Gltf(g) => {
+                let Some(i) = g.set.find(key) else {
+                    let names: Vec<&str> = g.set.clips.iter().map(|c| c.name.as_str()).collect();
+                    return Err(ViewerError::Settings(format!(
+                        "{}: no animation `{key}` (has {}: {})",
+                        g.file.display(),
+                        names.len(),
+                        names.join(", ")
+                    )));
+                };
+                g.clips = vec![i];
+                Ok(())
+            }
         }
     }
 

@@ -22,6 +22,8 @@ pub struct Headless {
     padded_row: u32,
     /// The last frame's CPU data.
     pub frame: FrameData,
+    /// Camera, background and animation overrides (the command line's).
+    pub look: crate::Look,
 }
 
 impl Headless {
@@ -53,7 +55,16 @@ impl Headless {
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
-        Ok(Headless { ctx, renderer, target, view, readback, padded_row, frame: FrameData::default() })
+        Ok(Headless {
+            ctx,
+            renderer,
+            target,
+            view,
+            readback,
+            padded_row,
+            frame: FrameData::default(),
+            look: crate::Look::default(),
+        })
     }
 
     /// The offscreen colour target.
@@ -71,6 +82,7 @@ impl Headless {
     /// unsubmitted (what the benchmarks time).
     pub fn encode_frame(&mut self, content: &mut Content, t: f64, overlays: Overlays) -> wgpu::CommandBuffer {
         content.build_frame(t, overlays, &mut self.frame);
+        self.look.apply(&mut self.frame);
         let cam = self.frame.camera;
         self.renderer.prepare(&self.ctx, &self.frame, &cam);
         let mut encoder =
@@ -88,6 +100,7 @@ impl Headless {
         camera: Option<Camera>,
     ) -> Result<image::RgbaImage, ViewerError> {
         content.build_frame(t, overlays, &mut self.frame);
+        self.look.apply(&mut self.frame);
         let cam = camera.unwrap_or(self.frame.camera);
         let frame = std::mem::take(&mut self.frame);
         let img = self.render_frame(&frame, &cam);

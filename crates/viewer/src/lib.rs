@@ -28,6 +28,7 @@ mod error;
 pub mod gpu;
 pub mod headless;
 pub mod instance;
+pub mod look;
 pub mod mesh;
 pub mod renderer;
 
@@ -38,5 +39,6 @@ pub use error::ViewerError;
 pub use gpu::GpuContext;
 pub use headless::Headless;
 pub use instance::{Batch, InstanceRaw, Morph};
+pub use look::Look;
 pub use mesh::{Model, Morphs, Vertex, morph_offsets};
 pub use renderer::Renderer;

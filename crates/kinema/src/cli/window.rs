@@ -1,10 +1,86 @@
 //! `kinema view` and `kinema render`: the window and headless rendering (feature `viewer`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use kinema::output;
 
 use crate::Failure;
+
+/// The camera, background and animation flags of `view` and `render`.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub(crate) struct LookArgs {
+    /// Camera position, `X,Y,Z` (+Y up).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    eye: Option<String>,
+    /// Point the camera looks at, `X,Y,Z`.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    target: Option<String>,
+    /// Vertical field of view, degrees.
+    #[arg(long, value_name = "DEG")]
+    fov: Option<f32>,
+    /// Background colour, linear `R,G,B` in 0..1.
+    #[arg(long, value_name = "R,G,B")]
+    background: Option<String>,
+    /// The glTF animation to play, by name or index (default: all when they drive different
+    /// nodes, else the first).
+    #[arg(long, value_name = "NAME|INDEX")]
+    animation: Option<String>,
+}
+
+/// `X,Y,Z` as a vector, with the flag named in the error.
+fn parse_vec3(flag: &str, text: &str) -> Result<glam::Vec3, Failure> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let values: Option<Vec<f32>> =
+        parts.iter().map(|p| p.parse::<f32>().ok().filter(|v| v.is_finite())).collect();
+    match values.as_deref() {
+        Some(&[x, y, z]) => Ok(glam::Vec3::new(x, y, z)),
+        _ => Err(Failure::input(anyhow::anyhow!(
+            "--{flag}: expected three finite numbers X,Y,Z, got `{text}`"
+        ))),
+    }
+}
+
+impl LookArgs {
+    fn look(&self) -> Result<kinema_viewer::Look, Failure> {
+        let eye = self.eye.as_deref().map(|t| parse_vec3("eye", t)).transpose()?;
+        let target = self.target.as_deref().map(|t| parse_vec3("target", t)).transpose()?;
+        if let (Some(e), Some(t)) = (eye, target)
+            && (e - t).length() <= 1e-6 * e.length().max(1.0)
+        {
+            return Err(Failure::input(anyhow::anyhow!("--eye and --target must differ")));
+        }
+        if let Some(f) = self.fov
+            && !(f > 1.0 && f < 179.0)
+        {
+            return Err(Failure::input(anyhow::anyhow!("--fov {f}: must be between 1 and 179 degrees")));
+        }
+        let background = self.background.as_deref().map(|t| parse_vec3("background", t)).transpose()?;
+        if let Some(b) = background
+            && !(b.min_element() >= 0.0 && b.max_element() <= 1.0)
+        {
+            return Err(Failure::input(anyhow::anyhow!("--background: each component must be in 0..1")));
+        }
+        Ok(kinema_viewer::Look {
+            eye,
+            target,
+            fov_deg: self.fov,
+            background,
+            animation: self.animation.clone(),
+        })
+    }
+}
+
+/// What `kinema render` was asked for.
+pub(crate) struct RenderJob {
+    pub(crate) file: PathBuf,
+    pub(crate) output: PathBuf,
+    pub(crate) time: f64,
+    pub(crate) size: String,
+    pub(crate) range: Option<(f64, f64)>,
+    pub(crate) fps: f64,
+    pub(crate) overlays: String,
+    pub(crate) look: LookArgs,
+}
 
 /// Parses `WxH`.
 fn parse_size(text: &str) -> Result<(u32, u32), Failure> {
@@ -36,14 +112,21 @@ fn default_scene() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenes/default.ron"))
 }
 
-pub(crate) fn view(file: Option<PathBuf>, exit_after_frames: Option<u64>, size: &str) -> Result<(), Failure> {
+pub(crate) fn view(
+    file: Option<PathBuf>,
+    exit_after_frames: Option<u64>,
+    size: &str,
+    look: &LookArgs,
+) -> Result<(), Failure> {
     let size = parse_size(size)?;
+    let look = look.look()?;
     let file = file.unwrap_or_else(default_scene);
     if !file.is_file() {
         return Err(Failure::input(anyhow::anyhow!("{}: no such file", file.display())));
     }
-    let report = kinema_viewer::run_window(kinema_viewer::ViewOptions { file, exit_after_frames, size })
-        .map_err(viewer_failure)?;
+    let report =
+        kinema_viewer::run_window(kinema_viewer::ViewOptions { file, exit_after_frames, size, look })
+            .map_err(viewer_failure)?;
     if exit_after_frames.is_some() {
         eprintln!(
             "{} frames on {}; first frame after {:.0} ms; mean frame time {:.2} ms (CPU side: animation, upload, egui, encoding, submit)",
@@ -84,18 +167,13 @@ fn parse_overlays(text: &str) -> Result<kinema_viewer::Overlays, Failure> {
     Ok(o)
 }
 
-pub(crate) fn render(
-    file: &Path,
-    output: &Path,
-    time: f64,
-    size: &str,
-    range: Option<(f64, f64)>,
-    fps: f64,
-    overlays: &str,
-) -> Result<(), Failure> {
+pub(crate) fn render(job: &RenderJob) -> Result<(), Failure> {
     use kinema_viewer::headless::{gif_bytes, png_bytes};
+    let RenderJob { file, output, time, size, range, fps, overlays, look } = job;
+    let (file, output, time, range, fps) = (file.as_path(), output.as_path(), *time, *range, *fps);
     let (w, h) = parse_size(size)?;
     let overlays = parse_overlays(overlays)?;
+    let look = look.look()?;
     if !time.is_finite() {
         return Err(Failure::input(anyhow::anyhow!("--time must be a finite number")));
     }
@@ -119,7 +197,11 @@ pub(crate) fn render(
         }
     }
     let mut content = kinema_viewer::Content::load(file).map_err(viewer_failure)?;
+    if let Some(a) = &look.animation {
+        content.set_animation(a).map_err(viewer_failure)?;
+    }
     let mut headless = kinema_viewer::Headless::new(w, h).map_err(viewer_failure)?;
+    headless.look = look;
     headless.load(&content);
     match range {
         None => {
