@@ -27,6 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         orientation: Orientation::default(),
         playback: Playback::default(),
         copies: None,
+        clip: None,
     };
     let spec = SceneSpec {
         camera: CameraSpec::default(),

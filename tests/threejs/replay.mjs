@@ -13,6 +13,17 @@ const [modules, file, timeList, nameList] = process.argv.slice(2);
 const url = (p) => pathToFileURL(join(modules, p)).href;
 const THREE = await import(url('three/build/three.module.js'));
 const { GLTFLoader } = await import(url('three/examples/jsm/loaders/GLTFLoader.js'));
+// No DOM in Node: images are not decoded (the motion does not need them).
+globalThis.self ??= globalThis;
+THREE.ImageLoader.prototype.load = function (_url, _onLoad, _onProgress, onError) {
+  setTimeout(() => onError?.(new Error('images are not decoded in Node')));
+  return {};
+};
+THREE.TextureLoader.prototype.load = function (_url, _onLoad, _onProgress, onError) {
+  setTimeout(() => onError?.(new Error('images are not decoded in Node')));
+  return new THREE.Texture();
+};
+console.error = () => {}; // GLTFLoader reports each texture it could not load
 
 const bytes = readFileSync(file);
 const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);

@@ -19,6 +19,7 @@ pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 use crate::error::Problem;
 use crate::orientation::{FrameKind, OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
+use crate::playback::LoopMode;
 use crate::timing::{TimeCursor, TimeMap};
 
 /// The part of a pose every output form shares.
@@ -244,6 +245,44 @@ impl Animator {
         (pos, vel, rot)
     }
 
+    /// How far track `i` has moved along its path by wall time `wall`: the path length
+    /// covered, counting every lap and both legs of a ping-pong (it only grows while the
+    /// track moves, whichever way). Before an endless loop's offset it is negative (the
+    /// motion is periodic); a held track has covered what it played. What a walk cycle's
+    /// phase follows ([`ClipRate::MatchSpeed`](crate::ClipRate::MatchSpeed)).
+    #[must_use]
+    pub fn distance_travelled(&self, i: usize, wall: f64) -> f64 {
+        let track = &self.tracks[i];
+        let path = self.path_of(track);
+        let pb = &track.playback;
+        let (start, end) = (path.start(), path.end());
+        let d = end - start;
+        let table = path.arc_length();
+        let total = table.length();
+        if !(d > 0.0 && pb.speed != 0.0 && wall.is_finite()) {
+            return 0.0;
+        }
+        let c = pb.clip_time(wall, start, end);
+        let (u, _) = self.timing_of(track).eval(path, c, &mut TimeCursor::default());
+        let s = table.length_at(u);
+        let x = (wall - pb.offset) * pb.speed.abs();
+        let x = if pb.is_periodic() { x } else { x.max(0.0) };
+        let legs = (x / d).floor();
+        // A held track: every leg played in full.
+        let played = match (pb.mode, pb.repeat) {
+            (LoopMode::Once, _) if x >= d => Some(1.0),
+            (_, Some(r)) if legs >= r as f64 => Some(r as f64),
+            _ => None,
+        };
+        if let Some(n) = played {
+            return n * total;
+        }
+        let legs = if matches!(pb.mode, LoopMode::Once) { 0.0 } else { legs };
+        // Within the leg: forward legs run s from 0, backward ones from the end.
+        let backward = (pb.speed < 0.0) != (pb.mode == LoopMode::PingPong && legs.rem_euclid(2.0) == 1.0);
+        legs * total + if backward { total - s } else { s }
+    }
+
     /// Track `i`'s position and velocity (per clip second) at clip time `clip` in
     /// `[path.start(), path.end()]`, ignoring playback: what a speed overlay plots.
     pub fn motion_at_clip(&self, i: usize, clip: f64) -> (DVec3, DVec3) {
@@ -399,8 +438,40 @@ fn intern<T: PartialEq>(table: &mut Vec<T>, item: T) -> u32 {
 mod tests {
     use super::*;
     use crate::orientation::{Bank, Orientation, Target};
-    use crate::playback::Playback;
+    use crate::playback::{LoopMode, Playback};
     use crate::timing::Timing;
+
+    #[test]
+    fn distance_travelled_counts_laps_legs_and_direction() {
+        let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::X * 2.0)];
+        let mut a = Animator::new();
+        let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
+        let track = |a: &mut Animator, mode, speed, repeat| {
+            let spec = TrackSpec {
+                timing: Timing::ConstantSpeed,
+                playback: Playback { mode, speed, offset: 0.0, repeat },
+                ..TrackSpec::default()
+            };
+            a.add_track(p, &spec, &|_| None).unwrap().index()
+        };
+        let lp = track(&mut a, LoopMode::Loop, 1.0, None);
+        let pp = track(&mut a, LoopMode::PingPong, 1.0, None);
+        let back = track(&mut a, LoopMode::Loop, -1.0, None);
+        let once = track(&mut a, LoopMode::Once, 1.0, None);
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-4;
+        assert!(close(a.distance_travelled(lp, 0.5), 0.5));
+        assert!(close(a.distance_travelled(lp, 2.5), 2.5));
+        assert!(close(a.distance_travelled(pp, 3.0), 3.0)); // one leg out, one unit back
+        assert!(close(a.distance_travelled(back, 0.5), 0.5));
+        assert!(close(a.distance_travelled(once, 9.0), 2.0));
+        // Never decreasing while moving, through the ping-pong's turns.
+        let mut last = -1.0;
+        for k in 0..=800 {
+            let d = a.distance_travelled(pp, k as f64 * 0.01);
+            assert!(d >= last - 1e-9, "{d} after {last} at {}", k as f64 * 0.01);
+            last = d;
+        }
+    }
 
     #[test]
     fn typed_handles_forward_targets_and_relative_problems() {

@@ -26,6 +26,7 @@
 //! ```
 
 mod animator;
+mod clip_rate;
 mod cycle;
 mod error;
 mod monotone;
@@ -37,6 +38,7 @@ mod shape;
 mod timing;
 
 pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
+pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
 pub use error::{AnimError, Problem};
 pub use monotone::MonotoneCubic;

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use glam::{DVec3, Vec3};
 
 use crate::animator::{Animator, PathId, Pose, TrackId, TrackSpec};
+use crate::clip_rate::ClipSpec;
 use crate::cycle::{Cycle, cycle_of};
 use crate::error::{AnimError, Problem};
 use crate::orientation::{Orientation, Target};
@@ -35,6 +36,8 @@ pub struct ObjectInfo {
     /// Its track in the scene's [`Animator`]: the scene, not an index convention, says which
     /// motion is whose.
     pub track: TrackId,
+    /// The model's clip it plays while it moves, if any.
+    pub clip: Option<ClipSpec>,
 }
 
 impl ObjectInfo {
@@ -196,7 +199,16 @@ impl Scene {
                     Err(e) => problems.extend(prefix(at, e)),
                 }
             }
-            objects.push(ObjectInfo { name: o.name.clone(), model: o.model.clone(), color: o.color, track });
+            if let Some(c) = &o.clip {
+                problems.extend(c.problems(&format!("{at}.clip")));
+            }
+            objects.push(ObjectInfo {
+                name: o.name.clone(),
+                model: o.model.clone(),
+                color: o.color,
+                track,
+                clip: o.clip.clone(),
+            });
         }
         let cam = &spec.camera;
         let target = match &cam.target {

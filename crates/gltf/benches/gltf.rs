@@ -41,6 +41,7 @@ fn scene(timing_mix: bool) -> Scene {
                 orientation: Orientation::default(),
                 playback: Playback { mode: LoopMode::Once, ..Playback::default() },
                 copies: None,
+                clip: None,
             }
         })
         .collect();

@@ -553,6 +553,7 @@ mod properties {
                         },
                         playback: Playback { offset, ..Playback::default() },
                         copies: None,
+                        clip: None,
                     }
                 })
                 .collect(),

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
-use kinema_anim::{LightSpec, ModelSource, Scene};
-use kinema_gltf::{AnimationSet, NodePose, Skeleton, read_gltf};
+use kinema_anim::{ClipRate, LightSpec, ModelSource, Scene};
+use kinema_gltf::{AnimationSet, CharacterState, NodePose, Rig, Skeleton, read_gltf};
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
@@ -124,6 +124,52 @@ pub struct SceneContent {
     overlay: [Vec<LineVertex>; 6],
     radius: f32,
     descriptions: Vec<String>,
+    /// Objects playing one of their model's clips, drawn one by one with their own joints.
+    characters: Vec<Character>,
+    /// The rig of each model that a character uses.
+    rigs: Vec<Option<Rig>>,
+    /// Where each model's primitives' morph deltas start in the renderer's delta buffer.
+    morph_offsets: Vec<Vec<u32>>,
+}
+
+/// An object playing its model's clip while it moves.
+struct Character {
+    object: usize,
+    model: usize,
+    clip: usize,
+    /// Scene units per clip cycle (for `MatchSpeed`).
+    stride: f64,
+    state: CharacterState,
+}
+
+/// The stride of a clip with root motion: the horizontal displacement, in the model's space
+/// (times `scale`), of its top-most translated node over one cycle.
+fn root_stride(rig: &Rig, clip: usize, model: &Model, scale: f64) -> f64 {
+    let c = &rig.animations.clips[clip];
+    let depth = |mut n: usize| {
+        let mut d = 0;
+        while let Some(p) = model.nodes.get(n).and_then(|x| x.parent) {
+            (n, d) = (p, d + 1);
+        }
+        d
+    };
+    let Some(ch) = c
+        .channels
+        .iter()
+        .filter(|ch| ch.property == kinema_gltf::Property::Translation)
+        .min_by_key(|ch| depth(ch.node))
+    else {
+        return 0.0;
+    };
+    let mut a = [0.0f32; 3];
+    let mut b = [0.0f32; 3];
+    ch.sample(c.start as f64, &mut a);
+    ch.sample(c.end as f64, &mut b);
+    let mut rest = Vec::new();
+    model.world_matrices(&model.rest_poses(), &mut rest);
+    let parent = model.nodes[ch.node].parent.map_or(Mat4::IDENTITY, |p| rest[p]);
+    let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
+    (Vec3::new(d.x, 0.0, d.z).length() as f64) * scale
 }
 
 /// A glTF file played with its own animations.
@@ -275,6 +321,7 @@ impl SceneContent {
     pub fn new(scene: Scene, file: &Path) -> Result<SceneContent, ViewerError> {
         let mut models = Vec::new();
         let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut character_of: Vec<(usize, usize)> = Vec::new();
         let mut by_key: HashMap<String, usize> = HashMap::new();
         for (i, info) in scene.objects.iter().enumerate() {
             let (key, make): (String, Box<dyn Fn() -> Result<Model, ViewerError>>) = match &info.model {
@@ -299,7 +346,54 @@ impl SceneContent {
                     models.len() - 1
                 }
             };
-            groups[m].push(info.track.index());
+            if info.clip.is_none() {
+                groups[m].push(info.track.index());
+            } else {
+                character_of.push((i, m));
+            }
+        }
+        // Characters: the rig of their model, the clip, the stride.
+        let mut rigs: Vec<Option<Rig>> = vec![None; models.len()];
+        let mut characters = Vec::new();
+        for (i, m) in character_of {
+            let info = &scene.objects[i];
+            let spec = info.clip.as_ref().expect("characters have clips");
+            let at = format!("{}: objects[{i}].clip", file.display());
+            let ModelSource::File(rel) = &info.model else {
+                return Err(ViewerError::Settings(format!(
+                    "{at}: a built-in shape has no clips; use a glTF model"
+                )));
+            };
+            if rigs[m].is_none() {
+                let g = read_gltf(&scene.base_dir.join(rel))?;
+                rigs[m] = Some(Rig::from_gltf(&g)?);
+            }
+            let rig = rigs[m].as_ref().expect("just loaded");
+            let Some(clip) = rig.animations.find(&spec.name) else {
+                let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
+                return Err(ViewerError::Settings(format!(
+                    "{at}.name: no animation `{}` in {} (has {})",
+                    spec.name,
+                    rel.display(),
+                    if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                )));
+            };
+            let scale = scene.animator.tracks()[info.track.index()].scale().x;
+            let stride = match spec.rate {
+                ClipRate::MatchSpeed { stride: Some(s) } => s,
+                ClipRate::MatchSpeed { stride: None } => {
+                    let s = root_stride(rig, clip, &models[m], scale);
+                    if s.is_nan() || s <= 1e-9 {
+                        return Err(ViewerError::Settings(format!(
+                            "{at}.rate: `{}` is an in-place clip (no root motion to measure): give MatchSpeed(stride: ...)",
+                            spec.name
+                        )));
+                    }
+                    s
+                }
+                ClipRate::Fixed(_) => 1.0,
+            };
+            characters.push(Character { object: i, model: m, clip, stride, state: rig.character(clip, 0.0) });
         }
         let rest_world = models
             .iter()
@@ -374,6 +468,7 @@ impl SceneContent {
         };
         overlay[5] = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
         let descriptions = scene.objects.iter().map(|o| o.name.clone()).collect();
+        let offsets = morph_offsets(&models.iter().collect::<Vec<_>>());
         Ok(SceneContent {
             file: file.to_path_buf(),
             scene,
@@ -383,7 +478,50 @@ impl SceneContent {
             overlay,
             radius,
             descriptions,
+            morph_offsets: offsets,
+            characters,
+            rigs,
         })
+    }
+
+    /// Poses and draws the characters at wall time `t` (after the animator has filled the
+    /// frame's object transforms): each clip at the time its rate gives (for `MatchSpeed`, the
+    /// distance travelled over the stride), its joints appended to the frame's joint buffer,
+    /// one instance per node and primitive.
+    fn draw_characters(&mut self, t: f64, frame: &mut FrameData) {
+        frame.joints.clear();
+        frame.morph_weights.clear();
+        for ch in &mut self.characters {
+            let Some(rig) = &self.rigs[ch.model] else { continue };
+            let info = &self.scene.objects[ch.object];
+            let spec = info.clip.as_ref().expect("characters have clips");
+            let track = info.track.index();
+            let clip = &rig.animations.clips[ch.clip];
+            let travelled = self.scene.animator.distance_travelled(track, t);
+            ch.state.time = spec.clip_time(t, travelled, ch.stride, clip.start as f64, clip.end as f64);
+            rig.evaluate(&mut ch.state);
+            let base = frame.joints.len() as u32;
+            frame.joints.extend_from_slice(&ch.state.skinning);
+            let object = Mat4::from(frame.affines[track]);
+            let model = &self.models[ch.model];
+            for &node in &model.order {
+                let n = &model.nodes[node];
+                let weights = frame.morph_weights.len() as u32;
+                frame.morph_weights.extend_from_slice(&ch.state.local[node].weights);
+                for &prim in &n.primitives {
+                    let skin = n.skin.map(|k| base + rig.skin_range(k).start as u32);
+                    let morph = model.primitives[prim].morphs.as_ref().map(|m| Morph {
+                        deltas: self.morph_offsets[ch.model][prim],
+                        weights,
+                        targets: m.targets.min(ch.state.local[node].weights.len() as u32),
+                    });
+                    let placed = if skin.is_some() { object } else { object * ch.state.world[node] };
+                    let start = frame.instances.len() as u32;
+                    frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
+                    frame.batches.push(Batch { model: ch.model, primitive: prim, start, count: 1 });
+                }
+            }
+        }
     }
 
     /// World position of object `i` at time `t`.
@@ -551,6 +689,7 @@ impl Content {
                         }
                     }
                 }
+                s.draw_characters(t, frame);
                 let c = s.scene.camera(t);
                 frame.camera =
                     Camera::look_at(c.eye.as_vec3(), c.target.as_vec3(), c.fov_deg as f32, s.radius);

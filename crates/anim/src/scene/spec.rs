@@ -7,6 +7,7 @@ use glam::{DVec3, Vec3};
 use serde::{Deserialize, Serialize};
 
 use super::default_color;
+use crate::clip_rate::ClipSpec;
 use crate::error::{AnimError, Problem};
 use crate::orientation::{Orientation, Target};
 use crate::playback::Playback;
@@ -96,6 +97,9 @@ pub struct ObjectSpec {
     /// Many copies of this object (a swarm); default one.
     #[serde(default)]
     pub copies: Option<Copies>,
+    /// One of the model's own animations to play while the object moves (a walk cycle).
+    #[serde(default)]
+    pub clip: Option<ClipSpec>,
 }
 
 /// Many copies of one object: copy `k` (named `NAME.k`) moves along the object's path shifted

@@ -393,6 +393,8 @@ pub fn export_scene_with_progress(
     let mut animation = AnimationWriter::default();
     let mut roots = Vec::new();
     let mut reports = Vec::with_capacity(n + 1);
+    let object_names: std::collections::HashSet<&str> =
+        scene.objects.iter().map(|o| o.name.as_str()).collect();
     for chunk in (0..n).step_by(EXPORT_CHUNK) {
         let count = EXPORT_CHUNK.min(n - chunk);
         let fitted = par_map(count, &|k| {
@@ -423,6 +425,13 @@ pub fn export_scene_with_progress(
                     let base = doc.root.nodes.len() as u32;
                     for (template, kids) in &model.nodes {
                         let mut n = template.clone();
+                        // A model's node named like an object would be found instead of it
+                        // by players that look nodes up by name.
+                        if let Some(name) = &mut n.name
+                            && object_names.contains(name.as_str())
+                        {
+                            name.push_str(" (model)");
+                        }
                         if !kids.is_empty() {
                             n.children = Some(kids.iter().map(|&c| Index::new(base + c as u32)).collect());
                         }
