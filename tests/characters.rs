@@ -81,3 +81,51 @@ fn stride_matched_feet_stay_planted_at_any_speed() {
     assert!(wrong > 1.5 * right, "a wrong stride should slide more ({wrong} vs {right})");
     assert!(fixed > 1.5 * right, "a fixed rate on a changing speed should slide more ({fixed} vs {right})");
 }
+
+fn kinema(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_kinema")).args(args).output().expect("run kinema")
+}
+
+/// `kinema sample --joints`: the joints of a character, named as in the model, at the clip
+/// time its rate gives; bad clips are located errors.
+#[test]
+fn sample_prints_a_characters_joints() {
+    let Some(fox) = fox() else { return };
+    let scene = format!("{}/assets/scenes/fox.ron", env!("CARGO_MANIFEST_DIR"));
+    let out = kinema(&["sample", &scene, "--times", "0,1.3", "--joints"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let joints = v["joints"]["fox"].as_object().unwrap();
+    assert_eq!(joints.len(), 24);
+    // The same as the library's evaluation at the clip time the binding gives.
+    let rig = Rig::from_gltf(&read_gltf(&fox).unwrap()).unwrap();
+    let scene_ = Scene::load(Path::new(&scene)).unwrap();
+    let spec = scene_.objects[0].clip.clone().unwrap();
+    let binding = kinema::gltf::ClipBinding::bind(&rig, &spec, 0.02).unwrap();
+    let mut c = rig.character(binding.clip, 0.0);
+    c.time = binding.clip_time(&rig, &spec, &scene_, 0, 1.3);
+    rig.evaluate(&mut c);
+    let hip = rig.animations.node_names.iter().position(|n| n == "b_Hip_01").unwrap();
+    let got: Vec<f64> =
+        joints["b_Hip_01"][1]["rotation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    let want = c.local[hip].rotation.as_dquat().to_array();
+    assert!(got.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{got:?} vs {want:?}");
+    // A clip the model does not have, and an in-place clip asked to measure its stride.
+    let dir = std::env::temp_dir().join(format!("kinema-characters-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (clip, want) in [
+        (r#"(name: "Swim")"#, "objects[0].clip: no animation `Swim` (has Survey, Walk, Run)"),
+        (r#"(name: "Walk", rate: MatchSpeed())"#, "`Walk` is an in-place clip"),
+    ] {
+        let ron = format!(
+            r#"(objects: [(name: "f", model: File("{}"), path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]), clip: {clip})])"#,
+            fox.display()
+        );
+        let p = dir.join("bad.ron");
+        std::fs::write(&p, ron).unwrap();
+        let out = kinema(&["sample", p.to_str().unwrap(), "--times", "0", "--joints"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "`{err}` lacks `{want}`");
+    }
+}

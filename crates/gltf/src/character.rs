@@ -9,8 +9,8 @@
 //! are those of [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] exactly; only the key search differs.
 
-use glam::Mat4;
-use kinema_anim::{LoopMode, Playback};
+use glam::{Mat4, Vec3};
+use kinema_anim::{ClipRate, ClipSpec, LoopMode, Playback, Scene};
 
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
@@ -117,6 +117,94 @@ impl Rig {
     pub fn evaluate_all_par(&self, characters: &mut [CharacterState]) {
         use rayon::prelude::*;
         characters.par_chunks_mut(64).for_each(|chunk| self.evaluate_all(chunk));
+    }
+}
+
+/// A scene object's clip bound to its model's rig: which clip, and the stride it is matched
+/// with. One home for the clip time of a character on a path (the viewer and `kinema sample`
+/// both use it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipBinding {
+    /// The clip, an index into the rig's clips.
+    pub clip: usize,
+    /// Scene units per cycle for `MatchSpeed` (given, or measured from root motion).
+    pub stride: f64,
+}
+
+impl ClipBinding {
+    /// Binds `spec` to `rig` for an object drawn at uniform `scale`. Errors (plain text, for
+    /// the caller to locate): a clip the rig does not have, an in-place clip asked to measure
+    /// its stride.
+    pub fn bind(rig: &Rig, spec: &ClipSpec, scale: f64) -> Result<ClipBinding, String> {
+        let Some(clip) = rig.animations.find(&spec.name) else {
+            let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
+            return Err(format!(
+                "no animation `{}` (has {})",
+                spec.name,
+                if names.is_empty() { "none".to_string() } else { names.join(", ") }
+            ));
+        };
+        let stride = match spec.rate {
+            ClipRate::MatchSpeed { stride: Some(s) } => s,
+            ClipRate::MatchSpeed { stride: None } => {
+                let s = rig.root_stride(clip) * scale;
+                if s.is_nan() || s <= 1e-9 {
+                    return Err(format!(
+                        "`{}` is an in-place clip (no root motion to measure): give MatchSpeed(stride: ...)",
+                        spec.name
+                    ));
+                }
+                s
+            }
+            ClipRate::Fixed(_) => 1.0,
+        };
+        Ok(ClipBinding { clip, stride })
+    }
+
+    /// The clip time of object `object` of `scene` at wall time `wall`.
+    #[must_use]
+    pub fn clip_time(&self, rig: &Rig, spec: &ClipSpec, scene: &Scene, object: usize, wall: f64) -> f64 {
+        let clip = &rig.animations.clips[self.clip];
+        let travelled = match spec.rate {
+            ClipRate::MatchSpeed { .. } => {
+                scene.animator.distance_travelled(scene.objects[object].track.index(), wall)
+            }
+            ClipRate::Fixed(_) => 0.0,
+        };
+        spec.clip_time(wall, travelled, self.stride, clip.start as f64, clip.end as f64)
+    }
+}
+
+impl Rig {
+    /// The horizontal displacement over one cycle of clip `clip`'s top-most translated node,
+    /// in model space: the stride of a clip with root motion (0 for an in-place clip).
+    #[must_use]
+    pub fn root_stride(&self, clip: usize) -> f64 {
+        let c = &self.animations.clips[clip];
+        let parents = &self.skeleton.parents;
+        let depth = |mut n: usize| {
+            let mut d = 0;
+            while let Some(p) = parents[n] {
+                (n, d) = (p as usize, d + 1);
+            }
+            d
+        };
+        let Some(ch) = c
+            .channels
+            .iter()
+            .filter(|ch| ch.property == crate::Property::Translation)
+            .min_by_key(|ch| depth(ch.node))
+        else {
+            return 0.0;
+        };
+        let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
+        ch.sample(c.start as f64, &mut a);
+        ch.sample(c.end as f64, &mut b);
+        let mut world = vec![Mat4::IDENTITY; parents.len()];
+        self.skeleton.world_matrices(&self.animations.rest, &mut world);
+        let parent = parents[ch.node].map_or(Mat4::IDENTITY, |p| world[p as usize]);
+        let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
+        Vec3::new(d.x, 0.0, d.z).length() as f64
     }
 }
 

@@ -27,7 +27,7 @@ pub mod load;
 pub mod mesh;
 pub mod skin;
 
-pub use character::{CharacterState, Rig};
+pub use character::{CharacterState, ClipBinding, Rig};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{

@@ -65,6 +65,10 @@ enum Command {
         /// For glTF: only this animation (name or index); default all, applied in order.
         #[arg(long, value_name = "NAME|INDEX")]
         animation: Option<String>,
+        /// For scenes: also the joints' local transforms of every object that plays a clip of
+        /// its model (`"joints": {OBJECT: {JOINT: [...]}}`).
+        #[arg(long)]
+        joints: bool,
     },
     /// Export a scene's motion as an animated glTF file (.glb, or .gltf with the buffer
     /// embedded or, with --separate-bin, in a side .bin file).
@@ -211,13 +215,17 @@ fn main() -> ExitCode {
             };
             fit(source, closed, &at, samples)
         }
-        Some(Command::Sample { file, times, animation }) => {
-            if is_gltf(&file) {
+        Some(Command::Sample { file, times, animation, joints }) => {
+            if is_gltf(&file) && joints {
+                Err(Failure::input(anyhow::anyhow!(
+                    "--joints applies to scenes; a glTF file's sample lists every animated node"
+                )))
+            } else if is_gltf(&file) {
                 sample_gltf(&file, &times, animation.as_deref())
             } else if animation.is_some() {
                 Err(Failure::input(anyhow::anyhow!("--animation applies to glTF files, not scenes")))
             } else {
-                sample(&file, &times)
+                sample(&file, &times, joints)
             }
         }
         Some(Command::Export { scene, output, tolerance, angle, duration, interpolation, separate_bin }) => {

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
-use kinema_anim::{ClipRate, LightSpec, ModelSource, Scene};
-use kinema_gltf::{AnimationSet, CharacterState, NodePose, Rig, Skeleton, read_gltf};
+use kinema_anim::{LightSpec, ModelSource, Scene};
+use kinema_gltf::{AnimationSet, CharacterState, ClipBinding, NodePose, Rig, Skeleton, read_gltf};
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
@@ -136,40 +136,8 @@ pub struct SceneContent {
 struct Character {
     object: usize,
     model: usize,
-    clip: usize,
-    /// Scene units per clip cycle (for `MatchSpeed`).
-    stride: f64,
+    binding: ClipBinding,
     state: CharacterState,
-}
-
-/// The stride of a clip with root motion: the horizontal displacement, in the model's space
-/// (times `scale`), of its top-most translated node over one cycle.
-fn root_stride(rig: &Rig, clip: usize, model: &Model, scale: f64) -> f64 {
-    let c = &rig.animations.clips[clip];
-    let depth = |mut n: usize| {
-        let mut d = 0;
-        while let Some(p) = model.nodes.get(n).and_then(|x| x.parent) {
-            (n, d) = (p, d + 1);
-        }
-        d
-    };
-    let Some(ch) = c
-        .channels
-        .iter()
-        .filter(|ch| ch.property == kinema_gltf::Property::Translation)
-        .min_by_key(|ch| depth(ch.node))
-    else {
-        return 0.0;
-    };
-    let mut a = [0.0f32; 3];
-    let mut b = [0.0f32; 3];
-    ch.sample(c.start as f64, &mut a);
-    ch.sample(c.end as f64, &mut b);
-    let mut rest = Vec::new();
-    model.world_matrices(&model.rest_poses(), &mut rest);
-    let parent = model.nodes[ch.node].parent.map_or(Mat4::IDENTITY, |p| rest[p]);
-    let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
-    (Vec3::new(d.x, 0.0, d.z).length() as f64) * scale
 }
 
 /// A glTF file played with its own animations.
@@ -369,31 +337,15 @@ impl SceneContent {
                 rigs[m] = Some(Rig::from_gltf(&g)?);
             }
             let rig = rigs[m].as_ref().expect("just loaded");
-            let Some(clip) = rig.animations.find(&spec.name) else {
-                let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
-                return Err(ViewerError::Settings(format!(
-                    "{at}.name: no animation `{}` in {} (has {})",
-                    spec.name,
-                    rel.display(),
-                    if names.is_empty() { "none".to_string() } else { names.join(", ") }
-                )));
-            };
             let scale = scene.animator.tracks()[info.track.index()].scale().x;
-            let stride = match spec.rate {
-                ClipRate::MatchSpeed { stride: Some(s) } => s,
-                ClipRate::MatchSpeed { stride: None } => {
-                    let s = root_stride(rig, clip, &models[m], scale);
-                    if s.is_nan() || s <= 1e-9 {
-                        return Err(ViewerError::Settings(format!(
-                            "{at}.rate: `{}` is an in-place clip (no root motion to measure): give MatchSpeed(stride: ...)",
-                            spec.name
-                        )));
-                    }
-                    s
-                }
-                ClipRate::Fixed(_) => 1.0,
-            };
-            characters.push(Character { object: i, model: m, clip, stride, state: rig.character(clip, 0.0) });
+            let binding = ClipBinding::bind(rig, spec, scale)
+                .map_err(|e| ViewerError::Settings(format!("{at}: {e}")))?;
+            characters.push(Character {
+                object: i,
+                model: m,
+                binding,
+                state: rig.character(binding.clip, 0.0),
+            });
         }
         let rest_world = models
             .iter()
@@ -496,9 +448,7 @@ impl SceneContent {
             let info = &self.scene.objects[ch.object];
             let spec = info.clip.as_ref().expect("characters have clips");
             let track = info.track.index();
-            let clip = &rig.animations.clips[ch.clip];
-            let travelled = self.scene.animator.distance_travelled(track, t);
-            ch.state.time = spec.clip_time(t, travelled, ch.stride, clip.start as f64, clip.end as f64);
+            ch.state.time = ch.binding.clip_time(rig, spec, &self.scene, ch.object, t);
             rig.evaluate(&mut ch.state);
             let base = frame.joints.len() as u32;
             frame.joints.extend_from_slice(&ch.state.skinning);

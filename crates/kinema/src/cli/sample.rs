@@ -40,9 +40,10 @@ struct SampledPose {
     scale: [f64; 3],
 }
 
-pub(crate) fn sample(file: &Path, times: &str) -> Result<(), Failure> {
+pub(crate) fn sample(file: &Path, times: &str, joints: bool) -> Result<(), Failure> {
     let times = parse_times(times)?;
     let mut scene = kinema::anim::Scene::load(file).map_err(Failure::input)?;
+    let joint_tracks = if joints { sample_joints(file, &scene, &times)? } else { serde_json::Map::new() };
     let mut poses = vec![kinema::anim::Pose::default(); scene.objects.len()];
     let mut tracks: Vec<Vec<SampledPose>> =
         (0..poses.len()).map(|_| Vec::with_capacity(times.len())).collect();
@@ -64,8 +65,65 @@ pub(crate) fn sample(file: &Path, times: &str) -> Result<(), Failure> {
             serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?,
         );
     }
-    println!("{}", serde_json::json!({ "objects": objects }));
+    if joints {
+        println!("{}", serde_json::json!({ "objects": objects, "joints": joint_tracks }));
+    } else {
+        println!("{}", serde_json::json!({ "objects": objects }));
+    }
     Ok(())
+}
+
+/// For every object playing a clip of its model, the local transform of each joint of the
+/// model's skins (named as in the model) at `times`: `{OBJECT: {JOINT: [pose, ...]}}`.
+fn sample_joints(
+    file: &Path,
+    scene: &kinema::anim::Scene,
+    times: &[f64],
+) -> Result<serde_json::Map<String, serde_json::Value>, Failure> {
+    use kinema::anim::ModelSource;
+    use kinema::gltf::{ClipBinding, Rig};
+    let mut out = serde_json::Map::new();
+    for (i, info) in scene.objects.iter().enumerate() {
+        let Some(spec) = &info.clip else { continue };
+        let at = format!("{}: objects[{i}].clip", file.display());
+        let ModelSource::File(rel) = &info.model else {
+            return Err(Failure::input(anyhow::anyhow!(
+                "{at}: a built-in shape has no clips; use a glTF model"
+            )));
+        };
+        let g = read_gltf(&scene.base_dir.join(rel)).map_err(Failure::input)?;
+        let rig = Rig::from_gltf(&g).map_err(Failure::input)?;
+        let scale = scene.animator.tracks()[info.track.index()].scale().x;
+        let binding =
+            ClipBinding::bind(&rig, spec, scale).map_err(|e| Failure::input(anyhow::anyhow!("{at}: {e}")))?;
+        let mut joints: Vec<u32> = rig.skeleton.skins.iter().flat_map(|s| s.joints.iter().copied()).collect();
+        joints.sort_unstable();
+        joints.dedup();
+        let mut state = rig.character(binding.clip, 0.0);
+        let mut tracks: Vec<Vec<SampledPose>> =
+            joints.iter().map(|_| Vec::with_capacity(times.len())).collect();
+        for &t in times {
+            state.time = binding.clip_time(&rig, spec, scene, i, t);
+            rig.evaluate(&mut state);
+            for (track, &j) in tracks.iter_mut().zip(&joints) {
+                let p = &state.local[j as usize];
+                track.push(SampledPose {
+                    time: t,
+                    translation: p.translation.as_dvec3().to_array(),
+                    rotation: p.rotation.as_dquat().to_array(),
+                    scale: p.scale.as_dvec3().to_array(),
+                });
+            }
+        }
+        let mut by_name = serde_json::Map::new();
+        for (track, &j) in tracks.into_iter().zip(&joints) {
+            let name = rig.animations.node_names[j as usize].clone();
+            by_name
+                .insert(name, serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?);
+        }
+        out.insert(info.name.clone(), serde_json::Value::Object(by_name));
+    }
+    Ok(out)
 }
 
 #[derive(Serialize)]
