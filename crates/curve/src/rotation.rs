@@ -29,6 +29,39 @@ pub fn slerp(a: DQuat, b: DQuat, s: f64) -> DQuat {
     normalized(a * wa + b * wb, a)
 }
 
+/// Slerp without trigonometry, for batch sampling: David Eberly's polynomial form ("A Fast
+/// and Accurate Algorithm for Computing SLERP", 2011). With `x = cos θ = |a · b|`, the weights
+/// `sin(sθ)/sin θ` and `sin((1-s)θ)/sin θ` are series in `x - 1` whose terms are
+/// `c_i = (u_i s² - v_i)(x - 1)`, `u_i = 1/(i(2i+1))`, `v_i = i/(2i+1)`, truncated after eight
+/// terms with the last scaled by `μ = 1.85298109240830` to absorb the tail. The series is
+/// accurate to 5e-7 for keys up to 2 rad of rotation apart (`x ≥ cos 1`); keys farther apart
+/// (rare in clips) take [`slerp`] itself. Within 1e-6 rad of [`slerp`] everywhere (tested),
+/// and normalized.
+#[inline]
+#[must_use]
+pub fn slerp_poly(a: DQuat, b: DQuat, s: f64) -> DQuat {
+    const MU: f64 = 1.852_981_092_408_30;
+    const U: [f64; 8] =
+        [1.0 / 3.0, 1.0 / 10.0, 1.0 / 21.0, 1.0 / 36.0, 1.0 / 55.0, 1.0 / 78.0, 1.0 / 105.0, MU / 136.0];
+    const V: [f64; 8] =
+        [1.0 / 3.0, 2.0 / 5.0, 3.0 / 7.0, 4.0 / 9.0, 5.0 / 11.0, 6.0 / 13.0, 7.0 / 15.0, MU * 8.0 / 17.0];
+    let d = a.dot(b);
+    if d.abs() < 0.540_302_305_868_139_8 {
+        return slerp(a, b, s);
+    }
+    let b = if d < 0.0 { -b } else { b };
+    let xm1 = d.abs().min(1.0) - 1.0;
+    let weight = |t: f64| {
+        let t2 = t * t;
+        let mut acc = 1.0;
+        for i in (0..8).rev() {
+            acc = 1.0 + (U[i] * t2 - V[i]) * xm1 * acc;
+        }
+        t * acc
+    };
+    normalized(a * weight(1.0 - s) + b * weight(s), a)
+}
+
 /// Normalized linear interpolation on the shorter arc: `normalize((1-s) a + s b')`.
 #[inline]
 #[must_use]
@@ -72,6 +105,23 @@ mod tests {
             assert!((q.length() - 1.0).abs() < 1e-15);
         }
         assert!(same(slerp(a, a, 0.3), a));
+    }
+
+    #[test]
+    fn polynomial_slerp_is_within_1e6_rad_of_slerp() {
+        let mut worst = 0.0f64;
+        for k in 0..=200 {
+            // Angles between the keys from 0 to nearly π (the shorter arc's largest).
+            let theta = 0.999 * std::f64::consts::PI * k as f64 / 200.0;
+            let a = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, -0.5).normalize(), 0.3);
+            let b = a * DQuat::from_axis_angle(DVec3::new(-0.2, 0.4, 1.0).normalize(), theta);
+            for j in 0..=16 {
+                let s = j as f64 / 16.0;
+                let (p, q) = (slerp_poly(a, b, s), slerp(a, b, s));
+                worst = worst.max(2.0 * (q - p).length().min((q + p).length()));
+            }
+        }
+        assert!(worst < 1e-6, "{worst}");
     }
 
     #[test]

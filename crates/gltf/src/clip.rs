@@ -13,7 +13,8 @@
 //!   rotations are normalized afterwards.
 //!
 //! Times before the first key give the first value, after the last key the last value. The
-//! interpolation runs in `f64` on the file's `f32` data.
+//! interpolation runs in `f64` on the file's `f32` data; the rotation slerp is evaluated by
+//! Eberly's polynomial form, within 1e-6 rad of the formula above.
 
 use glam::{DQuat, Quat, Vec3};
 use kinema_curve::hermite::hermite_basis;
@@ -233,10 +234,12 @@ impl Channel {
     }
 }
 
-/// Appendix C's slerp of two `f32` keys, in `f64`.
+/// Appendix C's slerp of two `f32` keys, in `f64`, by the polynomial form (within 1e-6 rad of
+/// the trigonometric one, without its acos and sines: the hot path of character sampling).
+#[inline]
 fn slerp(a: &[f32], b: &[f32], s: f64) -> [f64; 4] {
     let q = |v: &[f32]| DQuat::from_xyzw(v[0] as f64, v[1] as f64, v[2] as f64, v[3] as f64);
-    rotation::slerp(q(a), q(b), s).to_array()
+    rotation::slerp_poly(q(a), q(b), s).to_array()
 }
 
 /// A node's local transform and morph weights.
