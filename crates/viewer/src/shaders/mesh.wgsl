@@ -63,7 +63,9 @@ fn vs_main(v: VertexIn) -> VertexOut {
         normal = normal + w * morph_deltas[d + 1u].xyz;
     }
     var local = vec4<f32>(position, 1.0);
-    if (v.deform.x > 0u) {
+    // Weights summing to zero leave the vertex at its bind position (as the CPU reference).
+    let weight_sum = dot(v.weights0, vec4<f32>(1.0)) + dot(v.weights1, vec4<f32>(1.0));
+    if (v.deform.x > 0u && weight_sum > 0.0) {
         let b = v.deform.x - 1u;
         let skin = joints[b + v.joints0.x] * v.weights0.x + joints[b + v.joints0.y] * v.weights0.y
             + joints[b + v.joints0.z] * v.weights0.z + joints[b + v.joints0.w] * v.weights0.w
