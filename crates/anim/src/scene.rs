@@ -201,6 +201,12 @@ impl Scene {
             }
             if let Some(c) = &o.clip {
                 problems.extend(c.problems(&format!("{at}.clip")));
+                if let ModelSource::Builtin(_) = o.model {
+                    problems.push(Problem {
+                        at: format!("{at}.clip"),
+                        message: "a built-in shape has no clips; use a glTF model (model: File(...))".into(),
+                    });
+                }
             }
             objects.push(ObjectInfo {
                 name: o.name.clone(),
@@ -345,6 +351,16 @@ mod tests {
         let cam = scene.camera(0.5);
         assert!((cam.target - poses[0].translation).length() < 1e-9);
         assert_eq!(scene.duration(), 4.0);
+    }
+
+    #[test]
+    fn clips_are_validated_with_their_place() {
+        let ron = r#"(objects: [(name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]),
+            clip: (name: "Walk", rate: MatchSpeed(stride: 0)))])"#;
+        let spec = parse_scene(ron, "c.ron").unwrap();
+        let e = Scene::build(&spec, "c.ron", Path::new(".")).unwrap_err().to_string();
+        assert!(e.contains("objects[0].clip.rate.stride: must be positive, got 0"), "{e}");
+        assert!(e.contains("objects[0].clip: a built-in shape has no clips"), "{e}");
     }
 
     #[test]
