@@ -38,6 +38,9 @@ pub struct CharacterState {
     /// The character's own time, seconds.
     pub time: f64,
     cursors: Vec<u32>,
+    /// The clip `local` was last posed with: properties that clip does not animate hold the
+    /// rest pose and need no reset while it plays.
+    posed_clip: Option<usize>,
     /// Node-local poses after the last evaluation.
     pub local: Vec<NodePose>,
     /// World matrices of every node after the last evaluation.
@@ -76,6 +79,7 @@ impl Rig {
             playback: Playback { mode: LoopMode::Loop, ..Playback::default() },
             time,
             cursors: vec![0; self.animations.clips[clip].channels.len()],
+            posed_clip: None,
             local: self.animations.rest.clone(),
             world: vec![Mat4::IDENTITY; n],
             skinning: vec![Mat4::IDENTITY; *self.skin_offsets.last().unwrap_or(&0)],
@@ -89,11 +93,15 @@ impl Rig {
             c.cursors.resize(clip.channels.len(), 0);
         }
         let t = c.playback.clip_time(c.time, clip.start as f64, clip.end as f64);
-        for (p, r) in c.local.iter_mut().zip(&self.animations.rest) {
-            p.translation = r.translation;
-            p.rotation = r.rotation;
-            p.scale = r.scale;
-            p.weights.clone_from(&r.weights);
+        if c.posed_clip != Some(c.clip) {
+            // Another clip (or the first evaluation): back to rest, then this clip's channels.
+            for (p, r) in c.local.iter_mut().zip(&self.animations.rest) {
+                p.translation = r.translation;
+                p.rotation = r.rotation;
+                p.scale = r.scale;
+                p.weights.clone_from(&r.weights);
+            }
+            c.posed_clip = Some(c.clip);
         }
         for (ch, cursor) in clip.channels.iter().zip(&mut c.cursors) {
             c.local[ch.node].apply_from(ch, t, cursor);
@@ -223,8 +231,10 @@ mod tests {
         }
         let g = crate::read_gltf(&path).unwrap();
         let rig = Rig::from_gltf(&g).unwrap();
+        // One character switching clips: nothing of the previous clip may stay in its pose.
+        let mut c = rig.character(0, 0.0);
         for clip in 0..rig.animations.clips.len() {
-            let mut c = rig.character(clip, 0.0);
+            c.clip = clip;
             let mut poses = rig.animations.rest.clone();
             let mut world = vec![Mat4::IDENTITY; poses.len()];
             let mut skin = vec![Mat4::IDENTITY; rig.skeleton.skins[0].joints.len()];
