@@ -11,7 +11,13 @@
 //! Validated when built, never failing after: joint indices name nodes of the file, each
 //! skin's inverse bind matrices are finite `MAT4` floats, at least one a joint (identity when
 //! the accessor is absent), a skin has at most [`MAX_JOINTS`] joints, and the hierarchy has
-//! no cycle and no node with two parents.
+//! no cycle and no node with two parents. Defined behaviours for the rest of what a file can
+//! hold: joints outside the displayed scene still get their world matrices from the hierarchy;
+//! a skin on a node without a mesh is recorded ([`Skeleton::node_skin`]) and skins nothing; a
+//! vertex whose weights sum to zero keeps its bind position ([`skin_point`], and the viewer's
+//! shader alike); JOINTS/WEIGHTS that are not VEC4, or whose count differs from POSITION's, or
+//! that name a joint beyond the skin with a non-zero weight, are located errors
+//! ([`read_influences`]).
 
 use glam::{Mat4, Vec3};
 
