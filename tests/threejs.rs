@@ -7,7 +7,7 @@
 //! `KINEMA_NODE_MODULES` names). Without it the test is skipped, except under CI
 //! (`CI=true`), where it is a failure.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 mod common;
 use std::process::Command;
@@ -15,23 +15,9 @@ use std::process::Command;
 use kinema::anim::Scene;
 use kinema::gltf::{ExportOptions, export_scene};
 
-fn node_modules() -> Option<PathBuf> {
-    let dir = std::env::var_os("KINEMA_NODE_MODULES").map(PathBuf::from).unwrap_or_else(|| {
-        std::env::var_os("TMPDIR")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| "/tmp".into())
-            .join("kinema-ci-node/node_modules")
-    });
-    let found = dir.join("three/examples/jsm/loaders/GLTFLoader.js").is_file();
-    if !found && std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true but three.js is not installed in {} (.ci/run installs it with npm)", dir.display());
-    }
-    found.then_some(dir)
-}
-
 #[test]
 fn threejs_replays_every_scene_export_over_two_cycles() {
-    let Some(modules) = node_modules() else {
+    let Some(modules) = common::node::node_modules() else {
         eprintln!("three.js not found: skipping the three.js replay (CI installs it)");
         return;
     };

@@ -5,6 +5,8 @@
 
 use std::path::PathBuf;
 
+pub mod node;
+
 use glam::{DQuat, DVec3};
 use kinema::anim::{Pose, Scene};
 use kinema::gltf::ExportReport;

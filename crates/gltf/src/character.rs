@@ -67,6 +67,12 @@ impl Rig {
         self.skin_offsets[skin]..self.skin_offsets[skin + 1]
     }
 
+    /// Joints over all skins: the length of [`CharacterState::skinning`].
+    #[must_use]
+    pub fn joint_count(&self) -> usize {
+        self.skin_offsets.last().copied().unwrap_or(0)
+    }
+
     /// A character playing `clip` (looping) from time `time`, with its buffers allocated.
     ///
     /// # Panics
@@ -82,7 +88,7 @@ impl Rig {
             posed_clip: None,
             local: self.animations.rest.clone(),
             world: vec![Mat4::IDENTITY; n],
-            skinning: vec![Mat4::IDENTITY; *self.skin_offsets.last().unwrap_or(&0)],
+            skinning: vec![Mat4::IDENTITY; self.joint_count()],
         }
     }
 

@@ -141,18 +141,7 @@ impl Channel {
 
     /// The channel's value at time `t` into `out` (`out.len() == width`).
     pub fn sample(&self, t: f64, out: &mut [f32]) {
-        let n = self.times.len();
-        let last = n - 1;
-        if n == 1 || t.is_nan() || t <= self.times[0] as f64 {
-            out.copy_from_slice(self.value(0));
-            return;
-        }
-        if t >= self.times[last] as f64 {
-            out.copy_from_slice(self.value(last));
-            return;
-        }
-        let k = self.times.partition_point(|&x| x as f64 <= t) - 1;
-        self.interpolate(k, t, out);
+        self.sample_from(t, &mut 0, out);
     }
 
     /// [`Self::sample`] with a key cursor for playback that moves forward a little each call
@@ -263,8 +252,7 @@ impl Default for NodePose {
 
 impl NodePose {
     fn apply(&mut self, channel: &Channel, t: f64) {
-        let mut cursor = u32::MAX;
-        self.apply_from(channel, t, &mut cursor);
+        self.apply_from(channel, t, &mut 0);
     }
 
     /// Sets the property `channel` animates to its value at `t`, searching from `cursor`.

@@ -20,19 +20,8 @@ fn data(rel: &str) -> PathBuf {
     p
 }
 
-fn node_modules() -> Option<PathBuf> {
-    let dir = std::env::var_os("KINEMA_NODE_MODULES").map(PathBuf::from).unwrap_or_else(|| {
-        std::env::var_os("TMPDIR")
-            .map(PathBuf::from)
-            .unwrap_or_else(|| "/tmp".into())
-            .join("kinema-ci-node/node_modules")
-    });
-    let found = dir.join("three/examples/jsm/loaders/GLTFLoader.js").is_file();
-    if !found && std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("CI=true but three.js is not installed in {}", dir.display());
-    }
-    found.then_some(dir)
-}
+#[path = "../../../tests/common/node.rs"]
+mod node;
 
 /// Our world-space positions of node `node`'s primitive `(mesh, prim)`, vertices `vertices`,
 /// at time `t`.
@@ -63,7 +52,7 @@ fn ours(
 
 #[test]
 fn skinned_vertices_match_threejs() {
-    let Some(modules) = node_modules() else {
+    let Some(modules) = node::node_modules() else {
         eprintln!("three.js not found: skipping");
         return;
     };

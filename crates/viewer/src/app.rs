@@ -194,9 +194,13 @@ impl App {
         self.file_label = self.opts.file.display().to_string();
         self.labels = match &self.content {
             Content::Scene(s) => s.descriptions().to_vec(),
-            Content::Gltf(gc) => {
-                gc.set.clips.iter().map(|c| format!("animation `{}`: {:.2} s", c.name, c.end)).collect()
-            }
+            Content::Gltf(gc) => gc
+                .rig
+                .animations
+                .clips
+                .iter()
+                .map(|c| format!("animation `{}`: {:.2} s", c.name, c.end))
+                .collect(),
         };
     }
 

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
 use kinema_anim::{LightSpec, ModelSource, Scene};
-use kinema_gltf::{AnimationSet, CharacterState, ClipBinding, NodePose, Rig, Skeleton, read_gltf};
+use kinema_gltf::{AnimationSet, CharacterState, ClipBinding, NodePose, Rig, read_gltf};
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
@@ -145,13 +145,12 @@ pub struct GltfContent {
     /// The file.
     pub file: PathBuf,
     model: Model,
-    /// Its animations.
-    pub set: AnimationSet,
+    /// Its skeleton and animations.
+    pub rig: Rig,
     /// The animations played (all, in order).
     pub clips: Vec<usize>,
     poses: Vec<NodePose>,
     world: Vec<Mat4>,
-    skeleton: Skeleton,
     /// Where each primitive's morph deltas start in the renderer's delta buffer.
     morph_offsets: Vec<u32>,
     grid: Vec<LineVertex>,
@@ -159,11 +158,50 @@ pub struct GltfContent {
     radius: f32,
 }
 
+/// A posed model to draw: one instance per node and primitive, skinned primitives placed by
+/// their joints (from `joint_base` in the frame's joint buffer, skin by skin as the rig lays
+/// them out) and the object's transform, the others by their node's world matrix too.
+struct Posed<'a> {
+    model_index: usize,
+    model: &'a Model,
+    morph_offsets: &'a [u32],
+    rig: &'a Rig,
+    local: &'a [NodePose],
+    world: &'a [Mat4],
+    joint_base: u32,
+    object: Mat4,
+}
+
+impl Posed<'_> {
+    /// Appends the instances, batches and morph weights to `frame`.
+    fn push(&self, frame: &mut FrameData) {
+        for &node in &self.model.order {
+            let n = &self.model.nodes[node];
+            let weights = frame.morph_weights.len() as u32;
+            frame.morph_weights.extend_from_slice(&self.local[node].weights);
+            for &prim in &n.primitives {
+                let morph = self.model.primitives[prim].morphs.as_ref().map(|m| Morph {
+                    deltas: self.morph_offsets[prim],
+                    weights,
+                    targets: m.targets.min(self.local[node].weights.len() as u32),
+                });
+                let skin = n.skin.map(|k| self.joint_base + self.rig.skin_range(k).start as u32);
+                // A skinned mesh is placed by its joints alone (its node's transform is ignored).
+                let placed = if skin.is_some() { self.object } else { self.object * self.world[node] };
+                let start = frame.instances.len() as u32;
+                frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
+                frame.batches.push(Batch { model: self.model_index, primitive: prim, start, count: 1 });
+            }
+        }
+    }
+}
+
 /// Bounds `(min, max)` of what a file draws over its animation: the vertices (at most ~4000
 /// a primitive, evenly picked) morphed, skinned or placed by their node at 17 times across
 /// the clips played, so the framing follows the motion (a walking character, a twisting
 /// column) rather than the bind pose.
-fn animated_bounds(model: &Model, set: &AnimationSet, skeleton: &Skeleton, clips: &[usize]) -> (Vec3, Vec3) {
+fn animated_bounds(model: &Model, rig: &Rig, clips: &[usize]) -> (Vec3, Vec3) {
+    let (set, skeleton) = (&rig.animations, &rig.skeleton);
     let end = clips.iter().map(|&c| set.clips[c].end as f64).fold(0.0, f64::max);
     let mut poses = set.rest.clone();
     let mut world = vec![Mat4::IDENTITY; poses.len()];
@@ -182,19 +220,9 @@ fn animated_bounds(model: &Model, set: &AnimationSet, skeleton: &Skeleton, clips
                 let prim = &model.primitives[p];
                 let step = (prim.vertices.len() / 4000).max(1);
                 for (i, v) in prim.vertices.iter().enumerate().step_by(step) {
-                    let mut pos = Vec3::from(v.position);
-                    if let Some(m) = &prim.morphs {
-                        let t = m.targets as usize;
-                        for (j, w) in poses[node].weights.iter().enumerate().take(t) {
-                            pos += Vec3::from_slice(&m.deltas[2 * (i * t + j)][..3]) * *w;
-                        }
-                    }
+                    let pos = prim.morphed_position(i, &poses[node].weights);
                     let q = if n.skin.is_some() {
-                        let inf = kinema_gltf::VertexInfluences {
-                            joints: vec![v.joints0, v.joints1],
-                            weights: vec![v.weights0, v.weights1],
-                        };
-                        kinema_gltf::skin_point(pos, &inf, &joints)
+                        kinema_gltf::skin_point(pos, &v.influences(), &joints)
                     } else {
                         world[node].transform_point3(pos)
                     };
@@ -450,27 +478,19 @@ impl SceneContent {
             let track = info.track.index();
             ch.state.time = ch.binding.clip_time(rig, spec, &self.scene, ch.object, t);
             rig.evaluate(&mut ch.state);
-            let base = frame.joints.len() as u32;
+            let joint_base = frame.joints.len() as u32;
             frame.joints.extend_from_slice(&ch.state.skinning);
-            let object = Mat4::from(frame.affines[track]);
-            let model = &self.models[ch.model];
-            for &node in &model.order {
-                let n = &model.nodes[node];
-                let weights = frame.morph_weights.len() as u32;
-                frame.morph_weights.extend_from_slice(&ch.state.local[node].weights);
-                for &prim in &n.primitives {
-                    let skin = n.skin.map(|k| base + rig.skin_range(k).start as u32);
-                    let morph = model.primitives[prim].morphs.as_ref().map(|m| Morph {
-                        deltas: self.morph_offsets[ch.model][prim],
-                        weights,
-                        targets: m.targets.min(ch.state.local[node].weights.len() as u32),
-                    });
-                    let placed = if skin.is_some() { object } else { object * ch.state.world[node] };
-                    let start = frame.instances.len() as u32;
-                    frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
-                    frame.batches.push(Batch { model: ch.model, primitive: prim, start, count: 1 });
-                }
+            Posed {
+                model_index: ch.model,
+                model: &self.models[ch.model],
+                morph_offsets: &self.morph_offsets[ch.model],
+                rig,
+                local: &ch.state.local,
+                world: &ch.state.world,
+                joint_base,
+                object: Mat4::from(frame.affines[track]),
             }
+            .push(frame);
         }
     }
 
@@ -485,23 +505,21 @@ impl GltfContent {
     pub fn load(path: &Path) -> Result<GltfContent, ViewerError> {
         let g = read_gltf(path)?;
         let model = Model::from_gltf(&g)?;
-        let set = AnimationSet::from_gltf(&g)?;
-        let skeleton = Skeleton::from_gltf(&g)?;
-        let clips = default_clips(&set);
-        let poses = set.rest.clone();
+        let rig = Rig::from_gltf(&g)?;
+        let clips = default_clips(&rig.animations);
+        let poses = rig.animations.rest.clone();
         let morph_offsets = morph_offsets(&[&model]).remove(0);
-        let (lo, hi) = animated_bounds(&model, &set, &skeleton, &clips);
+        let (lo, hi) = animated_bounds(&model, &rig, &clips);
         let center = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
         let grid = grid_lines(Vec3::new(center.x, lo.y, center.z), radius);
         Ok(GltfContent {
             file: path.to_path_buf(),
+            world: vec![Mat4::IDENTITY; poses.len()],
             model,
-            set,
+            rig,
             clips,
             poses,
-            world: vec![Mat4::IDENTITY; skeleton.parents.len()],
-            skeleton,
             morph_offsets,
             grid,
             center,
@@ -528,8 +546,8 @@ impl Content {
                 Err(ViewerError::Settings("--animation applies to glTF files, not scenes".into()))
             }
             Content::Gltf(g) => {
-                let Some(i) = g.set.find(key) else {
-                    let names: Vec<&str> = g.set.clips.iter().map(|c| c.name.as_str()).collect();
+                let Some(i) = g.rig.animations.find(key) else {
+                    let names: Vec<&str> = g.rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
                     return Err(ViewerError::Settings(format!(
                         "{}: no animation `{key}` (has {}: {})",
                         g.file.display(),
@@ -563,7 +581,9 @@ impl Content {
     pub fn duration(&self) -> f64 {
         match self {
             Content::Scene(s) => s.scene.duration().max(1e-3),
-            Content::Gltf(g) => g.set.clips.iter().map(|c| c.end as f64).fold(0.0, f64::max).max(1e-3),
+            Content::Gltf(g) => {
+                g.rig.animations.clips.iter().map(|c| c.end as f64).fold(0.0, f64::max).max(1e-3)
+            }
         }
     }
 
@@ -659,36 +679,26 @@ impl Content {
                 }
             }
             Content::Gltf(g) => {
-                g.set.sample_into(&g.clips, t, &mut g.poses);
-                g.skeleton.world_matrices(&g.poses, &mut g.world);
-                // Every skin's joint matrices, skin after skin.
+                g.rig.animations.sample_into(&g.clips, t, &mut g.poses);
+                g.rig.skeleton.world_matrices(&g.poses, &mut g.world);
+                // Every skin's joint matrices, laid out as the rig's skin ranges.
                 frame.joints.clear();
                 frame.morph_weights.clear();
-                let mut skin_base = Vec::with_capacity(g.skeleton.skins.len());
-                for (s, skin) in g.skeleton.skins.iter().enumerate() {
-                    skin_base.push(frame.joints.len() as u32);
-                    let at = frame.joints.len();
-                    frame.joints.resize(at + skin.joints.len(), Mat4::IDENTITY);
-                    g.skeleton.skinning_matrices(s, &g.world, &mut frame.joints[at..]);
+                frame.joints.resize(g.rig.joint_count(), Mat4::IDENTITY);
+                for s in 0..g.rig.skeleton.skins.len() {
+                    g.rig.skeleton.skinning_matrices(s, &g.world, &mut frame.joints[g.rig.skin_range(s)]);
                 }
-                for &node in &g.model.order {
-                    let n = &g.model.nodes[node];
-                    let weights = frame.morph_weights.len() as u32;
-                    frame.morph_weights.extend_from_slice(&g.poses[node].weights);
-                    for &prim in &n.primitives {
-                        let start = frame.instances.len() as u32;
-                        let morph = g.model.primitives[prim].morphs.as_ref().map(|m| Morph {
-                            deltas: g.morph_offsets[prim],
-                            weights,
-                            targets: m.targets.min(g.poses[node].weights.len() as u32),
-                        });
-                        let skin = n.skin.map(|s| skin_base[s]);
-                        // A skinned mesh is placed by its joints alone (its node's transform is ignored).
-                        let model = if skin.is_some() { Mat4::IDENTITY } else { g.world[node] };
-                        frame.instances.push(InstanceRaw::deformed(model, skin, morph));
-                        frame.batches.push(Batch { model: 0, primitive: prim, start, count: 1 });
-                    }
+                Posed {
+                    model_index: 0,
+                    model: &g.model,
+                    morph_offsets: &g.morph_offsets,
+                    rig: &g.rig,
+                    local: &g.poses,
+                    world: &g.world,
+                    joint_base: 0,
+                    object: Mat4::IDENTITY,
                 }
+                .push(frame);
                 let o = Orbit::framing(g.center, g.radius);
                 frame.camera = o.camera(45.0, g.radius);
                 frame.light = Light::from(&LightSpec::default());

@@ -38,6 +38,17 @@ pub struct Vertex {
     pub weights1: [f32; 4],
 }
 
+impl Vertex {
+    /// The vertex's joints and weights as the CPU skinning reference reads them.
+    #[must_use]
+    pub fn influences(&self) -> kinema_gltf::VertexInfluences {
+        kinema_gltf::VertexInfluences {
+            joints: vec![self.joints0, self.joints1],
+            weights: vec![self.weights0, self.weights1],
+        }
+    }
+}
+
 /// A primitive's morph targets: `deltas[2 (v · targets + t)]` is target `t`'s POSITION delta
 /// of vertex `v` and the entry after it its NORMAL delta (xyz; w unused).
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +72,22 @@ pub struct Primitive {
     pub texture: Option<usize>,
     /// Morph targets, when the primitive has any.
     pub morphs: Option<Morphs>,
+}
+
+impl Primitive {
+    /// Vertex `i`'s position with the morph targets applied at `weights` (what the shader
+    /// computes; the rest position when the primitive has no targets).
+    #[must_use]
+    pub fn morphed_position(&self, i: usize, weights: &[f32]) -> Vec3 {
+        let mut pos = Vec3::from(self.vertices[i].position);
+        if let Some(m) = &self.morphs {
+            let t = m.targets as usize;
+            for (k, w) in weights.iter().enumerate().take(t) {
+                pos += Vec3::from_slice(&m.deltas[2 * (i * t + k)][..3]) * *w;
+            }
+        }
+        pos
+    }
 }
 
 /// A node of a model: its rest transform, parent and primitives.

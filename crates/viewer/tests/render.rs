@@ -214,7 +214,7 @@ fn cpu_reference(
     t: f64,
 ) -> (kinema_viewer::Model, kinema_viewer::FrameData) {
     use glam::Mat4;
-    use kinema_gltf::{AnimationSet, NodePose, Skeleton, VertexInfluences, read_gltf, skin_point};
+    use kinema_gltf::{AnimationSet, NodePose, Skeleton, read_gltf, skin_point};
     use kinema_viewer::{Batch, InstanceRaw};
     let g = read_gltf(path).unwrap();
     let set = AnimationSet::from_gltf(&g).unwrap();
@@ -235,23 +235,12 @@ fn cpu_reference(
             m
         });
         for &p in &n.primitives {
-            let mut prim = model.primitives[p].clone();
+            let source = &model.primitives[p];
+            let mut prim = source.clone();
             for (i, v) in prim.vertices.iter_mut().enumerate() {
-                let mut pos = Vec3::from(v.position);
-                if let Some(m) = &prim.morphs {
-                    let tn = m.targets as usize;
-                    for (k, w) in poses[node].weights.iter().enumerate().take(tn) {
-                        pos += Vec3::from_slice(&m.deltas[2 * (i * tn + k)][..3]) * *w;
-                    }
-                }
+                let pos = source.morphed_position(i, &poses[node].weights);
                 let placed = match &matrices {
-                    Some(m) => {
-                        let inf = VertexInfluences {
-                            joints: vec![v.joints0, v.joints1],
-                            weights: vec![v.weights0, v.weights1],
-                        };
-                        skin_point(pos, &inf, m)
-                    }
+                    Some(m) => skin_point(pos, &v.influences(), m),
                     None => world[node].transform_point3(pos),
                 };
                 v.position = placed.to_array();

@@ -108,30 +108,43 @@ impl Document {
         self.root.push(accessor(view, ct, idx.len(), Type::Scalar, None, None))
     }
 
-    /// The JSON text with the one buffer given `uri` (none: the GLB's own chunk).
-    pub(crate) fn json(&self, uri: Option<String>) -> Result<Vec<u8>, String> {
-        let mut root = self.root.clone();
-        root.buffers = vec![gj::Buffer {
+    /// Records the one buffer (its length; no URI: the GLB's own chunk). Called once the
+    /// binary data is complete, before [`Self::json`].
+    pub(crate) fn seal(&mut self) {
+        self.root.buffers = vec![gj::Buffer {
             byte_length: USize64::from(self.bin.len()),
             name: None,
-            uri,
+            uri: None,
             extensions: None,
             extras: Default::default(),
         }];
-        root.to_vec().map_err(|e| e.to_string())
     }
 
-    /// Writes the `.glb` file to `w` with the `gltf` crate's GLB writer, streaming the
-    /// binary chunk (no copy of it is made).
-    pub(crate) fn write_glb(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        let json = self.json(None).map_err(std::io::Error::other)?;
+    /// The JSON text with the buffer given `uri` (none: the GLB's own chunk; the root is
+    /// serialized as it is, only a URI costs a copy of it).
+    pub(crate) fn json(&self, uri: Option<String>) -> Result<Vec<u8>, String> {
+        debug_assert_eq!(self.root.buffers.len(), 1, "the document is sealed");
+        match uri {
+            None => self.root.to_vec(),
+            Some(uri) => {
+                let mut root = self.root.clone();
+                root.buffers[0].uri = Some(uri);
+                root.to_vec()
+            }
+        }
+        .map_err(|e| e.to_string())
+    }
+
+    /// Writes the `.glb` file with JSON chunk `json` to `w` with the `gltf` crate's GLB
+    /// writer, streaming the binary chunk (no copy of it is made).
+    pub(crate) fn write_glb(&self, json: &[u8], w: &mut dyn std::io::Write) -> std::io::Result<()> {
         let size = glb_size(json.len(), self.bin.len());
         if size > GLB_LIMIT {
             return Err(std::io::Error::other(format!("{size} bytes is beyond GLB's 4 GiB limit")));
         }
         let glb = gltf::binary::Glb {
             header: gltf::binary::Header { magic: *b"glTF", version: 2, length: size as u32 },
-            json: Cow::Owned(json),
+            json: Cow::Borrowed(json),
             bin: Some(Cow::Borrowed(&self.bin)),
         };
         glb.to_writer(w).map_err(|e| match e {
@@ -140,10 +153,10 @@ impl Document {
         })
     }
 
-    /// The `.glb` file in memory.
-    pub(crate) fn glb(&self) -> std::io::Result<Vec<u8>> {
-        let mut out = Vec::with_capacity(self.bin.len() + (1 << 16));
-        self.write_glb(&mut out)?;
+    /// The `.glb` file in memory, with JSON chunk `json`.
+    pub(crate) fn glb(&self, json: &[u8]) -> std::io::Result<Vec<u8>> {
+        let mut out = Vec::with_capacity(self.bin.len() + json.len() + 64);
+        self.write_glb(json, &mut out)?;
         Ok(out)
     }
 }

@@ -107,6 +107,8 @@ pub struct ExportReport {
 #[derive(Clone, Debug)]
 pub struct Exported {
     doc: Document,
+    /// The checked JSON chunk of the GLB (serialized once).
+    json: Vec<u8>,
     /// Key counts and measured errors.
     pub report: ExportReport,
 }
@@ -115,13 +117,13 @@ impl Exported {
     /// A binary `.glb` file.
     #[must_use]
     pub fn glb(&self) -> Vec<u8> {
-        self.doc.glb().expect("checked within GLB's limit when exported")
+        self.doc.glb(&self.json).expect("checked within GLB's limit when exported")
     }
 
     /// Writes the `.glb` file to `w`, streaming the binary chunk (no copy of it in memory:
     /// what a large export should use).
     pub fn write_glb(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-        self.doc.write_glb(w)
+        self.doc.write_glb(&self.json, w)
     }
 
     /// A `.gltf` file with the buffer embedded as a base64 data URI.
@@ -250,7 +252,9 @@ pub fn shape_glb(shape: Shape, color: [f32; 3]) -> Vec<u8> {
         ..Default::default()
     });
     finish_scene(&mut doc, None, vec![n]);
-    doc.glb().expect("a shape is far below GLB's limit")
+    doc.seal();
+    let json = doc.json(None).expect("typed JSON serializes");
+    doc.glb(&json).expect("a shape is far below GLB's limit")
 }
 
 /// Refuses a document whose GLB would pass the format's 32-bit length (checked before
@@ -457,15 +461,15 @@ pub fn export_scene_with_progress(
         doc.root.push(a);
     }
     finish_scene(&mut doc, Some("kinema scene"), roots);
-
+    doc.seal();
     let json = doc.json(None).map_err(|e| GltfError::invalid(file, "document", e))?;
     check_glb_size(json.len(), doc.bin.len())?;
     // Check the document as a reader would (gltf-json's validation, every accessor against
     // the buffer) before anyone writes it.
     crate::load::check_written(&json, &doc.bin, file)?;
-    drop(json);
     Ok(Exported {
         doc,
+        json,
         report: ExportReport {
             tolerance: tol,
             angle_deg: options.angle_deg,
