@@ -7,8 +7,8 @@
 use std::path::Path;
 
 use glam::{DVec3, Vec3};
-use kinema::anim::{ClipRate, ClipSpec, Scene, parse_scene};
-use kinema::gltf::{Rig, read_gltf};
+use kinema::anim::{Scene, parse_scene};
+use kinema::gltf::{ClipBinding, Rig, read_gltf};
 
 fn fox() -> Option<std::path::PathBuf> {
     let p =
@@ -20,25 +20,30 @@ fn fox() -> Option<std::path::PathBuf> {
     Some(p)
 }
 
-/// The share of the body's travel that a stance foot slides in world space, for the Fox
-/// walking a straight line at uneven speed with the given stride.
-fn slip(rig: &Rig, foot: usize, scene: &Scene, rate: ClipRate) -> f64 {
-    let walk = rig.animations.find("Walk").unwrap();
-    let clip = &rig.animations.clips[walk];
-    let stride = match rate {
-        ClipRate::MatchSpeed { stride } => stride.unwrap(),
-        ClipRate::Fixed(_) => 1.0,
-    };
-    let spec = ClipSpec { name: "Walk".into(), rate };
-    let mut c = rig.character(walk, 0.0);
+/// A scene of the Fox at scale 0.02 on `path` with `timing`, playing `clip` (RON).
+fn fox_scene(fox: &Path, path: &str, timing: &str, clip: &str) -> Scene {
+    let ron = format!(
+        r#"(objects: [(name: "fox", scale: 0.02, model: File("{}"), path: {path}, timing: {timing},
+            playback: (mode: Once), clip: {clip})])"#,
+        fox.display()
+    );
+    Scene::build(&parse_scene(&ron, "fox.ron").unwrap(), "fox.ron", Path::new(".")).unwrap()
+}
+
+/// The share of the body's travel that a stance foot slides in world space, for the Fox of
+/// `scene` (object 0) between wall times `from` and `to`, posed as the viewer poses it.
+fn slip(rig: &Rig, foot: usize, scene: &Scene, (from, to): (f64, f64)) -> f64 {
+    let spec = scene.objects[0].clip.clone().unwrap();
+    let binding = ClipBinding::bind(rig, &spec, scene, 0).unwrap();
+    let mut c = binding.character(rig);
     let track = scene.objects[0].track.index();
     let (mut slid, mut moved) = (0.0, 0.0);
     let mut last: Option<(DVec3, DVec3)> = None;
-    for k in 0..3000 {
-        let t = 0.5 + k as f64 * 0.002;
+    let steps = ((to - from) / 0.002) as usize;
+    for k in 0..steps {
+        let t = from + k as f64 * 0.002;
         let pose = scene.animator.pose_at(track, t);
-        let travelled = scene.animator.distance_travelled(track, t);
-        c.time = spec.clip_time(t, travelled, stride, clip.start as f64, clip.end as f64);
+        binding.set(scene, t, &mut c);
         rig.evaluate(&mut c);
         let local = c.world[foot].transform_point3(Vec3::ZERO).as_dvec3();
         let world = pose.translation + pose.rotation * (local * pose.scale);
@@ -55,22 +60,20 @@ fn slip(rig: &Rig, foot: usize, scene: &Scene, rate: ClipRate) -> f64 {
     slid / moved
 }
 
+/// A straight line walked slowly, then twice as fast, then slowly (keyed timing).
+const UNEVEN: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, position: (0, 0, 3)),
+    (time: 4.5, position: (0, 0, 6)), (time: 7.5, position: (0, 0, 9))])";
+
 #[test]
 fn stride_matched_feet_stay_planted_at_any_speed() {
     let Some(path) = fox() else { return };
     let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
     let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
-    // A straight line walked slowly, then twice as fast, then slowly (keyed timing).
-    let ron = r#"(objects: [(name: "fox", scale: 0.02,
-        path: (keys: [(time: 0, position: (0, 0, 0)), (time: 3, position: (0, 0, 3)),
-                      (time: 4.5, position: (0, 0, 6)), (time: 7.5, position: (0, 0, 9))]),
-        timing: KeyedLinear, playback: (mode: Once))])"#;
-    let scene = Scene::build(&parse_scene(ron, "fox.ron").unwrap(), "fox.ron", Path::new(".")).unwrap();
-    let matched = |stride: f64| slip(&rig, foot, &scene, ClipRate::MatchSpeed { stride: Some(stride) });
-    let right = matched(2.3);
-    let wrong = matched(2.3 * 1.5);
+    let walk = |clip: &str| slip(&rig, foot, &fox_scene(&path, UNEVEN, "KeyedLinear", clip), (0.5, 6.5));
+    let right = walk(r#"(name: "Walk", rate: MatchSpeed(stride: 2.3))"#);
+    let wrong = walk(r#"(name: "Walk", rate: MatchSpeed(stride: 3.45))"#);
     // The clip's natural rate at the path's mean speed (9 units in 7.5 s, 2.3 per cycle).
-    let fixed = slip(&rig, foot, &scene, ClipRate::Fixed(9.0 / 7.5 / 2.3 * 0.7083));
+    let fixed = walk(&format!(r#"(name: "Walk", rate: Fixed({}))"#, 9.0 / 7.5 / 2.3 * 0.7083));
     eprintln!(
         "stance foot slides {:.1}% of the body's travel stride-matched, {:.1}% with a 1.5× stride, {:.1}% at a fixed rate",
         right * 100.0,
@@ -80,6 +83,34 @@ fn stride_matched_feet_stay_planted_at_any_speed() {
     assert!(right < 0.2, "feet slide {right} of the travel with the clip's own stride");
     assert!(wrong > 1.5 * right, "a wrong stride should slide more ({wrong} vs {right})");
     assert!(fixed > 1.5 * right, "a fixed rate on a changing speed should slide more ({fixed} vs {right})");
+}
+
+/// Walking pace, a run twice as fast, walking again (keyed timing).
+const WALK_RUN_WALK: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, position: (0, 0, 9)),
+    (time: 6, position: (0, 0, 27)), (time: 9, position: (0, 0, 36))])";
+
+/// The Fox's Walk and Run cross-faded by speed, at their ground speeds (the strides at which
+/// each slides least, measured with `slip`: Walk 2.3, Run 6.0 scene units a cycle at scale
+/// 0.02, over cycles of 0.708 and 1.158 s), keep the feet about as planted as the one clip
+/// that fits each pace does.
+#[test]
+fn a_walk_run_blend_keeps_the_feet_planted_through_the_crossfade() {
+    let Some(path) = fox() else { return };
+    let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
+    let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
+    let run =
+        |clip: &str| slip(&rig, foot, &fox_scene(&path, WALK_RUN_WALK, "KeyedLinear", clip), (0.5, 8.5));
+    let blend = run(r#"(blend: [("Walk", 3.25), ("Run", 5.2)], rate: MatchSpeed())"#);
+    let walk = run(r#"(name: "Walk", rate: MatchSpeed(stride: 2.3))"#);
+    let fixed_walk = run(r#"(name: "Walk", rate: Fixed(1.0))"#);
+    eprintln!(
+        "walk-run-walk: stance foot slides {:.1}% blended, {:.1}% Walk alone stride-matched, {:.1}% Walk at its own rate",
+        blend * 100.0,
+        walk * 100.0,
+        fixed_walk * 100.0
+    );
+    assert!(blend < 0.3, "the blend slides {blend} of the travel");
+    assert!(fixed_walk > 1.5 * blend, "a fixed rate should slide more ({fixed_walk} vs {blend})");
 }
 
 fn kinema(args: &[&str]) -> std::process::Output {
@@ -101,9 +132,9 @@ fn sample_prints_a_characters_joints() {
     let rig = Rig::from_gltf(&read_gltf(&fox).unwrap()).unwrap();
     let scene_ = Scene::load(Path::new(&scene)).unwrap();
     let spec = scene_.objects[0].clip.clone().unwrap();
-    let binding = kinema::gltf::ClipBinding::bind(&rig, &spec, 0.02).unwrap();
-    let mut c = rig.character(binding.clip, 0.0);
-    c.time = binding.clip_time(&rig, &spec, &scene_, 0, 1.3);
+    let binding = ClipBinding::bind(&rig, &spec, &scene_, 0).unwrap();
+    let mut c = binding.character(&rig);
+    binding.set(&scene_, 1.3, &mut c);
     rig.evaluate(&mut c);
     let hip = rig.animations.node_names.iter().position(|n| n == "b_Hip_01").unwrap();
     let got: Vec<f64> =

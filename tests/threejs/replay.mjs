@@ -1,7 +1,9 @@
 // Replays a .glb in three.js (GLTFLoader + AnimationMixer, in Node) and prints the world
 // transforms of the named nodes at the given times as JSON.
 //
-//   node tests/threejs/replay.mjs NODE_MODULES FILE.glb T1,T2,... NAME1,NAME2,...
+//   node tests/threejs/replay.mjs NODE_MODULES FILE.glb T1,T2,... NAME1,NAME2,... [local]
+//
+// With `local`, node-local transforms (relative to the parent) are printed instead.
 //
 // NODE_MODULES is the folder `three` is installed in (imported by path, so this script needs
 // no package.json of its own).
@@ -9,7 +11,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
 
-const [modules, file, timeList, nameList] = process.argv.slice(2);
+const [modules, file, timeList, nameList, space] = process.argv.slice(2);
 const url = (p) => pathToFileURL(join(modules, p)).href;
 const THREE = await import(url('three/build/three.module.js'));
 const { GLTFLoader } = await import(url('three/examples/jsm/loaders/GLTFLoader.js'));
@@ -47,7 +49,8 @@ for (const t of times) {
   mixer.setTime(t);
   gltf.scene.updateMatrixWorld(true);
   for (const name of names) {
-    objects[name].object.matrixWorld.decompose(p, q, s);
+    const o = objects[name].object;
+    (space === 'local' ? o.matrix : o.matrixWorld).decompose(p, q, s);
     objects[name].poses.push({ time: t, translation: p.toArray(), rotation: q.toArray(), scale: s.toArray() });
   }
 }

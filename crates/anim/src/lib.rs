@@ -35,6 +35,7 @@ mod path;
 mod playback;
 mod scene;
 mod shape;
+pub mod speed_blend;
 mod timing;
 
 pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
@@ -50,4 +51,5 @@ pub use scene::{
     SceneSpec, Shape, parse_scene,
 };
 pub use shape::Mesh;
+pub use speed_blend::{BlendClip, PhaseTable, SPEED_WINDOW, blend_weights};
 pub use timing::{TimeCursor, Timing};

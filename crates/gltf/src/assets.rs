@@ -1,6 +1,10 @@
 //! What an export writes besides the animation: the meshes and materials of built-in shapes,
-//! and the meshes, materials, textures, images and node hierarchy of copied model files, all
-//! as gltf-json's typed structs.
+//! and the meshes (with their skinning attributes and morph targets), materials, textures,
+//! images, skins and node hierarchy of copied model files, all as gltf-json's typed structs.
+//!
+//! A model's buffers are written once however many objects use it; each object gets its own
+//! copy of the model's nodes and skins (a skin names its joints by node index), through
+//! [`ModelNodes::instantiate`].
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -17,7 +21,49 @@ use kinema_anim::Shape;
 use crate::error::GltfError;
 use crate::export::document::Document;
 use crate::load::read_gltf;
-use crate::mesh::read_primitive;
+use crate::mesh::{MorphTarget, read_primitive};
+use crate::skin::{Skeleton, VertexInfluences, read_influences};
+
+/// JOINTS_n (as `u16`) and WEIGHTS_n of each influence set, the weights renormalized to sum
+/// to one over all sets (what players do; the validator checks it). A vertex with no weight
+/// keeps all-zero weights.
+fn skin_attributes(influences: &[VertexInfluences]) -> Vec<(Vec<[u16; 4]>, Vec<f32>)> {
+    let sets = influences.iter().map(|v| v.joints.len()).max().unwrap_or(0);
+    let mut out =
+        vec![(Vec::with_capacity(influences.len()), Vec::with_capacity(4 * influences.len())); sets];
+    for v in influences {
+        let total: f32 = v.weights.iter().flatten().filter(|w| w.is_finite() && **w > 0.0).sum();
+        for (set, (joints, weights)) in out.iter_mut().enumerate() {
+            let (mut j, mut w) = ([0u16; 4], [0.0f32; 4]);
+            if let (Some(js), Some(ws)) = (v.joints.get(set), v.weights.get(set)) {
+                for c in 0..4 {
+                    if ws[c].is_finite() && ws[c] > 0.0 && total > 0.0 {
+                        (j[c], w[c]) = (js[c] as u16, ws[c] / total);
+                    }
+                }
+            }
+            joints.push(j);
+            weights.extend_from_slice(&w);
+        }
+    }
+    out
+}
+
+/// A morph target's accessors (POSITION deltas with their bounds, as the format requires).
+fn morph_target(doc: &mut Document, t: &MorphTarget, n: usize) -> gj::mesh::MorphTarget {
+    let mut write = |v: &Vec<[f32; 3]>, bounds: bool| {
+        let flat: Vec<f32> = v.iter().flatten().copied().collect();
+        doc.floats(&flat, Type::Vec3, Some(Target::ArrayBuffer), bounds)
+    };
+    // A target needs at least one attribute: one without any gets zero POSITION deltas.
+    let none = t.positions.is_none() && t.normals.is_none() && t.tangents.is_none();
+    let positions = if none { Some(vec![[0.0f32; 3]; n]) } else { t.positions.clone() };
+    gj::mesh::MorphTarget {
+        positions: positions.as_ref().map(|v| write(v, true)),
+        normals: t.normals.as_ref().map(|v| write(v, false)),
+        tangents: t.tangents.as_ref().map(|v| write(v, false)),
+    }
+}
 
 /// Meshes written so far, shared between objects: a built-in shape of one colour, or a model
 /// file, is written once.
@@ -33,6 +79,86 @@ pub(crate) struct Assets {
 pub(crate) struct ModelNodes {
     pub(crate) nodes: Vec<(gj::Node, Vec<usize>)>,
     pub(crate) roots: Vec<usize>,
+    /// The file's node index of each template.
+    pub(crate) file_nodes: Vec<usize>,
+    /// Nodes in the file.
+    file_node_count: usize,
+    /// Each template's skin, an index into `skins`.
+    node_skin: Vec<Option<usize>>,
+    skins: Vec<SkinTemplate>,
+}
+
+/// A skin of a copied model: joints as template indices, the inverse bind matrices written.
+#[derive(Clone)]
+struct SkinTemplate {
+    name: Option<String>,
+    joints: Vec<usize>,
+    inverse_bind: Option<Index<gj::Accessor>>,
+    skeleton: Option<usize>,
+}
+
+/// One object's copy of a model's nodes.
+pub(crate) struct Instance {
+    /// The copied roots (the object's node's children).
+    pub(crate) roots: Vec<Index<gj::Node>>,
+    /// Skinned mesh nodes, which belong at the scene's root.
+    pub(crate) scene_roots: Vec<Index<gj::Node>>,
+    /// The document node of each file node of the model (`None`: not in its default scene).
+    pub(crate) of_file_node: Vec<Option<Index<gj::Node>>>,
+}
+
+impl ModelNodes {
+    /// Pushes a copy of the nodes and skins; nodes named in `taken` are renamed `NAME
+    /// (model)` (players that look nodes up by name would find the object instead).
+    pub(crate) fn instantiate(
+        &self,
+        doc: &mut Document,
+        taken: &std::collections::HashSet<&str>,
+    ) -> Instance {
+        let base = doc.root.nodes.len() as u32;
+        let at = |t: usize| Index::new(base + t as u32);
+        let skin_base = doc.root.skins.len() as u32;
+        // A skinned mesh's node goes to the scene's root: parent transforms do not move a
+        // skinned mesh (its joints do, and they stay under the object), and the validator
+        // warns of one that is not a root.
+        let skinned = |k: usize| self.node_skin[k].is_some() && self.nodes[k].0.mesh.is_some();
+        let mut scene_roots = Vec::new();
+        for (k, (template, kids)) in self.nodes.iter().enumerate() {
+            let mut n = template.clone();
+            if let Some(name) = &mut n.name
+                && taken.contains(name.as_str())
+            {
+                name.push_str(" (model)");
+            }
+            let kids: Vec<Index<gj::Node>> = kids.iter().filter(|&&c| !skinned(c)).map(|&c| at(c)).collect();
+            if !kids.is_empty() {
+                n.children = Some(kids);
+            }
+            if skinned(k) {
+                scene_roots.push(at(k));
+            }
+            n.skin = self.node_skin[k].map(|s| Index::new(skin_base + s as u32));
+            doc.root.push(n);
+        }
+        for s in &self.skins {
+            doc.root.push(gj::Skin {
+                extensions: None,
+                extras: Default::default(),
+                inverse_bind_matrices: s.inverse_bind,
+                joints: s.joints.iter().map(|&j| at(j)).collect(),
+                name: s.name.clone(),
+                skeleton: s.skeleton.map(at),
+            });
+        }
+        let mut of_file_node = vec![None; self.file_node_count];
+        for (t, &f) in self.file_nodes.iter().enumerate() {
+            if let Some(slot) = of_file_node.get_mut(f) {
+                *slot = Some(at(t));
+            }
+        }
+        let roots = self.roots.iter().filter(|&&r| !skinned(r)).map(|&r| at(r)).collect();
+        Instance { roots, scene_roots, of_file_node }
+    }
 }
 
 fn material(
@@ -109,8 +235,9 @@ pub(crate) fn builtin_mesh(
     m
 }
 
-/// Copies a model file's meshes (positions, normals, UVs, colours, indices, base colour
-/// factor and texture) and its default scene's node hierarchy.
+/// Copies a model file's meshes (positions, normals, tangents, UVs, colours, joints and
+/// weights, morph targets and default weights, indices, base colour factor and texture), its
+/// skins and its default scene's node hierarchy.
 pub(crate) fn copy_model(
     doc: &mut Document,
     assets: &mut Assets,
@@ -181,6 +308,14 @@ pub(crate) fn copy_model(
             material_map.insert(idx, copied);
         }
     }
+    // The skin each mesh is drawn with (the first node's), for its joint indices' range.
+    let skeleton = Skeleton::from_gltf(&g)?;
+    let mut mesh_joints: HashMap<usize, usize> = HashMap::new();
+    for node in g.document.nodes() {
+        if let (Some(m), Some(s)) = (node.mesh(), skeleton.node_skin[node.index()]) {
+            mesh_joints.entry(m.index()).or_insert(skeleton.skins[s as usize].joints.len());
+        }
+    }
     let mut mesh_map = HashMap::new();
     for m in g.document.meshes() {
         let mut prims = Vec::new();
@@ -211,21 +346,72 @@ pub(crate) fn copy_model(
                 let c: Vec<f32> = colors.iter().flatten().copied().collect();
                 attributes.insert(Valid(Semantic::Colors(0)), doc.floats(&c, Type::Vec4, vertex, false));
             }
-            let indices = data.indices.as_ref().map(|idx| doc.indices(idx, n));
-            let material = data.material.and_then(|i| material_map.get(&i).copied());
-            prims.push(primitive(attributes, indices, material, data.mode));
+            if let Some(t) = &data.tangents {
+                let t: Vec<f32> = t.iter().flatten().copied().collect();
+                attributes.insert(Valid(Semantic::Tangents), doc.floats(&t, Type::Vec4, vertex, false));
+            }
+            if let Some(&joints) = mesh_joints.get(&m.index()) {
+                let influences = read_influences(&g, m.index(), &prim, joints)?;
+                for (set, (j, w)) in skin_attributes(&influences).into_iter().enumerate() {
+                    attributes.insert(Valid(Semantic::Joints(set as u32)), doc.joints(&j));
+                    attributes.insert(
+                        Valid(Semantic::Weights(set as u32)),
+                        doc.floats(&w, Type::Vec4, vertex, false),
+                    );
+                }
+            }
+            let mut p =
+                primitive(attributes, data.indices.as_ref().map(|idx| doc.indices(idx, n)), None, data.mode);
+            p.material = data.material.and_then(|i| material_map.get(&i).copied());
+            if !data.targets.is_empty() {
+                p.targets = Some(data.targets.iter().map(|t| morph_target(doc, t, n)).collect());
+            }
+            prims.push(p);
         }
-        mesh_map.insert(m.index(), doc.root.push(mesh(m.name().map(str::to_string), prims)));
+        let mut copied = mesh(m.name().map(str::to_string), prims);
+        copied.weights = m.weights().map(<[f32]>::to_vec);
+        mesh_map.insert(m.index(), doc.root.push(copied));
     }
     let scene = g.document.default_scene().or_else(|| g.document.scenes().next());
     let mut nodes = Vec::new();
     let mut roots = Vec::new();
+    let mut file_nodes = Vec::new();
     if let Some(scene) = scene {
         for n in scene.nodes() {
-            roots.push(walk(n, &mesh_map, &mut nodes, 0));
+            roots.push(walk(n, &mesh_map, &mut nodes, &mut file_nodes, 0));
         }
     }
-    let m = ModelNodes { nodes, roots };
+    let mut template_of = vec![None; g.document.nodes().count()];
+    for (t, &f) in file_nodes.iter().enumerate() {
+        template_of[f] = Some(t);
+    }
+    let mut skins = Vec::new();
+    for (k, skin) in g.document.skins().enumerate() {
+        let mut joints = Vec::new();
+        for (j, node) in skin.joints().enumerate() {
+            let Some(t) = template_of[node.index()] else {
+                return Err(GltfError::invalid(
+                    &g.file,
+                    format!("skins[{k}].joints[{j}]"),
+                    format!(
+                        "node {} is not in the default scene, which is what an export copies",
+                        node.index()
+                    ),
+                ));
+            };
+            joints.push(t);
+        }
+        let ibm: Vec<f32> = skeleton.skins[k].inverse_bind.iter().flat_map(|m| m.to_cols_array()).collect();
+        skins.push(SkinTemplate {
+            name: skin.name().map(str::to_string),
+            joints,
+            inverse_bind: Some(doc.floats(&ibm, Type::Mat4, None, false)),
+            skeleton: skin.skeleton().and_then(|n| template_of[n.index()]),
+        });
+    }
+    let node_skin = file_nodes.iter().map(|&f| skeleton.node_skin[f].map(|s| s as usize)).collect();
+    let file_node_count = g.document.nodes().count();
+    let m = ModelNodes { nodes, roots, file_nodes, file_node_count, node_skin, skins };
     assets.models.insert(path.to_path_buf(), m.clone());
     Ok(m)
 }
@@ -235,6 +421,7 @@ fn walk(
     node: gltf::Node,
     mesh_map: &HashMap<usize, Index<gj::Mesh>>,
     nodes: &mut Vec<(gj::Node, Vec<usize>)>,
+    file_nodes: &mut Vec<usize>,
     depth: usize,
 ) -> usize {
     let (t, r, s) = node.transform().decomposed();
@@ -248,8 +435,10 @@ fn walk(
     };
     let me = nodes.len();
     nodes.push((v, Vec::new()));
+    file_nodes.push(node.index());
     if depth < 64 {
-        let kids: Vec<usize> = node.children().map(|c| walk(c, mesh_map, nodes, depth + 1)).collect();
+        let kids: Vec<usize> =
+            node.children().map(|c| walk(c, mesh_map, nodes, file_nodes, depth + 1)).collect();
         nodes[me].1 = kids;
     }
     me

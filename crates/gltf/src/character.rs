@@ -8,9 +8,16 @@
 //! parents first, and writes every skin's skinning matrices into one flat buffer. The values
 //! are those of [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] exactly; only the key search differs.
+//!
+//! A character may mix a second clip in ([`BlendLayer`]: translations and scales lerped,
+//! rotations nlerped on the shorter arc, morph weights lerped), and may play its clips in
+//! place ([`CharacterState::in_place`]: the root's horizontal progression over a cycle is
+//! taken out, for a character whose path supplies the motion). [`ClipBinding`] sets both from
+//! a scene object's clip specification at a wall time.
 
 use glam::{Mat4, Vec3};
-use kinema_anim::{ClipRate, ClipSpec, LoopMode, Playback, Scene};
+use kinema_anim::{ClipRate, ClipSpec, LoopMode, PhaseTable, Playback, Scene, blend_weights};
+use kinema_curve::rotation::nlerp;
 
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
@@ -26,6 +33,35 @@ pub struct Rig {
     pub animations: AnimationSet,
     /// Where each skin's matrices start in [`CharacterState::skinning`] (and the total last).
     skin_offsets: Vec<usize>,
+    /// Each clip's root motion, if it has any.
+    root_motion: Vec<Option<RootMotion>>,
+}
+
+/// A clip's root motion: its top-most translated node and that node's horizontal
+/// displacement over one cycle, in the node's parent space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootMotion {
+    /// The node.
+    pub node: usize,
+    /// Displacement per cycle (parent space; its model-space vertical part is zero).
+    pub per_cycle: Vec3,
+    /// Its length in model space: the clip's stride.
+    pub stride: f32,
+}
+
+/// A second clip mixed into a character's pose.
+#[derive(Clone, Debug)]
+pub struct BlendLayer {
+    /// The clip (index into the rig's clips).
+    pub clip: usize,
+    /// Its time, seconds, mapped to clip time by the character's playback as
+    /// [`CharacterState::time`] is.
+    pub time: f64,
+    /// Its weight in `[0, 1]`; 0 leaves the character's own clip alone.
+    pub weight: f32,
+    cursors: Vec<u32>,
+    posed_clip: Option<usize>,
+    local: Vec<NodePose>,
 }
 
 /// One character: what it plays, when, and its pose buffers.
@@ -37,6 +73,11 @@ pub struct CharacterState {
     pub playback: Playback,
     /// The character's own time, seconds.
     pub time: f64,
+    /// A second clip mixed in, if any.
+    pub blend: Option<BlendLayer>,
+    /// Whether clips play in place: the horizontal progression of a clip's root motion is
+    /// removed (its sway and bob stay).
+    pub in_place: bool,
     cursors: Vec<u32>,
     /// The clip `local` was last posed with: properties that clip does not animate hold the
     /// rest pose and need no reset while it plays.
@@ -58,7 +99,28 @@ impl Rig {
         for s in &skeleton.skins {
             skin_offsets.push(skin_offsets.last().copied().unwrap_or(0) + s.joints.len());
         }
-        Ok(Rig { skeleton, animations, skin_offsets })
+        let root_motion =
+            (0..animations.clips.len()).map(|c| measure_root_motion(&skeleton, &animations, c)).collect();
+        Ok(Rig { skeleton, animations, skin_offsets, root_motion })
+    }
+
+    /// Clip `clip`'s root motion, if its top-most translated node moves horizontally.
+    #[must_use]
+    pub fn root_motion(&self, clip: usize) -> Option<RootMotion> {
+        self.root_motion[clip]
+    }
+
+    /// A blend layer for `clip` at `time`, weight 0, with its buffers allocated.
+    #[must_use]
+    pub fn blend_layer(&self, clip: usize, time: f64) -> BlendLayer {
+        BlendLayer {
+            clip,
+            time,
+            weight: 0.0,
+            cursors: vec![0; self.animations.clips[clip].channels.len()],
+            posed_clip: None,
+            local: self.animations.rest.clone(),
+        }
     }
 
     /// Where skin `skin`'s matrices lie in [`CharacterState::skinning`].
@@ -84,6 +146,8 @@ impl Rig {
             clip,
             playback: Playback { mode: LoopMode::Loop, ..Playback::default() },
             time,
+            blend: None,
+            in_place: false,
             cursors: vec![0; self.animations.clips[clip].channels.len()],
             posed_clip: None,
             local: self.animations.rest.clone(),
@@ -92,25 +156,60 @@ impl Rig {
         }
     }
 
-    /// Evaluates one character at its time. No allocation once its buffers are sized.
-    pub fn evaluate(&self, c: &mut CharacterState) {
-        let clip = &self.animations.clips[c.clip];
-        if c.cursors.len() != clip.channels.len() {
-            c.cursors.resize(clip.channels.len(), 0);
+    /// Samples clip `clip` at character time `time` into `local` (reset to rest when the clip
+    /// changed), searching keys from `cursors`; in place, the root's progression is removed.
+    fn sample_layer(&self, layer: Layer<'_>, time: f64, playback: &Playback, in_place: bool) {
+        let Layer { clip: index, cursors, posed_clip, local } = layer;
+        let clip = &self.animations.clips[index];
+        if cursors.len() != clip.channels.len() {
+            cursors.clear();
+            cursors.resize(clip.channels.len(), 0);
         }
-        let t = c.playback.clip_time(c.time, clip.start as f64, clip.end as f64);
-        if c.posed_clip != Some(c.clip) {
+        let (start, end) = (clip.start as f64, clip.end as f64);
+        let t = playback.clip_time(time, start, end);
+        if *posed_clip != Some(index) {
             // Another clip (or the first evaluation): back to rest, then this clip's channels.
-            for (p, r) in c.local.iter_mut().zip(&self.animations.rest) {
+            for (p, r) in local.iter_mut().zip(&self.animations.rest) {
                 p.translation = r.translation;
                 p.rotation = r.rotation;
                 p.scale = r.scale;
                 p.weights.clone_from(&r.weights);
             }
-            c.posed_clip = Some(c.clip);
+            *posed_clip = Some(index);
         }
-        for (ch, cursor) in clip.channels.iter().zip(&mut c.cursors) {
-            c.local[ch.node].apply_from(ch, t, cursor);
+        for (ch, cursor) in clip.channels.iter().zip(cursors.iter_mut()) {
+            local[ch.node].apply_from(ch, t, cursor);
+        }
+        if in_place
+            && let Some(rm) = self.root_motion[index]
+            && end > start
+        {
+            local[rm.node].translation -= rm.per_cycle * ((t - start) / (end - start)) as f32;
+        }
+    }
+
+    /// Evaluates one character at its time. No allocation once its buffers are sized.
+    pub fn evaluate(&self, c: &mut CharacterState) {
+        let layer = Layer {
+            clip: c.clip,
+            cursors: &mut c.cursors,
+            posed_clip: &mut c.posed_clip,
+            local: &mut c.local,
+        };
+        self.sample_layer(layer, c.time, &c.playback, c.in_place);
+        if let Some(b) = &mut c.blend
+            && b.weight > 0.0
+        {
+            let layer = Layer {
+                clip: b.clip,
+                cursors: &mut b.cursors,
+                posed_clip: &mut b.posed_clip,
+                local: &mut b.local,
+            };
+            self.sample_layer(layer, b.time, &c.playback, c.in_place);
+            mix_poses(&mut c.local, &b.local, b.weight.min(1.0));
+            // `local` now holds a mix: the next evaluation starts again from rest.
+            c.posed_clip = None;
         }
         self.skeleton.world_matrices(&c.local, &mut c.world);
         for s in 0..self.skeleton.skins.len() {
@@ -134,59 +233,63 @@ impl Rig {
     }
 }
 
-/// A scene object's clip bound to its model's rig: which clip, and the stride it is matched
-/// with. One home for the clip time of a character on a path (the viewer and `kinema sample`
-/// both use it).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClipBinding {
-    /// The clip, an index into the rig's clips.
-    pub clip: usize,
-    /// Scene units per cycle for `MatchSpeed` (given, or measured from root motion).
-    pub stride: f64,
+/// One clip's sampling state (borrowed from a character or its blend layer).
+struct Layer<'a> {
+    clip: usize,
+    cursors: &'a mut Vec<u32>,
+    posed_clip: &'a mut Option<usize>,
+    local: &'a mut [NodePose],
 }
 
-impl ClipBinding {
-    /// Binds `spec` to `rig` for an object drawn at uniform `scale`. Errors (plain text, for
-    /// the caller to locate): a clip the rig does not have, an in-place clip asked to measure
-    /// its stride.
-    pub fn bind(rig: &Rig, spec: &ClipSpec, scale: f64) -> Result<ClipBinding, String> {
-        let Some(clip) = rig.animations.find(&spec.name) else {
-            let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
-            return Err(format!(
-                "no animation `{}` (has {})",
-                spec.name,
-                if names.is_empty() { "none".to_string() } else { names.join(", ") }
-            ));
-        };
-        let stride = match spec.rate {
-            ClipRate::MatchSpeed { stride: Some(s) } => s,
-            ClipRate::MatchSpeed { stride: None } => {
-                let s = rig.root_stride(clip) * scale;
-                if s.is_nan() || s <= 1e-9 {
-                    return Err(format!(
-                        "`{}` is an in-place clip (no root motion to measure): give MatchSpeed(stride: ...)",
-                        spec.name
-                    ));
-                }
-                s
-            }
-            ClipRate::Fixed(_) => 1.0,
-        };
-        Ok(ClipBinding { clip, stride })
+/// `a ← mix(a, b, w)`: translations and scales lerped, rotations nlerped on the shorter arc,
+/// morph weights lerped.
+fn mix_poses(a: &mut [NodePose], b: &[NodePose], w: f32) {
+    for (p, q) in a.iter_mut().zip(b) {
+        p.translation = p.translation.lerp(q.translation, w);
+        p.scale = p.scale.lerp(q.scale, w);
+        p.rotation = nlerp(p.rotation.as_dquat(), q.rotation.as_dquat(), w as f64).as_quat();
+        for (x, y) in p.weights.iter_mut().zip(&q.weights) {
+            *x += (y - *x) * w;
+        }
     }
+}
 
-    /// The clip time of object `object` of `scene` at wall time `wall`.
-    #[must_use]
-    pub fn clip_time(&self, rig: &Rig, spec: &ClipSpec, scene: &Scene, object: usize, wall: f64) -> f64 {
-        let clip = &rig.animations.clips[self.clip];
-        let travelled = match spec.rate {
-            ClipRate::MatchSpeed { .. } => {
-                scene.animator.distance_travelled(scene.objects[object].track.index(), wall)
+/// The root motion of clip `clip`: its top-most translated node's horizontal displacement
+/// between the clip's first and last time, when it is not negligible.
+fn measure_root_motion(skeleton: &Skeleton, animations: &AnimationSet, clip: usize) -> Option<RootMotion> {
+    let c = &animations.clips[clip];
+    let parents = &skeleton.parents;
+    let depth = |mut n: usize| {
+        let mut d = 0;
+        while let Some(p) = parents[n] {
+            (n, d) = (p as usize, d + 1);
+            if d > parents.len() {
+                break;
             }
-            ClipRate::Fixed(_) => 0.0,
-        };
-        spec.clip_time(wall, travelled, self.stride, clip.start as f64, clip.end as f64)
+        }
+        d
+    };
+    let ch = c
+        .channels
+        .iter()
+        .filter(|ch| ch.property == crate::Property::Translation)
+        .min_by_key(|ch| depth(ch.node))?;
+    let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
+    ch.sample(c.start as f64, &mut a);
+    ch.sample(c.end as f64, &mut b);
+    let mut world = vec![Mat4::IDENTITY; parents.len()];
+    skeleton.world_matrices(&animations.rest, &mut world);
+    let parent = parents[ch.node].map_or(Mat4::IDENTITY, |p| world[p as usize]);
+    let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
+    let horizontal = Vec3::new(d.x, 0.0, d.z);
+    let stride = horizontal.length();
+    // Negligible next to the node's own offset: an in-place clip's drift.
+    let size = Vec3::from(a).length().max(parent.transform_vector3(Vec3::from(a)).length()).max(1e-6);
+    if !(stride.is_finite() && stride > 1e-4 * size) {
+        return None;
     }
+    let per_cycle = parent.inverse().transform_vector3(horizontal);
+    per_cycle.is_finite().then_some(RootMotion { node: ch.node, per_cycle, stride })
 }
 
 impl Rig {
@@ -194,31 +297,163 @@ impl Rig {
     /// in model space: the stride of a clip with root motion (0 for an in-place clip).
     #[must_use]
     pub fn root_stride(&self, clip: usize) -> f64 {
-        let c = &self.animations.clips[clip];
-        let parents = &self.skeleton.parents;
-        let depth = |mut n: usize| {
-            let mut d = 0;
-            while let Some(p) = parents[n] {
-                (n, d) = (p as usize, d + 1);
+        self.root_motion[clip].map_or(0.0, |r| r.stride as f64)
+    }
+}
+
+/// One clip of a scene object's binding and what rate matching needs of it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundClip {
+    /// The clip, an index into the rig's clips.
+    pub clip: usize,
+    /// Scene units per cycle for `MatchSpeed` (given, measured from root motion, or a blend
+    /// entry's speed times the clip's duration).
+    pub stride: f64,
+    /// The clip's duration, seconds.
+    pub duration: f64,
+    /// The blend entry's speed (0 for a single clip).
+    pub speed: f64,
+}
+
+/// A scene object's clip (or speed blend) bound to its model's rig. One home for what a
+/// character on a path plays at a wall time: the viewer, `kinema sample` and the export all
+/// pose characters through [`Self::pose`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClipBinding {
+    /// The clips: one, or a blend's in order of speed.
+    pub clips: Vec<BoundClip>,
+    speeds: Vec<f64>,
+    rate: ClipRate,
+    track: usize,
+    /// A blend's tabulated phase.
+    phase: Option<PhaseTable>,
+}
+
+impl ClipBinding {
+    /// Binds object `object`'s clip specification `spec` to `rig`. Errors (plain text, for
+    /// the caller to locate): a clip the rig does not have, an in-place clip asked to
+    /// measure its stride.
+    pub fn bind(rig: &Rig, spec: &ClipSpec, scene: &Scene, object: usize) -> Result<ClipBinding, String> {
+        let track = scene.objects[object].track.index();
+        let scale = scene.animator.tracks()[track].scale().x;
+        let find = |name: &str| {
+            rig.animations.find(name).ok_or_else(|| {
+                let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
+                format!(
+                    "no animation `{name}` (has {})",
+                    if names.is_empty() { "none".to_string() } else { names.join(", ") }
+                )
+            })
+        };
+        let duration = |clip: usize| {
+            let c = &rig.animations.clips[clip];
+            (c.end - c.start) as f64
+        };
+        let mut clips = Vec::new();
+        if spec.blend.is_empty() {
+            let clip = find(&spec.name)?;
+            let stride = match spec.rate {
+                ClipRate::MatchSpeed { stride: Some(s) } => s,
+                ClipRate::MatchSpeed { stride: None } => {
+                    let s = rig.root_stride(clip) * scale;
+                    if s.is_nan() || s <= 1e-9 {
+                        return Err(format!(
+                            "`{}` is an in-place clip (no root motion to measure): give MatchSpeed(stride: ...)",
+                            spec.name
+                        ));
+                    }
+                    s
+                }
+                ClipRate::Fixed(_) => 1.0,
+            };
+            clips.push(BoundClip { clip, stride, duration: duration(clip), speed: 0.0 });
+        } else {
+            for kinema_anim::BlendClip(name, speed) in &spec.blend {
+                let clip = find(name)?;
+                let d = duration(clip);
+                clips.push(BoundClip { clip, stride: speed * d, duration: d, speed: *speed });
             }
-            d
+        }
+        let speeds = clips.iter().map(|c| c.speed).collect();
+        let mut binding = ClipBinding { clips, speeds, rate: spec.rate, track, phase: None };
+        if binding.clips.len() > 1 {
+            let rate = |vbar: f64, v: f64| binding.phase_rate(vbar, v);
+            binding.phase = Some(PhaseTable::build(&scene.animator, track, &rate));
+        }
+        Ok(binding)
+    }
+
+    /// Cycles per wall second of a blend at averaged speed `vbar` and speed `v`.
+    fn phase_rate(&self, vbar: f64, v: f64) -> f64 {
+        let (i, j, w) = self.weights(vbar);
+        let (a, b) = (&self.clips[i], &self.clips[j]);
+        match self.rate {
+            ClipRate::MatchSpeed { .. } => v / ((1.0 - w) * a.stride + w * b.stride),
+            ClipRate::Fixed(r) => r / ((1.0 - w) * a.duration + w * b.duration),
+        }
+    }
+
+    /// The two clips (indices into [`Self::clips`]) playing at averaged speed `vbar` and the
+    /// second's weight.
+    #[must_use]
+    pub fn weights(&self, vbar: f64) -> (usize, usize, f64) {
+        blend_weights(&self.speeds, vbar)
+    }
+
+    /// Cycles played by wall time `wall` (continuous; every clip wraps where it crosses an
+    /// integer).
+    #[must_use]
+    pub fn phase(&self, scene: &Scene, wall: f64) -> f64 {
+        if let Some(table) = &self.phase {
+            return table.phase(wall);
+        }
+        let c = &self.clips[0];
+        let travelled = match self.rate {
+            ClipRate::MatchSpeed { .. } => scene.animator.distance_travelled(self.track, wall),
+            ClipRate::Fixed(_) => 0.0,
         };
-        let Some(ch) = c
-            .channels
-            .iter()
-            .filter(|ch| ch.property == crate::Property::Translation)
-            .min_by_key(|ch| depth(ch.node))
-        else {
-            return 0.0;
+        ClipSpec::cycles(self.rate, wall, travelled, c.stride, c.duration)
+    }
+
+    /// A character for this binding (in place; with a blend layer for a blend).
+    #[must_use]
+    pub fn character(&self, rig: &Rig) -> CharacterState {
+        let mut c = rig.character(self.clips[0].clip, 0.0);
+        c.in_place = true;
+        if self.clips.len() > 1 {
+            c.blend = Some(rig.blend_layer(self.clips[1].clip, 0.0));
+        }
+        c
+    }
+
+    /// Sets `c`'s clips, times and blend weight for wall time `wall` (then
+    /// [`Rig::evaluate`] poses it).
+    pub fn set(&self, scene: &Scene, wall: f64, c: &mut CharacterState) {
+        let phase = self.phase(scene, wall);
+        let frac = if phase.is_finite() { phase - phase.floor() } else { 0.0 };
+        self.set_in_cycle(scene, wall, frac, c);
+    }
+
+    /// [`Self::set`] with the fraction of the cycle given, in `[0, 1]`: 1 is the end of a
+    /// cycle, where [`Self::set`] would start the next (an export's left limit at a wrap).
+    pub fn set_in_cycle(&self, scene: &Scene, wall: f64, frac: f64, c: &mut CharacterState) {
+        let frac = if frac.is_nan() { 0.0 } else { frac.clamp(0.0, 1.0) };
+        // Played once from the clip's start: the character's time is the time into the clip.
+        let time_in = |b: &BoundClip| frac * b.duration;
+        c.playback = Playback { mode: LoopMode::Once, ..Playback::default() };
+        let (i, j, w) = if self.clips.len() > 1 {
+            self.weights(scene.animator.averaged_speed(self.track, wall))
+        } else {
+            (0, 0, 0.0)
         };
-        let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
-        ch.sample(c.start as f64, &mut a);
-        ch.sample(c.end as f64, &mut b);
-        let mut world = vec![Mat4::IDENTITY; parents.len()];
-        self.skeleton.world_matrices(&self.animations.rest, &mut world);
-        let parent = parents[ch.node].map_or(Mat4::IDENTITY, |p| world[p as usize]);
-        let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
-        Vec3::new(d.x, 0.0, d.z).length() as f64
+        let (a, b) = (&self.clips[i], &self.clips[j]);
+        c.clip = a.clip;
+        c.time = time_in(a);
+        if let Some(layer) = &mut c.blend {
+            layer.clip = b.clip;
+            layer.time = time_in(b);
+            layer.weight = if i == j { 0.0 } else { w as f32 };
+        }
     }
 }
 
@@ -264,5 +499,65 @@ mod tests {
                 assert_eq!(&c.skinning[rig.skin_range(0)], &skin[..]);
             }
         }
+    }
+
+    /// A two-node file whose root `hips` moves 2 forward (+Z) and 0.2 up over its one-second
+    /// clip.
+    fn walking_hips() -> Rig {
+        use base64::Engine as _;
+        let mut bin = Vec::new();
+        for f in [0.0f32, 1.0, 0.0, 1.0, 0.0, 0.0, 1.2, 2.0] {
+            bin.extend_from_slice(&f.to_le_bytes());
+        }
+        let uri = base64::engine::general_purpose::STANDARD.encode(&bin);
+        let json = format!(
+            r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"name": "hips", "children": [1]}}, {{"name": "foot", "translation": [0, -1, 0]}}],
+            "buffers": [{{"byteLength": 32, "uri": "data:application/octet-stream;base64,{uri}"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 8}}, {{"buffer": 0, "byteOffset": 8, "byteLength": 24}}],
+            "accessors": [
+                {{"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]}},
+                {{"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}}],
+            "animations": [{{"name": "Walk", "samplers": [{{"input": 0, "output": 1}}],
+                "channels": [{{"sampler": 0, "target": {{"node": 0, "path": "translation"}}}}]}}]}}"#
+        );
+        let g = crate::parse_gltf(json.as_bytes(), "hips.gltf", Path::new("")).unwrap();
+        Rig::from_gltf(&g).unwrap()
+    }
+
+    #[test]
+    fn in_place_removes_the_roots_progression_and_keeps_its_bob() {
+        let rig = walking_hips();
+        let rm = rig.root_motion(0).unwrap();
+        assert_eq!((rm.node, rm.per_cycle), (0, Vec3::new(0.0, 0.0, 2.0)));
+        assert!((rig.root_stride(0) - 2.0).abs() < 1e-6);
+        let mut c = rig.character(0, 0.5);
+        c.playback.mode = LoopMode::Once;
+        rig.evaluate(&mut c);
+        assert!((c.local[0].translation - Vec3::new(0.0, 1.1, 1.0)).length() < 1e-6);
+        c.in_place = true;
+        for t in [0.0, 0.25, 0.5, 1.0] {
+            c.time = t;
+            rig.evaluate(&mut c);
+            let want = Vec3::new(0.0, 1.0 + 0.2 * t as f32, 0.0);
+            assert!((c.local[0].translation - want).length() < 1e-6, "at {t}: {}", c.local[0].translation);
+        }
+    }
+
+    #[test]
+    fn a_blend_layer_mixes_the_two_poses() {
+        let rig = walking_hips();
+        let mut c = rig.character(0, 0.0);
+        c.playback.mode = LoopMode::Once;
+        let mut layer = rig.blend_layer(0, 1.0);
+        layer.weight = 0.25;
+        c.blend = Some(layer);
+        rig.evaluate(&mut c);
+        // A quarter of the way from the pose at 0 to the pose at 1.
+        assert!((c.local[0].translation - Vec3::new(0.0, 1.05, 0.5)).length() < 1e-6);
+        // Weight 0: the character's own clip alone, from rest again (no trace of the mix).
+        c.blend.as_mut().unwrap().weight = 0.0;
+        rig.evaluate(&mut c);
+        assert!((c.local[0].translation - Vec3::new(0.0, 1.0, 0.0)).length() < 1e-6);
     }
 }

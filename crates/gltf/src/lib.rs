@@ -27,7 +27,7 @@ pub mod load;
 pub mod mesh;
 pub mod skin;
 
-pub use character::{CharacterState, ClipBinding, Rig};
+pub use character::{BlendLayer, BoundClip, CharacterState, ClipBinding, Rig, RootMotion};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{
@@ -35,5 +35,5 @@ pub use export::{
     export_scene_with_progress, shape_glb,
 };
 pub use load::{GltfFile, parse_gltf, read_gltf};
-pub use mesh::{PrimitiveData, read_primitive};
+pub use mesh::{MorphTarget, PrimitiveData, read_primitive};
 pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};

@@ -25,10 +25,26 @@ pub struct PrimitiveData {
     pub uvs: [Option<Vec<[f32; 2]>>; 2],
     /// COLOR_0 as linear RGBA.
     pub colors: Option<Vec<[f32; 4]>>,
+    /// TANGENT (xyz and the bitangent sign w).
+    pub tangents: Option<Vec<[f32; 4]>>,
+    /// Morph targets, in the file's order.
+    pub targets: Vec<MorphTarget>,
     /// Vertex indices, checked against the vertex count; `None` for non-indexed geometry.
     pub indices: Option<Vec<u32>>,
     /// The material's index in the file, if any.
     pub material: Option<usize>,
+}
+
+/// One morph target's deltas (each attribute absent when the target has none, or one of
+/// another count or type).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MorphTarget {
+    /// POSITION deltas.
+    pub positions: Option<Vec<[f32; 3]>>,
+    /// NORMAL deltas.
+    pub normals: Option<Vec<[f32; 3]>>,
+    /// TANGENT deltas (xyz).
+    pub tangents: Option<Vec<[f32; 3]>>,
 }
 
 /// Reads primitive `prim` of mesh `mesh` of `g`.
@@ -64,6 +80,20 @@ pub fn read_primitive(g: &GltfFile, mesh: usize, prim: &gltf::Primitive) -> Resu
                 .map(|c| [c[0], c[1], c[2], if w == 4 { c[3] } else { 1.0 }])
                 .collect()
         });
+    let vec3s = |a: Option<gltf::Accessor>| {
+        a.filter(|a| a.count() == n && a.dimensions() == Dimensions::Vec3)
+            .map(|a| g.read_floats(&a).chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    };
+    let tangents = attr(gltf::Semantic::Tangents, Dimensions::Vec4)
+        .map(|v| v.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect());
+    let targets = prim
+        .morph_targets()
+        .map(|t| MorphTarget {
+            positions: vec3s(t.positions()),
+            normals: vec3s(t.normals()),
+            tangents: vec3s(t.tangents()),
+        })
+        .collect();
     let indices = match prim.indices() {
         Some(acc) => Some(g.read_indices(&acc, n, &format!("{at}.indices"))?),
         None => None,
@@ -74,6 +104,8 @@ pub fn read_primitive(g: &GltfFile, mesh: usize, prim: &gltf::Primitive) -> Resu
         normals,
         uvs: [uv(0), uv(1)],
         colors,
+        tangents,
+        targets,
         indices,
         material: prim.material().index(),
     })

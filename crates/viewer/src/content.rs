@@ -365,15 +365,10 @@ impl SceneContent {
                 rigs[m] = Some(Rig::from_gltf(&g)?);
             }
             let rig = rigs[m].as_ref().expect("just loaded");
-            let scale = scene.animator.tracks()[info.track.index()].scale().x;
-            let binding = ClipBinding::bind(rig, spec, scale)
+            let binding = ClipBinding::bind(rig, spec, &scene, i)
                 .map_err(|e| ViewerError::Settings(format!("{at}: {e}")))?;
-            characters.push(Character {
-                object: i,
-                model: m,
-                binding,
-                state: rig.character(binding.clip, 0.0),
-            });
+            let state = binding.character(rig);
+            characters.push(Character { object: i, model: m, binding, state });
         }
         let rest_world = models
             .iter()
@@ -473,10 +468,8 @@ impl SceneContent {
         frame.morph_weights.clear();
         for ch in &mut self.characters {
             let Some(rig) = &self.rigs[ch.model] else { continue };
-            let info = &self.scene.objects[ch.object];
-            let spec = info.clip.as_ref().expect("characters have clips");
-            let track = info.track.index();
-            ch.state.time = ch.binding.clip_time(rig, spec, &self.scene, ch.object, t);
+            let track = self.scene.objects[ch.object].track.index();
+            ch.binding.set(&self.scene, t, &mut ch.state);
             rig.evaluate(&mut ch.state);
             let joint_base = frame.joints.len() as u32;
             frame.joints.extend_from_slice(&ch.state.skinning);

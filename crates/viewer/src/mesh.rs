@@ -259,7 +259,7 @@ impl Model {
                         }
                     }
                 }
-                let mut morphs = read_morphs(g, &prim, vertices.len());
+                let mut morphs = morphs_of(&data.targets, vertices.len());
                 let raw: Vec<u32> =
                     data.indices.clone().unwrap_or_else(|| (0..vertices.len() as u32).collect());
                 let mut indices = triangulate(mode, &raw);
@@ -394,23 +394,17 @@ impl Model {
     }
 }
 
-/// The POSITION and NORMAL deltas of `prim`'s morph targets, vertex-major (see [`Morphs`]);
-/// a target without an attribute (or of another vertex count) contributes zero deltas.
-fn read_morphs(g: &GltfFile, prim: &gltf::Primitive, n: usize) -> Option<Morphs> {
-    let targets: Vec<_> = prim.morph_targets().collect();
+/// The POSITION and NORMAL deltas of a primitive's morph targets, vertex-major (see
+/// [`Morphs`]); a target without an attribute contributes zero deltas.
+fn morphs_of(targets: &[kinema_gltf::MorphTarget], n: usize) -> Option<Morphs> {
     if targets.is_empty() {
         return None;
     }
     let t = targets.len();
     let mut deltas = vec![[0.0f32; 4]; 2 * n * t];
     for (k, target) in targets.iter().enumerate() {
-        for (slot, acc) in [(0, target.positions()), (1, target.normals())] {
-            let Some(acc) =
-                acc.filter(|a| a.count() == n && a.dimensions() == gltf::accessor::Dimensions::Vec3)
-            else {
-                continue;
-            };
-            for (v, d) in g.read_floats(&acc).chunks_exact(3).enumerate() {
+        for (slot, values) in [(0, &target.positions), (1, &target.normals)] {
+            for (v, d) in values.iter().flatten().enumerate().take(n) {
                 deltas[2 * (v * t + k) + slot] = [d[0], d[1], d[2], 0.0];
             }
         }

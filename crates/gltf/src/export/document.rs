@@ -92,6 +92,17 @@ impl Document {
         self.root.push(accessor(view, ComponentType::F32, data.len() / width, ty, min, max))
     }
 
+    /// A JOINTS_n accessor: four `u16` joint indices a vertex.
+    pub(crate) fn joints(&mut self, joints: &[[u16; 4]]) -> Index<gj::Accessor> {
+        let view = self.view(Some(Target::ArrayBuffer), |bin| {
+            bin.reserve(8 * joints.len());
+            for j in joints.iter().flatten() {
+                bin.extend_from_slice(&j.to_le_bytes());
+            }
+        });
+        self.root.push(accessor(view, ComponentType::U16, joints.len(), Type::Vec4, None, None))
+    }
+
     /// A triangle index accessor: `u16` when the vertices allow, else `u32`.
     pub(crate) fn indices(&mut self, idx: &[u32], vertex_count: usize) -> Index<gj::Accessor> {
         let small = vertex_count <= u16::MAX as usize;

@@ -91,7 +91,7 @@ struct Ends<T> {
     vb: T,
 }
 
-impl<T: Copy> Bisect<'_, T> {
+impl<T: Clone> Bisect<'_, T> {
     /// Pushes the keys after `a` up to and including `b`.
     fn run(&self, a: f64, b: f64, out: &mut Vec<(f64, T)>) {
         self.split(Ends { a, va: (self.f)(a), b, vb: (self.f)(b) }, 0, out);
@@ -101,12 +101,12 @@ impl<T: Copy> Bisect<'_, T> {
         let h = e.b - e.a;
         let ok = PROBES.iter().all(|&s| (self.fits)(&e, s, &(self.f)(e.a + s * h)));
         if ok || depth >= MAX_DEPTH || h < 1e-6 {
-            out.push((e.b, e.vb));
+            out.push((e.b, e.vb.clone()));
             return;
         }
         let m = e.a + 0.5 * h;
         let vm = (self.f)(m);
-        self.split(Ends { a: e.a, va: e.va, b: m, vb: vm }, depth + 1, out);
+        self.split(Ends { a: e.a, va: e.va, b: m, vb: vm.clone() }, depth + 1, out);
         self.split(Ends { a: m, va: vm, b: e.b, vb: e.vb }, depth + 1, out);
     }
 }
@@ -128,6 +128,17 @@ pub(crate) fn linear_keys(f: &dyn Fn(f64) -> DVec3, a: f64, b: f64, tol: f64) ->
     let mut out = vec![(a, f(a))];
     Bisect { f, fits: &fits }.run(a, b, &mut out);
     out.into_iter().map(|(t, p)| k3(t, p, DVec3::ZERO, DVec3::ZERO)).collect()
+}
+
+/// Adaptive linear keys for values `f` of any width on `[a, b]` (starting with the key at
+/// `a`), each component within `tol` (morph weights).
+pub(crate) fn vector_keys(f: &dyn Fn(f64) -> Vec<f64>, a: f64, b: f64, tol: f64) -> Vec<(f64, Vec<f64>)> {
+    let fits = |e: &Ends<Vec<f64>>, s: f64, t: &Vec<f64>| {
+        e.va.iter().zip(&e.vb).zip(t).all(|((x, y), z)| (x + (y - x) * s - z).abs() <= tol)
+    };
+    let mut out = vec![(a, f(a))];
+    Bisect { f, fits: &fits }.run(a, b, &mut out);
+    out
 }
 
 /// Adaptive rotation keys for `f` on `[a, b]` (starting with the key at `a`) within the angle

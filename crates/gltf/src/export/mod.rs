@@ -30,6 +30,7 @@
 //! measured.
 
 mod camera;
+mod clips;
 pub(crate) mod document;
 pub mod fit;
 
@@ -38,6 +39,7 @@ use gltf::json::{self as gj, Index};
 use kinema_anim::{ModelSource, Scene, Shape};
 use kinema_curve::rotation::angle_between;
 
+pub use self::clips::CharacterReport;
 use self::document::{AnimationWriter, Document, GLB_LIMIT, glb_size};
 pub use self::fit::KeyInterpolation;
 use self::fit::{Key, ObjectKeys, Targets, times_f32};
@@ -101,6 +103,8 @@ pub struct ExportReport {
     pub duration_reason: String,
     /// One entry per object, then the camera.
     pub nodes: Vec<NodeReport>,
+    /// One entry per object that plays a clip of its model.
+    pub characters: Vec<CharacterReport>,
 }
 
 /// An exported document: glTF JSON plus one binary buffer.
@@ -303,11 +307,13 @@ struct Fitted {
     rotation: Option<Channel>,
     fixed: Option<DQuat>,
     report: NodeReport,
+    /// A character's clip as played, when it has one.
+    played: Option<clips::Played>,
 }
 
 /// Fits object `i`'s keys, turns them into `f32` channels (checked as a reader checks them)
 /// and measures them against the scene.
-fn fit_object(scene: &Scene, i: usize, targets: Targets) -> Result<Fitted, GltfError> {
+fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<Fitted, GltfError> {
     let ObjectKeys { tkeys, rkeys, exact, fixed } = fit::object_keys(scene, i, targets)?;
     let cubic = targets.interpolation == KeyInterpolation::Cubic;
     let at = format!("objects[{i}]");
@@ -349,7 +355,35 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets) -> Result<Fitted, GltfE
         max_distance: max_d,
         max_angle_deg: max_a.to_degrees(),
     };
-    Ok(Fitted { translation, rotation, fixed, report })
+    let played = match (&scene.objects[i].clip, &scene.objects[i].model) {
+        (Some(_), ModelSource::File(rel)) => {
+            let rig = &rigs[&scene.base_dir.join(rel)];
+            Some(
+                clips::played_channels(scene, i, rig, targets)
+                    .map_err(|e| GltfError::invalid("<export>", format!("objects[{i}].clip"), e))?,
+            )
+        }
+        _ => None,
+    };
+    Ok(Fitted { translation, rotation, fixed, report, played })
+}
+
+/// The rigs of the models whose objects play clips, by file.
+type Rigs = std::collections::HashMap<std::path::PathBuf, crate::character::Rig>;
+
+/// Loads the rig of every model a character of `scene` uses, once each.
+fn load_rigs(scene: &Scene) -> Result<Rigs, GltfError> {
+    let mut rigs = Rigs::new();
+    for o in &scene.objects {
+        if let (Some(_), ModelSource::File(rel)) = (&o.clip, &o.model) {
+            let file = scene.base_dir.join(rel);
+            if let std::collections::hash_map::Entry::Vacant(slot) = rigs.entry(file) {
+                let rig = crate::character::Rig::from_gltf(&crate::load::read_gltf(slot.key())?)?;
+                slot.insert(rig);
+            }
+        }
+    }
+    Ok(rigs)
 }
 
 /// [`export_scene`], calling `progress(done, total)` as objects are fitted (from worker
@@ -397,19 +431,21 @@ pub fn export_scene_with_progress(
     let mut animation = AnimationWriter::default();
     let mut roots = Vec::new();
     let mut reports = Vec::with_capacity(n + 1);
+    let rigs = load_rigs(scene)?;
+    let mut characters = Vec::new();
     let object_names: std::collections::HashSet<&str> =
         scene.objects.iter().map(|o| o.name.as_str()).collect();
     for chunk in (0..n).step_by(EXPORT_CHUNK) {
         let count = EXPORT_CHUNK.min(n - chunk);
         let fitted = par_map(count, &|k| {
-            let out = fit_object(scene, chunk + k, targets);
+            let out = fit_object(scene, chunk + k, targets, &rigs);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
             out
         });
         for (k, fitted) in fitted.into_iter().enumerate() {
             let i = chunk + k;
             let info = &scene.objects[i];
-            let Fitted { translation, rotation, fixed, report } = fitted?;
+            let Fitted { translation, rotation, fixed, report, played } = fitted?;
             // The object's node and its model.
             let first = translation.value(0);
             let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
@@ -425,24 +461,19 @@ pub fn export_scene_with_progress(
                     ));
                 }
                 ModelSource::File(rel) => {
-                    let model = copy_model(&mut doc, &mut assets, &scene.base_dir.join(rel))?;
-                    let base = doc.root.nodes.len() as u32;
-                    for (template, kids) in &model.nodes {
-                        let mut n = template.clone();
-                        // A model's node named like an object would be found instead of it
-                        // by players that look nodes up by name.
-                        if let Some(name) = &mut n.name
-                            && object_names.contains(name.as_str())
-                        {
-                            name.push_str(" (model)");
+                    let file = scene.base_dir.join(rel);
+                    let model = copy_model(&mut doc, &mut assets, &file)?;
+                    let instance = model.instantiate(&mut doc, &object_names);
+                    object.children = (!instance.roots.is_empty()).then(|| instance.roots.clone());
+                    roots.extend_from_slice(&instance.scene_roots);
+                    if let Some(played) = played {
+                        for (node, channel) in &played.channels {
+                            if let Some(target) = instance.of_file_node[*node] {
+                                animation.add(&mut doc, target, channel);
+                            }
                         }
-                        if !kids.is_empty() {
-                            n.children = Some(kids.iter().map(|&c| Index::new(base + c as u32)).collect());
-                        }
-                        doc.root.push(n);
+                        characters.push(played.report);
                     }
-                    object.children =
-                        Some(model.roots.iter().map(|&r| Index::new(base + r as u32)).collect());
                 }
             }
             let me = doc.root.push(object);
@@ -476,6 +507,7 @@ pub fn export_scene_with_progress(
             duration,
             duration_reason,
             nodes: reports,
+            characters,
         },
     })
 }

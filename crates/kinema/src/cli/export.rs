@@ -78,6 +78,17 @@ pub(crate) fn export(
         r.tolerance,
         r.angle_deg
     );
+    for c in &r.characters {
+        eprintln!(
+            "  {:<16} clip: {} channels, {} keys{} (measured max {:.2e}, {:.4}°)",
+            c.name,
+            c.channels,
+            c.keys,
+            if c.exact { " copied exactly" } else { "" },
+            c.max_distance,
+            c.max_angle_deg
+        );
+    }
     if r.nodes.len() <= 20 {
         for n in &r.nodes {
             eprintln!(

@@ -93,17 +93,16 @@ fn sample_joints(
         };
         let g = read_gltf(&scene.base_dir.join(rel)).map_err(Failure::input)?;
         let rig = Rig::from_gltf(&g).map_err(Failure::input)?;
-        let scale = scene.animator.tracks()[info.track.index()].scale().x;
-        let binding =
-            ClipBinding::bind(&rig, spec, scale).map_err(|e| Failure::input(anyhow::anyhow!("{at}: {e}")))?;
+        let binding = ClipBinding::bind(&rig, spec, scene, i)
+            .map_err(|e| Failure::input(anyhow::anyhow!("{at}: {e}")))?;
         let mut joints: Vec<u32> = rig.skeleton.skins.iter().flat_map(|s| s.joints.iter().copied()).collect();
         joints.sort_unstable();
         joints.dedup();
-        let mut state = rig.character(binding.clip, 0.0);
+        let mut state = binding.character(&rig);
         let mut tracks: Vec<Vec<SampledPose>> =
             joints.iter().map(|_| Vec::with_capacity(times.len())).collect();
         for &t in times {
-            state.time = binding.clip_time(&rig, spec, scene, i, t);
+            binding.set(scene, t, &mut state);
             rig.evaluate(&mut state);
             for (track, &j) in tracks.iter_mut().zip(&joints) {
                 let p = &state.local[j as usize];
