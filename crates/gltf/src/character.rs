@@ -317,7 +317,7 @@ pub struct BoundClip {
 
 /// A scene object's clip (or speed blend) bound to its model's rig. One home for what a
 /// character on a path plays at a wall time: the viewer, `kinema sample` and the export all
-/// pose characters through [`Self::pose`].
+/// pose characters through [`Self::set`] and [`Rig::evaluate`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipBinding {
     /// The clips: one, or a blend's in order of speed.
