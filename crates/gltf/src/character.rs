@@ -307,7 +307,8 @@ pub struct BoundClip {
     /// The clip, an index into the rig's clips.
     pub clip: usize,
     /// Scene units per cycle for `MatchSpeed` (given, measured from root motion, or a blend
-    /// entry's speed times the clip's duration).
+    /// entry's speed times the clip's duration), scaled so that a periodic path's period
+    /// holds a whole number of cycles.
     pub stride: f64,
     /// The clip's duration, seconds.
     pub duration: f64,
@@ -327,6 +328,8 @@ pub struct ClipBinding {
     track: usize,
     /// A blend's tabulated phase.
     phase: Option<PhaseTable>,
+    /// The factor making a periodic path's period hold a whole number of cycles.
+    phase_scale: f64,
 }
 
 impl ClipBinding {
@@ -375,10 +378,28 @@ impl ClipBinding {
             }
         }
         let speeds = clips.iter().map(|c| c.speed).collect();
-        let mut binding = ClipBinding { clips, speeds, rate: spec.rate, track, phase: None };
+        let mut binding =
+            ClipBinding { clips, speeds, rate: spec.rate, track, phase: None, phase_scale: 1.0 };
         if binding.clips.len() > 1 {
             let rate = |vbar: f64, v: f64| binding.phase_rate(vbar, v);
             binding.phase = Some(PhaseTable::build(&scene.animator, track, &rate));
+        }
+        // Seamless loops: on a periodic path a speed-matched clip plays a whole number of
+        // cycles per period (its strides scaled by at most half a cycle's worth per period),
+        // so the clip is where it started when the motion repeats.
+        let tr = &scene.animator.tracks()[track];
+        let path = &scene.animator.paths()[tr.path()];
+        if let (ClipRate::MatchSpeed { .. }, Some(period)) =
+            (spec.rate, tr.playback().period(path.start(), path.end()))
+        {
+            let gain = binding.phase(scene, period) - binding.phase(scene, 0.0);
+            if gain.is_finite() && gain >= 0.5 {
+                let scale = gain.round() / gain;
+                binding.phase_scale = scale;
+                for c in &mut binding.clips {
+                    c.stride /= scale;
+                }
+            }
         }
         Ok(binding)
     }
@@ -405,13 +426,14 @@ impl ClipBinding {
     #[must_use]
     pub fn phase(&self, scene: &Scene, wall: f64) -> f64 {
         if let Some(table) = &self.phase {
-            return table.phase(wall);
+            return table.phase(wall) * self.phase_scale;
         }
         let c = &self.clips[0];
         let travelled = match self.rate {
             ClipRate::MatchSpeed { .. } => scene.animator.distance_travelled(self.track, wall),
             ClipRate::Fixed(_) => 0.0,
         };
+        // `c.stride` already carries the loop's scale.
         ClipSpec::cycles(self.rate, wall, travelled, c.stride, c.duration)
     }
 

@@ -323,5 +323,24 @@ mod tests {
             let e = doc(nodes, skins).unwrap_err();
             assert!(e.contains(want), "{nodes} {skins}: `{e}` lacks `{want}`");
         }
+        // Over the joint limit.
+        let n = MAX_JOINTS + 1;
+        let nodes = format!("[{}]", vec!["{}"; n].join(","));
+        let joints: Vec<String> = (0..n).map(|j| j.to_string()).collect();
+        let e = doc(&nodes, &format!(r#"[{{"joints":[{}]}}]"#, joints.join(","))).unwrap_err();
+        assert!(e.contains("skins[0]") && e.contains("1025"), "{e}");
+        // Defined behaviours: a skin on a node without a mesh is recorded and skins nothing;
+        // a joint outside every scene still gets its world matrix from the hierarchy.
+        let s =
+            doc(r#"[{"skin":0},{"children":[2]},{"translation":[0,1,0]}]"#, r#"[{"joints":[2]}]"#).unwrap();
+        assert_eq!(s.node_skin[0], Some(0));
+        let mut world = [Mat4::IDENTITY; 3];
+        let rest = [
+            NodePose::default(),
+            NodePose::default(),
+            NodePose { translation: Vec3::Y, ..NodePose::default() },
+        ];
+        s.world_matrices(&rest, &mut world);
+        assert_eq!(world[2].transform_point3(Vec3::ZERO), Vec3::Y);
     }
 }

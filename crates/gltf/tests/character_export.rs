@@ -5,7 +5,6 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::DQuat;
 use kinema_anim::{Scene, parse_scene};
 use kinema_curve::rotation::angle_between;
 use kinema_gltf::{
@@ -48,7 +47,7 @@ fn every_interpolation_of_a_fixed_rate_clip_is_copied_exactly() {
         return;
     };
     let source = AnimationSet::from_gltf(&read_gltf(&model).unwrap()).unwrap();
-    for (index, clip) in source.clips.iter().enumerate() {
+    for clip in &source.clips {
         let rate = 1.3;
         let scene =
             scene_with(&model, 1.0, &format!(r#"(name: "{}", rate: Fixed({rate}))"#, clip.name), "Keyed");
@@ -85,7 +84,6 @@ fn every_interpolation_of_a_fixed_rate_clip_is_copied_exactly() {
                 }
             }
         }
-        let _ = index;
     }
 }
 
@@ -177,9 +175,37 @@ fn a_speed_blend_crossfades_in_step_and_exports_within_tolerance() {
         }
     }
     assert!(mixed > 10, "the path's speeds should cross the blend ({mixed} mixed frames)");
+    // The closed path's period (7 s) holds a whole number of cycles: the loop is seamless.
+    let gain = binding.phase(&scene, 7.0) - binding.phase(&scene, 0.0);
+    assert!((gain - gain.round()).abs() < 1e-9 && gain >= 1.0, "{gain} cycles a period");
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     let ch = &exported.report.characters[0];
     eprintln!("blend export: {ch:?}");
     assert!(ch.max_angle_deg <= exported.report.angle_deg, "{ch:?}");
-    let _ = DQuat::IDENTITY;
+}
+
+#[test]
+fn a_skin_whose_joints_are_outside_the_scene_is_a_located_export_error() {
+    let dir = std::env::temp_dir().join(format!("kinema-skin-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("outside.gltf");
+    std::fs::write(
+        &model,
+        r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+            "nodes": [{"name": "skinned", "skin": 0}, {"name": "elsewhere"}], "skins": [{"joints": [1]}]}"#,
+    )
+    .unwrap();
+    let ron = format!(
+        r#"(objects: [(name: "obj", model: File("{}"), path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]))])"#,
+        model.display()
+    );
+    let scene = Scene::build(&parse_scene(&ron, "t.ron").unwrap(), "t.ron", Path::new(".")).unwrap();
+    let e = export_scene(&scene, &ExportOptions::default()).unwrap_err().to_string();
+    assert!(
+        e.contains("outside.gltf")
+            && e.contains("skins[0].joints[0]")
+            && e.contains("not in the default scene"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
