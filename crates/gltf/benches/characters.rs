@@ -1,7 +1,8 @@
 //! Many characters, each at its own time: 10^4 (and 10^3) Foxes (24 joints; Survey, Walk and
 //! Run in turn), advancing 1/60 s per frame. One frame: sampling, world matrices and
 //! skinning matrices. The plain reference does the same work per character with a binary
-//! search per channel (`AnimationSet::sample_into`), in the same run.
+//! search per channel and `f64` slerp (`AnimationSet::sample_into`) and 4×4 matrices, in the
+//! same run.
 //!
 //! `cargo bench -p kinema-gltf --features rayon --bench characters`
 
@@ -59,8 +60,16 @@ fn bench(c: &mut Criterion) {
                     let clip = &rig.animations.clips[ch.clip];
                     let t = ch.playback.clip_time(ch.time, clip.start as f64, clip.end as f64);
                     rig.animations.sample_into(&[ch.clip], t, &mut poses);
-                    rig.skeleton.world_matrices(&poses, &mut world);
-                    rig.skeleton.skinning_matrices(0, &world, &mut skin);
+                    // Plain 4×4 composition, parents first, then joint × inverse bind.
+                    for &i in &rig.skeleton.order {
+                        let (i, p) = (i as usize, &poses[i as usize]);
+                        let m = Mat4::from_scale_rotation_translation(p.scale, p.rotation, p.translation);
+                        world[i] = rig.skeleton.parents[i].map_or(m, |q| world[q as usize] * m);
+                    }
+                    let s = &rig.skeleton.skins[0];
+                    for ((o, &j), b) in skin.iter_mut().zip(&s.joints).zip(&s.inverse_bind) {
+                        *o = world[j as usize] * *b;
+                    }
                     black_box(skin[3]);
                 }
             })

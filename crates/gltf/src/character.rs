@@ -4,10 +4,12 @@
 //! its per-instance cache, then its local-to-model job.
 //!
 //! Evaluating a character samples its clip into node-local poses (each channel from the key
-//! found last time: forward playback touches the next key at most), composes world matrices
-//! parents first, and writes every skin's skinning matrices into one flat buffer. The values
-//! are those of [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
-//! [`Skeleton::skinning_matrices`] exactly; only the key search differs.
+//! found last time: forward playback touches the next key at most) with the clip's compiled
+//! `f32` form ([`ClipSampler`](crate::sampler::ClipSampler): rotations within 2e-6 rad of
+//! the specification's slerp, four at a time), composes world matrices parents first (as
+//! 3×4 affine products), and writes every skin's skinning matrices into one flat buffer.
+//! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
+//! [`Skeleton::skinning_matrices`] are the `f64` reference it is tested against.
 //!
 //! A character may mix a second clip in ([`BlendLayer`]: translations and scales lerped,
 //! rotations nlerped on the shorter arc, morph weights lerped), and may play its clips in
@@ -22,6 +24,7 @@ use kinema_curve::rotation::nlerp;
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
 use crate::load::GltfFile;
+use crate::sampler::ClipSampler;
 use crate::skin::Skeleton;
 
 /// A file's skeleton and clips, shared by every character made from it.
@@ -35,6 +38,8 @@ pub struct Rig {
     skin_offsets: Vec<usize>,
     /// Each clip's root motion, if it has any.
     root_motion: Vec<Option<RootMotion>>,
+    /// Each clip compiled for sampling.
+    samplers: Vec<ClipSampler>,
 }
 
 /// A clip's root motion: its top-most translated node and that node's horizontal
@@ -101,7 +106,8 @@ impl Rig {
         }
         let root_motion =
             (0..animations.clips.len()).map(|c| measure_root_motion(&skeleton, &animations, c)).collect();
-        Ok(Rig { skeleton, animations, skin_offsets, root_motion })
+        let samplers = animations.clips.iter().map(ClipSampler::new).collect();
+        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers })
     }
 
     /// Clip `clip`'s root motion, if its top-most translated node moves horizontally.
@@ -177,9 +183,7 @@ impl Rig {
             }
             *posed_clip = Some(index);
         }
-        for (ch, cursor) in clip.channels.iter().zip(cursors.iter_mut()) {
-            local[ch.node].apply_from(ch, t, cursor);
-        }
+        self.samplers[index].sample(clip, t, cursors, local);
         if in_place
             && let Some(rm) = self.root_motion[index]
             && end > start
@@ -485,7 +489,7 @@ mod tests {
     use std::path::Path;
 
     #[test]
-    fn cursor_evaluation_equals_the_plain_sampler() {
+    fn compiled_evaluation_matches_the_plain_sampler() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
         if !path.is_file() {
@@ -517,8 +521,23 @@ mod tests {
                 rig.animations.sample_into(&[clip], clip_t, &mut poses);
                 rig.skeleton.world_matrices(&poses, &mut world);
                 rig.skeleton.skinning_matrices(0, &world, &mut skin);
-                assert_eq!(c.local, poses, "clip {clip} at {t}");
-                assert_eq!(&c.skinning[rig.skin_range(0)], &skin[..]);
+                // The compiled f32 sampler against the f64 reference: rotations within 2e-6 rad
+                // (the issue asks 1e-5 of the spec's slerp), translations to f32 rounding.
+                for (a, b) in c.local.iter().zip(&poses) {
+                    let unit = |q: glam::Quat| q.as_dquat().normalize();
+                    let angle = kinema_curve::rotation::angle_between(unit(a.rotation), unit(b.rotation));
+                    assert!(angle < 2e-6, "clip {clip} at {t}: {angle} rad");
+                    assert!(
+                        (a.translation - b.translation).length() <= 2e-6 * (1.0 + b.translation.length())
+                    );
+                    assert!((a.scale - b.scale).length() <= 2e-6 * b.scale.length());
+                }
+                for (a, b) in c.skinning[rig.skin_range(0)].iter().zip(&skin) {
+                    let d = (*a - *b).to_cols_array().iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                    // A rotation off by 2e-6 rad moves a point as far as the model is big.
+                    let size = world.iter().map(|m| m.w_axis.truncate().length()).fold(1.0, f32::max);
+                    assert!(d <= 4e-6 * size, "clip {clip} at {t}: {d} (model size {size})");
+                }
             }
         }
     }

@@ -25,6 +25,7 @@ mod error;
 pub mod export;
 pub mod load;
 pub mod mesh;
+pub mod sampler;
 pub mod skin;
 
 pub use character::{BlendLayer, BoundClip, CharacterState, ClipBinding, Rig, RootMotion};

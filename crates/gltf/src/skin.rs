@@ -19,7 +19,7 @@
 //! that name a joint beyond the skin with a non-zero weight, are located errors
 //! ([`read_influences`]).
 
-use glam::{Mat4, Vec3};
+use glam::{Affine3A, Mat4, Vec3};
 
 use crate::clip::NodePose;
 use crate::error::GltfError;
@@ -158,11 +158,12 @@ impl Skeleton {
         for &i in &self.order {
             let i = i as usize;
             let p = &local[i];
-            let m = Mat4::from_scale_rotation_translation(p.scale, p.rotation, p.translation);
-            world[i] = match self.parents[i] {
-                Some(parent) => world[parent as usize] * m,
+            // TRS matrices are affine: composed as 3×4 (a quarter fewer products than 4×4).
+            let m = Affine3A::from_scale_rotation_translation(p.scale, p.rotation, p.translation);
+            world[i] = Mat4::from(match self.parents[i] {
+                Some(parent) => Affine3A::from_mat4(world[parent as usize]) * m,
                 None => m,
-            };
+            });
         }
     }
 
