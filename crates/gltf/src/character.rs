@@ -5,7 +5,7 @@
 //!
 //! Evaluating a character samples its clip into node-local poses (each channel from the key
 //! found last time: forward playback touches the next key at most) with the clip's compiled
-//! `f32` form ([`ClipSampler`](crate::sampler::ClipSampler): rotations within 2e-6 rad of
+//! `f32` form ([`ClipSampler`]: rotations within 2e-6 rad of
 //! the specification's slerp, four at a time), composes world matrices parents first (as
 //! 3×4 affine products), and writes every skin's skinning matrices into one flat buffer.
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
