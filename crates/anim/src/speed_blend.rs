@@ -61,6 +61,8 @@ pub struct PhaseTable {
     step: f64,
     /// `φ` at `t0 + k · step`.
     phase: Vec<f64>,
+    /// The averaged speed ([`Animator::averaged_speed`]) at the same times.
+    speed: Vec<f64>,
     /// The motion's period and the phase gained over one, for periodic motion.
     period: Option<(f64, f64)>,
     /// The rate where the object stands still (outside a non-periodic motion).
@@ -86,13 +88,22 @@ impl PhaseTable {
                     Some(r) => f64::from(r),
                     None => 1.0,
                 };
-                let t0 = pb.offset.min(0.0);
-                (t0, pb.offset + legs * lap - t0, None)
+                // From before the start to after the end by the averaging window, where the
+                // averaged speed still sees the motion.
+                let t0 = pb.offset.min(0.0) - SPEED_WINDOW;
+                (t0, pb.offset + legs * lap + SPEED_WINDOW - t0, None)
             }
             _ => (0.0, 0.0, None),
         };
         if !(span.is_finite() && span > 0.0) {
-            return PhaseTable { t0: 0.0, step: 1.0, phase: vec![0.0], period: None, still };
+            return PhaseTable {
+                t0: 0.0,
+                step: 1.0,
+                phase: vec![0.0],
+                speed: vec![0.0],
+                period: None,
+                still,
+            };
         }
         let steps = ((span * PHASE_RATE).ceil() as usize).clamp(1, MAX_STEPS);
         let step = span / steps as f64;
@@ -112,13 +123,33 @@ impl PhaseTable {
             phase.push(acc);
         }
         let period = period.map(|p| (p, acc));
-        PhaseTable { t0, step, phase, period, still: if still.is_finite() { still } else { 0.0 } }
+        let speed = (0..steps + 1).map(averaged).collect();
+        PhaseTable { t0, step, phase, speed, period, still: if still.is_finite() { still } else { 0.0 } }
     }
 
     /// Cycles played by wall time `wall` (0 at the table's start: at wall time 0 for a
     /// periodic motion).
     #[must_use]
     pub fn phase(&self, wall: f64) -> f64 {
+        let Some((k, f, base, beyond)) = self.locate(wall) else { return 0.0 };
+        let gained = self.phase[k] + f * (self.phase[(k + 1).min(self.phase.len() - 1)] - self.phase[k]);
+        base + gained + beyond * self.still
+    }
+
+    /// The averaged path speed at wall time `wall` (within the table's step of
+    /// [`Animator::averaged_speed`]; 0 outside a motion that stops).
+    #[must_use]
+    pub fn averaged_speed(&self, wall: f64) -> f64 {
+        let Some((k, f, _, beyond)) = self.locate(wall) else { return 0.0 };
+        if self.period.is_none() && beyond != 0.0 {
+            return 0.0;
+        }
+        self.speed[k] + f * (self.speed[(k + 1).min(self.speed.len() - 1)] - self.speed[k])
+    }
+
+    /// The table interval of `wall`: index, fraction, the phase of the whole periods before
+    /// it, and the time beyond the table's ends (outside a non-periodic motion).
+    fn locate(&self, wall: f64) -> Option<(usize, f64, f64, f64)> {
         let (mut t, mut base) = (wall - self.t0, 0.0);
         if let Some((p, gain)) = self.period {
             let laps = (t / p).floor();
@@ -127,17 +158,16 @@ impl PhaseTable {
         let last = self.phase.len() - 1;
         let x = t / self.step;
         if !x.is_finite() {
-            return 0.0;
+            return None;
         }
         if x <= 0.0 {
-            return base + self.phase[0] + t * self.still;
+            return Some((0, 0.0, base, t));
         }
         if x >= last as f64 {
-            return base + self.phase[last] + (t - last as f64 * self.step) * self.still;
+            return Some((last, 0.0, base, t - last as f64 * self.step));
         }
         let k = x as usize;
-        let f = x - k as f64;
-        base + self.phase[k] + f * (self.phase[k + 1] - self.phase[k])
+        Some((k, x - k as f64, base, 0.0))
     }
 }
 
@@ -193,6 +223,23 @@ mod tests {
                     (table.phase(t) - want).abs() < 1e-3,
                     "{playback} at {t}: {} vs {want}",
                     table.phase(t)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_table_holds_the_averaged_speed() {
+        for playback in ["(mode: PingPong)", "(mode: Once, offset: 1)"] {
+            let s = scene("Keyed", playback);
+            let table = PhaseTable::build(&s.animator, 0, &|_, v| v);
+            for k in 0..300 {
+                let t = -1.0 + k as f64 * 0.0337;
+                let want = s.animator.averaged_speed(0, t);
+                let got = table.averaged_speed(t);
+                assert!(
+                    (got - want).abs() < 0.02 * want.abs().max(1.0),
+                    "{playback} at {t}: {got} vs {want}"
                 );
             }
         }

@@ -70,6 +70,16 @@ pub fn nlerp(a: DQuat, b: DQuat, s: f64) -> DQuat {
     normalized(a * (1.0 - s) + b * s, a)
 }
 
+/// [`nlerp`] in `f32` (blending poses).
+#[inline]
+#[must_use]
+pub fn nlerp_f32(a: Quat, b: Quat, s: f32) -> Quat {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    let q = a * (1.0 - s) + b * s;
+    let n = q.length();
+    if n > 0.0 { q / n } else { a }
+}
+
 /// The angle of the rotation taking `a` to `b`, radians in `[0, π]` (`q` and `-q` are the
 /// same rotation).
 #[inline]

@@ -19,7 +19,7 @@
 
 use glam::{Mat4, Vec3};
 use kinema_anim::{ClipRate, ClipSpec, LoopMode, PhaseTable, Playback, Scene, blend_weights};
-use kinema_curve::rotation::nlerp;
+use kinema_curve::rotation::nlerp_f32;
 
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
@@ -251,7 +251,7 @@ fn mix_poses(a: &mut [NodePose], b: &[NodePose], w: f32) {
     for (p, q) in a.iter_mut().zip(b) {
         p.translation = p.translation.lerp(q.translation, w);
         p.scale = p.scale.lerp(q.scale, w);
-        p.rotation = nlerp(p.rotation.as_dquat(), q.rotation.as_dquat(), w as f64).as_quat();
+        p.rotation = nlerp_f32(p.rotation, q.rotation, w);
         for (x, y) in p.weights.iter_mut().zip(&q.weights) {
             *x += (y - *x) * w;
         }
@@ -467,10 +467,10 @@ impl ClipBinding {
         // Played once from the clip's start: the character's time is the time into the clip.
         let time_in = |b: &BoundClip| frac * b.duration;
         c.playback = Playback { mode: LoopMode::Once, ..Playback::default() };
-        let (i, j, w) = if self.clips.len() > 1 {
-            self.weights(scene.animator.averaged_speed(self.track, wall))
-        } else {
-            (0, 0, 0.0)
+        let (i, j, w) = match &self.phase {
+            Some(table) => self.weights(table.averaged_speed(wall)),
+            None if self.clips.len() > 1 => self.weights(scene.animator.averaged_speed(self.track, wall)),
+            None => (0, 0, 0.0),
         };
         let (a, b) = (&self.clips[i], &self.clips[j]);
         c.clip = a.clip;

@@ -33,6 +33,31 @@ fn swarm(count: u32) -> Content {
     Content::Scene(Box::new(SceneContent::new(scene, Path::new("swarm")).unwrap()))
 }
 
+/// `count` Foxes walking and running along fox.ron's path (Walk and Run cross-faded by path
+/// speed, stride-matched), each copy a little behind the one before.
+fn foxes(count: u32) -> Option<Content> {
+    let fox = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
+    if !fox.is_file() {
+        return None;
+    }
+    let text = format!(
+        r#"(objects: [(
+            name: "fox", model: File("{}"), scale: 0.02, timing: Keyed, orientation: Follow(),
+            path: (closed: true, keys: [
+                (time: 0, position: (-4, 0, 1.5)), (time: 2.2, position: (0, 0, 2.5)), (time: 3.6, position: (4, 0, 1.5)),
+                (time: 4.4, position: (4.5, 0, -1.5)), (time: 5.2, position: (0, 0, -2.5)), (time: 6.6, position: (-4.5, 0, -1.5)),
+                (time: 8.4, position: (-4, 0, 1.5))]),
+            clip: (blend: [("Walk", 3.25), ("Run", 5.2)], rate: MatchSpeed()),
+            copies: (count: {count}, time_step: 0.0084, spread: (3, 0, 3)),
+        )])"#,
+        fox.display()
+    );
+    let spec = parse_scene(&text, "foxes").unwrap();
+    let scene = Scene::build(&spec, "foxes", Path::new(".")).unwrap();
+    Some(Content::Scene(Box::new(SceneContent::new(scene, Path::new("foxes")).unwrap())))
+}
+
 /// Times `work` `iters` times; after each, submits what it encoded (or the pending uploads)
 /// and waits for lavapipe to finish, outside the timed part (it shares the two cores).
 fn timed_then_drawn(
@@ -71,6 +96,17 @@ fn frames(c: &mut Criterion) {
             black_box(frame.instances.len())
         })
     });
+    if let Some(mut foxes) = foxes(1000) {
+        let mut frame = FrameData::default();
+        let mut t = 0.0;
+        g.bench_function("build_frame 10^3 Foxes (blend + stride matching, joints, instances)", |b| {
+            b.iter(|| {
+                t += 1.0 / 60.0;
+                foxes.build_frame(t, NONE, &mut frame);
+                black_box(frame.joints.len())
+            })
+        });
+    }
     match Headless::new(1280, 720) {
         Ok(mut h) => {
             h.load(&content);
