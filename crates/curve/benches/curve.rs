@@ -78,6 +78,19 @@ fn evaluate(c: &mut Criterion) {
     g.bench_function("positions_random_vec3a_1000seg", |b| {
         b.iter(|| curve.positions_into(black_box(&random), &mut out))
     });
+    // The plain reference: a Horner loop over the same coefficients, the segment clamped.
+    let segs = curve.segments();
+    let plain = |us: &[f32], out: &mut [Vec3A]| {
+        let last = segs.len() - 1;
+        for (o, &u) in out.iter_mut().zip(us) {
+            let i = (u.max(0.0) as usize).min(last);
+            let t = u - i as f32;
+            let [a0, a1, a2, a3] = segs[i];
+            *o = a0 + (a1 + (a2 + a3 * t) * t) * t;
+        }
+    };
+    g.bench_function("plain_horner_sorted_vec3a_1000seg", |b| b.iter(|| plain(black_box(&sorted), &mut out)));
+    g.bench_function("plain_horner_random_vec3a_1000seg", |b| b.iter(|| plain(black_box(&random), &mut out)));
     let d64 = data(1001);
     let curve64 = UniformBSpline::fit(&d64).unwrap();
     let sorted64: Vec<f64> = (0..count).map(|k| k as f64 * 1000.0 / count as f64).collect();

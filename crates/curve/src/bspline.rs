@@ -58,6 +58,7 @@ pub struct UniformBSpline<V: Vector> {
 pub(crate) fn locate<S: Scalar>(u: S, n: usize, closed: bool) -> (usize, S) {
     let nf = S::from_usize(n);
     let u = if u >= S::ZERO && u < nf { u } else { outside(u, nf, closed) };
+    // `u` is in `[0, n]` here: the index is in `[0, n]`, and only `u = n` needs the clamp.
     let i = u.trunc_to_usize().min(n - 1);
     (i, u - S::from_usize(i))
 }

@@ -39,8 +39,9 @@ pub trait Scalar:
     fn to_f64(self) -> f64;
     /// Converts from a segment index (exact for the indices a curve can hold).
     fn from_usize(i: usize) -> Self;
-    /// Truncates a non-negative value to an index. This compiles to one conversion
-    /// instruction, unlike `floor`, which is a library call on the baseline x86-64 target.
+    /// Truncates a non-negative value below `2^63` to an index. Through `i64`: one conversion
+    /// instruction on x86-64 (`as usize` adds a second conversion and fix-ups for values past
+    /// `2^63`; `floor` is a library call on the baseline target).
     fn trunc_to_usize(self) -> usize;
     /// Square root.
     fn sqrt(self) -> Self;
@@ -74,7 +75,7 @@ macro_rules! impl_scalar {
             }
             #[inline]
             fn trunc_to_usize(self) -> usize {
-                self as usize
+                self as i64 as usize
             }
             #[inline]
             fn sqrt(self) -> Self {
