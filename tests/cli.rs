@@ -74,7 +74,22 @@ fn bad_input_exits_2_with_one_located_line() {
     let one = scratch("one.csv", "1,2\n");
     let mixed = scratch("mixed.json", "[[0,0],\n[1,2,3]]");
     let input = scratch("in.csv", "0,0\n1,1\n");
+    // CSV files are streamed a line at a time: errors still name the line and column.
+    let latin1 = scratch("latin1.csv", "");
+    std::fs::write(&latin1, b"\xef\xbb\xbfx,y\n0,0\n1,1\n2,2 \xe9\n").unwrap();
+    let nan = scratch("nan.csv", "0,0\n1,1e308\n2,1e308\n3,-1e308\n");
     let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["fit", latin1.to_str().unwrap()],
+            format!("error: {}:4:5: the file is not UTF-8 text", latin1.display()),
+        ),
+        (
+            vec!["fit", nan.to_str().unwrap()],
+            format!(
+                "error: {}:2:1: point 1 is too large to fit without overflow (largest coordinate magnitude 1e308)",
+                nan.display()
+            ),
+        ),
         (
             vec!["fit", bad_row.to_str().unwrap()],
             format!("error: {}:2:3: expected a number, found `oops`", bad_row.display()),

@@ -77,6 +77,51 @@ fn outside<S: Scalar>(u: S, nf: S, closed: bool) -> S {
     }
 }
 
+/// The power-basis coefficients `[a0, a1, a2, a3]` of the segment over control points
+/// `P_i..P_{i+3}`: `S(i + t) = a0 + a1 t + a2 t² + a3 t³`, the uniform cubic B-spline basis
+/// `(1/6) [[1, 4, 1, 0], [-3, 0, 3, 0], [3, -6, 3, 0], [-1, 3, -3, 1]]` applied to them.
+#[inline]
+#[must_use]
+pub fn segment_coefficients<V: Vector>(p: [V; 4]) -> [V; 4] {
+    let h = V::Scalar::from_f64(0.5);
+    let sixth = V::Scalar::from_f64(1.0 / 6.0);
+    let two = V::Scalar::from_f64(2.0);
+    let three = V::Scalar::from_f64(3.0);
+    let four = V::Scalar::from_f64(4.0);
+    [
+        (p[0] + p[1].scale(four) + p[2]).scale(sixth),
+        (p[2] - p[0]).scale(h),
+        (p[0] - p[1].scale(two) + p[2]).scale(h),
+        (p[3] - p[0] + (p[1] - p[2]).scale(three)).scale(sixth),
+    ]
+}
+
+/// Position, first and second derivative at `u` of the curve with `control_points` (`n + 3`
+/// of them for `n` segments, as [`UniformBSpline::control_points`] gives), without building
+/// the curve: for a caller that keeps only the control points (a fit of millions of points
+/// evaluated at a few places). The same values as [`UniformBSpline::derivatives`].
+///
+/// # Panics
+/// If there are fewer than 4 control points.
+#[must_use]
+pub fn derivatives_from_control_points<V: Vector>(
+    control_points: &[V],
+    closed: bool,
+    u: V::Scalar,
+) -> [V; 3] {
+    assert!(control_points.len() >= 4, "a curve has at least 4 control points");
+    let (i, t) = locate(u, control_points.len() - 3, closed);
+    let p = &control_points[i..i + 4];
+    let [a0, a1, a2, a3] = segment_coefficients([p[0], p[1], p[2], p[3]]);
+    let three = V::Scalar::from_f64(3.0);
+    let (b2, b3) = (a2 + a2, a3.scale(three));
+    [
+        a0 + (a1 + (a2 + a3.scale(t)).scale(t)).scale(t),
+        a1 + (b2 + b3.scale(t)).scale(t),
+        b2 + (b3 + b3).scale(t),
+    ]
+}
+
 impl<V: Vector> UniformBSpline<V> {
     /// Fits the open curve through `points` (`D_0..D_n`, at least two) with natural ends
     /// `S''(0) = S''(n) = 0`, so `S(i) = D_i`. This is the natural cubic spline through
@@ -123,11 +168,6 @@ impl<V: Vector> UniformBSpline<V> {
     }
 
     fn from_raw(control_points: Vec<V>, closed: bool) -> Self {
-        let h = V::Scalar::from_f64(0.5);
-        let sixth = V::Scalar::from_f64(1.0 / 6.0);
-        let two = V::Scalar::from_f64(2.0);
-        let three = V::Scalar::from_f64(3.0);
-        let four = V::Scalar::from_f64(4.0);
         let mut max_abs = V::Scalar::ZERO;
         let segments = control_points
             .windows(4)
@@ -136,12 +176,7 @@ impl<V: Vector> UniformBSpline<V> {
                 if m > max_abs {
                     max_abs = m;
                 }
-                [
-                    (p[0] + p[1].scale(four) + p[2]).scale(sixth),
-                    (p[2] - p[0]).scale(h),
-                    (p[0] - p[1].scale(two) + p[2]).scale(h),
-                    (p[3] - p[0] + (p[1] - p[2]).scale(three)).scale(sixth),
-                ]
+                segment_coefficients([p[0], p[1], p[2], p[3]])
             })
             .collect();
         for p in &control_points[control_points.len().saturating_sub(3)..] {
@@ -314,6 +349,22 @@ mod tests {
 
     fn close(a: DVec3, b: DVec3, tol: f64) -> bool {
         (a - b).abs().max_element() <= tol
+    }
+
+    #[test]
+    fn control_points_alone_evaluate_as_the_curve_does() {
+        let d: Vec<DVec3> =
+            (0..9).map(|k| DVec3::new(k as f64, (k as f64).sin(), (k * k) as f64 * 0.1)).collect();
+        for closed in [false, true] {
+            let curve =
+                if closed { UniformBSpline::fit_closed(&d) } else { UniformBSpline::fit(&d) }.unwrap();
+            for k in -10..100 {
+                let u = k as f64 * 0.113;
+                let want = curve.derivatives(u);
+                let got = derivatives_from_control_points(curve.control_points(), closed, u);
+                assert_eq!(got, want, "closed {closed} at {u}");
+            }
+        }
     }
 
     #[test]

@@ -50,7 +50,7 @@ pub mod solve;
 mod vector;
 
 pub use arclength::{ArcLengthTable, LengthCursor};
-pub use bspline::{Samples, UniformBSpline};
+pub use bspline::{Samples, UniformBSpline, derivatives_from_control_points, segment_coefficients};
 pub use error::CurveError;
 pub use frame::{Frame, perpendicular};
 pub use rmf::{NormalPieces, RotationMinimizingFrames};

@@ -110,6 +110,10 @@ fn syntax(file: &str, at: Location, message: impl Into<String>) -> PointsError {
 /// Reads and parses a point file, choosing the format by [`Format::detect`].
 pub fn read_points(path: &Path) -> Result<PointSet, PointsError> {
     let file = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("csv" | "txt" | "tsv")) {
+        return read_csv_file(path, &file);
+    }
     let bytes = std::fs::read(path).map_err(|source| PointsError::Io { file: file.clone(), source })?;
     let text = String::from_utf8(bytes).map_err(|e| {
         let at = location_of(&String::from_utf8_lossy(e.as_bytes()), e.utf8_error().valid_up_to());
@@ -149,43 +153,85 @@ fn parse_number(s: &str) -> Option<f64> {
 }
 
 fn parse_csv(text: &str, file: &str) -> Result<PointSet, PointsError> {
-    let mut set = PointSet { dim: 0, points: Vec::new(), locations: Vec::new() };
-    let mut seen_row = false;
+    let mut csv = CsvRows::new(file);
     for (index, raw) in text.split('\n').enumerate() {
-        let line_no = index + 1;
-        let line = raw.strip_suffix('\r').unwrap_or(raw);
+        csv.row(index + 1, raw)?;
+    }
+    Ok(csv.set)
+}
+
+/// The CSV reader, a line at a time (no allocation per row): what both the in-memory parse and
+/// the streaming file reader feed.
+struct CsvRows<'a> {
+    file: &'a str,
+    set: PointSet,
+    seen_row: bool,
+}
+
+/// At most this many fields are kept of a row (more is an error that only needs the count).
+const MAX_FIELDS: usize = 4;
+
+impl<'a> CsvRows<'a> {
+    fn new(file: &'a str) -> Self {
+        CsvRows { file, set: PointSet { dim: 0, points: Vec::new(), locations: Vec::new() }, seen_row: false }
+    }
+
+    /// Reads line `line_no` (its text, with or without the line break).
+    fn row(&mut self, line_no: usize, raw: &str) -> Result<(), PointsError> {
+        let file = self.file;
+        let line = raw.strip_suffix('\n').unwrap_or(raw);
+        let line = line.strip_suffix('\r').unwrap_or(line);
         let trimmed = line.trim();
         if trimmed.is_empty() || trimmed.starts_with('#') {
-            continue;
+            return Ok(());
         }
         // Fields with their byte offsets; comma-separated if there is a comma, else
         // separated by whitespace or semicolons.
-        let mut fields: Vec<(usize, &str)> = Vec::with_capacity(3);
-        let sep: &[char] = if line.contains(',') { &[','] } else { &[' ', '\t', ';'] };
+        let mut fields: [(usize, &str); MAX_FIELDS] = [(0, ""); MAX_FIELDS];
+        let mut count = 0;
+        let comma = line.as_bytes().contains(&b',');
         let mut start = 0;
-        for piece in line.split(sep) {
+        let mut trailing_empty = false;
+        let mut take = |piece: &'_ str| {
             let lead = piece.len() - piece.trim_start().len();
-            fields.push((start + lead, piece.trim()));
+            let field = (start + lead, &line[start + lead..start + piece.trim_end().len()]);
             start += piece.len() + 1;
+            if !comma && field.1.is_empty() {
+                return;
+            }
+            trailing_empty = field.1.is_empty();
+            if count < MAX_FIELDS {
+                fields[count] = field;
+            }
+            count += 1;
+        };
+        // A single-byte separator splits by `memchr`.
+        if comma {
+            line.split(',').for_each(&mut take);
+        } else {
+            line.split([' ', '\t', ';']).for_each(&mut take);
         }
-        if sep != [','] {
-            fields.retain(|(_, f)| !f.is_empty());
-        } else if fields.len() > 1 && fields.last().is_some_and(|(_, f)| f.is_empty()) {
-            fields.pop(); // a trailing comma
+        if comma && count > 1 && trailing_empty {
+            count -= 1; // a trailing comma
         }
         let at = |byte: usize| Location { line: line_no, col: col_of(line, byte) };
-        if fields.is_empty() {
+        if count == 0 {
             // Only separators (`;`, tabs): not a header, not a point.
             return Err(syntax(file, at(0), "a row of separators with no values"));
         }
-        let numbers: Vec<Option<f64>> = fields.iter().map(|(_, f)| parse_number(f)).collect();
-        if !seen_row && numbers.iter().all(Option::is_none) {
-            seen_row = true; // a header row
-            continue;
+        let kept = &fields[..count.min(MAX_FIELDS)];
+        let mut numbers = [None; MAX_FIELDS];
+        for (n, (_, f)) in numbers.iter_mut().zip(kept) {
+            *n = parse_number(f);
         }
-        seen_row = true;
+        let numbers = &numbers[..kept.len()];
+        if !self.seen_row && numbers.iter().all(Option::is_none) {
+            self.seen_row = true; // a header row
+            return Ok(());
+        }
+        self.seen_row = true;
         let mut p = [0.0; 3];
-        for (k, ((byte, field), value)) in fields.iter().zip(&numbers).enumerate() {
+        for (k, ((byte, field), value)) in kept.iter().zip(numbers).enumerate() {
             match value {
                 Some(v) if v.is_finite() => {
                     if k < 3 {
@@ -205,7 +251,7 @@ fn parse_csv(text: &str, file: &str) -> Result<PointSet, PointsError> {
                 None => return Err(syntax(file, at(*byte), format!("expected a number, found `{field}`"))),
             }
         }
-        let dim = fields.len();
+        let dim = count;
         if !(2..=3).contains(&dim) {
             return Err(syntax(
                 file,
@@ -213,6 +259,7 @@ fn parse_csv(text: &str, file: &str) -> Result<PointSet, PointsError> {
                 format!("a point has 2 or 3 coordinates, this row has {dim}"),
             ));
         }
+        let set = &mut self.set;
         if set.dim == 0 {
             set.dim = dim;
         } else if dim != set.dim {
@@ -228,8 +275,38 @@ fn parse_csv(text: &str, file: &str) -> Result<PointSet, PointsError> {
         }
         set.points.push(p);
         set.locations.push(at(fields[0].0));
+        Ok(())
     }
-    Ok(set)
+}
+
+/// Streams a CSV file a line at a time (one line's buffer, reused): a file of millions of
+/// rows is never held in memory as text.
+fn read_csv_file(path: &Path, file: &str) -> Result<PointSet, PointsError> {
+    use std::io::BufRead;
+    let io = |source| PointsError::Io { file: file.to_string(), source };
+    let mut reader = std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).map_err(io)?);
+    let mut csv = CsvRows::new(file);
+    let mut bytes = Vec::with_capacity(256);
+    for line_no in 1.. {
+        bytes.clear();
+        if reader.read_until(b'\n', &mut bytes).map_err(io)? == 0 {
+            break;
+        }
+        let mut line = bytes.as_slice();
+        if line_no == 1 {
+            line = line.strip_prefix("\u{feff}".as_bytes()).unwrap_or(line);
+        }
+        let text = std::str::from_utf8(line).map_err(|e| {
+            let before = String::from_utf8_lossy(&line[..e.valid_up_to()]);
+            let at = Location { line: line_no, col: before.chars().count() + 1 };
+            syntax(file, at, "the file is not UTF-8 text")
+        })?;
+        csv.row(line_no, text)?;
+    }
+    if csv.set.points.is_empty() {
+        return Err(PointsError::Empty { file: file.to_string() });
+    }
+    Ok(csv.set)
 }
 
 /// Coordinates as a list or a tuple (RON) of numbers.

@@ -56,71 +56,130 @@ pub(crate) fn gltf_points(file: &Path, node: &str, animation: Option<&str>) -> R
     Ok(PointSet { dim: 3, points, locations })
 }
 
+/// Reads the points of `source`, with the file to name in errors.
+fn load(source: Source<'_>) -> Result<(PointSet, &Path), Failure> {
+    Ok(match source {
+        Source::Points(path) => (read_points(path).map_err(Failure::input)?, path),
+        Source::Gltf { file, node, animation } => (gltf_points(file, node, animation)?, file),
+    })
+}
+
+/// A fit error as a located input error (the point's line and column for a bad point).
+fn fit_failure(e: &CurveError, path: &Path, locations: &[kinema::points::Location]) -> Failure {
+    let file = path.display();
+    let msg = match e {
+        CurveError::NonFinite { index } | CurveError::Overflow { index, .. } => {
+            format!("{file}:{}: {e}", locations[*index])
+        }
+        _ => format!("{file}: {e}"),
+    };
+    Failure::input(anyhow::anyhow!(msg))
+}
+
 /// Reads points and fits the curve, turning every problem into a located input error.
 pub(crate) fn load_and_fit(
     source: Source,
     closed: bool,
 ) -> Result<(PointSet, Vec<DVec3>, UniformBSpline<DVec3>), Failure> {
-    let (set, path) = match source {
-        Source::Points(path) => (read_points(path).map_err(Failure::input)?, path),
-        Source::Gltf { file, node, animation } => (gltf_points(file, node, animation)?, file),
-    };
+    let (set, path) = load(source)?;
     let data: Vec<DVec3> = set.points.iter().map(|p| DVec3::from_array(*p)).collect();
     let fitted = if closed { UniformBSpline::fit_closed(&data) } else { UniformBSpline::fit(&data) };
-    let curve = fitted.map_err(|e| {
-        let file = path.display();
-        let msg = match &e {
-            CurveError::NonFinite { index } | CurveError::Overflow { index, .. } => {
-                format!("{file}:{}: {e}", set.locations[*index])
-            }
-            _ => format!("{file}: {e}"),
-        };
-        Failure::input(anyhow::anyhow!(msg))
-    })?;
+    let curve = fitted.map_err(|e| fit_failure(&e, path, &set.locations))?;
     Ok((set, data, curve))
 }
 
 #[derive(Serialize)]
 struct FitSample {
     u: f64,
-    position: Vec<f64>,
-    velocity: Vec<f64>,
-    acceleration: Vec<f64>,
+    position: Coords,
+    velocity: Coords,
+    acceleration: Coords,
+}
+
+/// A point's first `dim` coordinates, serialized as a JSON array.
+struct Coords(DVec3, usize);
+
+impl Serialize for Coords {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeSeq;
+        let mut seq = s.serialize_seq(Some(self.1))?;
+        for x in &self.0.to_array()[..self.1] {
+            seq.serialize_element(x)?;
+        }
+        seq.end()
+    }
+}
+
+/// Control points serialized straight from the slice (no copy of millions of points).
+struct ControlPoints<'a>(&'a [DVec3], usize);
+
+impl Serialize for ControlPoints<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|&p| Coords(p, self.1)))
+    }
 }
 
 #[derive(Serialize)]
-struct FitOutput {
+struct FitOutput<'a> {
     closed: bool,
-    control_points: Vec<Vec<f64>>,
+    control_points: ControlPoints<'a>,
     samples: Vec<FitSample>,
 }
 
+/// `kinema fit`: solves for the control points only (the curve's per-segment coefficients are
+/// never built: a fit of 10^7 points keeps 240 MB of control points, not 1.2 GB of curve),
+/// evaluates the asked samples from them, and streams the JSON to stdout.
 pub(crate) fn fit(path: Source, closed: bool, at: &[f64], samples: Option<usize>) -> Result<(), Failure> {
+    use kinema::curve::{derivatives_from_control_points, solve};
     if let Some(bad) = at.iter().find(|u| !u.is_finite()) {
         return Err(Failure::input(anyhow::anyhow!("--at: {bad} is not a finite parameter")));
     }
-    let (set, _, curve) = load_and_fit(path, closed)?;
-    let dim = set.dim;
-    let cut = |v: DVec3| v.to_array()[..dim].to_vec();
+    let (set, file) = load(path)?;
+    let PointSet { dim, points, locations } = set;
+    // The same memory, reinterpreted point by point ([f64; 3] and DVec3 have one layout).
+    let data: Vec<DVec3> = points.into_iter().map(DVec3::from_array).collect();
+    let fitted = if closed {
+        let d = solve::closed_points(&data);
+        let mut cps = vec![DVec3::ZERO; d.len() + 3];
+        solve::fit_closed_into(d, &mut cps).map(|()| cps)
+    } else {
+        let mut cps = vec![DVec3::ZERO; solve::open_control_count(data.len()).max(3)];
+        solve::fit_open_into(&data, &mut cps).map(|()| cps)
+    };
+    let cps = fitted.map_err(|e| fit_failure(&e, file, &locations))?;
+    drop((data, locations));
+    let segments = cps.len() - 3;
     let mut us: Vec<f64> = at.to_vec();
     if let Some(count) = samples {
-        us.extend(curve.samples(count).map(|(u, _)| u));
+        us.extend(
+            (0..count)
+                .map(|k| if count <= 1 { 0.0 } else { segments as f64 * k as f64 / (count - 1) as f64 }),
+        );
     }
     let out = FitOutput {
         closed,
-        control_points: curve.control_points().iter().map(|p| cut(*p)).collect(),
+        control_points: ControlPoints(&cps, dim),
         samples: us
             .iter()
             .map(|&u| {
-                let [p, v, a] = curve.derivatives(u);
-                FitSample { u, position: cut(p), velocity: cut(v), acceleration: cut(a) }
+                let [p, v, a] = derivatives_from_control_points(&cps, closed, u);
+                FitSample {
+                    u,
+                    position: Coords(p, dim),
+                    velocity: Coords(v, dim),
+                    acceleration: Coords(a, dim),
+                }
             })
             .collect(),
     };
-    let json = serde_json::to_string(&out)
-        .context("serialising the fit")
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+    serde_json::to_writer(&mut w, &out)
+        .map_err(anyhow::Error::from)
+        .and_then(|()| std::io::Write::write_all(&mut w, b"\n").map_err(Into::into))
+        .and_then(|()| std::io::Write::flush(&mut w).map_err(Into::into))
+        .context("writing the fit")
         .map_err(|e| Failure { code: 1, error: e })?;
-    println!("{json}");
     Ok(())
 }
 
