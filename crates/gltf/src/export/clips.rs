@@ -163,9 +163,15 @@ fn copy_exactly(rig: &Rig, clip: usize, r: f64, duration: f64) -> Result<Vec<(us
             .flat_map(|k| if cubic { [k.2.clone(), k.1.clone(), k.3.clone()].concat() } else { k.1.clone() })
             .map(|x| x as f32)
             .collect();
-        let channel =
-            Channel::new(ch.node, ch.property, ch.interpolation, strictly_increasing(&times), values, w)
-                .map_err(|e| format!("copying clip `{}`: {e}", c.name))?;
+        let channel = Channel::new(
+            ch.node,
+            ch.property,
+            ch.interpolation,
+            fit::increasing_f32(times.iter().copied()),
+            values,
+            w,
+        )
+        .map_err(|e| format!("copying clip `{}`: {e}", c.name))?;
         out.push((ch.node, channel));
     }
     Ok(out)
@@ -197,21 +203,6 @@ fn value_and_rate(ch: &Channel, t: f64) -> (Vec<f64>, Vec<f64>) {
         return (raw, d);
     }
     (v.iter().map(|&x| x as f64).collect(), d)
-}
-
-/// Key times in `f32`, strictly increasing (a jump's second key is the next `f32`).
-fn strictly_increasing(times: &[f64]) -> Vec<f32> {
-    let mut out: Vec<f32> = Vec::with_capacity(times.len());
-    for &t in times {
-        let mut t = t as f32;
-        if let Some(&p) = out.last()
-            && t <= p
-        {
-            t = p.next_up();
-        }
-        out.push(t);
-    }
-    out
 }
 
 /// The wall times in `(0, duration)` where the binding's phase crosses an integer (every
@@ -386,7 +377,7 @@ fn adaptive(
                 t.node,
                 t.property,
                 Interpolation::Linear,
-                strictly_increasing(&times),
+                fit::increasing_f32(times.iter().copied()),
                 values,
                 width,
             )

@@ -184,9 +184,15 @@ pub(crate) fn breakpoints(mut b: Vec<f64>, until: f64) -> Vec<f64> {
 
 /// Key times in `f32`, strictly increasing (a jump's second key is the next `f32`).
 pub(crate) fn times_f32<const N: usize>(keys: &[Key<N>]) -> Vec<f32> {
-    let mut out: Vec<f32> = Vec::with_capacity(keys.len());
-    for k in keys {
-        let mut t = k.time as f32;
+    increasing_f32(keys.iter().map(|k| k.time))
+}
+
+/// Times in `f32`, strictly increasing: a time that rounds onto (or before) the previous one
+/// becomes the next `f32` after it (a jump's second key).
+pub(crate) fn increasing_f32(times: impl ExactSizeIterator<Item = f64>) -> Vec<f32> {
+    let mut out: Vec<f32> = Vec::with_capacity(times.len());
+    for time in times {
+        let mut t = time as f32;
         if let Some(&p) = out.last()
             && t <= p
         {
