@@ -1,0 +1,46 @@
+//! A posed model drawn as instances: the one path scene characters and glTF files share.
+
+use glam::Mat4;
+use kinema_gltf::{NodePose, Rig};
+
+use super::FrameData;
+use crate::instance::{Batch, InstanceRaw, Morph};
+use crate::mesh::Model;
+
+/// A posed model to draw: one instance per node and primitive, skinned primitives placed by
+/// their joints (from `joint_base` in the frame's joint buffer, skin by skin as the rig lays
+/// them out) and the object's transform, the others by their node's world matrix too.
+pub(super) struct Posed<'a> {
+    pub(super) model_index: usize,
+    pub(super) model: &'a Model,
+    pub(super) morph_offsets: &'a [u32],
+    pub(super) rig: &'a Rig,
+    pub(super) local: &'a [NodePose],
+    pub(super) world: &'a [Mat4],
+    pub(super) joint_base: u32,
+    pub(super) object: Mat4,
+}
+
+impl Posed<'_> {
+    /// Appends the instances, batches and morph weights to `frame`.
+    pub(super) fn push(&self, frame: &mut FrameData) {
+        for &node in &self.model.order {
+            let n = &self.model.nodes[node];
+            let weights = frame.morph_weights.len() as u32;
+            frame.morph_weights.extend_from_slice(&self.local[node].weights);
+            for &prim in &n.primitives {
+                let morph = self.model.primitives[prim].morphs.as_ref().map(|m| Morph {
+                    deltas: self.morph_offsets[prim],
+                    weights,
+                    targets: m.targets.min(self.local[node].weights.len() as u32),
+                });
+                let skin = n.skin.map(|k| self.joint_base + self.rig.skin_range(k).start as u32);
+                // A skinned mesh is placed by its joints alone (its node's transform is ignored).
+                let placed = if skin.is_some() { self.object } else { self.object * self.world[node] };
+                let start = frame.instances.len() as u32;
+                frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
+                frame.batches.push(Batch { model: self.model_index, primitive: prim, start, count: 1 });
+            }
+        }
+    }
+}

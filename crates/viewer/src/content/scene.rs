@@ -1,0 +1,246 @@
+//! A kinema scene as viewer content: its objects' models grouped into instanced draws, the
+//! characters that play their models' clips, and the static overlay lines.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec3};
+use kinema_anim::{ModelSource, Scene};
+use kinema_gltf::{CharacterState, ClipBinding, Rig, read_gltf};
+
+use super::posed::Posed;
+use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, grid_lines, ramp, seg};
+use crate::error::ViewerError;
+use crate::mesh::{Model, morph_offsets};
+
+/// A scene: its objects' models, grouped so that each model is one instanced draw.
+pub struct SceneContent {
+    /// The scene file.
+    pub file: PathBuf,
+    /// The validated scene.
+    pub scene: Scene,
+    pub(super) models: Vec<Model>,
+    /// Rest world matrices of each model's nodes.
+    pub(super) rest_world: Vec<Vec<Mat4>>,
+    /// The tracks (animator outputs) of the objects drawn with each model.
+    pub(super) groups: Vec<Vec<usize>>,
+    /// Static overlay lines: curve, keys, control polygon, frames, speed, grid.
+    pub(super) overlay: [Vec<LineVertex>; 6],
+    pub(super) radius: f32,
+    pub(super) descriptions: Vec<String>,
+    /// Objects playing one of their model's clips, drawn one by one with their own joints.
+    pub(super) characters: Vec<Character>,
+    /// The rig of each model that a character uses.
+    pub(super) rigs: Vec<Option<Rig>>,
+    /// Where each model's primitives' morph deltas start in the renderer's delta buffer.
+    pub(super) morph_offsets: Vec<Vec<u32>>,
+}
+
+/// An object playing its model's clip while it moves.
+pub(super) struct Character {
+    pub(super) object: usize,
+    pub(super) model: usize,
+    pub(super) binding: ClipBinding,
+    pub(super) state: CharacterState,
+}
+
+impl SceneContent {
+    /// Loads a scene file and every model it names.
+    pub fn load(path: &Path) -> Result<SceneContent, ViewerError> {
+        let (scene, spec) = Scene::load_with_spec(path)?;
+        let mut content = SceneContent::new(scene, path)?;
+        content.descriptions = spec
+            .objects
+            .iter()
+            .map(|o| {
+                let copies = o.copies.as_ref().map_or(String::new(), |c| format!(" ×{}", c.count));
+                format!("{}{copies}: {:?}, {:?}, {:?}", o.name, o.timing, o.orientation, o.playback.mode)
+            })
+            .collect();
+        Ok(content)
+    }
+
+    /// One line per object of the scene file: name, timing, orientation and loop mode.
+    pub fn descriptions(&self) -> &[String] {
+        &self.descriptions
+    }
+
+    /// A scene already built (`file` names it).
+    pub fn new(scene: Scene, file: &Path) -> Result<SceneContent, ViewerError> {
+        let mut models = Vec::new();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut character_of: Vec<(usize, usize)> = Vec::new();
+        let mut by_key: HashMap<String, usize> = HashMap::new();
+        for (i, info) in scene.objects.iter().enumerate() {
+            let (key, make): (String, Box<dyn Fn() -> Result<Model, ViewerError>>) = match &info.model {
+                ModelSource::Builtin(shape) => {
+                    let c = info.color_or_default(i);
+                    (
+                        format!("{shape:?}{:?}", c.to_array()),
+                        Box::new(move || Ok(Model::from_shape(*shape, c))),
+                    )
+                }
+                ModelSource::File(rel) => {
+                    let full = scene.base_dir.join(rel);
+                    (full.display().to_string(), Box::new(move || Model::load(&full)))
+                }
+            };
+            let m = match by_key.get(&key) {
+                Some(&m) => m,
+                None => {
+                    models.push(make()?);
+                    groups.push(Vec::new());
+                    by_key.insert(key, models.len() - 1);
+                    models.len() - 1
+                }
+            };
+            if info.clip.is_none() {
+                groups[m].push(info.track.index());
+            } else {
+                character_of.push((i, m));
+            }
+        }
+        // Characters: the rig of their model, the clip, the stride.
+        let mut rigs: Vec<Option<Rig>> = vec![None; models.len()];
+        let mut characters = Vec::new();
+        for (i, m) in character_of {
+            let info = &scene.objects[i];
+            let spec = info.clip.as_ref().expect("characters have clips");
+            let at = format!("{}: objects[{i}].clip", file.display());
+            let ModelSource::File(rel) = &info.model else {
+                return Err(ViewerError::Settings(format!(
+                    "{at}: a built-in shape has no clips; use a glTF model"
+                )));
+            };
+            if rigs[m].is_none() {
+                let g = read_gltf(&scene.base_dir.join(rel))?;
+                rigs[m] = Some(Rig::from_gltf(&g)?);
+            }
+            let rig = rigs[m].as_ref().expect("just loaded");
+            let binding = ClipBinding::bind(rig, spec, &scene, i)
+                .map_err(|e| ViewerError::Settings(format!("{at}: {e}")))?;
+            let state = binding.character(rig);
+            characters.push(Character { object: i, model: m, binding, state });
+        }
+        let rest_world = models
+            .iter()
+            .map(|m| {
+                let mut w = Vec::new();
+                m.world_matrices(&m.rest_poses(), &mut w);
+                w
+            })
+            .collect();
+        // Overlays from the paths.
+        let anim = &scene.animator;
+        let mut overlay: [Vec<LineVertex>; 6] = Default::default();
+        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for (i, track) in anim.tracks().iter().enumerate() {
+            if i >= MAX_OVERLAY_PATHS {
+                break;
+            }
+            let path = &anim.paths()[track.path()];
+            let curve = path.curve();
+            let shift = track.offset().as_vec3();
+            let n = curve.segment_count();
+            let samples = (n * 24).clamp(2, 20_000);
+            let pts: Vec<Vec3> = (0..=samples)
+                .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3() + shift)
+                .collect();
+            for w in pts.windows(2) {
+                seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
+                lo = lo.min(w[0]);
+                hi = hi.max(w[0]);
+            }
+            let size = ((hi - lo).length() * 0.01).max(0.02);
+            for k in 0..=n {
+                let d = curve.position(k as f64).as_vec3() + shift;
+                for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                    seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
+                }
+            }
+            let cps = curve.control_points();
+            for w in cps.windows(2) {
+                seg(&mut overlay[2], w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
+            }
+            let frames = path.frames();
+            let count = (n * 4).clamp(4, 4000);
+            for k in 0..=count {
+                let u = n as f64 * k as f64 / count as f64;
+                let f = frames.frame(curve, u);
+                let p = curve.position(u).as_vec3() + shift;
+                let l = size * 4.0;
+                seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
+                seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
+                seg(&mut overlay[3], p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
+            }
+            // Speed along the path under this object's timing.
+            let (t0, t1) = (path.start(), path.end());
+            let m = samples.min(4000);
+            let speeds: Vec<(Vec3, f32)> = (0..=m)
+                .map(|k| {
+                    let (p, v) = anim.motion_at_clip(i, t0 + (t1 - t0) * k as f64 / m as f64);
+                    (p.as_vec3(), v.length() as f32)
+                })
+                .collect();
+            let top = speeds.iter().map(|s| s.1).fold(1e-9f32, f32::max);
+            for w in speeds.windows(2) {
+                let c = ramp(w[0].1 / top);
+                seg(&mut overlay[4], w[0].0, w[1].0, c);
+            }
+        }
+        let (center, radius) = if lo.is_finite() {
+            ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1.0))
+        } else {
+            (Vec3::ZERO, 5.0)
+        };
+        overlay[5] = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
+        let descriptions = scene.objects.iter().map(|o| o.name.clone()).collect();
+        let offsets = morph_offsets(&models.iter().collect::<Vec<_>>());
+        Ok(SceneContent {
+            file: file.to_path_buf(),
+            scene,
+            models,
+            rest_world,
+            groups,
+            overlay,
+            radius,
+            descriptions,
+            morph_offsets: offsets,
+            characters,
+            rigs,
+        })
+    }
+
+    /// Poses and draws the characters at wall time `t` (after the animator has filled the
+    /// frame's object transforms): each clip at the time its rate gives (for `MatchSpeed`, the
+    /// distance travelled over the stride), its joints appended to the frame's joint buffer,
+    /// one instance per node and primitive.
+    pub(super) fn draw_characters(&mut self, t: f64, frame: &mut FrameData) {
+        frame.joints.clear();
+        frame.morph_weights.clear();
+        for ch in &mut self.characters {
+            let Some(rig) = &self.rigs[ch.model] else { continue };
+            let track = self.scene.objects[ch.object].track.index();
+            ch.binding.set(&self.scene, t, &mut ch.state);
+            rig.evaluate(&mut ch.state);
+            let joint_base = frame.joints.len() as u32;
+            frame.joints.extend_from_slice(&ch.state.skinning);
+            Posed {
+                model_index: ch.model,
+                model: &self.models[ch.model],
+                morph_offsets: &self.morph_offsets[ch.model],
+                rig,
+                local: &ch.state.local,
+                world: &ch.state.world,
+                joint_base,
+                object: Mat4::from(frame.affines[track]),
+            }
+            .push(frame);
+        }
+    }
+
+    /// World position of object `i` at time `t`.
+    pub fn position(&self, i: usize, t: f64) -> Vec3 {
+        self.scene.animator.position(self.scene.objects[i].track.index(), t).as_vec3()
+    }
+}
