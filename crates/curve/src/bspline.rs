@@ -122,6 +122,17 @@ pub fn derivatives_from_control_points<V: Vector>(
     ]
 }
 
+/// The `k`-th of `count` evenly spaced parameters over a curve of `segments` segments,
+/// `k · segments / (count - 1)` from 0 to `segments` inclusive (a single sample is at 0): what
+/// [`UniformBSpline::samples`] visits.
+#[must_use]
+pub fn sample_param(segments: usize, k: usize, count: usize) -> f64 {
+    if count <= 1 {
+        return 0.0;
+    }
+    segments as f64 * k as f64 / (count - 1) as f64
+}
+
 impl<V: Vector> UniformBSpline<V> {
     /// Fits the open curve through `points` (`D_0..D_n`, at least two) with natural ends
     /// `S''(0) = S''(n) = 0`, so `S(i) = D_i`. This is the natural cubic spline through
@@ -304,11 +315,7 @@ impl<V: Vector> UniformBSpline<V> {
 
     /// The evenly spaced parameter `k · n / (count - 1)`.
     fn sample_param(&self, k: usize, count: usize) -> V::Scalar {
-        if count <= 1 {
-            return V::Scalar::ZERO;
-        }
-        let n = self.segments.len() as f64;
-        V::Scalar::from_f64(n * k as f64 / (count - 1) as f64)
+        V::Scalar::from_f64(sample_param(self.segments.len(), k, count))
     }
 }
 

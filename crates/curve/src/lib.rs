@@ -50,7 +50,9 @@ pub mod solve;
 mod vector;
 
 pub use arclength::{ArcLengthTable, LengthCursor};
-pub use bspline::{Samples, UniformBSpline, derivatives_from_control_points, segment_coefficients};
+pub use bspline::{
+    Samples, UniformBSpline, derivatives_from_control_points, sample_param, segment_coefficients,
+};
 pub use error::CurveError;
 pub use frame::{Frame, perpendicular};
 pub use rmf::{NormalPieces, RotationMinimizingFrames};

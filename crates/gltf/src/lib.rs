@@ -18,6 +18,7 @@
 //!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
 mod assets;
+pub mod binding;
 pub mod character;
 mod check;
 pub mod clip;
@@ -28,7 +29,8 @@ pub mod mesh;
 pub mod sampler;
 pub mod skin;
 
-pub use character::{BlendLayer, BoundClip, CharacterState, ClipBinding, Rig, RootMotion};
+pub use binding::{BoundClip, ClipBinding};
+pub use character::{BlendLayer, CharacterState, Rig, RootMotion};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{

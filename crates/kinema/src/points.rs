@@ -60,15 +60,22 @@ impl Format {
     /// From the file extension (`csv`/`txt`/`tsv`, `json`, `ron`), else by the first
     /// non-blank character (`[` JSON, `(` RON, anything else CSV).
     pub fn detect(path: &Path, text: &str) -> Format {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("csv" | "txt" | "tsv") => Format::Csv,
-            Some("json") => Format::Json,
-            Some("ron") => Format::Ron,
-            _ => match text.trim_start_matches('\u{feff}').trim_start().chars().next() {
+        Format::from_extension(path).unwrap_or_else(|| {
+            match text.trim_start_matches('\u{feff}').trim_start().chars().next() {
                 Some('[') => Format::Json,
                 Some('(') => Format::Ron,
                 _ => Format::Csv,
-            },
+            }
+        })
+    }
+
+    /// The format a file's extension names, if it names one.
+    pub fn from_extension(path: &Path) -> Option<Format> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("csv" | "txt" | "tsv") => Some(Format::Csv),
+            Some("json") => Some(Format::Json),
+            Some("ron") => Some(Format::Ron),
+            _ => None,
         }
     }
 }
@@ -110,8 +117,7 @@ fn syntax(file: &str, at: Location, message: impl Into<String>) -> PointsError {
 /// Reads and parses a point file, choosing the format by [`Format::detect`].
 pub fn read_points(path: &Path) -> Result<PointSet, PointsError> {
     let file = path.display().to_string();
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if matches!(ext.as_deref(), Some("csv" | "txt" | "tsv")) {
+    if Format::from_extension(path) == Some(Format::Csv) {
         return read_csv_file(path, &file);
     }
     let bytes = std::fs::read(path).map_err(|source| PointsError::Io { file: file.clone(), source })?;

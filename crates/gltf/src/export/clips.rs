@@ -17,13 +17,14 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use glam::{DQuat, DVec3, Mat4};
+use glam::{DQuat, DVec3};
 use kinema_anim::{ClipRate, Scene};
 use kinema_curve::hermite::hermite_power;
 use kinema_curve::rotation::angle_between;
 
 use super::fit::{self, KeyInterpolation, Targets};
-use crate::character::{CharacterState, ClipBinding, Rig};
+use crate::binding::ClipBinding;
+use crate::character::{CharacterState, Rig};
 use crate::clip::{Channel, Interpolation, Property};
 
 /// Largest error of an exported morph weight.
@@ -236,7 +237,6 @@ fn wraps(binding: &ClipBinding, scene: &Scene, duration: f64) -> Vec<f64> {
 /// The played pose's animated properties at wall time `w` with the cycle's fraction `frac`,
 /// flattened (`f64`), through a cache (every property's bisection probes the same times).
 struct Truth<'a> {
-    scene: &'a Scene,
     rig: &'a Rig,
     binding: &'a ClipBinding,
     targets: &'a [Target],
@@ -251,7 +251,7 @@ impl Truth<'_> {
             return v.clone();
         }
         let mut c = self.state.borrow_mut();
-        self.binding.set_in_cycle(self.scene, w, frac, &mut c);
+        self.binding.set_in_cycle(w, frac, &mut c);
         self.rig.evaluate(&mut c);
         let mut v = Vec::new();
         for t in self.targets {
@@ -288,8 +288,7 @@ fn animated(rig: &Rig, binding: &ClipBinding) -> Vec<Target> {
 
 /// The world scale of each node's parent at rest (how far a local unit reaches in model space).
 fn parent_scales(rig: &Rig) -> Vec<f64> {
-    let mut world = vec![Mat4::IDENTITY; rig.animations.rest.len()];
-    rig.skeleton.world_matrices(&rig.animations.rest, &mut world);
+    let world = rig.rest_world();
     rig.skeleton
         .parents
         .iter()
@@ -309,7 +308,6 @@ fn adaptive(
 ) -> Result<Vec<(usize, Channel)>, String> {
     let animated = animated(rig, binding);
     let truth = Truth {
-        scene,
         rig,
         binding,
         targets: &animated,
@@ -317,9 +315,7 @@ fn adaptive(
         cache: RefCell::new(HashMap::new()),
     };
     let duration = targets.duration;
-    let mut breaks = wraps(binding, scene, duration);
-    breaks.insert(0, 0.0);
-    breaks.push(duration);
+    let breaks = fit::breakpoints(wraps(binding, scene, duration), duration);
     let parent_scale = parent_scales(rig);
     let nlerp_too = targets.interpolation == KeyInterpolation::Linear;
     let mut keys: Vec<Vec<(f64, Vec<f64>)>> = vec![Vec::new(); animated.len()];

@@ -130,7 +130,7 @@ struct FitOutput<'a> {
 /// never built: a fit of 10^7 points keeps 240 MB of control points, not 1.2 GB of curve),
 /// evaluates the asked samples from them, and streams the JSON to stdout.
 pub(crate) fn fit(path: Source, closed: bool, at: &[f64], samples: Option<usize>) -> Result<(), Failure> {
-    use kinema::curve::{derivatives_from_control_points, solve};
+    use kinema::curve::{derivatives_from_control_points, sample_param, solve};
     if let Some(bad) = at.iter().find(|u| !u.is_finite()) {
         return Err(Failure::input(anyhow::anyhow!("--at: {bad} is not a finite parameter")));
     }
@@ -151,10 +151,7 @@ pub(crate) fn fit(path: Source, closed: bool, at: &[f64], samples: Option<usize>
     let segments = cps.len() - 3;
     let mut us: Vec<f64> = at.to_vec();
     if let Some(count) = samples {
-        us.extend(
-            (0..count)
-                .map(|k| if count <= 1 { 0.0 } else { segments as f64 * k as f64 / (count - 1) as f64 }),
-        );
+        us.extend((0..count).map(|k| sample_param(segments, k, count)));
     }
     let out = FitOutput {
         closed,
