@@ -236,6 +236,26 @@ impl Scene {
                 message: format!("must be between 1 and 179, got {}", cam.fov_deg),
             });
         }
+        let l = &spec.light;
+        for (name, value, positive) in [
+            ("intensity", l.intensity, false),
+            ("environment", l.environment, false),
+            ("exposure", l.exposure, true),
+        ] {
+            if !value.is_finite() || value < 0.0 || (positive && value == 0.0) {
+                let want = if positive { "a positive number" } else { "a number >= 0" };
+                problems.push(Problem {
+                    at: format!("light.{name}"),
+                    message: format!("must be {want}, got {value}"),
+                });
+            }
+        }
+        if !l.direction.is_finite() || l.direction.length_squared() == 0.0 || !l.color.is_finite() {
+            problems.push(Problem {
+                at: "light".into(),
+                message: "direction must be a non-zero vector and colour finite".into(),
+            });
+        }
         let path = cam.path.as_ref().and_then(|ps| {
             let path = MotionPath::new(&keys_of(ps), ps.closed, DVec3::Y)
                 .map_err(|e| problems.extend(prefix("camera.path", e)))

@@ -22,8 +22,15 @@ use crate::error::GltfError;
 
 /// Required extensions that kinema reads.
 /// (`KHR_mesh_quantization` only widens the accessor types allowed for attributes, and
-/// [`GltfFile::read_floats`] reads every type.)
-pub const SUPPORTED_EXTENSIONS: &[&str] = &["KHR_mesh_quantization", "KHR_materials_emissive_strength"];
+/// [`GltfFile::read_floats`] reads every type; the material and light extensions are drawn by
+/// the viewer's renderer.)
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_mesh_quantization",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+    "KHR_materials_unlit",
+    "KHR_lights_punctual",
+];
 
 /// A glTF document with its buffers loaded and validated.
 #[derive(Clone, Debug)]

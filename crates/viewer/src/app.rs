@@ -148,6 +148,9 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
     if let Some(a) = &opts.look.animation {
         content.set_animation(a)?;
     }
+    if let Some(c) = &opts.look.camera {
+        content.set_camera(c)?;
+    }
     let orbit = look_orbit(&opts.look, &content);
     let watched = mtime(&opts.file);
     let mut app = App {
@@ -234,7 +237,9 @@ impl App {
         };
         surface.configure(&ctx.device, &config);
         let mut renderer = Renderer::new(&ctx, format, config.width, config.height);
-        renderer.set_models(&ctx, &self.content.models());
+        for w in self.content.notes().into_iter().chain(renderer.set_models(&ctx, &self.content.models())) {
+            eprintln!("warning: {w}");
+        }
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(fonts());
         let egui_state = egui_winit::State::new(
@@ -268,7 +273,14 @@ impl App {
                 self.status.clear();
                 self.refresh_labels();
                 if let Some(g) = &mut self.gfx {
-                    g.renderer.set_models(&g.ctx, &self.content.models());
+                    for w in self
+                        .content
+                        .notes()
+                        .into_iter()
+                        .chain(g.renderer.set_models(&g.ctx, &self.content.models()))
+                    {
+                        eprintln!("warning: {w}");
+                    }
                     g.window.set_title(&format!("kinema — {}", path.display()));
                 }
             }

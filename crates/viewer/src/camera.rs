@@ -1,4 +1,4 @@
-//! Cameras: a perspective view, and an orbit controller for the mouse.
+//! Cameras: a perspective (or orthographic) view, and an orbit controller for the mouse.
 //!
 //! Right-handed, `+Y` up, wgpu clip space (depth `0..1`). [`Camera::project`] maps a world
 //! point to pixel coordinates with the same matrices the shaders use, which the render
@@ -21,18 +21,22 @@ pub struct Camera {
     pub near: f32,
     /// Far plane distance.
     pub far: f32,
+    /// Orthographic half-height (glTF's `ymag`) instead of the perspective `fov_deg`.
+    pub ortho: Option<f32>,
 }
 
 impl Camera {
-    /// A camera at `eye` looking at `target`, with near/far planes fitted to `scene_radius`.
+    /// A camera at `eye` looking at `target`, with near/far planes fitted to `scene_radius`
+    /// at any scale: the far plane beyond everything within `scene_radius` of the target, the
+    /// near plane a thousandth of that (a 32-bit float depth buffer keeps the precision).
     pub fn look_at(eye: Vec3, target: Vec3, fov_deg: f32, scene_radius: f32) -> Camera {
-        let d = (eye - target).length() + scene_radius.max(1.0);
+        let d = ((eye - target).length() + scene_radius.abs()).max(1e-6);
         let up = if (target - eye).normalize_or_zero().cross(Vec3::Y).length_squared() < 1e-8 {
             Vec3::Z
         } else {
             Vec3::Y
         };
-        Camera { eye, target, up, fov_deg, near: (d * 1e-3).max(0.01), far: d * 4.0 }
+        Camera { eye, target, up, fov_deg, near: d * 1e-3, far: d * 4.0, ortho: None }
     }
 
     /// The view matrix (world to eye).
@@ -43,6 +47,10 @@ impl Camera {
     /// The projection for a viewport of aspect ratio `aspect` (width / height).
     pub fn projection(&self, aspect: f32) -> Mat4 {
         // wgpu's clip space: depth 0..1, y up (the D3D convention).
+        if let Some(h) = self.ortho {
+            let w = h * aspect.max(1e-6);
+            return glam::camera::rh::proj::directx::orthographic(-w, w, -h, h, self.near, self.far);
+        }
         glam::camera::rh::proj::directx::perspective(
             self.fov_deg.to_radians(),
             aspect.max(1e-6),
@@ -85,9 +93,10 @@ pub struct Orbit {
 }
 
 impl Orbit {
-    /// An orbit that frames a sphere of `radius` around `center`.
+    /// An orbit that frames a sphere of `radius` around `center`, whatever its size (a
+    /// 0.7 mm sphere and a 1 km terrain fill the view alike).
     pub fn framing(center: Vec3, radius: f32) -> Orbit {
-        Orbit { target: center, distance: (radius.max(0.1) * 2.6).max(0.5), yaw: 0.6, pitch: 0.45 }
+        Orbit { target: center, distance: radius.max(1e-6) * 2.6, yaw: 0.6, pitch: 0.45 }
     }
 
     /// An orbit looking from `eye` at `target`.
@@ -122,7 +131,7 @@ impl Orbit {
 
     /// Zooms by `steps` wheel notches (positive: closer).
     pub fn zoom(&mut self, steps: f32) {
-        self.distance = (self.distance * 0.88f32.powf(steps)).clamp(0.05, 1e5);
+        self.distance = (self.distance * 0.88f32.powf(steps)).clamp(1e-6, 1e9);
     }
 
     /// The camera for this orbit.
@@ -147,6 +156,21 @@ mod tests {
         // Right is right.
         let (x_r, _) = c.project(Vec3::new(1.5, 0.0, 0.0), 320, 240).unwrap();
         assert!(x_r > x);
+    }
+
+    #[test]
+    fn framing_works_at_any_scale() {
+        for radius in [3.5e-4f32, 1.0, 500.0] {
+            let center = Vec3::new(1.0, 2.0, 3.0) * radius;
+            let c = Orbit::framing(center, radius).camera(45.0, radius);
+            // The sphere fills a good part of the view: its edge projects well off-centre
+            // but inside the frame, and nothing of it is clipped by the near or far plane.
+            let right = (c.target - c.eye).cross(c.up).normalize();
+            let (x, _) = c.project(center + right * radius, 400, 400).unwrap();
+            assert!(x > 260.0 && x < 400.0, "radius {radius}: edge at {x}");
+            let dist = (c.eye - center).length();
+            assert!(c.near < dist - radius && c.far > dist + radius, "{c:?}");
+        }
     }
 
     #[test]

@@ -72,9 +72,12 @@ impl Headless {
         self.view.clone()
     }
 
-    /// Uploads the content's models.
-    pub fn load(&mut self, content: &Content) {
-        self.renderer.set_models(&self.ctx, &content.models());
+    /// Uploads the content's models. Returns the warnings to show the user: what loading
+    /// left out (undecodable images, ...) and what the device could not take.
+    pub fn load(&mut self, content: &Content) -> Vec<String> {
+        let mut warnings = content.notes();
+        warnings.extend(self.renderer.set_models(&self.ctx, &content.models()));
+        warnings
     }
 
     /// The CPU side of one frame, as a window frame does it: animation and instance data

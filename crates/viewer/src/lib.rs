@@ -24,21 +24,26 @@
 pub mod app;
 pub mod camera;
 pub mod content;
+pub mod environment;
 mod error;
 pub mod gpu;
 pub mod headless;
 pub mod instance;
 pub mod look;
+pub mod material;
 pub mod mesh;
+mod pipelines;
 pub mod renderer;
+mod textures;
 
 pub use app::{ViewOptions, run_window};
 pub use camera::{Camera, Orbit};
-pub use content::{Content, FrameData, Overlays};
+pub use content::{Content, FrameData, Ground, Light, LightKind, Overlays, PunctualLight};
 pub use error::ViewerError;
 pub use gpu::GpuContext;
 pub use headless::Headless;
 pub use instance::{Batch, InstanceRaw, Morph};
 pub use look::Look;
+pub use material::{AlphaMode, Material};
 pub use mesh::{Model, Morphs, Vertex, morph_offsets};
 pub use renderer::Renderer;

@@ -19,6 +19,8 @@ pub struct Look {
     pub background: Option<Vec3>,
     /// The glTF animation to play (name or index); `None` plays the file's default.
     pub animation: Option<String>,
+    /// The glTF file's own camera to look through (name or index).
+    pub camera: Option<String>,
 }
 
 impl Look {
@@ -35,8 +37,11 @@ impl Look {
             let c = frame.camera;
             let eye = self.eye.unwrap_or(c.eye);
             let target = self.target.unwrap_or(c.target);
-            let radius = (c.far / 4.0 - (c.eye - c.target).length()).max(1e-3);
-            frame.camera = crate::Camera::look_at(eye, target, self.fov_deg.unwrap_or(c.fov_deg), radius);
+            let radius = (c.far / 4.0 - (c.eye - c.target).length()).max(1e-6);
+            frame.camera = crate::Camera {
+                ortho: c.ortho.filter(|_| self.fov_deg.is_none()),
+                ..crate::Camera::look_at(eye, target, self.fov_deg.unwrap_or(c.fov_deg), radius)
+            };
         }
         if let Some(b) = self.background {
             frame.background = b;

@@ -5,7 +5,11 @@
 //! triangle strips and fans become lists; missing normals are computed flat, as the
 //! specification asks; points and lines are skipped (noted). Skinned vertices carry their
 //! joints and weights (JOINTS_0/WEIGHTS_0 and JOINTS_1/WEIGHTS_1, weights renormalized to sum
-//! to one) and primitives their morph targets' POSITION and NORMAL deltas, for the shader.
+//! to one) and primitives their morph targets' POSITION, NORMAL and TANGENT deltas, for the
+//! shader. Tangents come from the file, or are generated with MikkTSpace (as the
+//! specification asks) when a normal-mapped primitive has none. An image that cannot be
+//! read or decoded (missing, corrupt, KTX2/Basis, WebP) is one note naming the file and the
+//! image; the textures using it fall back to their neutral value and the rest is drawn.
 
 use std::path::Path;
 
@@ -15,6 +19,7 @@ use kinema_anim::Shape;
 use kinema_gltf::{GltfFile, NodePose, read_gltf};
 
 use crate::error::ViewerError;
+use crate::material::Material;
 
 /// One vertex as the shaders read it.
 #[repr(C)]
@@ -24,8 +29,12 @@ pub struct Vertex {
     pub position: [f32; 3],
     /// Unit normal.
     pub normal: [f32; 3],
-    /// Texture coordinate (set 0).
+    /// Texture coordinate set 0.
     pub uv: [f32; 2],
+    /// Texture coordinate set 1.
+    pub uv1: [f32; 2],
+    /// Tangent (xyz) and bitangent sign (w); zero when the primitive has none.
+    pub tangent: [f32; 4],
     /// Vertex colour (linear RGBA), white when the file has none.
     pub color: [f32; 4],
     /// Joints of the first four influences (indices into the skin's joints).
@@ -49,8 +58,8 @@ impl Vertex {
     }
 }
 
-/// A primitive's morph targets: `deltas[2 (v · targets + t)]` is target `t`'s POSITION delta
-/// of vertex `v` and the entry after it its NORMAL delta (xyz; w unused).
+/// A primitive's morph targets: `deltas[3 (v · targets + t)]` is target `t`'s POSITION delta
+/// of vertex `v` and the two entries after it its NORMAL and TANGENT deltas (xyz; w unused).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Morphs {
     /// Number of targets.
@@ -66,10 +75,8 @@ pub struct Primitive {
     pub vertices: Vec<Vertex>,
     /// Triangle list.
     pub indices: Vec<u32>,
-    /// Base colour factor (linear RGBA).
-    pub base_color: [f32; 4],
-    /// Index into [`Model::images`] of the base colour texture.
-    pub texture: Option<usize>,
+    /// Material.
+    pub material: Material,
     /// Morph targets, when the primitive has any.
     pub morphs: Option<Morphs>,
 }
@@ -83,7 +90,7 @@ impl Primitive {
         if let Some(m) = &self.morphs {
             let t = m.targets as usize;
             for (k, w) in weights.iter().enumerate().take(t) {
-                pos += Vec3::from_slice(&m.deltas[2 * (i * t + k)][..3]) * *w;
+                pos += Vec3::from_slice(&m.deltas[MORPH_STRIDE * (i * t + k)][..3]) * *w;
             }
         }
         pos
@@ -116,7 +123,7 @@ pub struct Model {
     pub nodes: Vec<ModelNode>,
     /// Nodes of the displayed scene, parents before children.
     pub order: Vec<usize>,
-    /// Decoded base colour images (RGBA8, sRGB).
+    /// Decoded images (RGBA8; how each is sampled is its [`crate::material::TextureRef`]'s business).
     pub images: Vec<image::RgbaImage>,
     /// What was left out while loading (skipped primitives, ...).
     pub notes: Vec<String>,
@@ -155,21 +162,14 @@ impl Model {
             .positions
             .iter()
             .zip(&mesh.normals)
-            .map(|(p, n)| Vertex {
-                position: *p,
-                normal: *n,
-                uv: [0.0; 2],
-                color: [1.0; 4],
-                ..Vertex::default()
-            })
+            .map(|(p, n)| Vertex { position: *p, normal: *n, color: [1.0; 4], ..Vertex::default() })
             .collect();
         Model {
             name: shape.name().to_string(),
             primitives: vec![Primitive {
                 vertices,
                 indices: mesh.indices,
-                base_color: [color.x, color.y, color.z, 1.0],
-                texture: None,
+                material: Material::plastic(color),
                 morphs: None,
             }],
             nodes: vec![ModelNode {
@@ -198,15 +198,25 @@ impl Model {
             ViewerError::Gltf(kinema_gltf::GltfError::Invalid { file: file.clone(), at, message: m })
         };
         let mut images = Vec::new();
+        let mut notes = Vec::new();
         let mut image_of_gltf = vec![None; g.document.images().len()];
         for img in g.document.images() {
-            let at = format!("images[{}]", img.index());
-            let (bytes, _) = g.image_bytes(&img)?;
-            let decoded = image::load_from_memory(&bytes)
-                .map_err(|e| invalid(at.clone(), format!("cannot decode the image: {e}")))?;
-            image_of_gltf[img.index()] = Some(images.len());
-            images.push(decoded.to_rgba8());
+            match decode_image(g, &img) {
+                Ok(decoded) => {
+                    image_of_gltf[img.index()] = Some(images.len());
+                    images.push(decoded);
+                }
+                Err(why) => {
+                    let name = img.name().map_or(String::new(), |n| format!(" (`{n}`)"));
+                    notes.push(format!(
+                        "images[{}]{name}: {why}; its textures are drawn neutral (white base colour, flat normal)",
+                        img.index()
+                    ));
+                }
+            }
         }
+        let materials: Vec<Material> =
+            g.document.materials().map(|m| Material::from_gltf(&m, &image_of_gltf)).collect();
         // A mesh's joint indices must fit every skin it is bound with.
         let mut mesh_joints: Vec<Option<usize>> = vec![None; g.document.meshes().len()];
         for node in g.document.nodes() {
@@ -218,7 +228,6 @@ impl Model {
         }
         let mut primitives = Vec::new();
         let mut mesh_prims: Vec<Vec<usize>> = Vec::new();
-        let mut notes = Vec::new();
         for mesh in g.document.meshes() {
             let mut list = Vec::new();
             for prim in mesh.primitives() {
@@ -239,6 +248,8 @@ impl Model {
                         position,
                         normal: normals.map_or([0.0; 3], |v| v[i]),
                         uv: data.uvs[0].as_ref().map_or([0.0; 2], |v| v[i]),
+                        uv1: data.uvs[1].as_ref().map_or([0.0; 2], |v| v[i]),
+                        tangent: data.tangents.as_ref().map_or([0.0; 4], |v| v[i]),
                         color: data.colors.as_ref().map_or([1.0; 4], |v| v[i]),
                         ..Vertex::default()
                     })
@@ -269,7 +280,10 @@ impl Model {
                         let t = m.targets as usize;
                         m.deltas = indices
                             .iter()
-                            .flat_map(|&i| m.deltas[2 * i as usize * t..2 * (i as usize + 1) * t].to_vec())
+                            .flat_map(|&i| {
+                                let i = i as usize;
+                                m.deltas[MORPH_STRIDE * i * t..MORPH_STRIDE * (i + 1) * t].to_vec()
+                            })
                             .collect();
                     }
                     let mut flat = Vec::with_capacity(indices.len());
@@ -287,20 +301,20 @@ impl Model {
                     indices = (0..flat.len() as u32).collect();
                     vertices = flat;
                 }
-                let mat = prim.material();
-                let pbr = mat.pbr_metallic_roughness();
-                let texture = pbr
-                    .base_color_texture()
-                    .filter(|info| info.tex_coord() == 0)
-                    .and_then(|info| image_of_gltf.get(info.texture().source().index()).copied().flatten());
+                let material =
+                    prim.material().index().map_or_else(Material::default, |i| materials[i].clone());
+                if let Some(normal_map) = material.normal_texture
+                    && data.tangents.is_none()
+                {
+                    let set = normal_map.texcoord as usize;
+                    if data.uvs[set].is_some() {
+                        generate_tangents(&mut vertices, &indices, set);
+                    } else {
+                        notes.push(format!("{at}: a normal map without TEXCOORD_{set} is not drawn"));
+                    }
+                }
                 list.push(primitives.len());
-                primitives.push(Primitive {
-                    vertices,
-                    indices,
-                    base_color: pbr.base_color_factor(),
-                    texture,
-                    morphs,
-                });
+                primitives.push(Primitive { vertices, indices, material, morphs });
             }
             mesh_prims.push(list);
         }
@@ -394,18 +408,83 @@ impl Model {
     }
 }
 
-/// The POSITION and NORMAL deltas of a primitive's morph targets, vertex-major (see
+/// Entries per vertex and target in [`Morphs::deltas`]: POSITION, NORMAL, TANGENT.
+pub const MORPH_STRIDE: usize = 3;
+
+/// An image's RGBA8 pixels, or why there are none: unreadable, a format kinema does not
+/// decode (named), or corrupt.
+fn decode_image(g: &GltfFile, img: &gltf::Image) -> Result<image::RgbaImage, String> {
+    let (bytes, mime) = g.image_bytes(img).map_err(|e| e.to_string())?;
+    let format = image::guess_format(&bytes).ok();
+    let undecoded = if bytes.starts_with(b"\xABKTX 20\xBB") || mime == "image/ktx2" {
+        Some("KTX2/Basis")
+    } else if matches!(format, Some(image::ImageFormat::WebP)) || mime == "image/webp" {
+        Some("WebP")
+    } else {
+        None
+    };
+    if let Some(what) = undecoded {
+        return Err(format!("{what} images are not decoded by kinema"));
+    }
+    image::load_from_memory(&bytes)
+        .map(|d| d.to_rgba8())
+        .map_err(|e| format!("cannot decode the image ({mime}): {e}"))
+}
+
+/// Fills the tangents of a triangle list with MikkTSpace (the `bevy_mikktspace` port of
+/// the reference implementation) from positions, normals and UV set `set`.
+fn generate_tangents(vertices: &mut [Vertex], indices: &[u32], set: usize) {
+    struct Geometry<'a> {
+        vertices: &'a mut [Vertex],
+        indices: &'a [u32],
+        set: usize,
+    }
+    impl Geometry<'_> {
+        fn vertex(&self, face: usize, vert: usize) -> &Vertex {
+            &self.vertices[self.indices[face * 3 + vert] as usize]
+        }
+    }
+    impl bevy_mikktspace::Geometry for Geometry<'_> {
+        fn num_faces(&self) -> usize {
+            self.indices.len() / 3
+        }
+        fn num_vertices_of_face(&self, _face: usize) -> usize {
+            3
+        }
+        fn position(&self, face: usize, vert: usize) -> [f32; 3] {
+            self.vertex(face, vert).position
+        }
+        fn normal(&self, face: usize, vert: usize) -> [f32; 3] {
+            self.vertex(face, vert).normal
+        }
+        fn tex_coord(&self, face: usize, vert: usize) -> [f32; 2] {
+            let v = self.vertex(face, vert);
+            if self.set == 1 { v.uv1 } else { v.uv }
+        }
+        fn set_tangent(&mut self, space: Option<bevy_mikktspace::TangentSpace>, face: usize, vert: usize) {
+            let i = self.indices[face * 3 + vert] as usize;
+            if let Some(s) = space {
+                self.vertices[i].tangent = s.tangent_encoded();
+            }
+        }
+    }
+    // The generator cannot fail (its error type is empty); vertices it leaves (degenerate
+    // faces) keep a zero tangent, which the shader treats as "no normal map".
+    let _ = bevy_mikktspace::generate_tangents(&mut Geometry { vertices, indices, set });
+}
+
+/// The POSITION, NORMAL and TANGENT deltas of a primitive's morph targets, vertex-major (see
 /// [`Morphs`]); a target without an attribute contributes zero deltas.
 fn morphs_of(targets: &[kinema_gltf::MorphTarget], n: usize) -> Option<Morphs> {
     if targets.is_empty() {
         return None;
     }
     let t = targets.len();
-    let mut deltas = vec![[0.0f32; 4]; 2 * n * t];
+    let mut deltas = vec![[0.0f32; 4]; MORPH_STRIDE * n * t];
     for (k, target) in targets.iter().enumerate() {
-        for (slot, values) in [(0, &target.positions), (1, &target.normals)] {
+        for (slot, values) in [(0, &target.positions), (1, &target.normals), (2, &target.tangents)] {
             for (v, d) in values.iter().flatten().enumerate().take(n) {
-                deltas[2 * (v * t + k) + slot] = [d[0], d[1], d[2], 0.0];
+                deltas[MORPH_STRIDE * (v * t + k) + slot] = [d[0], d[1], d[2], 0.0];
             }
         }
     }
@@ -438,7 +517,7 @@ mod tests {
         assert_eq!(m.triangle_count(), 12);
         let (lo, hi) = m.bounds();
         assert_eq!((lo, hi), (Vec3::splat(-0.5), Vec3::splat(0.5)));
-        assert_eq!(m.primitives[0].base_color, [1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(m.primitives[0].material.base_color, [1.0, 0.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -1,16 +1,25 @@
-//! The renderer: pipelines, GPU meshes, instance and line buffers, and one render pass that
-//! draws a [`FrameData`] into any colour target — a window's surface texture or an offscreen
-//! texture — with the same code.
+//! The renderer: GPU meshes and materials, instance and line buffers, the environment's
+//! lighting, and the passes that draw a [`FrameData`] into any colour target — a window's
+//! surface texture or an offscreen texture — with the same code: the key light's shadow map,
+//! then the scene (opaque and masked meshes, the ground, blended meshes back to front, the
+//! overlay lines).
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
 
 use bytemuck::{Pod, Zeroable};
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
-use crate::content::{FrameData, LineVertex};
+use crate::content::{FrameData, LightKind, LineVertex, MAX_LIGHTS};
+use crate::environment::{Ibl, Sky};
 use crate::gpu::GpuContext;
 use crate::instance::InstanceRaw;
+use crate::material::{AlphaMode, Material};
 use crate::mesh::{Model, Vertex};
+use crate::pipelines::{DEPTH, Pipelines, SHADOW, SHADOW_SIZE};
+use crate::textures::{SamplerCache, solid, upload, upload_ibl};
 
 /// The deformation buffers the vertex shader reads: joint matrices and morph weights (per
 /// frame) and morph deltas (per model set).
@@ -32,21 +41,8 @@ impl Deform {
         })
     }
 
-    fn new(device: &wgpu::Device) -> Deform {
-        let entry = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::VERTEX,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("deform"),
-            entries: &[entry(0), entry(1), entry(2)],
-        });
+    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Deform {
+        let layout = layout.clone();
         let joints = Self::storage(device, "joints", 64);
         let weights = Self::storage(device, "morph weights", 64);
         let deltas = Self::storage(device, "morph deltas", 64);
@@ -94,15 +90,69 @@ impl Deform {
     }
 }
 
-const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
+/// The globals uniform (globals.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct Globals {
     view_proj: [[f32; 4]; 4],
+    shadow_view_proj: [[f32; 4]; 4],
     eye: [f32; 4],
     light_dir: [f32; 4],
     light_color: [f32; 4],
+    viewport: [f32; 4],
+    ground: [f32; 4],
+    grid: [f32; 4],
+    sh: [[f32; 4]; 9],
+    lights: [LightRaw; MAX_LIGHTS],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+struct LightRaw {
+    position: [f32; 4],
+    direction: [f32; 4],
+    color: [f32; 4],
+    cone: [f32; 4],
+}
+
+/// A material as mesh.wgsl reads it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+struct MaterialRaw {
+    base_color: [f32; 4],
+    emissive: [f32; 4],
+    params: [f32; 4],
+    alpha: [f32; 4],
+    sets: [u32; 4],
+    sets2: [u32; 4],
+    uv: [[f32; 4]; 10],
+}
+
+impl MaterialRaw {
+    fn new(m: &Material) -> MaterialRaw {
+        let slots = m.slots();
+        let mut uv = [[0.0; 4]; 10];
+        for (k, slot) in slots.iter().enumerate() {
+            let rows = slot.map_or([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], |t| t.transform.rows());
+            uv[2 * k] = [rows[0][0], rows[0][1], rows[0][2], 0.0];
+            uv[2 * k + 1] = [rows[1][0], rows[1][1], rows[1][2], 0.0];
+        }
+        let set = |k: usize| slots[k].map_or(0, |t| t.texcoord);
+        let (mode, cutoff) = match m.alpha {
+            AlphaMode::Opaque => (0.0, 0.0),
+            AlphaMode::Mask { cutoff } => (1.0, cutoff),
+            AlphaMode::Blend => (2.0, 0.0),
+        };
+        MaterialRaw {
+            base_color: m.base_color,
+            emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
+            params: [m.metallic, m.roughness, m.normal_scale, m.occlusion_strength],
+            alpha: [mode, cutoff, f32::from(u8::from(m.double_sided)), f32::from(u8::from(m.unlit))],
+            sets: [set(0), set(1), set(2), set(3)],
+            sets2: [set(4), u32::from(m.normal_texture.is_some()), 0, 0],
+            uv,
+        }
+    }
 }
 
 struct GpuPrimitive {
@@ -110,22 +160,35 @@ struct GpuPrimitive {
     indices: wgpu::Buffer,
     count: u32,
     material: wgpu::BindGroup,
+    blend: bool,
+    /// Centre of the primitive's bounds (model space), for sorting blended draws.
+    center: Vec3,
 }
+
+/// Edge of the environment's specular cube, texels (levels down to 4×4: 5 roughnesses).
+const ENV_FACE: u32 = 64;
+/// Edge of the BRDF table.
+const BRDF_SIZE: u32 = 32;
+/// Width of the overlay lines, pixels.
+pub const LINE_WIDTH: f32 = 2.0;
 
 /// Renders frames into colour targets of one format and size.
 pub struct Renderer {
     format: wgpu::TextureFormat,
     samples: u32,
     size: (u32, u32),
-    mesh_pipeline: wgpu::RenderPipeline,
-    line_pipeline: wgpu::RenderPipeline,
+    pipelines: Pipelines,
     globals: wgpu::Buffer,
     globals_group: wgpu::BindGroup,
-    material_layout: wgpu::BindGroupLayout,
-    sampler: wgpu::Sampler,
-    white: wgpu::TextureView,
+    lighting_group: wgpu::BindGroup,
+    default_material: wgpu::BindGroup,
+    samplers: SamplerCache,
+    /// White sRGB, white linear, flat normal.
+    neutral: [wgpu::TextureView; 3],
+    ibl: Ibl,
     depth: wgpu::TextureView,
     msaa: Option<wgpu::TextureView>,
+    shadow_map: wgpu::TextureView,
     models: Vec<Vec<GpuPrimitive>>,
     deform: Deform,
     instances: wgpu::Buffer,
@@ -134,6 +197,11 @@ pub struct Renderer {
     line_capacity: usize,
     line_count: u32,
     background: wgpu::Color,
+    shadows: bool,
+    /// Blended batches (indices into the frame's batches), far to near.
+    blend_order: Vec<(f32, usize)>,
+    /// How long the environment's prefiltering took at start-up.
+    pub environment_time: Duration,
 }
 
 fn attachments(
@@ -162,179 +230,86 @@ fn attachments(
     (depth, msaa)
 }
 
+/// The key light's view and projection: an orthographic box around the sphere
+/// `(center, radius)`, looking along `dir`.
+fn shadow_matrix(dir: Vec3, center: Vec3, radius: f32) -> Mat4 {
+    let r = radius.max(1e-4) * 1.05;
+    let up = if dir.cross(Vec3::Y).length_squared() < 1e-6 { Vec3::Z } else { Vec3::Y };
+    let view = glam::camera::rh::view::look_at_mat4(center - dir * r * 2.0, center, up);
+    glam::camera::rh::proj::directx::orthographic(-r, r, -r, r, r * 0.5, r * 3.5) * view
+}
+
 impl Renderer {
-    /// A renderer drawing into `format` targets of `width × height` pixels.
+    /// A renderer drawing into `format` targets of `width × height` pixels. Prefilters the
+    /// environment (see [`Renderer::environment_time`]).
     pub fn new(ctx: &GpuContext, format: wgpu::TextureFormat, width: u32, height: u32) -> Renderer {
         let device = &ctx.device;
         let samples = ctx.sample_count(format);
+        let pipelines = Pipelines::new(device, format, samples);
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("globals"),
             size: std::mem::size_of::<Globals>() as u64,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
         let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("globals"),
-            layout: &globals_layout,
+            layout: &pipelines.globals,
             entries: &[wgpu::BindGroupEntry { binding: 0, resource: globals.as_entire_binding() }],
         });
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material"),
+        let started = Instant::now();
+        let ibl = Ibl::new(&Sky::default(), ENV_FACE, BRDF_SIZE);
+        let (env_cube, brdf) = upload_ibl(ctx, &ibl);
+        let environment_time = started.elapsed();
+        let env_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("environment"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        let shadow_map = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("shadow map"),
+                size: wgpu::Extent3d { width: SHADOW_SIZE, height: SHADOW_SIZE, depth_or_array_layers: 1 },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: SHADOW,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let lighting_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("lighting"),
+            layout: &pipelines.lighting,
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
+                wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::TextureView(&env_cube) },
+                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::Sampler(&env_sampler) },
+                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&brdf) },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&shadow_map),
                 },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
                 },
             ],
         });
-        let shader = |label, source: &'static str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            })
-        };
-        let mesh_shader =
-            shader("mesh", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/mesh.wgsl")));
-        let line_shader =
-            shader("line", concat!(include_str!("shaders/globals.wgsl"), include_str!("shaders/line.wgsl")));
-        let deform = Deform::new(device);
-        let mesh_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("mesh"),
-            bind_group_layouts: &[Some(&globals_layout), Some(&material_layout), Some(&deform.layout)],
-            immediate_size: 0,
-        });
-        let line_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("line"),
-            bind_group_layouts: &[Some(&globals_layout)],
-            immediate_size: 0,
-        });
-        let depth_state = |write: bool| wgpu::DepthStencilState {
-            format: DEPTH,
-            depth_write_enabled: Some(write),
-            depth_compare: Some(wgpu::CompareFunction::LessEqual),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        };
-        let multisample =
-            wgpu::MultisampleState { count: samples, mask: !0, alpha_to_coverage_enabled: false };
-        let vertex_attrs = wgpu::vertex_attr_array![
-            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4,
-            11 => Uint32x4, 12 => Float32x4, 13 => Uint32x4, 14 => Float32x4
+        let neutral = [
+            solid(ctx, [255; 4], true, "white"),
+            solid(ctx, [255; 4], false, "white (linear)"),
+            solid(ctx, [128, 128, 255, 255], false, "flat normal"),
         ];
-        let instance_attrs = wgpu::vertex_attr_array![
-            4 => Float32x4, 5 => Float32x4, 6 => Float32x4, 7 => Float32x4,
-            8 => Float32x4, 9 => Float32x4, 10 => Float32x4, 15 => Uint32x4
-        ];
-        let target = [Some(wgpu::ColorTargetState {
-            format,
-            blend: Some(wgpu::BlendState::REPLACE),
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let mesh_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("mesh"),
-            layout: Some(&mesh_layout),
-            vertex: wgpu::VertexState {
-                module: &mesh_shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &vertex_attrs,
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<InstanceRaw>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &instance_attrs,
-                    }),
-                ],
-            },
-            primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
-            depth_stencil: Some(depth_state(true)),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &mesh_shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let line_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
-        let line_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("line"),
-            layout: Some(&line_layout),
-            vertex: wgpu::VertexState {
-                module: &line_shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<LineVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &line_attrs,
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::LineList,
-                ..Default::default()
-            },
-            depth_stencil: Some(depth_state(false)),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &line_shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("base colour"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
-        let white = texture(ctx, &image::RgbaImage::from_pixel(1, 1, image::Rgba([255; 4])), "white");
+        let deform = Deform::new(device, &pipelines.deform);
         let (depth, msaa) = attachments(device, format, samples, (width, height));
         let empty = |label| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -344,28 +319,35 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         };
-        Renderer {
+        let mut r = Renderer {
             format,
             samples,
             size: (width, height),
-            mesh_pipeline,
-            line_pipeline,
             globals,
             globals_group,
-            material_layout,
-            sampler,
-            white,
+            lighting_group,
+            default_material: deform.group.clone(),
+            samplers: SamplerCache::default(),
+            neutral,
+            ibl,
             depth,
             msaa,
+            shadow_map,
             models: Vec::new(),
             deform,
             instances: empty("instances"),
             instance_capacity: 256 / std::mem::size_of::<InstanceRaw>(),
             lines: empty("lines"),
-            line_capacity: 256 / std::mem::size_of::<LineVertex>(),
+            line_capacity: 256 / (2 * std::mem::size_of::<LineVertex>()),
             line_count: 0,
             background: wgpu::Color::BLACK,
-        }
+            shadows: false,
+            blend_order: Vec::new(),
+            environment_time,
+            pipelines,
+        };
+        r.default_material = r.material_group(ctx, &Material::default(), &[], &mut HashMap::new(), 0);
+        r
     }
 
     /// The colour target format.
@@ -391,8 +373,66 @@ impl Renderer {
         }
     }
 
+    /// The bind group of material `m` of a model with decoded `images`; textures are
+    /// uploaded once per (model, image, colour space) through `cache`.
+    fn material_group(
+        &mut self,
+        ctx: &GpuContext,
+        m: &Material,
+        images: &[image::RgbaImage],
+        cache: &mut HashMap<(usize, bool), wgpu::TextureView>,
+        model: usize,
+    ) -> wgpu::BindGroup {
+        let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("material"),
+            contents: bytemuck::bytes_of(&MaterialRaw::new(m)),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let slots = m.slots();
+        let mut views = Vec::new();
+        let mut samplers = Vec::new();
+        for (k, slot) in slots.iter().enumerate() {
+            let neutral = match k {
+                0 | 4 => 0,
+                2 => 2,
+                _ => 1,
+            };
+            let view = slot.and_then(|t| {
+                let img = images.get(t.image)?;
+                Some(
+                    cache
+                        .entry((t.image, t.srgb))
+                        .or_insert_with(|| {
+                            upload(ctx, img, t.srgb, &format!("model {model} image {}", t.image))
+                        })
+                        .clone(),
+                )
+            });
+            views.push(view.unwrap_or_else(|| self.neutral[neutral].clone()));
+            samplers
+                .push(self.samplers.get(&ctx.device, slot.map(|t| t.sampler).unwrap_or_default()).clone());
+        }
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }];
+        for k in 0..5 {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 1 + 2 * k as u32,
+                resource: wgpu::BindingResource::TextureView(&views[k]),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 + 2 * k as u32,
+                resource: wgpu::BindingResource::Sampler(&samplers[k]),
+            });
+        }
+        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("material"),
+            layout: &self.pipelines.material,
+            entries: &entries,
+        })
+    }
+
     /// Uploads the models (replacing any before), indexed as [`crate::instance::Batch::model`].
-    pub fn set_models(&mut self, ctx: &GpuContext, models: &[&Model]) {
+    /// Returns a warning for each image larger than the device allows (drawn downscaled).
+    pub fn set_models(&mut self, ctx: &GpuContext, models: &[&Model]) -> Vec<String> {
         // Every primitive's morph deltas in one buffer, laid out as `mesh::morph_offsets` says.
         let deltas: Vec<[f32; 4]> = models
             .iter()
@@ -401,73 +441,120 @@ impl Renderer {
             })
             .collect();
         self.deform.write(ctx, 2, bytemuck::cast_slice(&deltas));
-        let device = &ctx.device;
+        let mut warnings = Vec::new();
+        let limit = ctx.device.limits().max_texture_dimension_2d;
         let one_vertex = [Vertex::default()];
-        self.models = models
-            .iter()
-            .map(|m| {
-                let textures: Vec<wgpu::TextureView> =
-                    m.images.iter().map(|img| texture(ctx, img, &m.name)).collect();
-                m.primitives
+        let mut uploaded = Vec::new();
+        for (mi, m) in models.iter().enumerate() {
+            let images: Vec<image::RgbaImage> = m
+                .images
+                .iter()
+                .enumerate()
+                .map(|(k, img)| {
+                    if img.width() <= limit && img.height() <= limit {
+                        return img.clone();
+                    }
+                    let s = limit as f32 / img.width().max(img.height()) as f32;
+                    let (w, h) =
+                        (((img.width() as f32 * s) as u32).max(1), ((img.height() as f32 * s) as u32).max(1));
+                    warnings.push(format!(
+                        "{}: image {k} is {}×{}, over this device's {limit}-texel limit; drawn at {w}×{h}",
+                        m.name,
+                        img.width(),
+                        img.height()
+                    ));
+                    image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle)
+                })
+                .collect();
+            let mut cache = HashMap::new();
+            let mut prims = Vec::new();
+            for p in &m.primitives {
+                let device = &ctx.device;
+                let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertices"),
+                    contents: bytemuck::cast_slice(if p.vertices.is_empty() {
+                        &one_vertex[..]
+                    } else {
+                        &p.vertices
+                    }),
+                    usage: wgpu::BufferUsages::VERTEX,
+                });
+                let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("indices"),
+                    contents: bytemuck::cast_slice(if p.indices.is_empty() {
+                        &[0u32; 3][..]
+                    } else {
+                        &p.indices
+                    }),
+                    usage: wgpu::BufferUsages::INDEX,
+                });
+                let (lo, hi) = p
+                    .vertices
                     .iter()
-                    .map(|p| {
-                        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some("vertices"),
-                            contents: bytemuck::cast_slice(if p.vertices.is_empty() {
-                                &one_vertex[..]
-                            } else {
-                                &p.vertices
-                            }),
-                            usage: wgpu::BufferUsages::VERTEX,
-                        });
-                        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some("indices"),
-                            contents: bytemuck::cast_slice(if p.indices.is_empty() {
-                                &[0u32; 3][..]
-                            } else {
-                                &p.indices
-                            }),
-                            usage: wgpu::BufferUsages::INDEX,
-                        });
-                        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some("material"),
-                            contents: bytemuck::cast_slice(&p.base_color),
-                            usage: wgpu::BufferUsages::UNIFORM,
-                        });
-                        let view = p.texture.and_then(|t| textures.get(t)).unwrap_or(&self.white);
-                        let material = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("material"),
-                            layout: &self.material_layout,
-                            entries: &[
-                                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                                wgpu::BindGroupEntry {
-                                    binding: 1,
-                                    resource: wgpu::BindingResource::TextureView(view),
-                                },
-                                wgpu::BindGroupEntry {
-                                    binding: 2,
-                                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                                },
-                            ],
-                        });
-                        GpuPrimitive { vertices, indices, count: p.indices.len() as u32, material }
-                    })
-                    .collect()
-            })
-            .collect();
+                    .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), v| {
+                        (lo.min(v.position.into()), hi.max(v.position.into()))
+                    });
+                let center = if lo.is_finite() { (lo + hi) * 0.5 } else { Vec3::ZERO };
+                let material = self.material_group(ctx, &p.material, &images, &mut cache, mi);
+                prims.push(GpuPrimitive {
+                    vertices,
+                    indices,
+                    count: p.indices.len() as u32,
+                    material,
+                    blend: p.material.alpha == AlphaMode::Blend,
+                    center,
+                });
+            }
+            uploaded.push(prims);
+        }
+        self.models = uploaded;
+        warnings
     }
 
-    /// Writes the frame's camera, light, instances and lines to the GPU. `camera` overrides
+    /// Writes the frame's camera, lights, instances and lines to the GPU. `camera` overrides
     /// the frame's own (for an orbiting view).
     pub fn prepare(&mut self, ctx: &GpuContext, frame: &FrameData, camera: &Camera) {
         let aspect = self.size.0 as f32 / self.size.1.max(1) as f32;
         let l = &frame.light;
+        let view_proj = camera.view_proj(aspect);
+        let (center, radius) = frame.bounds;
+        let mut lights = [LightRaw::default(); MAX_LIGHTS];
+        for (raw, p) in lights.iter_mut().zip(&frame.lights) {
+            let (kind, cone) = match p.kind {
+                LightKind::Directional => (0.0, [0.0; 4]),
+                LightKind::Point => (1.0, [0.0; 4]),
+                LightKind::Spot { inner, outer } => {
+                    // KHR_lights_punctual's smooth cone: scale and offset of cos(angle).
+                    let scale = 1.0 / (inner.cos() - outer.cos()).max(1e-4);
+                    (2.0, [scale, -outer.cos() * scale, 0.0, 0.0])
+                }
+            };
+            *raw = LightRaw {
+                position: p.position.extend(p.range.unwrap_or(0.0)).to_array(),
+                direction: p.direction.extend(kind).to_array(),
+                color: p.radiance.extend(0.0).to_array(),
+                cone,
+            };
+        }
+        let g = &frame.ground;
         let g = Globals {
-            view_proj: camera.view_proj(aspect).to_cols_array_2d(),
-            eye: camera.eye.extend(1.0).to_array(),
-            light_dir: l.direction.extend(0.0).to_array(),
-            light_color: l.color.extend(l.ambient).to_array(),
+            view_proj: view_proj.to_cols_array_2d(),
+            shadow_view_proj: shadow_matrix(l.direction, center, radius).to_cols_array_2d(),
+            eye: camera.eye.extend(l.exposure).to_array(),
+            light_dir: l.direction.extend(f32::from(u8::from(l.shadows))).to_array(),
+            light_color: l.radiance.extend(l.environment).to_array(),
+            viewport: [self.size.0 as f32, self.size.1 as f32, LINE_WIDTH, self.ibl.specular.len() as f32],
+            ground: g.center.extend(g.radius).to_array(),
+            grid: [
+                g.step,
+                f32::from(u8::from(g.grid)),
+                2.0 * radius / SHADOW_SIZE as f32,
+                frame.lights.len().min(MAX_LIGHTS) as f32,
+            ],
+            sh: self.ibl.sh.map(|c| c.extend(0.0).to_array()),
+            lights,
         };
+        self.shadows = l.shadows;
         ctx.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         let grow = |cap: usize, need: usize| if need > cap { need.next_power_of_two() } else { cap };
         if frame.instances.len() > self.instance_capacity {
@@ -482,29 +569,77 @@ impl Renderer {
         if !frame.instances.is_empty() {
             ctx.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&frame.instances));
         }
-        if frame.lines.len() > self.line_capacity {
-            self.line_capacity = grow(self.line_capacity, frame.lines.len());
+        let segments = frame.lines.len() / 2;
+        if segments > self.line_capacity {
+            self.line_capacity = grow(self.line_capacity, segments);
             self.lines = ctx.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("lines"),
-                size: (self.line_capacity * std::mem::size_of::<LineVertex>()) as u64,
+                size: (self.line_capacity * 2 * std::mem::size_of::<LineVertex>()) as u64,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
         }
-        if !frame.lines.is_empty() {
-            ctx.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&frame.lines));
+        if segments > 0 {
+            ctx.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&frame.lines[..2 * segments]));
         }
-        self.line_count = frame.lines.len() as u32;
+        self.line_count = segments as u32;
         self.deform.write(ctx, 0, bytemuck::cast_slice(&frame.joints));
         self.deform.write(ctx, 1, bytemuck::cast_slice(&frame.morph_weights));
+        // Blended draws far to near, by the view depth of each batch's first instance.
+        self.blend_order.clear();
+        for (i, b) in frame.batches.iter().enumerate() {
+            let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };
+            if p.blend && b.count > 0 {
+                let model = Mat4::from_cols_array_2d(&frame.instances[b.start as usize].model);
+                let clip = view_proj * model.transform_point3(p.center).extend(1.0);
+                self.blend_order.push((clip.w, i));
+            }
+        }
+        self.blend_order.sort_by(|a, b| b.0.total_cmp(&a.0));
         let b: Vec3 = frame.background;
         // Linear components: the sRGB target encodes them.
         self.background = wgpu::Color { r: b.x as f64, g: b.y as f64, b: b.z as f64, a: 1.0 };
     }
 
-    /// Records the pass that draws the prepared frame into `target` (a view of a texture of
-    /// the renderer's format and size).
+    fn draw_batch(&self, pass: &mut wgpu::RenderPass<'_>, frame: &FrameData, i: usize) {
+        let b = &frame.batches[i];
+        let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { return };
+        if p.count == 0 || b.count == 0 {
+            return;
+        }
+        pass.set_bind_group(1, &p.material, &[]);
+        pass.set_vertex_buffer(0, p.vertices.slice(..));
+        pass.set_index_buffer(p.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..p.count, 0, b.start..b.start + b.count);
+    }
+
+    /// Records the passes that draw the prepared frame into `target` (a view of a texture
+    /// of the renderer's format and size): the shadow map, then the scene.
     pub fn draw(&self, encoder: &mut wgpu::CommandEncoder, target: &wgpu::TextureView, frame: &FrameData) {
+        if self.shadows {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_map,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines.shadow);
+            pass.set_bind_group(0, &self.globals_group, &[]);
+            pass.set_bind_group(2, &self.deform.group, &[]);
+            pass.set_vertex_buffer(1, self.instances.slice(..));
+            for i in 0..frame.batches.len() {
+                self.draw_batch(&mut pass, frame, i);
+            }
+        }
         let (view, resolve) = match &self.msaa {
             Some(m) => (m, Some(target)),
             None => (target, None),
@@ -533,45 +668,32 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.globals_group, &[]);
-        pass.set_pipeline(&self.mesh_pipeline);
+        pass.set_bind_group(1, &self.default_material, &[]);
         pass.set_bind_group(2, &self.deform.group, &[]);
+        pass.set_bind_group(3, &self.lighting_group, &[]);
+        pass.set_pipeline(&self.pipelines.opaque);
         pass.set_vertex_buffer(1, self.instances.slice(..));
-        for b in &frame.batches {
-            let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };
-            if p.count == 0 || b.count == 0 {
-                continue;
+        for (i, b) in frame.batches.iter().enumerate() {
+            let blend = self.models.get(b.model).and_then(|m| m.get(b.primitive)).is_some_and(|p| p.blend);
+            if !blend {
+                self.draw_batch(&mut pass, frame, i);
             }
-            pass.set_bind_group(1, &p.material, &[]);
-            pass.set_vertex_buffer(0, p.vertices.slice(..));
-            pass.set_index_buffer(p.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..p.count, 0, b.start..b.start + b.count);
+        }
+        if frame.ground.grid || self.shadows {
+            pass.set_pipeline(&self.pipelines.ground);
+            pass.draw(0..6, 0..1);
+        }
+        if !self.blend_order.is_empty() {
+            pass.set_pipeline(&self.pipelines.blend);
+            pass.set_vertex_buffer(1, self.instances.slice(..));
+            for &(_, i) in &self.blend_order {
+                self.draw_batch(&mut pass, frame, i);
+            }
         }
         if self.line_count > 0 {
-            pass.set_pipeline(&self.line_pipeline);
+            pass.set_pipeline(&self.pipelines.line);
             pass.set_vertex_buffer(0, self.lines.slice(..));
-            pass.draw(0..self.line_count, 0..1);
+            pass.draw(0..6, 0..self.line_count);
         }
     }
-}
-
-/// Uploads an sRGB RGBA8 image as a sampled texture.
-fn texture(ctx: &GpuContext, img: &image::RgbaImage, label: &str) -> wgpu::TextureView {
-    let size =
-        wgpu::Extent3d { width: img.width().max(1), height: img.height().max(1), depth_or_array_layers: 1 };
-    let tex = ctx.device.create_texture_with_data(
-        &ctx.queue,
-        &wgpu::TextureDescriptor {
-            label: Some(label),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        img.as_raw(),
-    );
-    tex.create_view(&wgpu::TextureViewDescriptor::default())
 }

@@ -291,6 +291,9 @@ fn skinned_and_morphed_models_match_the_cpu_reference() {
             frame.camera = camera;
             frame.light = h.frame.light;
             frame.background = h.frame.background;
+            // The same ground and shadow-map extent, so the shadows match too.
+            frame.ground = h.frame.ground;
+            frame.bounds = h.frame.bounds;
             h.renderer.set_models(&h.ctx, &[&cpu_model]);
             let cpu = silhouette(&h.render_frame(&frame, &camera).unwrap());
             h.load(&content);

@@ -228,28 +228,51 @@ fn light_dir() -> Vec3 {
 fn white() -> Vec3 {
     Vec3::ONE
 }
-fn ambient() -> f32 {
-    0.25
+fn key_intensity() -> f32 {
+    3.0
+}
+fn one_f32() -> f32 {
+    1.0
+}
+fn yes() -> bool {
+    true
 }
 
-/// A directional key light plus ambient light.
+/// The light: a directional key light (with a shadow), the environment's image-based light,
+/// and the exposure before tone mapping.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LightSpec {
-    /// Direction the light travels.
+    /// Direction the key light travels.
     #[serde(default = "light_dir")]
     pub direction: Vec3,
-    /// Linear RGB colour.
+    /// Its linear RGB colour.
     #[serde(default = "white")]
     pub color: Vec3,
-    /// Ambient fraction.
-    #[serde(default = "ambient")]
-    pub ambient: f32,
+    /// Its illuminance (lux, as `KHR_lights_punctual` directional lights).
+    #[serde(default = "key_intensity")]
+    pub intensity: f32,
+    /// Scale of the environment light (kinema's procedural studio sky); 0 turns it off.
+    #[serde(default = "one_f32")]
+    pub environment: f32,
+    /// Whether the key light casts shadows (on the objects and the ground).
+    #[serde(default = "yes")]
+    pub shadows: bool,
+    /// Exposure multiplier before tone mapping.
+    #[serde(default = "one_f32")]
+    pub exposure: f32,
 }
 
 impl Default for LightSpec {
     fn default() -> Self {
-        LightSpec { direction: light_dir(), color: white(), ambient: ambient() }
+        LightSpec {
+            direction: light_dir(),
+            color: white(),
+            intensity: key_intensity(),
+            environment: one_f32(),
+            shadows: yes(),
+            exposure: one_f32(),
+        }
     }
 }
 

@@ -25,6 +25,10 @@ pub(crate) struct LookArgs {
     /// nodes, else the first).
     #[arg(long, value_name = "NAME|INDEX")]
     animation: Option<String>,
+    /// Look through the glTF file's own camera, by name or index (perspective or
+    /// orthographic; `--eye/--target/--fov` still override it).
+    #[arg(long, value_name = "NAME|INDEX")]
+    camera: Option<String>,
 }
 
 /// `X,Y,Z` as a vector, with the flag named in the error.
@@ -66,6 +70,7 @@ impl LookArgs {
             fov_deg: self.fov,
             background,
             animation: self.animation.clone(),
+            camera: self.camera.clone(),
         })
     }
 }
@@ -200,9 +205,14 @@ pub(crate) fn render(job: &RenderJob) -> Result<(), Failure> {
     if let Some(a) = &look.animation {
         content.set_animation(a).map_err(viewer_failure)?;
     }
+    if let Some(c) = &look.camera {
+        content.set_camera(c).map_err(viewer_failure)?;
+    }
     let mut headless = kinema_viewer::Headless::new(w, h).map_err(viewer_failure)?;
     headless.look = look;
-    headless.load(&content);
+    for w in headless.load(&content) {
+        eprintln!("warning: {w}");
+    }
     match range {
         None => {
             let img = headless.render(&mut content, time, overlays, None).map_err(viewer_failure)?;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 use kinema_gltf::{AnimationSet, NodePose, Rig, read_gltf};
 
-use super::{LineVertex, grid_lines};
+use super::{LightKind, MAX_LIGHTS, PunctualLight};
 use crate::error::ViewerError;
 use crate::mesh::{Model, morph_offsets};
 
@@ -23,9 +23,33 @@ pub struct GltfContent {
     pub(super) world: Vec<Mat4>,
     /// Where each primitive's morph deltas start in the renderer's delta buffer.
     pub(super) morph_offsets: Vec<u32>,
-    pub(super) grid: Vec<LineVertex>,
+    /// The file's lights: node and light.
+    pub(super) lights: Vec<(usize, LightKind, Vec3, Option<f32>)>,
+    /// The file's cameras: name, node and projection.
+    pub(super) cameras: Vec<FileCamera>,
+    /// The camera looked through (`--camera`), an index into `cameras`.
+    pub(super) camera: Option<usize>,
+    /// The lowest point of the animated bounds (where the ground lies).
+    pub(super) floor: f32,
     pub(super) center: Vec3,
     pub(super) radius: f32,
+}
+
+/// A camera of the file, on a node.
+#[derive(Clone, Debug)]
+pub(super) struct FileCamera {
+    pub(super) name: String,
+    pub(super) node: usize,
+    /// Perspective `yfov` (radians) or orthographic `ymag`.
+    pub(super) projection: Projection,
+    pub(super) znear: f32,
+    pub(super) zfar: Option<f32>,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Projection {
+    Perspective(f32),
+    Orthographic(f32),
 }
 
 /// Bounds `(min, max)` of what a file draws over its animation: the vertices (at most ~4000
@@ -83,9 +107,80 @@ pub fn default_clips(set: &AnimationSet) -> Vec<usize> {
 }
 
 impl GltfContent {
+    /// Looks through the file's camera `key` (a name or an index among the file's cameras).
+    pub fn set_camera(&mut self, key: &str) -> Result<(), ViewerError> {
+        let found = self
+            .cameras
+            .iter()
+            .position(|c| c.name == key)
+            .or_else(|| key.parse::<usize>().ok().filter(|&i| i < self.cameras.len()));
+        match found {
+            Some(i) => {
+                self.camera = Some(i);
+                // Place it before the first frame (for the window's starting orbit).
+                self.rig.animations.sample_into(&self.clips, 0.0, &mut self.poses);
+                self.rig.skeleton.world_matrices(&self.poses, &mut self.world);
+                Ok(())
+            }
+            None => {
+                let names: Vec<&str> = self.cameras.iter().map(|c| c.name.as_str()).collect();
+                Err(ViewerError::Settings(format!(
+                    "{}: no camera `{key}` (has {}{}{})",
+                    self.file.display(),
+                    names.len(),
+                    if names.is_empty() { "" } else { ": " },
+                    names.join(", ")
+                )))
+            }
+        }
+    }
+
+    /// The chosen file camera placed by its node's current world matrix (glTF cameras look
+    /// along their node's −Z with +Y up).
+    pub(super) fn file_camera(&self) -> Option<crate::Camera> {
+        let c = &self.cameras[self.camera?];
+        let m = self.world[c.node];
+        let eye = m.transform_point3(Vec3::ZERO);
+        let forward = m.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z);
+        let distance = (self.center - eye).length().max(self.radius);
+        let (fov_deg, ortho) = match c.projection {
+            Projection::Perspective(yfov) => (yfov.to_degrees(), None),
+            Projection::Orthographic(ymag) => (45.0, Some(ymag)),
+        };
+        Some(crate::Camera {
+            eye,
+            target: eye + forward * distance,
+            up: m.transform_vector3(Vec3::Y).normalize_or(Vec3::Y),
+            fov_deg,
+            near: c.znear.max(1e-6),
+            far: c.zfar.unwrap_or((distance + self.radius) * 4.0).max(c.znear * 2.0),
+            ortho,
+        })
+    }
+
+    /// The file's lights placed by their nodes' current world matrices (lights look along
+    /// their node's −Z), at most [`MAX_LIGHTS`].
+    pub(super) fn place_lights(&self, out: &mut Vec<PunctualLight>) {
+        for &(node, kind, radiance, range) in self.lights.iter().take(MAX_LIGHTS) {
+            let m = self.world[node];
+            out.push(PunctualLight {
+                kind,
+                position: m.transform_point3(Vec3::ZERO),
+                direction: m.transform_vector3(Vec3::NEG_Z).normalize_or(Vec3::NEG_Z),
+                radiance,
+                range,
+            });
+        }
+    }
+
     /// Loads a glTF file with its animations.
     pub fn load(path: &Path) -> Result<GltfContent, ViewerError> {
-        let g = read_gltf(path)?;
+        GltfContent::from_file(read_gltf(path)?)
+    }
+
+    /// The content of a glTF file already read.
+    pub fn from_file(g: kinema_gltf::GltfFile) -> Result<GltfContent, ViewerError> {
+        let path = PathBuf::from(&g.file);
         let model = Model::from_gltf(&g)?;
         let rig = Rig::from_gltf(&g)?;
         let clips = default_clips(&rig.animations);
@@ -94,16 +189,52 @@ impl GltfContent {
         let (lo, hi) = animated_bounds(&model, &rig, &clips);
         let center = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
-        let grid = grid_lines(Vec3::new(center.x, lo.y, center.z), radius);
+        let lights = g
+            .document
+            .nodes()
+            .filter_map(|node| {
+                let light = node.light()?;
+                use gltf::khr_lights_punctual::Kind;
+                let kind = match light.kind() {
+                    Kind::Directional => LightKind::Directional,
+                    Kind::Point => LightKind::Point,
+                    Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                        LightKind::Spot { inner: inner_cone_angle, outer: outer_cone_angle }
+                    }
+                };
+                let radiance = Vec3::from(light.color()) * light.intensity();
+                Some((node.index(), kind, radiance, light.range()))
+            })
+            .collect();
+        let cameras = g
+            .document
+            .nodes()
+            .filter_map(|node| {
+                let cam = node.camera()?;
+                let name = cam.name().map_or_else(|| format!("camera{}", cam.index()), str::to_string);
+                let (projection, znear, zfar) = match cam.projection() {
+                    gltf::camera::Projection::Perspective(p) => {
+                        (Projection::Perspective(p.yfov()), p.znear(), p.zfar())
+                    }
+                    gltf::camera::Projection::Orthographic(o) => {
+                        (Projection::Orthographic(o.ymag().abs()), o.znear(), Some(o.zfar()))
+                    }
+                };
+                Some(FileCamera { name, node: node.index(), projection, znear, zfar })
+            })
+            .collect();
         Ok(GltfContent {
-            file: path.to_path_buf(),
+            cameras,
+            camera: None,
+            file: path,
             world: vec![Mat4::IDENTITY; poses.len()],
             model,
             rig,
             clips,
             poses,
             morph_offsets,
-            grid,
+            lights,
+            floor: lo.y,
             center,
             radius,
         })

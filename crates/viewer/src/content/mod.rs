@@ -56,20 +56,83 @@ impl Default for Overlays {
     }
 }
 
-/// The light, as the shader reads it.
+/// The scene's light, as the renderer uses it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
-    /// Direction the light travels (unit).
+    /// Direction the key light travels (unit).
     pub direction: Vec3,
-    /// Colour.
-    pub color: Vec3,
-    /// Ambient fraction.
-    pub ambient: f32,
+    /// Key light colour times its intensity (linear RGB).
+    pub radiance: Vec3,
+    /// Scale of the environment's image-based light.
+    pub environment: f32,
+    /// Whether the key light casts shadows.
+    pub shadows: bool,
+    /// Exposure before tone mapping.
+    pub exposure: f32,
 }
 
 impl From<&LightSpec> for Light {
     fn from(l: &LightSpec) -> Light {
-        Light { direction: l.direction.normalize_or(Vec3::NEG_Y), color: l.color, ambient: l.ambient }
+        Light {
+            direction: l.direction.normalize_or(Vec3::NEG_Y),
+            radiance: l.color * l.intensity,
+            environment: l.environment,
+            shadows: l.shadows,
+            exposure: l.exposure,
+        }
+    }
+}
+
+/// The kind of a `KHR_lights_punctual` light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Parallel light along the node's −Z.
+    Directional,
+    /// Light from the node's origin in every direction.
+    Point,
+    /// A cone along the node's −Z with the smooth falloff between the two angles (radians).
+    Spot {
+        /// Full intensity inside this angle.
+        inner: f32,
+        /// None outside this angle.
+        outer: f32,
+    },
+}
+
+/// A light from a glTF file (`KHR_lights_punctual`), placed in the world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PunctualLight {
+    /// Kind.
+    pub kind: LightKind,
+    /// World position.
+    pub position: Vec3,
+    /// Direction the light travels (unit).
+    pub direction: Vec3,
+    /// Colour times intensity (candela for point and spot lights, lux for directional).
+    pub radiance: Vec3,
+    /// Range beyond which the light is zero (`None`: infinite).
+    pub range: Option<f32>,
+}
+
+/// The ground disc: where it lies, how far it reaches and its grid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ground {
+    /// Centre (its `y` is the ground height).
+    pub center: Vec3,
+    /// Half the disc's width.
+    pub radius: f32,
+    /// Minor grid spacing (a power of ten).
+    pub step: f32,
+    /// Whether the grid is drawn (the shadow is, either way).
+    pub grid: bool,
+}
+
+impl Ground {
+    /// The ground under content of centre `center` and radius `radius`, at height `y`.
+    #[must_use]
+    pub fn under(center: Vec3, radius: f32, y: f32, grid: bool) -> Ground {
+        let step = 10f32.powf((radius / 5.0).max(1e-6).log10().round());
+        Ground { center: Vec3::new(center.x, y, center.z), radius: radius * 4.0, step, grid }
     }
 }
 
@@ -82,6 +145,12 @@ pub struct FrameData {
     pub batches: Vec<Batch>,
     /// Overlay lines (line list).
     pub lines: Vec<LineVertex>,
+    /// The file's own lights (`KHR_lights_punctual`), at most [`MAX_LIGHTS`] drawn.
+    pub lights: Vec<PunctualLight>,
+    /// Centre and radius of what is drawn (what the key light's shadow map covers).
+    pub bounds: (Vec3, f32),
+    /// The ground.
+    pub ground: Ground,
     /// The scene's camera at this time.
     pub camera: Camera,
     /// The light.
@@ -101,6 +170,9 @@ impl Default for FrameData {
             instances: Vec::new(),
             batches: Vec::new(),
             lines: Vec::new(),
+            lights: Vec::new(),
+            bounds: (Vec3::ZERO, 10.0),
+            ground: Ground::under(Vec3::ZERO, 10.0, 0.0, true),
             camera: Camera::look_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 10.0),
             light: Light::from(&LightSpec::default()),
             background: Vec3::new(0.012, 0.014, 0.02),
@@ -115,29 +187,15 @@ impl Default for FrameData {
 /// would hide the swarm).
 pub const MAX_OVERLAY_PATHS: usize = 24;
 
+/// The most punctual lights a frame draws.
+pub const MAX_LIGHTS: usize = 8;
+
 /// What the viewer shows.
 pub enum Content {
     /// A kinema scene (`.ron`).
     Scene(Box<SceneContent>),
     /// A glTF file (`.glb`/`.gltf`).
     Gltf(Box<GltfContent>),
-}
-
-fn grid_lines(center: Vec3, radius: f32) -> Vec<LineVertex> {
-    let step = 10f32.powf((radius / 5.0).max(1e-3).log10().round());
-    let n = 20;
-    let (cx, cz) = ((center.x / step).round() * step, (center.z / step).round() * step);
-    let mut v = Vec::new();
-    for i in -n..=n {
-        let c = if i == 0 { [0.16, 0.17, 0.2, 1.0] } else { [0.045, 0.05, 0.06, 1.0] };
-        let o = i as f32 * step;
-        let e = n as f32 * step;
-        v.push(LineVertex { position: [cx + o, 0.0, cz - e], color: c });
-        v.push(LineVertex { position: [cx + o, 0.0, cz + e], color: c });
-        v.push(LineVertex { position: [cx - e, 0.0, cz + o], color: c });
-        v.push(LineVertex { position: [cx + e, 0.0, cz + o], color: c });
-    }
-    v
 }
 
 fn seg(out: &mut Vec<LineVertex>, a: Vec3, b: Vec3, color: [f32; 4]) {
@@ -190,6 +248,17 @@ impl Content {
         }
     }
 
+    /// Looks through the glTF file's own camera `key` (a name or an index). A scene has
+    /// its own camera: an error, as for a key the file does not have.
+    pub fn set_camera(&mut self, key: &str) -> Result<(), ViewerError> {
+        match self {
+            Content::Scene(_) => Err(ViewerError::Settings(
+                "--camera applies to glTF files; a scene's camera is in the scene".into(),
+            )),
+            Content::Gltf(g) => g.set_camera(key),
+        }
+    }
+
     /// The file shown.
     pub fn file(&self) -> &Path {
         match self {
@@ -204,6 +273,16 @@ impl Content {
             Content::Scene(s) => s.models.iter().collect(),
             Content::Gltf(g) => vec![&g.model],
         }
+    }
+
+    /// What loading the models left out, one line each, naming the model.
+    pub fn notes(&self) -> Vec<String> {
+        let mut seen = std::collections::HashSet::new();
+        self.models()
+            .iter()
+            .filter(|m| seen.insert(m.name.clone()))
+            .flat_map(|m| m.notes.iter().map(move |n| format!("{}: {n}", m.name)))
+            .collect()
     }
 
     /// A sensible playback length in seconds.
@@ -234,7 +313,10 @@ impl Content {
                 let c = s.scene.camera(0.0);
                 Orbit::from_eye(c.eye.as_vec3(), c.target.as_vec3())
             }
-            Content::Gltf(g) => Orbit::framing(g.center, g.radius),
+            Content::Gltf(g) => match g.file_camera() {
+                Some(c) => Orbit::from_eye(c.eye, c.target),
+                None => Orbit::framing(g.center, g.radius),
+            },
         }
     }
 
@@ -244,6 +326,7 @@ impl Content {
         frame.instances.clear();
         frame.batches.clear();
         frame.lines.clear();
+        frame.lights.clear();
         match self {
             Content::Scene(s) => {
                 let n = s.scene.animator.len();
@@ -293,13 +376,14 @@ impl Content {
                 frame.camera =
                     Camera::look_at(c.eye.as_vec3(), c.target.as_vec3(), c.fov_deg as f32, s.radius);
                 frame.light = Light::from(&s.scene.light);
+                frame.bounds = (s.center, s.reach);
+                frame.ground = Ground::under(s.center, s.radius, 0.0, overlays.grid);
                 let flags = [
                     overlays.curve && !overlays.speed,
                     overlays.keys,
                     overlays.control,
                     overlays.frames,
                     overlays.speed,
-                    overlays.grid,
                 ];
                 for (on, lines) in flags.iter().zip(&s.overlay) {
                     if *on {
@@ -329,11 +413,11 @@ impl Content {
                 }
                 .push(frame);
                 let o = Orbit::framing(g.center, g.radius);
-                frame.camera = o.camera(45.0, g.radius);
+                frame.camera = g.file_camera().unwrap_or_else(|| o.camera(45.0, g.radius));
                 frame.light = Light::from(&LightSpec::default());
-                if overlays.grid {
-                    frame.lines.extend_from_slice(&g.grid);
-                }
+                frame.bounds = (g.center, g.radius);
+                frame.ground = Ground::under(g.center, g.radius, g.floor, overlays.grid);
+                g.place_lights(&mut frame.lights);
             }
         }
     }

@@ -9,7 +9,7 @@ use kinema_anim::{ModelSource, Scene};
 use kinema_gltf::{CharacterState, ClipBinding, Rig, read_gltf};
 
 use super::posed::Posed;
-use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, grid_lines, ramp, seg};
+use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, ramp, seg};
 use crate::error::ViewerError;
 use crate::mesh::{Model, morph_offsets};
 
@@ -24,9 +24,14 @@ pub struct SceneContent {
     pub(super) rest_world: Vec<Vec<Mat4>>,
     /// The tracks (animator outputs) of the objects drawn with each model.
     pub(super) groups: Vec<Vec<usize>>,
-    /// Static overlay lines: curve, keys, control polygon, frames, speed, grid.
-    pub(super) overlay: [Vec<LineVertex>; 6],
+    /// Static overlay lines: curve, keys, control polygon, frames, speed.
+    pub(super) overlay: [Vec<LineVertex>; 5],
+    /// Centre of the paths' bounds.
+    pub(super) center: Vec3,
+    /// Radius of the paths' bounds (at least 1).
     pub(super) radius: f32,
+    /// Radius around `center` that holds the paths and the largest model on them.
+    pub(super) reach: f32,
     pub(super) descriptions: Vec<String>,
     /// Objects playing one of their model's clips, drawn one by one with their own joints.
     pub(super) characters: Vec<Character>,
@@ -71,6 +76,7 @@ impl SceneContent {
         let mut groups: Vec<Vec<usize>> = Vec::new();
         let mut character_of: Vec<(usize, usize)> = Vec::new();
         let mut by_key: HashMap<String, usize> = HashMap::new();
+        let mut model_of = Vec::new();
         for (i, info) in scene.objects.iter().enumerate() {
             let (key, make): (String, Box<dyn Fn() -> Result<Model, ViewerError>>) = match &info.model {
                 ModelSource::Builtin(shape) => {
@@ -94,6 +100,7 @@ impl SceneContent {
                     models.len() - 1
                 }
             };
+            model_of.push(m);
             if info.clip.is_none() {
                 groups[m].push(info.track.index());
             } else {
@@ -132,7 +139,7 @@ impl SceneContent {
             .collect();
         // Overlays from the paths.
         let anim = &scene.animator;
-        let mut overlay: [Vec<LineVertex>; 6] = Default::default();
+        let mut overlay: [Vec<LineVertex>; 5] = Default::default();
         let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
         for (i, track) in anim.tracks().iter().enumerate() {
             if i >= MAX_OVERLAY_PATHS {
@@ -193,7 +200,18 @@ impl SceneContent {
         } else {
             (Vec3::ZERO, 5.0)
         };
-        overlay[5] = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
+        // The largest model (scaled as its objects are) may reach out from the paths.
+        let model_reach = scene
+            .objects
+            .iter()
+            .zip(&model_of)
+            .map(|(o, &m)| {
+                let (lo, hi) = models[m].bounds();
+                let scale = scene.animator.pose_at(o.track.index(), 0.0).scale.max_element() as f32;
+                (lo.abs().max(hi.abs())).length() * scale
+            })
+            .fold(0.0f32, f32::max);
+        let reach = radius + model_reach;
         let descriptions = scene.objects.iter().map(|o| o.name.clone()).collect();
         let offsets = morph_offsets(&models.iter().collect::<Vec<_>>());
         Ok(SceneContent {
@@ -203,7 +221,9 @@ impl SceneContent {
             rest_world,
             groups,
             overlay,
+            center,
             radius,
+            reach,
             descriptions,
             morph_offsets: offsets,
             characters,

@@ -1,11 +1,34 @@
-// Shared by every pipeline (prepended to each shader by renderer.rs): the camera and the
-// light, bind group 0.
+// Shared by every pipeline (prepended to each shader by renderer.rs): camera, lights, the
+// environment's irradiance and the ground, bind group 0. Layout: `renderer::Globals`.
+
+struct PunctualLight {
+    // xyz: position (point, spot), w: range (0: infinite)
+    position: vec4<f32>,
+    // xyz: direction the light travels (directional, spot), w: 0 directional, 1 point, 2 spot
+    direction: vec4<f32>,
+    // rgb: colour × intensity
+    color: vec4<f32>,
+    // x: spot angle scale, y: spot angle offset (KHR_lights_punctual's smooth cone)
+    cone: vec4<f32>,
+};
 
 struct Globals {
     view_proj: mat4x4<f32>,
+    shadow_view_proj: mat4x4<f32>,
+    // xyz: eye, w: exposure
     eye: vec4<f32>,
+    // xyz: direction the key light travels, w: 1 when it casts shadows
     light_dir: vec4<f32>,
-    // rgb: light colour, a: ambient fraction
+    // rgb: key light colour × intensity, a: environment intensity
     light_color: vec4<f32>,
+    // width, height (pixels), line width (pixels), specular mip levels
+    viewport: vec4<f32>,
+    // xyz: ground centre (y: its height), w: its radius
+    ground: vec4<f32>,
+    // x: grid step, y: grid on, z: shadow map texel size, w: punctual light count
+    grid: vec4<f32>,
+    // Irradiance SH9 (environment.rs), rgb
+    sh: array<vec4<f32>, 9>,
+    lights: array<PunctualLight, 8>,
 };
 @group(0) @binding(0) var<uniform> globals: Globals;

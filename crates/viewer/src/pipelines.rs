@@ -1,0 +1,297 @@
+//! The render pipelines and their bind group layouts: meshes (opaque and blended), the
+//! shadow pass, the ground and the overlay lines. Group 0 is the globals uniform, 1 a
+//! material, 2 the deformation buffers, 3 the lighting textures.
+
+use crate::content::LineVertex;
+use crate::instance::InstanceRaw;
+use crate::mesh::Vertex;
+
+/// Depth format of the scene pass.
+pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Depth format and edge of the key light's shadow map.
+pub const SHADOW: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Shadow map size, texels.
+pub const SHADOW_SIZE: u32 = 2048;
+
+/// Every layout and pipeline the renderer uses.
+pub struct Pipelines {
+    pub globals: wgpu::BindGroupLayout,
+    pub material: wgpu::BindGroupLayout,
+    pub deform: wgpu::BindGroupLayout,
+    pub lighting: wgpu::BindGroupLayout,
+    pub opaque: wgpu::RenderPipeline,
+    pub blend: wgpu::RenderPipeline,
+    pub shadow: wgpu::RenderPipeline,
+    pub ground: wgpu::RenderPipeline,
+    pub line: wgpu::RenderPipeline,
+}
+
+fn layout_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::BindingType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry { binding, visibility, ty, count: None }
+}
+
+fn texture_entry(binding: u32, dim: wgpu::TextureViewDimension) -> wgpu::BindGroupLayoutEntry {
+    layout_entry(
+        binding,
+        wgpu::ShaderStages::FRAGMENT,
+        wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: dim,
+            multisampled: false,
+        },
+    )
+}
+
+fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    layout_entry(
+        binding,
+        wgpu::ShaderStages::FRAGMENT,
+        wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+    )
+}
+
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    layout_entry(
+        binding,
+        visibility,
+        wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+    )
+}
+
+/// What a pipeline differs in.
+struct Variant<'a> {
+    label: &'a str,
+    layout: &'a wgpu::PipelineLayout,
+    module: &'a wgpu::ShaderModule,
+    entries: (&'a str, Option<&'a str>),
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    color: Option<wgpu::BlendState>,
+    depth: wgpu::DepthStencilState,
+    samples: u32,
+}
+
+impl Pipelines {
+    /// Builds everything for colour targets of `format` with `samples` MSAA samples.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Pipelines {
+        let globals = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
+        });
+        let mut material_entries = vec![uniform_entry(0, wgpu::ShaderStages::FRAGMENT)];
+        for k in 0..5 {
+            material_entries.push(texture_entry(1 + 2 * k, wgpu::TextureViewDimension::D2));
+            material_entries.push(sampler_entry(2 + 2 * k));
+        }
+        let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("material"),
+            entries: &material_entries,
+        });
+        let storage = |binding| {
+            layout_entry(
+                binding,
+                wgpu::ShaderStages::VERTEX,
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+            )
+        };
+        let deform = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("deform"),
+            entries: &[storage(0), storage(1), storage(2)],
+        });
+        let lighting = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("lighting"),
+            entries: &[
+                texture_entry(0, wgpu::TextureViewDimension::Cube),
+                sampler_entry(1),
+                texture_entry(2, wgpu::TextureViewDimension::D2),
+                layout_entry(
+                    3,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
+                layout_entry(
+                    4,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                ),
+            ],
+        });
+        let shader = |label, source: String| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            })
+        };
+        let globals_src = include_str!("shaders/globals.wgsl");
+        let lighting_src = include_str!("shaders/lighting.wgsl");
+        let mesh_shader =
+            shader("mesh", [globals_src, lighting_src, include_str!("shaders/mesh.wgsl")].concat());
+        let ground_shader =
+            shader("ground", [globals_src, lighting_src, include_str!("shaders/ground.wgsl")].concat());
+        let line_shader = shader("line", [globals_src, include_str!("shaders/line.wgsl")].concat());
+        let pipeline_layout = |label, groups: &[&wgpu::BindGroupLayout]| {
+            let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &groups,
+                immediate_size: 0,
+            })
+        };
+        let mesh_layout = pipeline_layout("mesh", &[&globals, &material, &deform, &lighting]);
+        let shadow_layout = pipeline_layout("shadow", &[&globals, &material, &deform]);
+        // The ground samples the shadow map (group 3); groups 1 and 2 are unused but
+        // declared so that the indices line up.
+        let ground_layout = pipeline_layout("ground", &[&globals, &material, &deform, &lighting]);
+        let line_layout = pipeline_layout("line", &[&globals]);
+        let depth = |write: bool, format, bias| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
+            bias,
+        };
+        // Sixteen locations at most: both UV sets share location 2, and the normal matrix is
+        // computed in the shader from the model matrix (the instance's copy is not read).
+        let vertex_attrs = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 8 => Float32x4,
+            3 => Float32x4, 11 => Uint32x4, 12 => Float32x4, 13 => Uint32x4, 14 => Float32x4
+        ];
+        let attr =
+            |location, offset, format| wgpu::VertexAttribute { format, offset, shader_location: location };
+        let instance_attrs = [
+            attr(4, 0, wgpu::VertexFormat::Float32x4),
+            attr(5, 16, wgpu::VertexFormat::Float32x4),
+            attr(6, 32, wgpu::VertexFormat::Float32x4),
+            attr(7, 48, wgpu::VertexFormat::Float32x4),
+            attr(15, std::mem::offset_of!(InstanceRaw, deform) as u64, wgpu::VertexFormat::Uint32x4),
+        ];
+        let mesh_buffers = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &vertex_attrs,
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<InstanceRaw>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &instance_attrs,
+            }),
+        ];
+        let line_attrs =
+            wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Float32x3, 3 => Float32x4];
+        let line_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: 2 * std::mem::size_of::<LineVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &line_attrs,
+        })];
+        let no_bias = wgpu::DepthBiasState::default();
+        let make = |v: Variant| {
+            let targets = [v.color.map(|blend| wgpu::ColorTargetState {
+                format,
+                blend: Some(blend),
+                write_mask: wgpu::ColorWrites::ALL,
+            })];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(v.label),
+                layout: Some(v.layout),
+                vertex: wgpu::VertexState {
+                    module: v.module,
+                    entry_point: Some(v.entries.0),
+                    compilation_options: Default::default(),
+                    buffers: v.buffers,
+                },
+                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+                depth_stencil: Some(v.depth),
+                multisample: wgpu::MultisampleState {
+                    count: v.samples,
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
+                fragment: v.entries.1.map(|entry| wgpu::FragmentState {
+                    module: v.module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets: if v.color.is_some() { &targets } else { &[] },
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let alpha = wgpu::BlendState::ALPHA_BLENDING;
+        Pipelines {
+            opaque: make(Variant {
+                label: "mesh opaque",
+                layout: &mesh_layout,
+                module: &mesh_shader,
+                entries: ("vs_main", Some("fs_main")),
+                buffers: &mesh_buffers,
+                color: Some(wgpu::BlendState::REPLACE),
+                depth: depth(true, DEPTH, no_bias),
+                samples,
+            }),
+            blend: make(Variant {
+                label: "mesh blend",
+                layout: &mesh_layout,
+                module: &mesh_shader,
+                entries: ("vs_main", Some("fs_main")),
+                buffers: &mesh_buffers,
+                color: Some(alpha),
+                depth: depth(false, DEPTH, no_bias),
+                samples,
+            }),
+            shadow: make(Variant {
+                label: "shadow",
+                layout: &shadow_layout,
+                module: &mesh_shader,
+                entries: ("vs_shadow", Some("fs_shadow")),
+                buffers: &mesh_buffers,
+                color: None,
+                depth: depth(
+                    true,
+                    SHADOW,
+                    wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
+                ),
+                samples: 1,
+            }),
+            ground: make(Variant {
+                label: "ground",
+                layout: &ground_layout,
+                module: &ground_shader,
+                entries: ("vs_ground", Some("fs_ground")),
+                buffers: &[],
+                color: Some(alpha),
+                depth: depth(false, DEPTH, no_bias),
+                samples,
+            }),
+            line: make(Variant {
+                label: "line",
+                layout: &line_layout,
+                module: &line_shader,
+                entries: ("vs_main", Some("fs_main")),
+                buffers: &line_buffers,
+                color: Some(alpha),
+                depth: depth(false, DEPTH, no_bias),
+                samples,
+            }),
+            globals,
+            material,
+            deform,
+            lighting,
+        }
+    }
+}
