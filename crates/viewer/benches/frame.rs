@@ -150,6 +150,17 @@ fn frames(c: &mut Criterion) {
                     black_box(h.render(&mut default, t, Overlays::default(), None).unwrap().len())
                 })
             });
+            // The same frame without the shadow pass and the environment light: what the new
+            // lighting costs over plain PBR shading with one light.
+            if let Content::Scene(s) = &mut default {
+                (s.scene.light.shadows, s.scene.light.environment) = (false, 0.0);
+            }
+            g.bench_function("headless 1280x720 default scene, no shadows or environment", |b| {
+                b.iter(|| {
+                    t += 1.0 / 60.0;
+                    black_box(h.render(&mut default, t, Overlays::default(), None).unwrap().len())
+                })
+            });
             h.load(&content);
             g.bench_function("headless 1280x720 10^4 instances (render + readback)", |b| {
                 b.iter(|| {
@@ -163,5 +174,21 @@ fn frames(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frames);
+/// The start-up cost of the environment light: prefiltering the sky into the renderer's
+/// specular cube (64² faces, 5 levels, 256 samples a texel) and BRDF table (32²), beside
+/// the SH9 irradiance alone.
+fn environment(c: &mut Criterion) {
+    use kinema_viewer::environment::{Ibl, Sky};
+    let mut g = c.benchmark_group("environment");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    g.bench_function("prefilter sky (cube 64, BRDF 32)", |b| {
+        b.iter(|| black_box(Ibl::new(&Sky::default(), 64, 32)))
+    });
+    g.bench_function("irradiance only (cube 4, BRDF 1)", |b| {
+        b.iter(|| black_box(Ibl::new(&Sky::default(), 4, 1)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frames, environment);
 criterion_main!(benches);

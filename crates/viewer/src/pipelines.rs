@@ -11,7 +11,7 @@ pub const DEPTH: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Depth format and edge of the key light's shadow map.
 pub const SHADOW: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Shadow map size, texels.
-pub const SHADOW_SIZE: u32 = 2048;
+pub const SHADOW_SIZE: u32 = 1024;
 
 /// Every layout and pipeline the renderer uses.
 pub struct Pipelines {
@@ -24,6 +24,7 @@ pub struct Pipelines {
     pub shadow: wgpu::RenderPipeline,
     pub ground: wgpu::RenderPipeline,
     pub line: wgpu::RenderPipeline,
+    pub grid: wgpu::RenderPipeline,
 }
 
 fn layout_entry(
@@ -73,6 +74,7 @@ struct Variant<'a> {
     module: &'a wgpu::ShaderModule,
     entries: (&'a str, Option<&'a str>),
     buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    topology: wgpu::PrimitiveTopology,
     color: Option<wgpu::BlendState>,
     depth: wgpu::DepthStencilState,
     samples: u32,
@@ -199,6 +201,12 @@ impl Pipelines {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &line_attrs,
         })];
+        let grid_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
+        let grid_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &grid_attrs,
+        })];
         let no_bias = wgpu::DepthBiasState::default();
         let make = |v: Variant| {
             let targets = [v.color.map(|blend| wgpu::ColorTargetState {
@@ -215,7 +223,11 @@ impl Pipelines {
                     compilation_options: Default::default(),
                     buffers: v.buffers,
                 },
-                primitive: wgpu::PrimitiveState { cull_mode: None, ..Default::default() },
+                primitive: wgpu::PrimitiveState {
+                    topology: v.topology,
+                    cull_mode: None,
+                    ..Default::default()
+                },
                 depth_stencil: Some(v.depth),
                 multisample: wgpu::MultisampleState {
                     count: v.samples,
@@ -240,6 +252,7 @@ impl Pipelines {
                 module: &mesh_shader,
                 entries: ("vs_main", Some("fs_main")),
                 buffers: &mesh_buffers,
+                topology: wgpu::PrimitiveTopology::TriangleList,
                 color: Some(wgpu::BlendState::REPLACE),
                 depth: depth(true, DEPTH, no_bias),
                 samples,
@@ -250,6 +263,7 @@ impl Pipelines {
                 module: &mesh_shader,
                 entries: ("vs_main", Some("fs_main")),
                 buffers: &mesh_buffers,
+                topology: wgpu::PrimitiveTopology::TriangleList,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -260,6 +274,7 @@ impl Pipelines {
                 module: &mesh_shader,
                 entries: ("vs_shadow", Some("fs_shadow")),
                 buffers: &mesh_buffers,
+                topology: wgpu::PrimitiveTopology::TriangleList,
                 color: None,
                 depth: depth(
                     true,
@@ -274,6 +289,7 @@ impl Pipelines {
                 module: &ground_shader,
                 entries: ("vs_ground", Some("fs_ground")),
                 buffers: &[],
+                topology: wgpu::PrimitiveTopology::TriangleList,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -284,6 +300,18 @@ impl Pipelines {
                 module: &line_shader,
                 entries: ("vs_main", Some("fs_main")),
                 buffers: &line_buffers,
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                color: Some(alpha),
+                depth: depth(false, DEPTH, no_bias),
+                samples,
+            }),
+            grid: make(Variant {
+                label: "grid",
+                layout: &line_layout,
+                module: &line_shader,
+                entries: ("vs_grid", Some("fs_grid")),
+                buffers: &grid_buffers,
+                topology: wgpu::PrimitiveTopology::LineList,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,

@@ -1,8 +1,8 @@
 //! The renderer: GPU meshes and materials, instance and line buffers, the environment's
 //! lighting, and the passes that draw a [`FrameData`] into any colour target — a window's
 //! surface texture or an offscreen texture — with the same code: the key light's shadow map,
-//! then the scene (opaque and masked meshes, the ground, blended meshes back to front, the
-//! overlay lines).
+//! then the scene (opaque and masked meshes, the ground's shadow, the grid, blended meshes back
+//! to front, the overlay lines).
 
 use std::collections::HashMap;
 use std::time::{Duration, Instant};
@@ -101,7 +101,7 @@ struct Globals {
     light_color: [f32; 4],
     viewport: [f32; 4],
     ground: [f32; 4],
-    grid: [f32; 4],
+    shadow: [f32; 4],
     sh: [[f32; 4]; 9],
     lights: [LightRaw; MAX_LIGHTS],
 }
@@ -196,6 +196,9 @@ pub struct Renderer {
     lines: wgpu::Buffer,
     line_capacity: usize,
     line_count: u32,
+    grid: wgpu::Buffer,
+    grid_capacity: usize,
+    grid_count: u32,
     background: wgpu::Color,
     shadows: bool,
     /// Blended batches (indices into the frame's batches), far to near.
@@ -340,6 +343,9 @@ impl Renderer {
             lines: empty("lines"),
             line_capacity: 256 / (2 * std::mem::size_of::<LineVertex>()),
             line_count: 0,
+            grid: empty("grid"),
+            grid_capacity: 256 / std::mem::size_of::<LineVertex>(),
+            grid_count: 0,
             background: wgpu::Color::BLACK,
             shadows: false,
             blend_order: Vec::new(),
@@ -545,12 +551,7 @@ impl Renderer {
             light_color: l.radiance.extend(l.environment).to_array(),
             viewport: [self.size.0 as f32, self.size.1 as f32, LINE_WIDTH, self.ibl.specular.len() as f32],
             ground: g.center.extend(g.radius).to_array(),
-            grid: [
-                g.step,
-                f32::from(u8::from(g.grid)),
-                2.0 * radius / SHADOW_SIZE as f32,
-                frame.lights.len().min(MAX_LIGHTS) as f32,
-            ],
+            shadow: [0.0, 0.0, 2.0 * radius / SHADOW_SIZE as f32, frame.lights.len().min(MAX_LIGHTS) as f32],
             sh: self.ibl.sh.map(|c| c.extend(0.0).to_array()),
             lights,
         };
@@ -583,6 +584,19 @@ impl Renderer {
             ctx.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&frame.lines[..2 * segments]));
         }
         self.line_count = segments as u32;
+        if frame.grid.len() > self.grid_capacity {
+            self.grid_capacity = grow(self.grid_capacity, frame.grid.len());
+            self.grid = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("grid"),
+                size: (self.grid_capacity * std::mem::size_of::<LineVertex>()) as u64,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+        }
+        if !frame.grid.is_empty() {
+            ctx.queue.write_buffer(&self.grid, 0, bytemuck::cast_slice(&frame.grid));
+        }
+        self.grid_count = frame.grid.len() as u32 / 2 * 2;
         self.deform.write(ctx, 0, bytemuck::cast_slice(&frame.joints));
         self.deform.write(ctx, 1, bytemuck::cast_slice(&frame.morph_weights));
         // Blended draws far to near, by the view depth of each batch's first instance.
@@ -679,9 +693,14 @@ impl Renderer {
                 self.draw_batch(&mut pass, frame, i);
             }
         }
-        if frame.ground.grid || self.shadows {
+        if self.shadows {
             pass.set_pipeline(&self.pipelines.ground);
             pass.draw(0..6, 0..1);
+        }
+        if self.grid_count > 0 {
+            pass.set_pipeline(&self.pipelines.grid);
+            pass.set_vertex_buffer(0, self.grid.slice(..));
+            pass.draw(0..self.grid_count, 0..1);
         }
         if !self.blend_order.is_empty() {
             pass.set_pipeline(&self.pipelines.blend);

@@ -10,8 +10,8 @@ use kinema_anim::Shape;
 use kinema_viewer::material::{TextureRef, UvTransform};
 use kinema_viewer::mesh::{ModelNode, Primitive};
 use kinema_viewer::{
-    AlphaMode, Batch, Camera, Content, FrameData, Ground, Headless, InstanceRaw, Light, Material, Model,
-    Overlays, Vertex, ViewerError,
+    AlphaMode, Batch, Camera, Content, FrameData, Headless, InstanceRaw, Light, Material, Model, Overlays,
+    Vertex, ViewerError,
 };
 
 const SIZE: u32 = 96;
@@ -104,7 +104,6 @@ fn draw(h: &mut Headless, m: &Model, light: Light) -> image::RgbaImage {
         f.batches.push(Batch { model: 0, primitive: p, start: p as u32, count: 1 });
     }
     f.light = light;
-    f.ground = Ground { grid: false, ..f.ground };
     f.background = Vec3::new(0.0, 0.0, 0.2);
     let cam = Camera::look_at(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0, 2.0);
     h.render_frame(&f, &cam).unwrap()

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat4, Vec3};
 use kinema_gltf::{AnimationSet, NodePose, Rig, read_gltf};
 
-use super::{LightKind, MAX_LIGHTS, PunctualLight};
+use super::{LightKind, LineVertex, MAX_LIGHTS, PunctualLight, grid_lines};
 use crate::error::ViewerError;
 use crate::mesh::{Model, morph_offsets};
 
@@ -29,6 +29,7 @@ pub struct GltfContent {
     pub(super) cameras: Vec<FileCamera>,
     /// The camera looked through (`--camera`), an index into `cameras`.
     pub(super) camera: Option<usize>,
+    pub(super) grid: Vec<LineVertex>,
     /// The lowest point of the animated bounds (where the ground lies).
     pub(super) floor: f32,
     pub(super) center: Vec3,
@@ -234,6 +235,7 @@ impl GltfContent {
             poses,
             morph_offsets,
             lights,
+            grid: grid_lines(Vec3::new(center.x, lo.y, center.z), radius),
             floor: lo.y,
             center,
             radius,

@@ -114,26 +114,67 @@ pub struct PunctualLight {
     pub range: Option<f32>,
 }
 
-/// The ground disc: where it lies, how far it reaches and its grid.
+/// The ground: a disc that catches the key light's shadow.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ground {
     /// Centre (its `y` is the ground height).
     pub center: Vec3,
-    /// Half the disc's width.
+    /// Radius of the disc.
     pub radius: f32,
-    /// Minor grid spacing (a power of ten).
-    pub step: f32,
-    /// Whether the grid is drawn (the shadow is, either way).
-    pub grid: bool,
 }
 
 impl Ground {
     /// The ground under content of centre `center` and radius `radius`, at height `y`.
     #[must_use]
-    pub fn under(center: Vec3, radius: f32, y: f32, grid: bool) -> Ground {
-        let step = 10f32.powf((radius / 5.0).max(1e-6).log10().round());
-        Ground { center: Vec3::new(center.x, y, center.z), radius: radius * 4.0, step, grid }
+    pub fn under(center: Vec3, radius: f32, y: f32) -> Ground {
+        Ground { center: Vec3::new(center.x, y, center.z), radius: radius * 1.25 }
     }
+}
+
+/// The ground grid around `center` (on its height) for content of radius `radius`: lines a
+/// power of ten apart (every tenth and the axes brighter), fading out with the distance from
+/// the centre (each line cut into pieces so the fade follows it).
+///
+/// (Drawn as one-pixel lines rather than the overlays' anti-aliased quads: on lavapipe long
+/// thin quads across the view cost tens of milliseconds a frame.)
+pub fn grid_lines(center: Vec3, radius: f32) -> Vec<LineVertex> {
+    let step = 10f32.powf((radius / 5.0).max(1e-6).log10().round());
+    let n = 20i32;
+    let (cx, cz) = ((center.x / step).round() * step, (center.z / step).round() * step);
+    let extent = n as f32 * step;
+    let pieces = 2 * n;
+    let mut v = Vec::new();
+    for i in -n..=n {
+        let index = i + (cx / step).round() as i32;
+        let (base, strength) = if index == 0 {
+            ([0.32, 0.34, 0.42], 0.9)
+        } else if index % 10 == 0 {
+            ([0.26, 0.28, 0.34], 0.7)
+        } else {
+            ([0.2, 0.21, 0.26], 0.45)
+        };
+        let o = i as f32 * step;
+        let fade = |x: f32, z: f32| {
+            let r = ((x - cx).powi(2) + (z - cz).powi(2)).sqrt() / extent;
+            let f = ((r - 0.35) / 0.65).clamp(0.0, 1.0);
+            [base[0], base[1], base[2], strength * (1.0 - f * f * (3.0 - 2.0 * f))]
+        };
+        for k in 0..pieces {
+            let (a, b) = (
+                -extent + 2.0 * extent * k as f32 / pieces as f32,
+                -extent + 2.0 * extent * (k + 1) as f32 / pieces as f32,
+            );
+            for (p, q) in [((cx + o, cz + a), (cx + o, cz + b)), ((cx + a, cz + o), (cx + b, cz + o))] {
+                let (ca, cb) = (fade(p.0, p.1), fade(q.0, q.1));
+                if ca[3] <= 0.0 && cb[3] <= 0.0 {
+                    continue;
+                }
+                v.push(LineVertex { position: [p.0, center.y, p.1], color: ca });
+                v.push(LineVertex { position: [q.0, center.y, q.1], color: cb });
+            }
+        }
+    }
+    v
 }
 
 /// One frame's CPU data.
@@ -143,8 +184,11 @@ pub struct FrameData {
     pub instances: Vec<InstanceRaw>,
     /// Draws: one per `(model, primitive)` with its instance range.
     pub batches: Vec<Batch>,
-    /// Overlay lines (line list).
+    /// Overlay lines (line list), drawn as anti-aliased lines [`crate::renderer::LINE_WIDTH`]
+    /// pixels wide.
     pub lines: Vec<LineVertex>,
+    /// The ground grid (line list), drawn as one-pixel lines under the overlays.
+    pub grid: Vec<LineVertex>,
     /// The file's own lights (`KHR_lights_punctual`), at most [`MAX_LIGHTS`] drawn.
     pub lights: Vec<PunctualLight>,
     /// Centre and radius of what is drawn (what the key light's shadow map covers).
@@ -170,9 +214,10 @@ impl Default for FrameData {
             instances: Vec::new(),
             batches: Vec::new(),
             lines: Vec::new(),
+            grid: Vec::new(),
             lights: Vec::new(),
             bounds: (Vec3::ZERO, 10.0),
-            ground: Ground::under(Vec3::ZERO, 10.0, 0.0, true),
+            ground: Ground::under(Vec3::ZERO, 10.0, 0.0),
             camera: Camera::look_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 10.0),
             light: Light::from(&LightSpec::default()),
             background: Vec3::new(0.012, 0.014, 0.02),
@@ -326,6 +371,7 @@ impl Content {
         frame.instances.clear();
         frame.batches.clear();
         frame.lines.clear();
+        frame.grid.clear();
         frame.lights.clear();
         match self {
             Content::Scene(s) => {
@@ -377,7 +423,10 @@ impl Content {
                     Camera::look_at(c.eye.as_vec3(), c.target.as_vec3(), c.fov_deg as f32, s.radius);
                 frame.light = Light::from(&s.scene.light);
                 frame.bounds = (s.center, s.reach);
-                frame.ground = Ground::under(s.center, s.radius, 0.0, overlays.grid);
+                frame.ground = Ground::under(s.center, s.reach, 0.0);
+                if overlays.grid {
+                    frame.grid.extend_from_slice(&s.grid);
+                }
                 let flags = [
                     overlays.curve && !overlays.speed,
                     overlays.keys,
@@ -416,8 +465,11 @@ impl Content {
                 frame.camera = g.file_camera().unwrap_or_else(|| o.camera(45.0, g.radius));
                 frame.light = Light::from(&LightSpec::default());
                 frame.bounds = (g.center, g.radius);
-                frame.ground = Ground::under(g.center, g.radius, g.floor, overlays.grid);
+                frame.ground = Ground::under(g.center, g.radius, g.floor);
                 g.place_lights(&mut frame.lights);
+                if overlays.grid {
+                    frame.grid.extend_from_slice(&g.grid);
+                }
             }
         }
     }

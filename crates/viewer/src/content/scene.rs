@@ -9,7 +9,7 @@ use kinema_anim::{ModelSource, Scene};
 use kinema_gltf::{CharacterState, ClipBinding, Rig, read_gltf};
 
 use super::posed::Posed;
-use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, ramp, seg};
+use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, grid_lines, ramp, seg};
 use crate::error::ViewerError;
 use crate::mesh::{Model, morph_offsets};
 
@@ -26,6 +26,8 @@ pub struct SceneContent {
     pub(super) groups: Vec<Vec<usize>>,
     /// Static overlay lines: curve, keys, control polygon, frames, speed.
     pub(super) overlay: [Vec<LineVertex>; 5],
+    /// The ground grid.
+    pub(super) grid: Vec<LineVertex>,
     /// Centre of the paths' bounds.
     pub(super) center: Vec3,
     /// Radius of the paths' bounds (at least 1).
@@ -212,6 +214,7 @@ impl SceneContent {
             })
             .fold(0.0f32, f32::max);
         let reach = radius + model_reach;
+        let grid = grid_lines(Vec3::new(center.x, 0.0, center.z), radius);
         let descriptions = scene.objects.iter().map(|o| o.name.clone()).collect();
         let offsets = morph_offsets(&models.iter().collect::<Vec<_>>());
         Ok(SceneContent {
@@ -221,6 +224,7 @@ impl SceneContent {
             rest_world,
             groups,
             overlay,
+            grid,
             center,
             radius,
             reach,

@@ -25,8 +25,8 @@ struct Globals {
     viewport: vec4<f32>,
     // xyz: ground centre (y: its height), w: its radius
     ground: vec4<f32>,
-    // x: grid step, y: grid on, z: shadow map texel size, w: punctual light count
-    grid: vec4<f32>,
+    // z: shadow map texel size (world units), w: punctual light count
+    shadow: vec4<f32>,
     // Irradiance SH9 (environment.rs), rgb
     sh: array<vec4<f32>, 9>,
     lights: array<PunctualLight, 8>,

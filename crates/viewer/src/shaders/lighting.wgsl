@@ -12,27 +12,26 @@
 const PI: f32 = 3.14159265;
 
 // 1 lit, 0 in shadow, for world point `p` with geometric normal `n` (offset along the normal
-// by a texel against acne); 1 outside the map.
+// by a texel against acne); 1 outside the map. Four bilinear comparison taps half a texel
+// apart: a smooth 3×3-texel PCF footprint at a third of nine taps' cost (lavapipe).
 fn shadow_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
     if (globals.light_dir.w < 0.5) {
         return 1.0;
     }
-    let texel = globals.grid.z;
+    let texel = globals.shadow.z;
     let c = globals.shadow_view_proj * vec4<f32>(p + n * texel * 1.5, 1.0);
     let ndc = c.xyz / c.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
         return 1.0;
     }
-    let step = 1.0 / f32(textureDimensions(shadow_map).x);
-    var lit = 0.0;
-    for (var y = -1; y <= 1; y = y + 1) {
-        for (var x = -1; x <= 1; x = x + 1) {
-            lit = lit + textureSampleCompareLevel(
-                shadow_map, shadow_sampler, uv + vec2<f32>(f32(x), f32(y)) * step, ndc.z - 0.001);
-        }
-    }
-    return lit / 9.0;
+    let h = 0.5 / f32(textureDimensions(shadow_map).x);
+    let z = ndc.z - 0.001;
+    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-h, -h), z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(h, -h), z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-h, h), z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(h, h), z);
+    return lit * 0.25;
 }
 
 // Diffuse radiance for unit albedo at normal n, from the SH9 coefficients.

@@ -43,7 +43,7 @@ fn vs_main(
     let sides = array<f32, 6>(-1.0, 1.0, -1.0, -1.0, 1.0, 1.0);
     let end = ends[i];
     let side = sides[i];
-    let half_width = globals.viewport.z * 0.5 + 1.0;
+    let half_width = globals.viewport.z * 0.5 + 0.5;
     let c = mix(ca, cb, end);
     let s = mix(sa, sb, end) + nrm * side * half_width + dir * (end * 2.0 - 1.0) * half_width * 0.5;
     out.clip = vec4<f32>(s / half_size * c.w, c.z, c.w);
@@ -56,4 +56,23 @@ fn vs_main(
 fn fs_main(in: LineOut) -> @location(0) vec4<f32> {
     let coverage = clamp(globals.viewport.z * 0.5 + 0.5 - abs(in.across), 0.0, 1.0);
     return vec4<f32>(in.color.rgb, in.color.a * coverage);
+}
+
+// The ground grid: plain one-pixel lines (a line list), alpha-blended so they fade.
+struct GridOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) color: vec4<f32>,
+};
+
+@vertex
+fn vs_grid(@location(0) position: vec3<f32>, @location(1) color: vec4<f32>) -> GridOut {
+    var out: GridOut;
+    out.clip = globals.view_proj * vec4<f32>(position, 1.0);
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_grid(in: GridOut) -> @location(0) vec4<f32> {
+    return in.color;
 }

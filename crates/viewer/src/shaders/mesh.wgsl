@@ -197,7 +197,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     s.v = normalize(globals.eye.xyz - in.world);
     let key = -normalize(globals.light_dir.xyz);
     var color = brdf_light(s, key, globals.light_color.rgb) * shadow_visibility(in.world, ng);
-    let count = u32(globals.grid.w);
+    let count = u32(globals.shadow.w);
     for (var i = 0u; i < count; i = i + 1u) {
         var l: vec3<f32>;
         let radiance = punctual(i, in.world, &l);
