@@ -13,4 +13,4 @@ $K render assets/scenes/swarm.ron -o assets/figures/swarm.png --time 14 --size 9
 $K render assets/scenes/seed_open.ron -o assets/figures/seed_scene.png --time 2.5 --size 960x540 --overlays curve,keys,control,grid
 $K render assets/scenes/fox.ron -o assets/figures/fox.gif --from 0 --to 8.3 --fps 12 --size 360x200 --overlays curve,grid
 $K render ../shared/testdata/gltf-samples/CesiumMan/glTF-Binary/CesiumMan.glb -o assets/figures/cesium_man.png --time 0.6 --size 480x270 --overlays grid
-cargo run --release --quiet --example material_montage -- assets/figures/materials.png
+${MONTAGE:-cargo run --release --quiet --example material_montage --} assets/figures/materials.png
