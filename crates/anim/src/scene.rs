@@ -423,4 +423,21 @@ mod tests {
         );
         assert_eq!(problems[1].message, "times must increase (0 does not come after 0)");
     }
+
+    #[test]
+    fn light_settings_are_checked() {
+        let text = r#"(light: (intensity: -1, exposure: 0, environment: 0.5, shadows: false),
+            objects: [(name: "a", path: (keys: [(time: 0, position: (0,0,0)), (time: 1, position: (1,0,0))]))])"#;
+        let spec = parse_scene(text, "l.ron").unwrap();
+        assert!((spec.light.environment, spec.light.shadows) == (0.5, false));
+        let Err(AnimError::Invalid { problems, .. }) = Scene::build(&spec, "l.ron", Path::new(".")) else {
+            panic!("bad light accepted")
+        };
+        let at: Vec<&str> = problems.iter().map(|p| p.at.as_str()).collect();
+        assert_eq!(at, ["light.intensity", "light.exposure"]);
+        assert!(problems[1].message.contains("positive"), "{}", problems[1].message);
+        // The defaults: a 3 lux key light with shadows, the environment at 1, exposure 1.
+        let d = LightSpec::default();
+        assert_eq!((d.intensity, d.environment, d.shadows, d.exposure), (3.0, 1.0, true, 1.0));
+    }
 }

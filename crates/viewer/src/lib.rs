@@ -5,9 +5,11 @@
 //! images. One [`Renderer`] draws a [`FrameData`] into either target, so every picture the
 //! window shows can be rendered without a display.
 //!
-//! Layout, by job: [`gpu`] (device), [`mesh`] (models on the CPU), [`instance`] (per-copy
-//! data), [`camera`], [`content`] (what is played and the per-frame CPU work), [`renderer`]
-//! (pipelines and the pass; shaders in `src/shaders/*.wgsl`), [`headless`] and [`app`] (the
+//! Layout, by job: [`gpu`] (device), [`mesh`] (models on the CPU), [`material`] (glTF
+//! metallic-roughness materials), [`instance`] (per-copy data), [`camera`], [`content`] (what
+//! is played and the per-frame CPU work), [`environment`] (the image-based light, prefiltered
+//! at start-up), [`renderer`] (GPU resources and the passes; pipelines in `pipelines.rs`,
+//! textures in `textures.rs`, shaders in `src/shaders/*.wgsl`), [`headless`] and [`app`] (the
 //! window).
 //!
 //! ```no_run
@@ -15,7 +17,9 @@
 //!
 //! let mut content = Content::load("assets/scenes/default.ron".as_ref())?;
 //! let mut headless = Headless::new(640, 360)?;
-//! headless.load(&content);
+//! for warning in headless.load(&content) {
+//!     eprintln!("warning: {warning}");
+//! }
 //! let image = headless.render(&mut content, 1.5, Overlays::default(), None)?;
 //! image.save("frame.png").unwrap();
 //! # Ok::<(), kinema_viewer::ViewerError>(())

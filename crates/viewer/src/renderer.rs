@@ -101,6 +101,8 @@ struct Globals {
     light_color: [f32; 4],
     viewport: [f32; 4],
     ground: [f32; 4],
+    /// The ground rectangle drawn: where shadows can fall (x0, z0, x1, z1).
+    ground_rect: [f32; 4],
     shadow: [f32; 4],
     sh: [[f32; 4]; 9],
     lights: [LightRaw; MAX_LIGHTS],
@@ -163,6 +165,8 @@ struct GpuPrimitive {
     blend: bool,
     /// Centre of the primitive's bounds (model space), for sorting blended draws.
     center: Vec3,
+    /// Radius of its bounds around `center`.
+    radius: f32,
 }
 
 /// Edge of the environment's specular cube, texels (levels down to 4×4: 5 roughnesses).
@@ -201,6 +205,8 @@ pub struct Renderer {
     grid_count: u32,
     background: wgpu::Color,
     shadows: bool,
+    /// The ground rectangle drawn this frame (see `Renderer::shadow_footprint`).
+    ground_rect: [f32; 4],
     /// Blended batches (indices into the frame's batches), far to near.
     blend_order: Vec<(f32, usize)>,
     /// How long the environment's prefiltering took at start-up.
@@ -231,6 +237,25 @@ fn attachments(
     let depth = make(DEPTH, "depth");
     let msaa = (samples > 1).then(|| make(format, "msaa colour"));
     (depth, msaa)
+}
+
+/// `img` as the device can hold it: itself when both sides are within `limit` texels, else
+/// downscaled (aspect kept) to fit, with the warning to show.
+fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (image::RgbaImage, Option<String>) {
+    if img.width() <= limit && img.height() <= limit {
+        return (img.clone(), None);
+    }
+    let s = limit as f32 / img.width().max(img.height()) as f32;
+    let (w, h) = (
+        ((img.width() as f32 * s) as u32).clamp(1, limit),
+        ((img.height() as f32 * s) as u32).clamp(1, limit),
+    );
+    let warning = format!(
+        "is {}×{}, over this device's {limit}-texel limit; drawn at {w}×{h}",
+        img.width(),
+        img.height()
+    );
+    (image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle), Some(warning))
 }
 
 /// The key light's view and projection: an orthographic box around the sphere
@@ -348,6 +373,7 @@ impl Renderer {
             grid_count: 0,
             background: wgpu::Color::BLACK,
             shadows: false,
+            ground_rect: [0.0; 4],
             blend_order: Vec::new(),
             environment_time,
             pipelines,
@@ -457,19 +483,9 @@ impl Renderer {
                 .iter()
                 .enumerate()
                 .map(|(k, img)| {
-                    if img.width() <= limit && img.height() <= limit {
-                        return img.clone();
-                    }
-                    let s = limit as f32 / img.width().max(img.height()) as f32;
-                    let (w, h) =
-                        (((img.width() as f32 * s) as u32).max(1), ((img.height() as f32 * s) as u32).max(1));
-                    warnings.push(format!(
-                        "{}: image {k} is {}×{}, over this device's {limit}-texel limit; drawn at {w}×{h}",
-                        m.name,
-                        img.width(),
-                        img.height()
-                    ));
-                    image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle)
+                    let (fitted, warning) = fit_to_limit(img, limit);
+                    warnings.extend(warning.map(|w| format!("{}: image {k} {w}", m.name)));
+                    fitted
                 })
                 .collect();
             let mut cache = HashMap::new();
@@ -501,6 +517,7 @@ impl Renderer {
                         (lo.min(v.position.into()), hi.max(v.position.into()))
                     });
                 let center = if lo.is_finite() { (lo + hi) * 0.5 } else { Vec3::ZERO };
+                let radius = if lo.is_finite() { (hi - lo).length() * 0.5 } else { 0.0 };
                 let material = self.material_group(ctx, &p.material, &images, &mut cache, mi);
                 prims.push(GpuPrimitive {
                     vertices,
@@ -509,6 +526,7 @@ impl Renderer {
                     material,
                     blend: p.material.alpha == AlphaMode::Blend,
                     center,
+                    radius,
                 });
             }
             uploaded.push(prims);
@@ -542,6 +560,7 @@ impl Renderer {
                 cone,
             };
         }
+        self.shadows = l.shadows;
         let g = &frame.ground;
         let g = Globals {
             view_proj: view_proj.to_cols_array_2d(),
@@ -551,11 +570,12 @@ impl Renderer {
             light_color: l.radiance.extend(l.environment).to_array(),
             viewport: [self.size.0 as f32, self.size.1 as f32, LINE_WIDTH, self.ibl.specular.len() as f32],
             ground: g.center.extend(g.radius).to_array(),
+            ground_rect: self.shadow_footprint(frame),
             shadow: [0.0, 0.0, 2.0 * radius / SHADOW_SIZE as f32, frame.lights.len().min(MAX_LIGHTS) as f32],
             sh: self.ibl.sh.map(|c| c.extend(0.0).to_array()),
             lights,
         };
-        self.shadows = l.shadows;
+        self.ground_rect = g.ground_rect;
         ctx.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
         let grow = |cap: usize, need: usize| if need > cap { need.next_power_of_two() } else { cap };
         if frame.instances.len() > self.instance_capacity {
@@ -613,6 +633,46 @@ impl Renderer {
         let b: Vec3 = frame.background;
         // Linear components: the sRGB target encodes them.
         self.background = wgpu::Color { r: b.x as f64, g: b.y as f64, b: b.z as f64, a: 1.0 };
+    }
+
+    /// The rectangle of the ground (world x0, z0, x1, z1) where the instances' shadows can
+    /// fall: each primitive's bounding sphere projected along the key light onto the ground,
+    /// clipped to the ground disc. Drawing only there keeps the shadow catcher's cost (a
+    /// shadow-map lookup per pixel, dear on lavapipe) to the area that needs it.
+    fn shadow_footprint(&self, frame: &FrameData) -> [f32; 4] {
+        let g = &frame.ground;
+        let dir = frame.light.direction;
+        let disc =
+            [g.center.x - g.radius, g.center.z - g.radius, g.center.x + g.radius, g.center.z + g.radius];
+        if !self.shadows || dir.y > -1e-3 {
+            return [0.0; 4];
+        }
+        let (mut lo, mut hi) = (glam::Vec2::splat(f32::INFINITY), glam::Vec2::splat(f32::NEG_INFINITY));
+        for b in &frame.batches {
+            let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };
+            for raw in &frame.instances[b.start as usize..(b.start + b.count) as usize] {
+                let m = Mat4::from_cols_array_2d(&raw.model);
+                let scale = m
+                    .x_axis
+                    .truncate()
+                    .length()
+                    .max(m.y_axis.truncate().length())
+                    .max(m.z_axis.truncate().length());
+                let c = m.transform_point3(p.center);
+                let r = p.radius * scale;
+                // The sphere's shadow: its centre carried down the light to the ground, widened
+                // by the radius over the light's elevation.
+                let t = (c.y - g.center.y) / -dir.y;
+                let at = c + dir * t.max(0.0);
+                let reach = r / (-dir.y) + r;
+                lo = lo.min(glam::Vec2::new(at.x, at.z) - reach);
+                hi = hi.max(glam::Vec2::new(at.x, at.z) + reach);
+            }
+        }
+        if !lo.is_finite() {
+            return [0.0; 4];
+        }
+        [lo.x.max(disc[0]), lo.y.max(disc[1]), hi.x.min(disc[2]), hi.y.min(disc[3])]
     }
 
     fn draw_batch(&self, pass: &mut wgpu::RenderPass<'_>, frame: &FrameData, i: usize) {
@@ -693,7 +753,8 @@ impl Renderer {
                 self.draw_batch(&mut pass, frame, i);
             }
         }
-        if self.shadows {
+        let rect = self.ground_rect;
+        if self.shadows && rect[2] > rect[0] && rect[3] > rect[1] {
             pass.set_pipeline(&self.pipelines.ground);
             pass.draw(0..6, 0..1);
         }
@@ -714,5 +775,40 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.lines.slice(..));
             pass.draw(0..6, 0..self.line_count);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn images_over_the_device_limit_are_downscaled_with_a_warning() {
+        let img = image::RgbaImage::from_pixel(300, 120, image::Rgba([10, 20, 30, 255]));
+        let (same, none) = fit_to_limit(&img, 300);
+        assert_eq!((same.dimensions(), none), ((300, 120), None));
+        let (small, warning) = fit_to_limit(&img, 100);
+        assert_eq!(small.dimensions(), (100, 40));
+        assert_eq!(small.get_pixel(50, 20).0, [10, 20, 30, 255]);
+        let w = warning.unwrap();
+        assert!(w.contains("300×120") && w.contains("100-texel") && w.contains("100×40"), "{w}");
+    }
+
+    #[test]
+    fn the_shadow_box_holds_the_bounds() {
+        let (dir, center, r) = (Vec3::new(-0.4, -1.0, -0.3).normalize(), Vec3::new(3.0, 1.0, -2.0), 5.0);
+        let m = shadow_matrix(dir, center, r);
+        for p in [
+            center,
+            center + Vec3::X * r,
+            center - Vec3::Y * r,
+            center + Vec3::new(1.0, 1.0, 1.0).normalize() * r,
+        ] {
+            let c = m * p.extend(1.0);
+            assert!(c.x.abs() <= 1.0 && c.y.abs() <= 1.0 && (0.0..=1.0).contains(&c.z), "{p}: {c}");
+        }
+        // Nearer the light is smaller depth.
+        let (a, b) = (m * (center - dir).extend(1.0), m * (center + dir).extend(1.0));
+        assert!(a.z < b.z);
     }
 }

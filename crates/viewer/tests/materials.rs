@@ -428,3 +428,51 @@ fn a_files_own_cameras_can_be_chosen() {
     }
     assert_ne!(pictures[0], pictures[1], "perspective and orthographic views differ");
 }
+
+#[test]
+fn punctual_lights_light_what_they_reach() {
+    use kinema_viewer::{LightKind, PunctualLight};
+    let Some(mut h) = headless() else { return };
+    let m =
+        model(vec![quad(Material { roughness: 0.9, ..Material::plastic(Vec3::splat(0.8)) }, 0.0)], vec![]);
+    let dark = light(Vec3::Z, 0.0, 0.0);
+    let render = |h: &mut Headless, lights: Vec<PunctualLight>| {
+        h.renderer.set_models(&h.ctx, &[&m]);
+        let mut f = FrameData::default();
+        f.instances.push(InstanceRaw::new(Mat4::IDENTITY));
+        f.batches.push(Batch { model: 0, primitive: 0, start: 0, count: 1 });
+        f.light = dark;
+        f.lights = lights;
+        let cam = Camera::look_at(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0, 2.0);
+        h.render_frame(&f, &cam).unwrap()
+    };
+    let point = PunctualLight {
+        kind: LightKind::Point,
+        position: Vec3::new(0.7, 0.0, 0.4),
+        direction: Vec3::NEG_Z,
+        radiance: Vec3::splat(2.0),
+        range: None,
+    };
+    let img = render(&mut h, vec![point]);
+    let (near, far) = (luma(at(&img, 0.75, 0.5)), luma(at(&img, 0.25, 0.5)));
+    assert!(near > far + 60, "a point light is brighter near it (inverse square): {near} vs {far}");
+    // Its range cuts it off.
+    let ranged = render(&mut h, vec![PunctualLight { range: Some(0.3), ..point }]);
+    assert!(luma(at(&ranged, 0.25, 0.5)) < far && luma(at(&ranged, 0.25, 0.5)) <= 3);
+    // A spot light aimed at the left half lights it, and not the right half outside its cone.
+    let spot = PunctualLight {
+        kind: LightKind::Spot { inner: 0.15, outer: 0.25 },
+        position: Vec3::new(-0.5, 0.0, 2.0),
+        direction: Vec3::NEG_Z,
+        radiance: Vec3::splat(20.0),
+        range: None,
+    };
+    let img = render(&mut h, vec![spot]);
+    let (inside, outside) = (luma(at(&img, 0.3, 0.5)), luma(at(&img, 0.75, 0.5)));
+    assert!(inside > 100 && outside <= 3, "spot: inside {inside}, outside {outside}");
+    // A directional light from the front lights everything evenly.
+    let sun = PunctualLight { kind: LightKind::Directional, radiance: Vec3::splat(2.0), ..spot };
+    let img = render(&mut h, vec![sun]);
+    assert!((luma(at(&img, 0.3, 0.5)) - luma(at(&img, 0.7, 0.5))).abs() <= 3);
+    assert!(luma(at(&img, 0.5, 0.5)) > 100);
+}

@@ -25,6 +25,8 @@ struct Globals {
     viewport: vec4<f32>,
     // xyz: ground centre (y: its height), w: its radius
     ground: vec4<f32>,
+    // The part of the ground drawn (where shadows fall): x0, z0, x1, z1
+    ground_rect: vec4<f32>,
     // z: shadow map texel size (world units), w: punctual light count
     shadow: vec4<f32>,
     // Irradiance SH9 (environment.rs), rgb

@@ -11,26 +11,42 @@
 
 const PI: f32 = 3.14159265;
 
-// 1 lit, 0 in shadow, for world point `p` with geometric normal `n` (offset along the normal
-// by a texel against acne); 1 outside the map. Four bilinear comparison taps half a texel
-// apart: a smooth 3×3-texel PCF footprint at a third of nine taps' cost (lavapipe).
-fn shadow_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
+// Where world point `p` (geometric normal `n`, offset along it by a texel against acne) lies
+// in the shadow map: uv and depth; x < 0 outside the map (or with shadows off).
+fn shadow_coords(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     if (globals.light_dir.w < 0.5) {
-        return 1.0;
+        return vec3<f32>(-1.0);
     }
-    let texel = globals.shadow.z;
-    let c = globals.shadow_view_proj * vec4<f32>(p + n * texel * 1.5, 1.0);
+    let c = globals.shadow_view_proj * vec4<f32>(p + n * globals.shadow.z * 1.5, 1.0);
     let ndc = c.xyz / c.w;
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
+        return vec3<f32>(-1.0);
+    }
+    return vec3<f32>(uv, ndc.z - 0.001);
+}
+
+// One bilinear comparison tap (2×2 PCF): the ground's cheap lookup.
+fn shadow_visibility_fast(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let s = shadow_coords(p, n);
+    if (s.x < 0.0) {
+        return 1.0;
+    }
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy, s.z);
+}
+
+// 1 lit, 0 in shadow, for world point `p` with geometric normal `n`; 1 outside the map. Four bilinear comparison taps half a texel
+// apart: a smooth 3×3-texel PCF footprint at a third of nine taps' cost (lavapipe).
+fn shadow_visibility(p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let s = shadow_coords(p, n);
+    if (s.x < 0.0) {
         return 1.0;
     }
     let h = 0.5 / f32(textureDimensions(shadow_map).x);
-    let z = ndc.z - 0.001;
-    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-h, -h), z)
-        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(h, -h), z)
-        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(-h, h), z)
-        + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + vec2<f32>(h, h), z);
+    let lit = textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy + vec2<f32>(-h, -h), s.z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy + vec2<f32>(h, -h), s.z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy + vec2<f32>(-h, h), s.z)
+        + textureSampleCompareLevel(shadow_map, shadow_sampler, s.xy + vec2<f32>(h, h), s.z);
     return lit * 0.25;
 }
 
