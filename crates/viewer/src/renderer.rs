@@ -151,7 +151,12 @@ impl MaterialRaw {
             params: [m.metallic, m.roughness, m.normal_scale, m.occlusion_strength],
             alpha: [mode, cutoff, f32::from(u8::from(m.double_sided)), f32::from(u8::from(m.unlit))],
             sets: [set(0), set(1), set(2), set(3)],
-            sets2: [set(4), u32::from(m.normal_texture.is_some()), 0, 0],
+            sets2: [
+                set(4),
+                u32::from(m.normal_texture.is_some()),
+                slots.iter().enumerate().map(|(k, t)| u32::from(t.is_some()) << k).sum(),
+                0,
+            ],
             uv,
         }
     }

@@ -23,7 +23,8 @@ struct Material {
     alpha: vec4<f32>,
     // UV set of base colour, metallic-roughness, normal, occlusion
     sets: vec4<u32>,
-    // UV set of emissive, has a normal map
+    // UV set of emissive, has a normal map, which slots have textures (bit k: slot k, in the
+    // order base colour, metallic-roughness, normal, occlusion, emissive)
     sets2: vec4<u32>,
     // Two rows of each slot's texture transform
     uv: array<vec4<f32>, 10>,
@@ -141,8 +142,18 @@ fn slot_uv(k: u32, uv_set: u32, in: VertexOut) -> vec2<f32> {
     return vec2<f32>(dot(a.xyz, vec3<f32>(uv, 1.0)), dot(b.xyz, vec3<f32>(uv, 1.0)));
 }
 
+// Whether slot k has a texture: untextured slots skip the sample (a uniform branch, which
+// lavapipe skips whole; textures are the dearest part of its fragment shading).
+fn has_texture(k: u32) -> bool {
+    return (material.sets2.z & (1u << k)) != 0u;
+}
+
 fn base_color(in: VertexOut) -> vec4<f32> {
-    return material.base_color * textureSample(base_tex, base_smp, slot_uv(0u, material.sets.x, in)) * in.color;
+    var t = vec4<f32>(1.0);
+    if (has_texture(0u)) {
+        t = textureSample(base_tex, base_smp, slot_uv(0u, material.sets.x, in));
+    }
+    return material.base_color * t * in.color;
 }
 
 @fragment
@@ -181,13 +192,21 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
         let tn = textureSample(normal_tex, normal_smp, slot_uv(2u, material.sets.z, in)).xyz * 2.0 - 1.0;
         n = normalize(t * tn.x * s + b * tn.y * s + ng * tn.z);
     }
-    let mr = textureSample(mr_tex, mr_smp, slot_uv(1u, material.sets.y, in));
+    var mr = vec4<f32>(1.0);
+    if (has_texture(1u)) {
+        mr = textureSample(mr_tex, mr_smp, slot_uv(1u, material.sets.y, in));
+    }
     let metallic = clamp(material.params.x * mr.b, 0.0, 1.0);
     let roughness = clamp(material.params.y * mr.g, 0.03, 1.0);
-    let ao_tex = textureSample(occlusion_tex, occlusion_smp, slot_uv(3u, material.sets.w, in)).r;
-    let occlusion = 1.0 + material.params.w * (ao_tex - 1.0);
-    let emissive = material.emissive.rgb
-        * textureSample(emissive_tex, emissive_smp, slot_uv(4u, material.sets2.x, in)).rgb;
+    var occlusion = 1.0;
+    if (has_texture(3u)) {
+        let ao_tex = textureSample(occlusion_tex, occlusion_smp, slot_uv(3u, material.sets.w, in)).r;
+        occlusion = 1.0 + material.params.w * (ao_tex - 1.0);
+    }
+    var emissive = material.emissive.rgb;
+    if (has_texture(4u)) {
+        emissive = emissive * textureSample(emissive_tex, emissive_smp, slot_uv(4u, material.sets2.x, in)).rgb;
+    }
     var s: Surface;
     s.albedo = base.rgb * (1.0 - metallic);
     s.f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
