@@ -521,6 +521,33 @@ mod tests {
     }
 
     #[test]
+    fn generated_tangents_follow_increasing_u() {
+        // A quad in the XY plane facing +Z; u along +X (then mirrored, along −X), v down −Y.
+        let mut signs = Vec::new();
+        for (flip, want) in [(1.0f32, Vec3::X), (-1.0, Vec3::NEG_X)] {
+            let corners = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)];
+            let mut vertices: Vec<Vertex> = corners
+                .iter()
+                .map(|&(x, y)| Vertex {
+                    position: [x, y, 0.0],
+                    normal: [0.0, 0.0, 1.0],
+                    uv: [(flip * x + 1.0) / 2.0, (1.0 - y) / 2.0],
+                    ..Vertex::default()
+                })
+                .collect();
+            generate_tangents(&mut vertices, &[0, 3, 2, 0, 2, 1], 0);
+            for v in &vertices {
+                let t = Vec3::from_slice(&v.tangent[..3]);
+                assert!(t.abs_diff_eq(want, 1e-5), "{t} for flip {flip}");
+                assert_eq!(v.tangent[3].abs(), 1.0);
+            }
+            signs.push(vertices[0].tangent[3]);
+        }
+        // Mirroring the map flips the handedness (the bitangent keeps following v).
+        assert_eq!(signs[0], -signs[1]);
+    }
+
+    #[test]
     fn strips_and_fans_triangulate() {
         use gltf::mesh::Mode;
         assert_eq!(triangulate(Mode::TriangleStrip, &[0, 1, 2, 3]), vec![0, 1, 2, 2, 1, 3]);
