@@ -1,4 +1,4 @@
-//! Per-instance data: one model transform, its normal matrix and a tint per drawn copy.
+//! Per-instance data: one model transform and where its deformation data lies, per drawn copy.
 //!
 //! Objects that share a model share its GPU buffers; every copy is one [`InstanceRaw`] in a
 //! single instance buffer, and each `(model, primitive)` pair is one instanced draw over a
@@ -7,37 +7,36 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Mat4;
 
-/// What the vertex shader reads per instance (128 bytes).
+/// What the vertex shader reads per instance (80 bytes). The shader derives the normal
+/// matrix from the model matrix ([`normal_matrix`] is the same on the CPU).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct InstanceRaw {
     /// Model matrix, columns.
     pub model: [[f32; 4]; 4],
-    /// Normal matrix (inverse transpose of the model's 3×3), columns padded to 4.
-    pub normal: [[f32; 4]; 3],
     /// Deformation: `[first joint matrix + 1 (0: not skinned), first morph delta, first
     /// morph weight, morph target count (0: none)]`, indices into the frame's joint and
     /// weight buffers and the renderer's delta buffer.
     pub deform: [u32; 4],
 }
 
+/// The normal matrix mesh.wgsl derives from a model matrix: the cofactor matrix of the upper
+/// 3×3, `[c1×c2, c2×c0, c0×c1]`, which is `det · (M⁻¹)ᵀ`, times the sign of the determinant
+/// (the shader normalizes, so only the direction matters, and mirroring transforms keep outward
+/// normals outward). Three cross products instead of an inverse.
+#[must_use]
+pub fn normal_matrix(model: &Mat4) -> glam::Mat3 {
+    let (c0, c1, c2) = (model.x_axis.truncate(), model.y_axis.truncate(), model.z_axis.truncate());
+    let (n0, n1, n2) = (c1.cross(c2), c2.cross(c0), c0.cross(c1));
+    let sign = if c0.dot(n0) < 0.0 { -1.0 } else { 1.0 };
+    glam::Mat3::from_cols(n0 * sign, n1 * sign, n2 * sign)
+}
+
 impl InstanceRaw {
     /// The instance of a world matrix.
-    ///
-    /// The normal matrix is the cofactor matrix of the upper 3×3, `[c1×c2, c2×c0, c0×c1]`,
-    /// which is `det · (M⁻¹)ᵀ`: the shader normalizes, so only the sign of the determinant
-    /// matters (mirroring transforms flip it back). Three cross products instead of an inverse.
     #[inline]
     pub fn new(model: Mat4) -> InstanceRaw {
-        let (c0, c1, c2) = (model.x_axis.truncate(), model.y_axis.truncate(), model.z_axis.truncate());
-        let (n0, n1, n2) = (c1.cross(c2), c2.cross(c0), c0.cross(c1));
-        let sign = if c0.dot(n0) < 0.0 { -1.0 } else { 1.0 };
-        let (n0, n1, n2) = (n0 * sign, n1 * sign, n2 * sign);
-        InstanceRaw {
-            model: model.to_cols_array_2d(),
-            normal: [n0.extend(0.0).to_array(), n1.extend(0.0).to_array(), n2.extend(0.0).to_array()],
-            deform: [0; 4],
-        }
+        InstanceRaw { model: model.to_cols_array_2d(), deform: [0; 4] }
     }
 
     /// The same, deformed: skinned with the joint matrices from `joints` (index of the first in
@@ -90,12 +89,7 @@ mod tests {
             Quat::from_rotation_z(0.4),
             Vec3::ONE,
         );
-        let raw = InstanceRaw::new(m);
-        let n = Mat3::from_cols(
-            Vec3::from_slice(&raw.normal[0][..3]),
-            Vec3::from_slice(&raw.normal[1][..3]),
-            Vec3::from_slice(&raw.normal[2][..3]),
-        );
+        let n = normal_matrix(&m);
         // A surface tangent t and normal nrm stay perpendicular after transforming.
         let (t, nrm) = (Vec3::new(1.0, 1.0, 0.0), Vec3::new(1.0, -1.0, 0.0));
         let t2 = Mat3::from_mat4(m) * t;
@@ -105,8 +99,8 @@ mod tests {
         let want = Mat3::from_mat4(m).inverse().transpose() * nrm;
         assert!(n2.normalize().dot(want.normalize()) > 1.0 - 1e-5);
         // A mirror keeps outward normals outward.
-        let mirror = InstanceRaw::new(Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
-        assert_eq!(mirror.normal[0][0], -1.0);
-        assert_eq!(std::mem::size_of::<InstanceRaw>(), 128);
+        let mirror = normal_matrix(&Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)));
+        assert_eq!(mirror.x_axis.x, -1.0);
+        assert_eq!(std::mem::size_of::<InstanceRaw>(), 80);
     }
 }

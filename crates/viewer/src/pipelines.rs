@@ -168,7 +168,7 @@ impl Pipelines {
             bias,
         };
         // Sixteen locations at most: both UV sets share location 2, and the normal matrix is
-        // computed in the shader from the model matrix (the instance's copy is not read).
+        // computed in the shader from the model matrix.
         let vertex_attrs = wgpu::vertex_attr_array![
             0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 8 => Float32x4,
             3 => Float32x4, 11 => Uint32x4, 12 => Float32x4, 13 => Uint32x4, 14 => Float32x4

@@ -83,7 +83,7 @@ struct Deformed {
 
 fn deform(v: VertexIn) -> Deformed {
     let model = mat4x4<f32>(v.m0, v.m1, v.m2, v.m3);
-    // The normal matrix: the cofactor matrix det · (M⁻¹)ᵀ, sign-corrected (InstanceRaw::new).
+    // The normal matrix: the cofactor matrix det · (M⁻¹)ᵀ, sign-corrected (instance::normal_matrix).
     let c0 = v.m0.xyz;
     let c1 = v.m1.xyz;
     let c2 = v.m2.xyz;
