@@ -262,9 +262,47 @@ fn render_takes_a_camera_a_background_and_an_animation() {
         (&["--eye", "1,2"][..], "--eye: expected three finite numbers"),
         (&["--background", "2,0,0"][..], "--background: each component must be in 0..1"),
         (&["--fov", "180"][..], "--fov 180: must be between 1 and 179"),
+        (&["--camera", "0"][..], "no camera `0` (has 0)"),
     ] {
         let (code, err, _) = render("bad.png", args);
         assert_eq!(code, Some(2), "{args:?}: {err}");
         assert!(err.contains(want), "{args:?}: `{err}` lacks `{want}`");
     }
+}
+
+#[test]
+fn render_looks_through_a_files_own_cameras() {
+    let cameras =
+        format!("{}/../shared/testdata/gltf-samples/Cameras/glTF/Cameras.gltf", env!("CARGO_MANIFEST_DIR"));
+    if !Path::new(&cameras).is_file() {
+        assert!(!ci(), "test data missing under CI: {cameras}");
+        return;
+    }
+    let dir = scratch("cameras");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.join(name);
+        let o = kinema()
+            .args(["render", &cameras, "-o"])
+            .arg(&out)
+            .args(["--size", "64x64"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), std::fs::read(&out).ok())
+    };
+    let (code, err, perspective) = render("p.png", &["--camera", "camera0"]);
+    if !gpu_or_skip(&err) {
+        return;
+    }
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err, orthographic) = render("o.png", &["--camera", "1"]);
+    assert_eq!(code, Some(0), "{err}");
+    let (_, _, own) = render("d.png", &[]);
+    assert!(perspective.is_some() && perspective != orthographic && perspective != own);
+    // A scene has its own camera.
+    let scene = format!("{}/assets/scenes/default.ron", env!("CARGO_MANIFEST_DIR"));
+    let out = dir.join("s.png");
+    let o = kinema().args(["render", &scene, "-o"]).arg(&out).args(["--camera", "0"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--camera applies to glTF files"));
 }

@@ -350,7 +350,13 @@ impl App {
             self.frame.camera
         } else {
             let (_, r) = self.content.extent();
-            self.orbit.camera(self.frame.camera.fov_deg, r)
+            let mut camera = self.orbit.camera(self.frame.camera.fov_deg, r);
+            // An orthographic file camera (`--camera`) stays orthographic; zooming scales it.
+            if let Some(h) = self.frame.camera.ortho {
+                let start = self.content.default_orbit().distance.max(1e-9);
+                camera.ortho = Some(h * self.orbit.distance / start);
+            }
+            camera
         };
         let Some(g) = &mut self.gfx else { return };
         g.renderer.prepare(&g.ctx, &self.frame, &camera);
