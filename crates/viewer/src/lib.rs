@@ -28,6 +28,7 @@
 pub mod app;
 pub mod camera;
 pub mod content;
+mod deform;
 pub mod environment;
 mod error;
 pub mod gpu;

@@ -13,82 +13,14 @@ use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
 use crate::content::{FrameData, LightKind, LineVertex, MAX_LIGHTS};
+use crate::deform::Deform;
 use crate::environment::{Ibl, Sky};
 use crate::gpu::GpuContext;
 use crate::instance::InstanceRaw;
 use crate::material::{AlphaMode, Material};
 use crate::mesh::{Model, Vertex};
 use crate::pipelines::{DEPTH, Pipelines, SHADOW, SHADOW_SIZE};
-use crate::textures::{SamplerCache, solid, upload, upload_ibl};
-
-/// The deformation buffers the vertex shader reads: joint matrices and morph weights (per
-/// frame) and morph deltas (per model set).
-struct Deform {
-    layout: wgpu::BindGroupLayout,
-    group: wgpu::BindGroup,
-    joints: wgpu::Buffer,
-    weights: wgpu::Buffer,
-    deltas: wgpu::Buffer,
-}
-
-impl Deform {
-    fn storage(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
-        device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: bytes.max(64).next_multiple_of(16),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
-    }
-
-    fn new(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Deform {
-        let layout = layout.clone();
-        let joints = Self::storage(device, "joints", 64);
-        let weights = Self::storage(device, "morph weights", 64);
-        let deltas = Self::storage(device, "morph deltas", 64);
-        let group = Self::bind(device, &layout, [&joints, &weights, &deltas]);
-        Deform { layout, group, joints, weights, deltas }
-    }
-
-    fn bind(
-        device: &wgpu::Device,
-        layout: &wgpu::BindGroupLayout,
-        buffers: [&wgpu::Buffer; 3],
-    ) -> wgpu::BindGroup {
-        device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("deform"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: buffers[0].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: buffers[1].as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: buffers[2].as_entire_binding() },
-            ],
-        })
-    }
-
-    fn rebind(&mut self, device: &wgpu::Device) {
-        self.group = Self::bind(device, &self.layout, [&self.joints, &self.weights, &self.deltas]);
-    }
-
-    /// Writes `bytes` into `which` (0 joints, 1 weights, 2 deltas), growing it as needed.
-    fn write(&mut self, ctx: &GpuContext, which: usize, bytes: &[u8]) {
-        if bytes.is_empty() {
-            return;
-        }
-        let buffer = match which {
-            0 => &mut self.joints,
-            1 => &mut self.weights,
-            _ => &mut self.deltas,
-        };
-        if buffer.size() < bytes.len() as u64 {
-            let label = ["joints", "morph weights", "morph deltas"][which];
-            *buffer = Self::storage(&ctx.device, label, (bytes.len() as u64).next_power_of_two());
-            self.rebind(&ctx.device);
-        }
-        let buffer = [&self.joints, &self.weights, &self.deltas][which];
-        ctx.queue.write_buffer(buffer, 0, bytes);
-    }
-}
+use crate::textures::{SamplerCache, fit_to_limit, solid, upload, upload_ibl};
 
 /// The globals uniform (globals.wgsl).
 #[repr(C)]
@@ -242,25 +174,6 @@ fn attachments(
     let depth = make(DEPTH, "depth");
     let msaa = (samples > 1).then(|| make(format, "msaa colour"));
     (depth, msaa)
-}
-
-/// `img` as the device can hold it: itself when both sides are within `limit` texels, else
-/// downscaled (aspect kept) to fit, with the warning to show.
-fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (image::RgbaImage, Option<String>) {
-    if img.width() <= limit && img.height() <= limit {
-        return (img.clone(), None);
-    }
-    let s = limit as f32 / img.width().max(img.height()) as f32;
-    let (w, h) = (
-        ((img.width() as f32 * s) as u32).clamp(1, limit),
-        ((img.height() as f32 * s) as u32).clamp(1, limit),
-    );
-    let warning = format!(
-        "is {}×{}, over this device's {limit}-texel limit; drawn at {w}×{h}",
-        img.width(),
-        img.height()
-    );
-    (image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle), Some(warning))
 }
 
 /// The key light's view and projection: an orthographic box around the sphere
@@ -786,18 +699,6 @@ impl Renderer {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn images_over_the_device_limit_are_downscaled_with_a_warning() {
-        let img = image::RgbaImage::from_pixel(300, 120, image::Rgba([10, 20, 30, 255]));
-        let (same, none) = fit_to_limit(&img, 300);
-        assert_eq!((same.dimensions(), none), ((300, 120), None));
-        let (small, warning) = fit_to_limit(&img, 100);
-        assert_eq!(small.dimensions(), (100, 40));
-        assert_eq!(small.get_pixel(50, 20).0, [10, 20, 30, 255]);
-        let w = warning.unwrap();
-        assert!(w.contains("300×120") && w.contains("100-texel") && w.contains("100×40"), "{w}");
-    }
 
     #[test]
     fn the_shadow_box_holds_the_bounds() {

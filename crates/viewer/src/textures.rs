@@ -84,6 +84,25 @@ pub fn upload(ctx: &GpuContext, img: &image::RgbaImage, srgb: bool, label: &str)
     tex.create_view(&wgpu::TextureViewDescriptor::default())
 }
 
+/// `img` as the device can hold it: itself when both sides are within `limit` texels, else
+/// downscaled (aspect kept) to fit, with the warning to show.
+pub fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (image::RgbaImage, Option<String>) {
+    if img.width() <= limit && img.height() <= limit {
+        return (img.clone(), None);
+    }
+    let s = limit as f32 / img.width().max(img.height()) as f32;
+    let (w, h) = (
+        ((img.width() as f32 * s) as u32).clamp(1, limit),
+        ((img.height() as f32 * s) as u32).clamp(1, limit),
+    );
+    let warning = format!(
+        "is {}×{}, over this device's {limit}-texel limit; drawn at {w}×{h}",
+        img.width(),
+        img.height()
+    );
+    (image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle), Some(warning))
+}
+
 /// A 1×1 texture of one RGBA8 value.
 pub fn solid(ctx: &GpuContext, rgba: [u8; 4], srgb: bool, label: &str) -> wgpu::TextureView {
     upload(ctx, &image::RgbaImage::from_pixel(1, 1, image::Rgba(rgba)), srgb, label)
@@ -183,6 +202,18 @@ pub fn upload_ibl(ctx: &GpuContext, ibl: &crate::environment::Ibl) -> (wgpu::Tex
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn images_over_the_device_limit_are_downscaled_with_a_warning() {
+        let img = image::RgbaImage::from_pixel(300, 120, image::Rgba([10, 20, 30, 255]));
+        let (same, none) = fit_to_limit(&img, 300);
+        assert_eq!((same.dimensions(), none), ((300, 120), None));
+        let (small, warning) = fit_to_limit(&img, 100);
+        assert_eq!(small.dimensions(), (100, 40));
+        assert_eq!(small.get_pixel(50, 20).0, [10, 20, 30, 255]);
+        let w = warning.unwrap();
+        assert!(w.contains("300×120") && w.contains("100-texel") && w.contains("100×40"), "{w}");
+    }
 
     #[test]
     fn mips_average_in_linear_light() {
