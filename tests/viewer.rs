@@ -42,14 +42,31 @@ fn gpu_or_skip(stderr: &str) -> bool {
 struct Xvfb(std::process::Child, String);
 
 impl Drop for Xvfb {
+    /// SIGTERM first, so that Xvfb removes its socket and lock; SIGKILL if it lingers.
     fn drop(&mut self) {
+        let _ = Command::new("kill").arg(self.0.id().to_string()).status();
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_secs(3) {
+            if let Ok(Some(_)) = self.0.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
     }
 }
 
 fn xvfb() -> Option<Xvfb> {
-    let n = 100 + std::process::id() % 800;
+    // A display number no server holds: a killed Xvfb leaves its socket and lock behind,
+    // and connecting to a stale socket fails.
+    let taken = |n: u32| {
+        Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists()
+    };
+    let mut n = 100 + std::process::id() % 800;
+    while taken(n) {
+        n = 100 + (n - 99) % 800;
+    }
     let display = format!(":{n}");
     let child = match Command::new("Xvfb")
         .args([&display, "-screen", "0", "1024x768x24", "-nolisten", "tcp"])
