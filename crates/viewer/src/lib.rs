@@ -32,6 +32,7 @@ mod deform;
 pub mod environment;
 mod error;
 pub mod gpu;
+mod gpu_material;
 pub mod headless;
 pub mod instance;
 pub mod look;

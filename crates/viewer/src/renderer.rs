@@ -12,15 +12,15 @@ use glam::{Mat4, Vec3};
 use wgpu::util::DeviceExt;
 
 use crate::camera::Camera;
-use crate::content::{FrameData, LightKind, LineVertex, MAX_LIGHTS};
-use crate::deform::Deform;
+use crate::content::{FrameData, LightKind, MAX_LIGHTS};
+use crate::deform::{Deform, GrowingBuffer};
 use crate::environment::{Ibl, Sky};
 use crate::gpu::GpuContext;
-use crate::instance::InstanceRaw;
+use crate::gpu_material::MaterialBinder;
 use crate::material::{AlphaMode, Material};
 use crate::mesh::{Model, Vertex};
 use crate::pipelines::{DEPTH, Pipelines, SHADOW, SHADOW_SIZE};
-use crate::textures::{SamplerCache, fit_to_limit, solid, upload, upload_ibl};
+use crate::textures::{SamplerCache, fit_to_limit, solid, upload_ibl};
 
 /// The globals uniform (globals.wgsl).
 #[repr(C)]
@@ -47,51 +47,6 @@ struct LightRaw {
     direction: [f32; 4],
     color: [f32; 4],
     cone: [f32; 4],
-}
-
-/// A material as mesh.wgsl reads it.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-struct MaterialRaw {
-    base_color: [f32; 4],
-    emissive: [f32; 4],
-    params: [f32; 4],
-    alpha: [f32; 4],
-    sets: [u32; 4],
-    sets2: [u32; 4],
-    uv: [[f32; 4]; 10],
-}
-
-impl MaterialRaw {
-    fn new(m: &Material) -> MaterialRaw {
-        let slots = m.slots();
-        let mut uv = [[0.0; 4]; 10];
-        for (k, slot) in slots.iter().enumerate() {
-            let rows = slot.map_or([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], |t| t.transform.rows());
-            uv[2 * k] = [rows[0][0], rows[0][1], rows[0][2], 0.0];
-            uv[2 * k + 1] = [rows[1][0], rows[1][1], rows[1][2], 0.0];
-        }
-        let set = |k: usize| slots[k].map_or(0, |t| t.texcoord);
-        let (mode, cutoff) = match m.alpha {
-            AlphaMode::Opaque => (0.0, 0.0),
-            AlphaMode::Mask { cutoff } => (1.0, cutoff),
-            AlphaMode::Blend => (2.0, 0.0),
-        };
-        MaterialRaw {
-            base_color: m.base_color,
-            emissive: [m.emissive[0], m.emissive[1], m.emissive[2], 0.0],
-            params: [m.metallic, m.roughness, m.normal_scale, m.occlusion_strength],
-            alpha: [mode, cutoff, f32::from(u8::from(m.double_sided)), f32::from(u8::from(m.unlit))],
-            sets: [set(0), set(1), set(2), set(3)],
-            sets2: [
-                set(4),
-                u32::from(m.normal_texture.is_some()),
-                slots.iter().enumerate().map(|(k, t)| u32::from(t.is_some()) << k).sum(),
-                0,
-            ],
-            uv,
-        }
-    }
 }
 
 struct GpuPrimitive {
@@ -132,13 +87,10 @@ pub struct Renderer {
     shadow_map: wgpu::TextureView,
     models: Vec<Vec<GpuPrimitive>>,
     deform: Deform,
-    instances: wgpu::Buffer,
-    instance_capacity: usize,
-    lines: wgpu::Buffer,
-    line_capacity: usize,
+    instances: GrowingBuffer,
+    lines: GrowingBuffer,
     line_count: u32,
-    grid: wgpu::Buffer,
-    grid_capacity: usize,
+    grid: GrowingBuffer,
     grid_count: u32,
     background: wgpu::Color,
     shadows: bool,
@@ -257,23 +209,24 @@ impl Renderer {
         ];
         let deform = Deform::new(device, &pipelines.deform);
         let (depth, msaa) = attachments(device, format, samples, (width, height));
-        let empty = |label| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size: 256,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let mut r = Renderer {
+        let mut samplers = SamplerCache::default();
+        let default_material =
+            MaterialBinder { layout: &pipelines.material, samplers: &mut samplers, neutral: &neutral }.bind(
+                ctx,
+                &Material::default(),
+                &[],
+                &mut HashMap::new(),
+                0,
+            );
+        Renderer {
             format,
             samples,
             size: (width, height),
             globals,
             globals_group,
             lighting_group,
-            default_material: deform.group.clone(),
-            samplers: SamplerCache::default(),
+            default_material,
+            samplers,
             neutral,
             ibl,
             depth,
@@ -281,13 +234,10 @@ impl Renderer {
             shadow_map,
             models: Vec::new(),
             deform,
-            instances: empty("instances"),
-            instance_capacity: 256 / std::mem::size_of::<InstanceRaw>(),
-            lines: empty("lines"),
-            line_capacity: 256 / (2 * std::mem::size_of::<LineVertex>()),
+            instances: GrowingBuffer::new(device, "instances", wgpu::BufferUsages::VERTEX),
+            lines: GrowingBuffer::new(device, "lines", wgpu::BufferUsages::VERTEX),
             line_count: 0,
-            grid: empty("grid"),
-            grid_capacity: 256 / std::mem::size_of::<LineVertex>(),
+            grid: GrowingBuffer::new(device, "grid", wgpu::BufferUsages::VERTEX),
             grid_count: 0,
             background: wgpu::Color::BLACK,
             shadows: false,
@@ -295,9 +245,7 @@ impl Renderer {
             blend_order: Vec::new(),
             environment_time,
             pipelines,
-        };
-        r.default_material = r.material_group(ctx, &Material::default(), &[], &mut HashMap::new(), 0);
-        r
+        }
     }
 
     /// The colour target format.
@@ -323,63 +271,6 @@ impl Renderer {
         }
     }
 
-    /// The bind group of material `m` of a model with decoded `images`; textures are
-    /// uploaded once per (model, image, colour space) through `cache`.
-    fn material_group(
-        &mut self,
-        ctx: &GpuContext,
-        m: &Material,
-        images: &[image::RgbaImage],
-        cache: &mut HashMap<(usize, bool), wgpu::TextureView>,
-        model: usize,
-    ) -> wgpu::BindGroup {
-        let uniform = ctx.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("material"),
-            contents: bytemuck::bytes_of(&MaterialRaw::new(m)),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let slots = m.slots();
-        let mut views = Vec::new();
-        let mut samplers = Vec::new();
-        for (k, slot) in slots.iter().enumerate() {
-            let neutral = match k {
-                0 | 4 => 0,
-                2 => 2,
-                _ => 1,
-            };
-            let view = slot.and_then(|t| {
-                let img = images.get(t.image)?;
-                Some(
-                    cache
-                        .entry((t.image, t.srgb))
-                        .or_insert_with(|| {
-                            upload(ctx, img, t.srgb, &format!("model {model} image {}", t.image))
-                        })
-                        .clone(),
-                )
-            });
-            views.push(view.unwrap_or_else(|| self.neutral[neutral].clone()));
-            samplers
-                .push(self.samplers.get(&ctx.device, slot.map(|t| t.sampler).unwrap_or_default()).clone());
-        }
-        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }];
-        for k in 0..5 {
-            entries.push(wgpu::BindGroupEntry {
-                binding: 1 + 2 * k as u32,
-                resource: wgpu::BindingResource::TextureView(&views[k]),
-            });
-            entries.push(wgpu::BindGroupEntry {
-                binding: 2 + 2 * k as u32,
-                resource: wgpu::BindingResource::Sampler(&samplers[k]),
-            });
-        }
-        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("material"),
-            layout: &self.pipelines.material,
-            entries: &entries,
-        })
-    }
-
     /// Uploads the models (replacing any before), indexed as [`crate::instance::Batch::model`].
     /// Returns a warning for each image larger than the device allows (drawn downscaled).
     pub fn set_models(&mut self, ctx: &GpuContext, models: &[&Model]) -> Vec<String> {
@@ -396,7 +287,8 @@ impl Renderer {
         let one_vertex = [Vertex::default()];
         let mut uploaded = Vec::new();
         for (mi, m) in models.iter().enumerate() {
-            let images: Vec<image::RgbaImage> = m
+            // Borrowed unless over the device's limit: no copy of every texture.
+            let images: Vec<std::borrow::Cow<'_, image::RgbaImage>> = m
                 .images
                 .iter()
                 .enumerate()
@@ -436,7 +328,12 @@ impl Renderer {
                     });
                 let center = if lo.is_finite() { (lo + hi) * 0.5 } else { Vec3::ZERO };
                 let radius = if lo.is_finite() { (hi - lo).length() * 0.5 } else { 0.0 };
-                let material = self.material_group(ctx, &p.material, &images, &mut cache, mi);
+                let material = MaterialBinder {
+                    layout: &self.pipelines.material,
+                    samplers: &mut self.samplers,
+                    neutral: &self.neutral,
+                }
+                .bind(ctx, &p.material, &images, &mut cache, mi);
                 prims.push(GpuPrimitive {
                     vertices,
                     indices,
@@ -495,45 +392,11 @@ impl Renderer {
         };
         self.ground_rect = g.ground_rect;
         ctx.queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&g));
-        let grow = |cap: usize, need: usize| if need > cap { need.next_power_of_two() } else { cap };
-        if frame.instances.len() > self.instance_capacity {
-            self.instance_capacity = grow(self.instance_capacity, frame.instances.len());
-            self.instances = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("instances"),
-                size: (self.instance_capacity * std::mem::size_of::<InstanceRaw>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-        }
-        if !frame.instances.is_empty() {
-            ctx.queue.write_buffer(&self.instances, 0, bytemuck::cast_slice(&frame.instances));
-        }
+        self.instances.write(ctx, bytemuck::cast_slice(&frame.instances));
         let segments = frame.lines.len() / 2;
-        if segments > self.line_capacity {
-            self.line_capacity = grow(self.line_capacity, segments);
-            self.lines = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("lines"),
-                size: (self.line_capacity * 2 * std::mem::size_of::<LineVertex>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-        }
-        if segments > 0 {
-            ctx.queue.write_buffer(&self.lines, 0, bytemuck::cast_slice(&frame.lines[..2 * segments]));
-        }
+        self.lines.write(ctx, bytemuck::cast_slice(&frame.lines[..2 * segments]));
         self.line_count = segments as u32;
-        if frame.grid.len() > self.grid_capacity {
-            self.grid_capacity = grow(self.grid_capacity, frame.grid.len());
-            self.grid = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("grid"),
-                size: (self.grid_capacity * std::mem::size_of::<LineVertex>()) as u64,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-        }
-        if !frame.grid.is_empty() {
-            ctx.queue.write_buffer(&self.grid, 0, bytemuck::cast_slice(&frame.grid));
-        }
+        self.grid.write(ctx, bytemuck::cast_slice(&frame.grid));
         self.grid_count = frame.grid.len() as u32 / 2 * 2;
         self.deform.write(ctx, 0, bytemuck::cast_slice(&frame.joints));
         self.deform.write(ctx, 1, bytemuck::cast_slice(&frame.morph_weights));
@@ -627,7 +490,7 @@ impl Renderer {
             pass.set_pipeline(&self.pipelines.shadow);
             pass.set_bind_group(0, &self.globals_group, &[]);
             pass.set_bind_group(2, &self.deform.group, &[]);
-            pass.set_vertex_buffer(1, self.instances.slice(..));
+            pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
             for i in 0..frame.batches.len() {
                 self.draw_batch(&mut pass, frame, i);
             }
@@ -664,7 +527,7 @@ impl Renderer {
         pass.set_bind_group(2, &self.deform.group, &[]);
         pass.set_bind_group(3, &self.lighting_group, &[]);
         pass.set_pipeline(&self.pipelines.opaque);
-        pass.set_vertex_buffer(1, self.instances.slice(..));
+        pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
         for (i, b) in frame.batches.iter().enumerate() {
             let blend = self.models.get(b.model).and_then(|m| m.get(b.primitive)).is_some_and(|p| p.blend);
             if !blend {
@@ -678,19 +541,19 @@ impl Renderer {
         }
         if self.grid_count > 0 {
             pass.set_pipeline(&self.pipelines.grid);
-            pass.set_vertex_buffer(0, self.grid.slice(..));
+            pass.set_vertex_buffer(0, self.grid.buffer.slice(..));
             pass.draw(0..self.grid_count, 0..1);
         }
         if !self.blend_order.is_empty() {
             pass.set_pipeline(&self.pipelines.blend);
-            pass.set_vertex_buffer(1, self.instances.slice(..));
+            pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
             for &(_, i) in &self.blend_order {
                 self.draw_batch(&mut pass, frame, i);
             }
         }
         if self.line_count > 0 {
             pass.set_pipeline(&self.pipelines.line);
-            pass.set_vertex_buffer(0, self.lines.slice(..));
+            pass.set_vertex_buffer(0, self.lines.buffer.slice(..));
             pass.draw(0..6, 0..self.line_count);
         }
     }

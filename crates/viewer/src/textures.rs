@@ -2,6 +2,7 @@
 //! linear light for sRGB images), samplers made from glTF sampler settings, and the 1×1
 //! neutral textures that stand in for absent or undecodable ones.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 
 use wgpu::util::DeviceExt;
@@ -84,11 +85,11 @@ pub fn upload(ctx: &GpuContext, img: &image::RgbaImage, srgb: bool, label: &str)
     tex.create_view(&wgpu::TextureViewDescriptor::default())
 }
 
-/// `img` as the device can hold it: itself when both sides are within `limit` texels, else
-/// downscaled (aspect kept) to fit, with the warning to show.
-pub fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (image::RgbaImage, Option<String>) {
+/// `img` as the device can hold it: itself (borrowed, not copied) when both sides are within
+/// `limit` texels, else downscaled (aspect kept) to fit, with the warning to show.
+pub fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (Cow<'_, image::RgbaImage>, Option<String>) {
     if img.width() <= limit && img.height() <= limit {
-        return (img.clone(), None);
+        return (Cow::Borrowed(img), None);
     }
     let s = limit as f32 / img.width().max(img.height()) as f32;
     let (w, h) = (
@@ -100,7 +101,7 @@ pub fn fit_to_limit(img: &image::RgbaImage, limit: u32) -> (image::RgbaImage, Op
         img.width(),
         img.height()
     );
-    (image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle), Some(warning))
+    (Cow::Owned(image::imageops::resize(img, w, h, image::imageops::FilterType::Triangle)), Some(warning))
 }
 
 /// A 1×1 texture of one RGBA8 value.

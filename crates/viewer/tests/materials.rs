@@ -3,7 +3,7 @@
 //! and checks the pixels move the way the glTF material model says. Plus golden images of a
 //! few scenes (made by kinema, `KINEMA_BLESS=1` rewrites them), compared with a tolerance.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{Mat4, Vec2, Vec3};
 use kinema_anim::Shape;
@@ -11,34 +11,16 @@ use kinema_viewer::material::{TextureRef, UvTransform};
 use kinema_viewer::mesh::{ModelNode, Primitive};
 use kinema_viewer::{
     AlphaMode, Batch, Camera, Content, FrameData, Headless, InstanceRaw, Light, Material, Model, Overlays,
-    Vertex, ViewerError,
+    Vertex,
 };
 
 const SIZE: u32 = 96;
 
-fn headless() -> Option<Headless> {
-    match Headless::new(SIZE, SIZE) {
-        Ok(h) => Some(h),
-        Err(e @ (ViewerError::NoAdapter { .. } | ViewerError::Device(_))) => {
-            assert!(std::env::var("CI").map_or(true, |v| v != "true"), "no GPU adapter in CI: {e}");
-            eprintln!("skipping: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
+mod common;
+use common::testdata;
 
-fn testdata(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata").join(rel);
-    if p.exists() {
-        return Some(p);
-    }
-    assert!(
-        std::env::var("CI").map_or(true, |v| v != "true"),
-        "test model missing at {} (CI=true)",
-        p.display()
-    );
-    None
+fn headless() -> Option<Headless> {
+    common::headless(SIZE, SIZE)
 }
 
 /// A 2×2 quad in the XY plane facing +Z, UVs (0,0) top left to (1,1), tangent +X.

@@ -6,37 +6,17 @@
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use kinema_viewer::{Camera, Content, Headless, Overlays, ViewerError};
+use kinema_viewer::{Camera, Content, Overlays};
 
-fn headless(w: u32, h: u32) -> Option<Headless> {
-    match Headless::new(w, h) {
-        Ok(h) => Some(h),
-        Err(e @ (ViewerError::NoAdapter { .. } | ViewerError::Device(_))) => {
-            if std::env::var("CI").is_ok_and(|v| v == "true") {
-                panic!("no GPU adapter in CI: {e}");
-            }
-            eprintln!("skipping: {e}");
-            None
-        }
-        Err(e) => panic!("{e}"),
-    }
-}
+mod common;
+use common::headless;
 
 fn assets() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
 }
 
 fn samples(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata/gltf-samples").join(rel);
-    if p.exists() {
-        return Some(p);
-    }
-    assert!(
-        std::env::var("CI").map_or(true, |v| v != "true"),
-        "glTF samples missing at {} (CI=true)",
-        p.display()
-    );
-    None
+    common::testdata(&format!("gltf-samples/{rel}"))
 }
 
 const NONE: Overlays =

@@ -322,12 +322,7 @@ impl Content {
 
     /// What loading the models left out, one line each, naming the model.
     pub fn notes(&self) -> Vec<String> {
-        let mut seen = std::collections::HashSet::new();
-        self.models()
-            .iter()
-            .filter(|m| seen.insert(m.name.clone()))
-            .flat_map(|m| m.notes.iter().map(move |n| format!("{}: {n}", m.name)))
-            .collect()
+        self.models().iter().flat_map(|m| m.notes.iter().map(move |n| format!("{}: {n}", m.name))).collect()
     }
 
     /// A sensible playback length in seconds.

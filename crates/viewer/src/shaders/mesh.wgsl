@@ -117,11 +117,11 @@ fn deform(v: VertexIn) -> Deformed {
     return Deformed(model * local, normal_m * normal, m3 * tangent);
 }
 
-@vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+// The deformed vertex seen through `view_proj` (the camera's, or the key light's).
+fn vertex_out(v: VertexIn, view_proj: mat4x4<f32>) -> VertexOut {
     let d = deform(v);
     var out: VertexOut;
-    out.clip = globals.view_proj * d.world;
+    out.clip = view_proj * d.world;
     out.world = d.world.xyz;
     out.normal = d.normal;
     out.uv = v.uvs.xy;
@@ -132,6 +132,11 @@ fn vs_main(v: VertexIn) -> VertexOut {
     let m = mat3x3<f32>(v.m0.xyz, v.m1.xyz, v.m2.xyz);
     out.tangent = vec4<f32>(d.tangent, v.tangent.w * sign(determinant(m)));
     return out;
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    return vertex_out(v, globals.view_proj);
 }
 
 // Texture slot k's coordinates: its UV set through its transform.
@@ -229,16 +234,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
 // The shadow pass: the same deformation seen from the key light.
 @vertex
 fn vs_shadow(v: VertexIn) -> VertexOut {
-    let d = deform(v);
-    var out: VertexOut;
-    out.clip = globals.shadow_view_proj * d.world;
-    out.world = d.world.xyz;
-    out.normal = d.normal;
-    out.uv = v.uvs.xy;
-    out.uv1 = v.uvs.zw;
-    out.color = v.color;
-    out.tangent = vec4<f32>(0.0);
-    return out;
+    return vertex_out(v, globals.shadow_view_proj);
 }
 
 // Masked and blended materials cast the shadow of their opaque parts.
