@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{DVec3, Vec3A};
-use kinema_curve::{ArcLengthTable, LengthCursor, UniformBSpline, solve};
+use kinema_curve::{ArcLengthTable, LengthCursor, UniformBSpline, quadrature::SpeedQuartic, solve};
 
 fn data(n: usize) -> Vec<DVec3> {
     (0..n)
@@ -98,6 +98,18 @@ fn evaluate(c: &mut Criterion) {
     g.bench_function("positions_sorted_dvec3_1000seg", |b| {
         b.iter(|| curve64.positions_into(black_box(&sorted64), &mut out64))
     });
+    let segs64 = curve64.segments();
+    g.bench_function("plain_horner_sorted_dvec3_1000seg", |b| {
+        b.iter(|| {
+            let last = segs64.len() - 1;
+            for (o, &u) in out64.iter_mut().zip(black_box(&sorted64)) {
+                let i = (u.max(0.0) as usize).min(last);
+                let t = u - i as f64;
+                let [a0, a1, a2, a3] = segs64[i];
+                *o = a0 + (a1 + (a2 + a3 * t) * t) * t;
+            }
+        })
+    });
     g.finish();
 }
 
@@ -111,6 +123,28 @@ fn arc_length(c: &mut Criterion) {
             b.iter(|| ArcLengthTable::new(black_box(&big), acc).unwrap())
         });
     }
+    // The plain reference: a cumulative 5-point Gauss–Legendre length per segment (no error
+    // control, no inverse), into a fresh vector as the table is.
+    const GL5: [(f64, f64); 5] = [
+        (0.046_910_077_030_668, 0.118_463_442_528_095),
+        (0.230_765_344_947_158, 0.239_314_335_249_683),
+        (0.5, 0.284_444_444_444_444),
+        (0.769_234_655_052_842, 0.239_314_335_249_683),
+        (0.953_089_922_969_332, 0.118_463_442_528_095),
+    ];
+    g.bench_function("plain_gauss5_cumulative_100k_segments", |b| {
+        b.iter(|| {
+            let mut s = 0.0;
+            let mut out = Vec::with_capacity(big.segment_count() + 1);
+            out.push(0.0);
+            for seg in black_box(&big).segments() {
+                let q = SpeedQuartic::new(seg);
+                s += GL5.iter().map(|&(x, w)| w * q.speed(x)).sum::<f64>();
+                out.push(s);
+            }
+            out
+        })
+    });
     let curve = UniformBSpline::fit(&data(1001)).unwrap();
     let table = ArcLengthTable::new(&curve, 1e-6).unwrap();
     let queries: Vec<f64> = uniform(100_000).iter().map(|x| x * table.length()).collect();

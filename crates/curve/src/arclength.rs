@@ -2,25 +2,32 @@
 //!
 //! [`ArcLengthTable::new`] cuts every segment adaptively into *pieces* `[t0, t1]` on which
 //!
-//! 1. the length is known to within the accuracy: the 8-point Gauss–Legendre rule on the
-//!    piece agrees with the rule on its two halves to `accuracy / 2` times the piece's share of
-//!    the parameter domain, so the accumulated length has error below `accuracy / 2`;
-//! 2. the inverse `u(s)` is a monotone cubic: the Hermite cubic in `σ = (s - s0) / L` through
-//!    `(0, t0)` and `(1, t1)` with slopes `dt/ds = 1 / |S'|` at both ends. Its end slopes
-//!    satisfy the Fritsch–Carlson condition `α² + β² <= 9`, which makes it monotone, and its
-//!    error at the quarter points and the midpoint (where the Hermite remainder
-//!    `f⁗(ξ) σ²(1-σ)²/4!` peaks when `f⁗` keeps its sign) is below `accuracy / 4` in length,
-//!    i.e. `|S'| · |Δu| <= accuracy / 4`. This is a check at three points, not a proof for
-//!    every `s`; the tests measure the worst error over dense samples of random curves.
+//! 1. the length is known to within the accuracy: the speed is sampled at the 9
+//!    Chebyshev–Lobatto nodes of the piece, and the error estimate of its interpolant
+//!    ([`ChebyshevRule`](crate::quadrature::ChebyshevRule): the last two Chebyshev coefficients)
+//!    is below `accuracy / 2` times the piece's share of the parameter domain, so the
+//!    accumulated length has error below `accuracy / 2` (as far as the estimate holds);
+//! 2. the inverse `u(s)` is a monotone quintic: the Hermite quintic in `σ = (s - s0) / L`
+//!    through `(0, t0)` and `(1, t1)` with the first and second derivatives of `t(s)` at both
+//!    ends (from `|S'|` and the derivative of `|S'|²`). Its derivative has non-negative
+//!    Bernstein coefficients, which makes it monotone, and its error at three interior nodes
+//!    around the midpoint (where the Hermite remainder `f⁽⁶⁾(ξ) σ³(1-σ)³/6!` peaks when
+//!    `f⁽⁶⁾` keeps its sign) is below `accuracy / 4` in length,
+//!    i.e. `|S'| · |Δu| <= accuracy / 4`, the true lengths there coming from the same samples.
+//!    This is a check at three points, not a proof for every `s`; the tests measure the worst
+//!    error over dense samples of random curves.
+//!
+//! One piece costs 9 speed samples (a quartic and a square root each), and a well-sampled
+//! curve needs one piece per segment at everyday accuracies.
 //!
 //! Pieces next to a point where the speed vanishes (a cusp, a stop) never meet condition 2;
 //! below `2^-16` of a segment they are kept and inverted exactly instead (bisection guarded
 //! Newton on the quadrature). A query finds its piece through a uniform bucket index over
-//! length (O(1) expected, O(log n) worst case) and evaluates one cubic.
+//! length (O(1) expected, O(log n) worst case) and evaluates one quintic.
 
 use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
-use crate::quadrature::SpeedQuartic;
+use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
 use crate::vector::Vector;
 
 /// Deepest bisection of a segment into pieces (`2^-16` of a segment).
@@ -38,8 +45,8 @@ struct Piece {
     u0: f64,
     /// Parameter width of the piece.
     du: f64,
-    /// Inverse cubic `h(σ) = σ (h1 + σ (h2 + σ h3))`, `u = u0 + du · h(σ)`.
-    h: [f64; 3],
+    /// Inverse quintic `h(σ) = σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))`, `u = u0 + du · h(σ)`.
+    h: [f64; 5],
     /// Inverted exactly instead of by `h`.
     exact: bool,
 }
@@ -100,12 +107,13 @@ impl ArcLengthTable {
         };
         let quad_tol = 0.5 * accuracy / n as f64;
         let inv_tol = 0.25 * accuracy;
+        let rule = ChebyshevRule::get();
         let mut s = 0.0;
         for i in 0..n {
             table.seg_first.push(table.pieces.len() as u32);
             let q = table.quartics[i];
-            let splitter = Splitter { q: &q, seg: i as f64, quad_tol, inv_tol };
-            s = splitter.split(0.0, 1.0, q.gauss8(0.0, 1.0), s, 0, &mut table.pieces);
+            let splitter = Splitter { q: &q, rule, seg: i as f64, quad_tol, inv_tol };
+            s = splitter.split(0.0, 1.0, s, 0, &mut table.pieces);
         }
         table.seg_first.push(table.pieces.len() as u32);
         table.total = s;
@@ -118,8 +126,9 @@ impl ArcLengthTable {
         self.bucket_scale = if self.total > 0.0 { count as f64 / self.total } else { 0.0 };
         self.buckets = Vec::with_capacity(count + 1);
         let mut p = 0usize;
+        let step = self.total / count as f64;
         for k in 0..=count {
-            let s = k as f64 * self.total / count as f64;
+            let s = k as f64 * step;
             while p + 1 < self.pieces.len() && self.pieces[p + 1].s0 <= s {
                 p += 1;
             }
@@ -205,8 +214,7 @@ impl ArcLengthTable {
             return self.invert_exact(p, s);
         }
         let sigma = ((s - p.s0) * p.inv_len).clamp(0.0, 1.0);
-        let [h1, h2, h3] = p.h;
-        p.u0 + p.du * (sigma * (h1 + sigma * (h2 + sigma * h3)))
+        p.u0 + p.du * quintic(&p.h, sigma)
     }
 
     #[cold]
@@ -241,53 +249,59 @@ impl ArcLengthTable {
 /// One segment's arc-length speed and the accuracy its pieces must meet.
 struct Splitter<'a> {
     q: &'a SpeedQuartic,
+    rule: &'a ChebyshevRule,
     seg: f64,
     quad_tol: f64,
     inv_tol: f64,
 }
 
 impl Splitter<'_> {
-    /// Cuts `[ta, tb]` of the segment into accepted pieces (whose length is `whole` by the
-    /// coarse rule and which starts at arc length `s0`), appended to `out` in order; returns
-    /// the arc length at `tb`.
-    fn split(&self, ta: f64, tb: f64, whole: f64, s0: f64, depth: u32, out: &mut Vec<Piece>) -> f64 {
-        let Splitter { q, seg, quad_tol, inv_tol } = *self;
+    /// Cuts `[ta, tb]` of the segment into accepted pieces starting at arc length `s0`,
+    /// appended to `out` in order; returns the arc length at `tb`.
+    ///
+    /// One set of 9 speed samples per piece gives everything: the length, its error estimate,
+    /// the end slopes of the inverse quintic, and the true lengths and speeds at the three check
+    /// nodes (see [`ChebyshevRule`]).
+    fn split(&self, ta: f64, tb: f64, s0: f64, depth: u32, out: &mut Vec<Piece>) -> f64 {
+        let Splitter { q, rule, seg, quad_tol, inv_tol } = *self;
         let dt = tb - ta;
-        let tm = 0.5 * (ta + tb);
-        let (l, r) = (q.gauss8(ta, tm), q.gauss8(tm, tb));
-        let len = l + r;
-        // Below a few ulps of the length, the comparison measures rounding, not error.
-        let quad_ok = (len - whole).abs() <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
+        let mut f = [0.0; CHEB_N + 1];
+        for (fj, &tj) in f.iter_mut().zip(&rule.nodes) {
+            *fj = q.speed(ta + dt * tj);
+        }
+        let m = rule.apply(&f);
+        let len = dt * m.integral;
+        // Below a few ulps of the length, the estimate measures rounding, not error.
+        let err = dt * m.error;
+        let quad_ok = err <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
         let mut piece = Piece {
             s0,
             len,
             inv_len: if len > 0.0 { 1.0 / len } else { 0.0 },
             u0: seg + ta,
             du: dt,
-            h: [1.0, 0.0, 0.0],
+            h: [1.0, 0.0, 0.0, 0.0, 0.0],
             exact: false,
         };
-        let inv_ok = len <= 1e-300 || {
-            let (va, vb) = (q.speed(ta), q.speed(tb));
-            let alpha = len / (dt * va);
-            let beta = len / (dt * vb);
-            if alpha.is_finite() && beta.is_finite() && alpha * alpha + beta * beta <= 9.0 {
-                piece.h = [alpha, 3.0 - 2.0 * alpha - beta, alpha + beta - 2.0];
-                // Check the cubic where the true length is known: at the quarter points and the
-                // midpoint (s(tm) = l). Where the speed's variation changes the remainder's sign
-                // inside the piece, the midpoint alone can sit near a zero of the error.
-                let (t1, t3) = (ta + 0.25 * dt, tm + 0.25 * dt);
-                let checks = [(t1, q.gauss8(ta, t1)), (tm, l), (t3, l + q.gauss8(tm, t3))];
-                let [h1, h2, h3] = piece.h;
-                checks.iter().all(|&(tk, sk)| {
-                    let sigma = sk / len;
-                    let t_est = ta + dt * sigma * (h1 + sigma * (h2 + sigma * h3));
-                    (t_est - tk).abs() * q.speed(tk) <= inv_tol
-                })
-            } else {
-                false
-            }
-        };
+        // The inverse is only worth building on a piece whose length is accepted (or at the
+        // depth limit, where the piece is kept either way).
+        let inv_ok = len <= 1e-300
+            || (quad_ok || depth >= MAX_DEPTH) && {
+                match inverse_quintic(q, ta, tb, len, [f[0], f[CHEB_N]]) {
+                    Some(h) => {
+                        piece.h = h;
+                        // Check the quintic where the true length is known: at three interior
+                        // nodes (t = 0.31, 0.5, 0.69 of the piece). Where the speed's variation
+                        // changes the remainder's sign inside the piece, the midpoint alone can
+                        // sit near a zero of the error.
+                        CHEB_CHECKS.iter().zip(m.partial).all(|(&k, partial)| {
+                            let t_est = dt * quintic(&h, dt * partial * piece.inv_len);
+                            (t_est - dt * rule.nodes[k]).abs() * f[k] <= inv_tol
+                        })
+                    }
+                    None => false,
+                }
+            };
         if quad_ok && inv_ok {
             out.push(piece);
             return s0 + len;
@@ -297,9 +311,57 @@ impl Splitter<'_> {
             out.push(piece);
             return s0 + len;
         }
-        let sm = self.split(ta, tm, l, s0, depth + 1, out);
-        self.split(tm, tb, r, sm, depth + 1, out)
+        let tm = 0.5 * (ta + tb);
+        let sm = self.split(ta, tm, s0, depth + 1, out);
+        self.split(tm, tb, sm, depth + 1, out)
     }
+}
+
+/// `σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))`.
+#[inline]
+fn quintic(h: &[f64; 5], sigma: f64) -> f64 {
+    let [h1, h2, h3, h4, h5] = *h;
+    sigma * (h1 + sigma * (h2 + sigma * (h3 + sigma * (h4 + sigma * h5))))
+}
+
+/// The quintic Hermite inverse of a piece `[ta, tb]` of length `len` with end speeds `f`:
+/// `τ(σ)`, the piece's parameter fraction at its length fraction `σ`, matching `τ`, `dτ/dσ`
+/// and `d²τ/dσ²` at both ends. With `Q = |C'|²`,
+///
+/// ```text
+/// dτ/dσ = (L / Δt) / |C'|        d²τ/dσ² = -(L² / Δt) Q' / (2 Q²)
+/// ```
+///
+/// In the basis `1, σ, …, σ⁵` with end slopes `α, β` and curvatures `γ0, γ1` the coefficients
+/// are `[α, γ0/2, 10 - 6α - 4β - 3γ0/2 + γ1/2, -15 + 8α + 7β + 3γ0/2 - γ1,
+/// 6 - 3α - 3β - γ0/2 + γ1/2]`. `None` when an end speed is zero or the quintic is not
+/// provably monotone: its derivative, a quartic, must have non-negative Bernstein coefficients
+/// (sufficient, by the convex hull property).
+fn inverse_quintic(q: &SpeedQuartic, ta: f64, tb: f64, len: f64, f: [f64; 2]) -> Option<[f64; 5]> {
+    let dt = tb - ta;
+    let alpha = len / (dt * f[0]);
+    let beta = len / (dt * f[1]);
+    let curvature =
+        |t: f64, v: f64| -(len * len / dt) * q.squared_speed_derivative(t) / (2.0 * v * v * v * v);
+    let (g0, g1) = (curvature(ta, f[0]), curvature(tb, f[1]));
+    let h = [
+        alpha,
+        0.5 * g0,
+        10.0 - 6.0 * alpha - 4.0 * beta - 1.5 * g0 + 0.5 * g1,
+        -15.0 + 8.0 * alpha + 7.0 * beta + 1.5 * g0 - g1,
+        6.0 - 3.0 * alpha - 3.0 * beta - 0.5 * g0 + 0.5 * g1,
+    ];
+    // h' = a0 + a1 σ + a2 σ² + a3 σ³ + a4 σ⁴ in the Bernstein basis of degree 4.
+    let [a0, a1, a2, a3, a4] = [h[0], 2.0 * h[1], 3.0 * h[2], 4.0 * h[3], 5.0 * h[4]];
+    let bernstein = [
+        a0,
+        a0 + 0.25 * a1,
+        a0 + 0.5 * a1 + a2 / 6.0,
+        a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
+        a0 + a1 + a2 + a3 + a4,
+    ];
+    let finite = h.iter().all(|c| c.is_finite());
+    (finite && bernstein.iter().all(|&b| b >= 0.0)).then_some(h)
 }
 
 #[cfg(test)]

@@ -54,26 +54,32 @@ pub struct UniformBSpline<V: Vector> {
 
 /// Maps `u` to `(segment, local t)` for a curve of `n >= 1` segments (see
 /// [`UniformBSpline`] for the rules outside `[0, n]`).
+///
+/// An open curve clamps without a branch: the two comparisons below compile to one `max` and
+/// one `min` instruction (a NaN fails `u > 0` and becomes 0), so a lookup costs what a plain
+/// clamped Horner loop's does. A closed curve branches to the wrap only outside `[0, n)`.
 #[inline]
 pub(crate) fn locate<S: Scalar>(u: S, n: usize, closed: bool) -> (usize, S) {
     let nf = S::from_usize(n);
-    let u = if u >= S::ZERO && u < nf { u } else { outside(u, nf, closed) };
+    let u = if closed {
+        if u >= S::ZERO && u < nf { u } else { wrap(u, nf) }
+    } else {
+        let u = if u > S::ZERO { u } else { S::ZERO };
+        if u < nf { u } else { nf }
+    };
     // `u` is in `[0, n]` here: the index is in `[0, n]`, and only `u = n` needs the clamp.
     let i = u.trunc_to_usize().min(n - 1);
     (i, u - S::from_usize(i))
 }
 
 #[cold]
-fn outside<S: Scalar>(u: S, nf: S, closed: bool) -> S {
-    if u.is_nan() {
-        S::ZERO
-    } else if closed {
+fn wrap<S: Scalar>(u: S, nf: S) -> S {
+    if u.is_finite() {
         let w = u.rem_euclid(nf);
         if w < nf { w } else { S::ZERO }
-    } else if u < S::ZERO {
-        S::ZERO
     } else {
-        nf
+        // NaN and -∞ evaluate at the start, +∞ at the end (which is the start again).
+        S::ZERO
     }
 }
 

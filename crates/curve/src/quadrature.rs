@@ -9,6 +9,12 @@
 //!
 //! so a speed sample is four multiply-adds and a square root, in `f64` whatever the curve's
 //! scalar.
+//!
+//! Two rules integrate it: [`SpeedQuartic::gauss8`] (8-point Gauss–Legendre, for single
+//! queries) and [`ChebyshevRule`] (9 Chebyshev–Lobatto points, for building tables: one set of
+//! samples gives the length, partial lengths at interior nodes and an error estimate).
+
+use std::sync::LazyLock;
 
 use crate::vector::{Scalar, Vector};
 
@@ -50,6 +56,13 @@ impl SpeedQuartic {
         (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
     }
 
+    /// `d|C'|²/dt`, the derivative of the squared speed.
+    #[inline]
+    pub fn squared_speed_derivative(&self, t: f64) -> f64 {
+        let [_, q1, q2, q3, q4] = self.0;
+        q1 + t * (2.0 * q2 + t * (3.0 * q3 + t * 4.0 * q4))
+    }
+
     /// `∫_a^b |C'(t)| dt` by the 8-point Gauss–Legendre rule (exact for polynomial integrands
     /// of degree 15; the speed is a square root of a quartic, so this is an approximation
     /// whose error [`SpeedQuartic::integrate`] controls).
@@ -81,6 +94,175 @@ impl SpeedQuartic {
             return l + r;
         }
         self.integrate_rec(a, m, l, 0.5 * tol, depth + 1) + self.integrate_rec(m, b, r, 0.5 * tol, depth + 1)
+    }
+}
+
+/// Degree `N` of the Chebyshev interpolant behind [`ChebyshevRule`] (`N + 1` nodes).
+pub const CHEB_N: usize = 8;
+
+/// A 9-point Clenshaw–Curtis rule on `[0, 1]` with what a table builder needs from the same
+/// samples `f_j = f(t_j)` at the Chebyshev–Lobatto nodes `t_j = (1 - cos(jπ/8)) / 2`
+/// (increasing, `t_0 = 0`, `t_4 = 1/2`, `t_8 = 1`):
+///
+/// - the integral `∫_0^1 p` of the degree-8 interpolant `p` of `f`, `Σ w_j f_j` (exact for
+///   polynomials of degree 9);
+/// - the partial integrals `∫_0^{t_k} p` at the interior nodes `k = 3, 4, 5`
+///   (`t = 0.309, 0.5, 0.691`), `Σ W_kj f_j` (exact for degree 8);
+/// - an estimate of `‖f - p‖∞`: for a function analytic around the interval the Chebyshev
+///   coefficients `c_k` of `f` decay geometrically, `|c_k| ≈ A r^k`, and
+///   `‖f - p‖∞ <= 2 Σ_{k>8} |c_k|`. With `T = |c_7| + |c_8|` and `H = |c_5| + |c_6|` the decay
+///   per coefficient is `r ≈ √(T/H)`, the tail is `T r² / (1 - r²)` (times `1 / (1 + r)`), and
+///   the estimate is `2 T · min(1, 4 r²)`: three times the tail for `r <= 1/2`, and `2 T` (no
+///   credit for decay) when the coefficients decay slowly or not at all, as they do near a
+///   point where the speed vanishes. An integral over a part of the interval is then within
+///   its width times the estimate.
+///
+/// This is an estimate, as every adaptive quadrature's is: a feature narrower than the node
+/// spacing can hide from it. The tables built with it are measured against independent fine
+/// quadrature in the tests.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChebyshevRule {
+    /// The nodes `t_j`.
+    pub nodes: [f64; CHEB_N + 1],
+    /// Per node `j`, its weight in the integral, the three partial integrals and `c_5..c_8`.
+    weights: [[f64; 8]; CHEB_N + 1],
+}
+
+/// What [`ChebyshevRule::apply`] gives for one set of samples (on `[0, 1]`; scale by a piece's
+/// width).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChebyshevMoments {
+    /// `∫_0^1 p`.
+    pub integral: f64,
+    /// `∫_0^{t_k} p` for `k` in [`CHEB_CHECKS`].
+    pub partial: [f64; 3],
+    /// The estimate `2 T min(1, 4 r²)` of `‖f - p‖∞` (see [`ChebyshevRule`]).
+    pub error: f64,
+}
+
+/// The interior nodes whose partial integrals [`ChebyshevMoments::partial`] holds.
+pub const CHEB_CHECKS: [usize; 3] = [3, 4, 5];
+
+static CHEBYSHEV: LazyLock<ChebyshevRule> = LazyLock::new(ChebyshevRule::build);
+
+impl ChebyshevRule {
+    /// The rule (computed once per process).
+    pub fn get() -> &'static Self {
+        &CHEBYSHEV
+    }
+
+    fn build() -> Self {
+        let n = CHEB_N as f64;
+        let nodes: [f64; CHEB_N + 1] =
+            std::array::from_fn(|j| 0.5 * (1.0 - (j as f64 * std::f64::consts::PI / n).cos()));
+        // Lagrange basis ℓ_j, integrated exactly by Gauss–Legendre (degree 8 <= 15).
+        let basis = |j: usize, t: f64| {
+            let mut v = 1.0;
+            for (m, &tm) in nodes.iter().enumerate() {
+                if m != j {
+                    v *= (t - tm) / (nodes[j] - tm);
+                }
+            }
+            v
+        };
+        let integral = |j: usize, b: f64| GL8.iter().map(|&(x, w)| w * basis(j, b * x)).sum::<f64>() * b;
+        // c_k = (2/N) Σ'' f_j cos(k j π / N), Σ'' halving the end terms; c_N halved again.
+        let coefficient = |k: usize, j: usize| {
+            let scale = if k == CHEB_N { 1.0 / n } else { 2.0 / n };
+            let half = if j == 0 || j == CHEB_N { 0.5 } else { 1.0 };
+            scale * half * ((k * j) as f64 * std::f64::consts::PI / n).cos()
+        };
+        let weights = std::array::from_fn(|j| {
+            [
+                integral(j, 1.0),
+                integral(j, nodes[CHEB_CHECKS[0]]),
+                integral(j, nodes[CHEB_CHECKS[1]]),
+                integral(j, nodes[CHEB_CHECKS[2]]),
+                coefficient(CHEB_N - 3, j),
+                coefficient(CHEB_N - 2, j),
+                coefficient(CHEB_N - 1, j),
+                coefficient(CHEB_N, j),
+            ]
+        });
+        Self { nodes, weights }
+    }
+
+    /// The integral, the partial integrals and the error estimate of the samples
+    /// `f[j] = f(t_j)`, in one pass (eight independent sums).
+    #[inline]
+    pub fn apply(&self, f: &[f64; CHEB_N + 1]) -> ChebyshevMoments {
+        let mut acc = [0.0; 8];
+        for (w, &fj) in self.weights.iter().zip(f) {
+            for (a, &wk) in acc.iter_mut().zip(w) {
+                *a += wk * fj;
+            }
+        }
+        ChebyshevMoments {
+            integral: acc[0],
+            partial: [acc[1], acc[2], acc[3]],
+            error: tail_estimate(acc[4].abs() + acc[5].abs(), acc[6].abs() + acc[7].abs()),
+        }
+    }
+}
+
+/// `2 T min(1, 4 r²)` with `r² = T / H` (see [`ChebyshevRule`]).
+#[inline]
+fn tail_estimate(h: f64, t: f64) -> f64 {
+    let r2 = if h > 0.0 { t / h } else { 1.0 };
+    2.0 * t * (4.0 * r2).min(1.0)
+}
+
+#[cfg(test)]
+mod chebyshev_tests {
+    use super::*;
+
+    #[test]
+    fn rule_is_exact_for_polynomials_and_estimates_its_error() {
+        let r = ChebyshevRule::get();
+        assert!((r.apply(&[1.0; CHEB_N + 1]).integral - 1.0).abs() < 1e-15);
+        // ∫_0^1 t^9 = 1/10 (Clenshaw–Curtis with an even N is exact to degree N + 1).
+        let m = r.apply(&r.nodes.map(|t| t.powi(9)));
+        assert!((m.integral - 0.1).abs() < 1e-15);
+        // Partial integrals of t^8 to the check nodes.
+        let m = r.apply(&r.nodes.map(|t| t.powi(8)));
+        for (i, &k) in CHEB_CHECKS.iter().enumerate() {
+            let want = r.nodes[k].powi(9) / 9.0;
+            assert!((m.partial[i] - want).abs() < 1e-15, "node {k}");
+        }
+        assert!((r.nodes[4] - 0.5).abs() < 1e-16 && r.nodes[0] == 0.0 && r.nodes[8] == 1.0);
+        // A polynomial of degree 6 has no c_7, c_8; T_8 itself is all c_8 (no decay: 2 |c_8|).
+        assert!(r.apply(&r.nodes.map(|t| (2.0 * t - 1.0).powi(6))).error < 1e-14);
+        let m = r.apply(&r.nodes.map(|t| (8.0 * (1.0 - 2.0 * t).acos()).cos()));
+        assert!((m.error - 2.0).abs() < 1e-12);
+        // Functions with known interpolation error: the estimate is above the true sup-norm
+        // error of the interpolant (measured on a fine grid) and within 100 times it.
+        let interpolant_error = |f: &dyn Fn(f64) -> f64| {
+            let fs = r.nodes.map(f);
+            let p = |t: f64| {
+                (0..=CHEB_N)
+                    .map(|j| {
+                        let l: f64 = (0..=CHEB_N)
+                            .filter(|&m| m != j)
+                            .map(|m| (t - r.nodes[m]) / (r.nodes[j] - r.nodes[m]))
+                            .product();
+                        l * fs[j]
+                    })
+                    .sum::<f64>()
+            };
+            (
+                (0..=2000).map(|k| (p(k as f64 / 2000.0) - f(k as f64 / 2000.0)).abs()).fold(0.0, f64::max),
+                r.apply(&fs).error,
+            )
+        };
+        for (name, f) in [
+            ("exp(3t)", &(|t: f64| (3.0 * t).exp()) as &dyn Fn(f64) -> f64),
+            ("1/(1+t)", &|t: f64| 1.0 / (1.0 + t)),
+            ("sqrt(0.04+(t-0.3)^2)", &|t: f64| (0.04 + (t - 0.3) * (t - 0.3)).sqrt()),
+            ("sin(5t)", &|t: f64| (5.0 * t).sin()),
+        ] {
+            let (truth, est) = interpolant_error(f);
+            assert!(est >= truth && est <= 100.0 * truth, "{name}: estimate {est:e}, error {truth:e}");
+        }
     }
 }
 

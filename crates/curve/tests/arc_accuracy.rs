@@ -1,8 +1,38 @@
 //! The arc-length table's stated accuracy, measured densely on random curves against an
-//! independent fine quadrature (adaptive Gauss–Legendre to 1e-12).
+//! independent fine quadrature, at several accuracies, on curves that include stops (repeated
+//! points) and closed loops.
 
 use glam::DVec3;
 use kinema_curve::{ArcLengthTable, UniformBSpline, quadrature::SpeedQuartic};
+
+/// `∫_0^t |C'|`, integrated adaptively to 1e-14 in parts cut at the segment's sharpest dip
+/// of speed. Adaptive bisection alone can be fooled near a near-stop, where the speed dips
+/// sharply between the rule's nodes and a coarse rule agrees with its halves by chance (seen:
+/// 1.4e-7 off, confirmed by a 2·10⁶-point midpoint sum); cut at the dip, each part is monotone
+/// in speed and smooth.
+fn reference(q: &SpeedQuartic, t: f64) -> f64 {
+    let m = 1024;
+    let coarse =
+        (0..=m).map(|k| k as f64 / m as f64).min_by(|a, b| q.speed(*a).total_cmp(&q.speed(*b))).unwrap();
+    // Golden-section search of |C'|² (smooth) around the coarse minimum.
+    let (mut a, mut b) = ((coarse - 1.0 / m as f64).max(0.0), (coarse + 1.0 / m as f64).min(1.0));
+    let squared = |x: f64| q.0.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    for _ in 0..80 {
+        let (c, d) = (b - 0.618_033_988_75 * (b - a), a + 0.618_033_988_75 * (b - a));
+        if squared(c) < squared(d) { b = d } else { a = c }
+    }
+    let dip = 0.5 * (a + b);
+    let parts = |lo: f64, hi: f64| -> f64 {
+        (0..4)
+            .map(|k| {
+                let h = (hi - lo) / 4.0;
+                q.integrate(lo + h * k as f64, lo + h * (k + 1) as f64, 1e-12)
+            })
+            .sum()
+    };
+    if dip > 0.0 && dip < t { parts(0.0, dip) + parts(dip, t) } else { parts(0.0, t) }
+}
+
 #[test]
 fn inverse_and_length_are_within_the_stated_accuracy() {
     let mut x = 12345u64;
@@ -12,27 +42,38 @@ fn inverse_and_length_are_within_the_stated_accuracy() {
         x ^= x << 17;
         (x >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0
     };
-    let (mut worst_inv, mut worst_len) = (0.0f64, 0.0f64);
-    for _ in 0..300 {
-        let n = 2 + (rnd().abs() as usize % 24);
-        let d: Vec<DVec3> = (0..n).map(|_| DVec3::new(rnd(), rnd(), rnd())).collect();
-        let c = UniformBSpline::fit(&d).unwrap();
-        let t = ArcLengthTable::new(&c, 1e-6).unwrap();
-        let mut prefix = vec![0.0];
-        for sg in c.segments() {
-            prefix.push(prefix.last().unwrap() + SpeedQuartic::new(sg).integrate(0.0, 1.0, 1e-12));
+    for acc in [1e-3, 1e-6, 1e-9] {
+        let (mut worst_inv, mut worst_len) = (0.0f64, 0.0f64);
+        for curve in 0..100 {
+            let n = 3 + (rnd().abs() as usize % 24);
+            let mut d: Vec<DVec3> = (0..n).map(|_| DVec3::new(rnd(), rnd(), rnd())).collect();
+            if curve % 5 == 0 {
+                // A stop: the same point twice.
+                d[n / 2] = d[n / 2 - 1];
+            }
+            let closed = curve % 3 == 0;
+            let c = if closed { UniformBSpline::fit_closed(&d) } else { UniformBSpline::fit(&d) }.unwrap();
+            let t = ArcLengthTable::new(&c, acc).unwrap();
+            let mut prefix = vec![0.0];
+            for sg in c.segments() {
+                prefix.push(prefix.last().unwrap() + reference(&SpeedQuartic::new(sg), 1.0));
+            }
+            worst_len = worst_len.max((t.length() - prefix.last().unwrap()).abs());
+            for k in 0..100 {
+                let s = t.length() * k as f64 / 99.0;
+                let u = t.param_at_length(s);
+                let i = (u as usize).min(c.segment_count() - 1);
+                let truth = prefix[i] + reference(&SpeedQuartic::new(&c.segments()[i]), u - i as f64);
+                // A closed curve's length at its end wraps to the start.
+                let err = (truth - s).abs().min((truth - s + t.length()).abs());
+                worst_inv = worst_inv.max(err);
+                if u < c.segment_count() as f64 {
+                    worst_len = worst_len.max((t.length_at(u) - truth).abs());
+                }
+            }
         }
-        for k in 0..200 {
-            let s = t.length() * k as f64 / 199.0;
-            let u = t.param_at_length(s);
-            let i = (u as usize).min(c.segment_count() - 1);
-            let prior = prefix[i];
-            let truth = prior + SpeedQuartic::new(&c.segments()[i]).integrate(0.0, u - i as f64, 1e-12);
-            worst_inv = worst_inv.max((truth - s).abs());
-            worst_len = worst_len.max((t.length_at(u) - truth).abs());
-        }
+        println!("accuracy {acc:e}: worst inverse error {worst_inv:e}, worst length error {worst_len:e}");
+        assert!(worst_inv <= acc, "param_at_length error {worst_inv:e} exceeds the accuracy {acc:e}");
+        assert!(worst_len <= acc, "length error {worst_len:e} exceeds the accuracy {acc:e}");
     }
-    println!("worst inverse error {worst_inv:e}, worst length_at error {worst_len:e}");
-    assert!(worst_inv <= 1e-6, "param_at_length error {worst_inv:e} exceeds the accuracy 1e-6");
-    assert!(worst_len <= 1e-6, "length_at error {worst_len:e} exceeds the accuracy 1e-6");
 }
