@@ -58,6 +58,14 @@ fn fit(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("curve_open_vec3a", n), &n, |b, _| {
             b.iter(|| UniformBSpline::fit(black_box(&d32)).unwrap())
         });
+        let mut curve64 = UniformBSpline::fit(&d64).unwrap();
+        g.bench_with_input(BenchmarkId::new("refit_open_dvec3", n), &n, |b, _| {
+            b.iter(|| curve64.refit(black_box(&d64)).unwrap())
+        });
+        let mut curve32 = UniformBSpline::fit(&d32).unwrap();
+        g.bench_with_input(BenchmarkId::new("refit_open_vec3a", n), &n, |b, _| {
+            b.iter(|| curve32.refit(black_box(&d32)).unwrap())
+        });
     }
     g.finish();
 }

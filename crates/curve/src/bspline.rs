@@ -44,12 +44,23 @@ use crate::vector::{Scalar, Vector};
 /// assert!(curve.acceleration(0.0).length() < 1e-12); // natural end
 /// # Ok::<(), kinema_curve::CurveError>(())
 /// ```
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct UniformBSpline<V: Vector> {
     control_points: Vec<V>,
     segments: Vec<[V; 4]>,
     closed: bool,
     noise: V::Scalar,
+    /// [`refit`](Self::refit)'s solve buffer: the previous control points' memory, kept so a
+    /// failed refit leaves the curve as it was. Not part of the curve's value.
+    spare: Vec<V>,
+}
+
+/// Two curves are equal when their control points and closedness are (the coefficients and
+/// the noise floor follow from those).
+impl<V: Vector> PartialEq for UniformBSpline<V> {
+    fn eq(&self, other: &Self) -> bool {
+        self.closed == other.closed && self.control_points == other.control_points
+    }
 }
 
 /// Maps `u` to `(segment, local t)` for a curve of `n >= 1` segments (see
@@ -185,25 +196,70 @@ impl<V: Vector> UniformBSpline<V> {
     }
 
     fn from_raw(control_points: Vec<V>, closed: bool) -> Self {
+        let mut curve =
+            Self { control_points, segments: Vec::new(), closed, noise: V::Scalar::ZERO, spare: Vec::new() };
+        curve.build_segments();
+        curve
+    }
+
+    /// The Horner coefficients and the noise floor from the control points, into the
+    /// segment buffer's existing memory.
+    fn build_segments(&mut self) {
         let mut max_abs = V::Scalar::ZERO;
-        let segments = control_points
-            .windows(4)
-            .map(|p| {
-                let m = p[0].max_abs();
-                if m > max_abs {
-                    max_abs = m;
-                }
-                segment_coefficients([p[0], p[1], p[2], p[3]])
-            })
-            .collect();
-        for p in &control_points[control_points.len().saturating_sub(3)..] {
+        let cps = &self.control_points;
+        self.segments.clear();
+        self.segments.extend(cps.windows(4).map(|p| {
+            let m = p[0].max_abs();
+            if m > max_abs {
+                max_abs = m;
+            }
+            segment_coefficients([p[0], p[1], p[2], p[3]])
+        }));
+        for p in &cps[cps.len().saturating_sub(3)..] {
             let m = p.max_abs();
             if m > max_abs {
                 max_abs = m;
             }
         }
-        let noise = max_abs * V::Scalar::EPSILON * V::Scalar::from_f64(64.0);
-        Self { control_points, segments, closed, noise }
+        self.noise = max_abs * V::Scalar::EPSILON * V::Scalar::from_f64(64.0);
+    }
+
+    /// Refits this curve, open, through new `points` in place: the same curve
+    /// [`fit`](Self::fit) would build, into this curve's memory. For a player that refits every
+    /// frame (a path being dragged), this skips the allocation and the first-touch cost of
+    /// fresh pages, which dominate a fresh fit of a long curve. On error the curve is left as
+    /// it was.
+    pub fn refit(&mut self, points: &[V]) -> Result<(), CurveError> {
+        let mut cps = std::mem::take(&mut self.spare);
+        cps.clear();
+        cps.resize(solve::open_control_count(points.len()).max(3), V::ZERO);
+        self.finish_refit(solve::fit_open_into(points, &mut cps), cps, false)
+    }
+
+    /// Refits this curve, closed, through new `points` in place (see [`refit`](Self::refit)
+    /// and [`fit_closed`](Self::fit_closed)). On error the curve is left as it was.
+    pub fn refit_closed(&mut self, points: &[V]) -> Result<(), CurveError> {
+        let d = solve::closed_points(points);
+        let mut cps = std::mem::take(&mut self.spare);
+        cps.clear();
+        cps.resize(d.len() + 3, V::ZERO);
+        self.finish_refit(solve::fit_closed_into(d, &mut cps), cps, true)
+    }
+
+    fn finish_refit(
+        &mut self,
+        solved: Result<(), CurveError>,
+        cps: Vec<V>,
+        closed: bool,
+    ) -> Result<(), CurveError> {
+        if let Err(e) = solved {
+            self.spare = cps;
+            return Err(e);
+        }
+        self.spare = std::mem::replace(&mut self.control_points, cps);
+        self.closed = closed;
+        self.build_segments();
+        Ok(())
     }
 
     /// The control points `P_0..P_{n+2}` (a closed curve's last three repeat its first three).
@@ -378,6 +434,32 @@ mod tests {
                 assert_eq!(got, want, "closed {closed} at {u}");
             }
         }
+    }
+
+    #[test]
+    fn refit_equals_a_fresh_fit_and_keeps_the_curve_on_error() {
+        let d: Vec<DVec3> = (0..50).map(|k| DVec3::new(k as f64, (k as f64).cos(), 0.5 * k as f64)).collect();
+        let mut curve = UniformBSpline::fit(&d[..10]).unwrap();
+        for (n, closed) in [(50, false), (7, true), (3, false), (30, true), (50, false)] {
+            let fresh =
+                if closed { UniformBSpline::fit_closed(&d[..n]) } else { UniformBSpline::fit(&d[..n]) };
+            let fresh = fresh.unwrap();
+            if closed { curve.refit_closed(&d[..n]) } else { curve.refit(&d[..n]) }.unwrap();
+            assert_eq!(curve, fresh);
+            assert_eq!(curve.segments(), fresh.segments());
+            assert_eq!(curve.noise_floor(), fresh.noise_floor());
+            assert_eq!(curve.is_closed(), closed);
+        }
+        let before = curve.clone();
+        let mut bad = d.clone();
+        bad[4].y = f64::NAN;
+        assert_eq!(curve.refit(&bad), Err(CurveError::NonFinite { index: 4 }));
+        assert!(matches!(curve.refit_closed(&d[..2]), Err(CurveError::TooFewPoints { .. })));
+        let huge = [DVec3::ZERO, DVec3::splat(f64::MAX), DVec3::splat(-f64::MAX), DVec3::ZERO];
+        assert!(matches!(curve.refit(&huge), Err(CurveError::Overflow { .. })));
+        assert_eq!(curve, before);
+        assert_eq!(curve.segments(), before.segments());
+        assert_eq!(curve.position(12.5), before.position(12.5));
     }
 
     #[test]
