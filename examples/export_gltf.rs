@@ -28,6 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         playback: Playback::default(),
         copies: None,
         clip: None,
+        events: Vec::new(),
     };
     let spec = SceneSpec {
         camera: CameraSpec::default(),

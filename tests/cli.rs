@@ -182,6 +182,32 @@ fn sample_prints_world_transforms() {
 }
 
 #[test]
+fn sample_lists_events_in_playback_order() {
+    // The coaster's car passes the loop's top (key 7) and turns at the end (key 13) of a
+    // ping-pong at constant speed: top, turn, top again on the way back, once each per leg.
+    let coaster = asset("scenes/coaster.ron");
+    let out = kinema(&["sample", &coaster, "--times", "0:20.8:0.1", "--events"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let events = v["events"].as_array().unwrap();
+    let names: Vec<&str> = events.iter().map(|e| e["event"].as_str().unwrap()).collect();
+    assert_eq!(names, ["loop_top", "turn", "loop_top"]);
+    assert!(events.iter().all(|e| e["object"] == "rmf_car"));
+    assert!((events[1]["time"].as_f64().unwrap() - 10.4).abs() < 1e-9, "the turn is at the last key's time");
+    // At the reported time the car is at the loop's top key, (1.6, 6.5, 1.4).
+    let t = events[0]["time"].as_f64().unwrap();
+    let at = kinema(&["sample", &coaster, "--times", &t.to_string()]);
+    let v: serde_json::Value = serde_json::from_slice(&at.stdout).unwrap();
+    let p = &v["objects"]["rmf_car"][0]["translation"];
+    let d =
+        [1.6, 6.5, 1.4].iter().enumerate().map(|(k, c)| (p[k].as_f64().unwrap() - c).powi(2)).sum::<f64>();
+    assert!(d.sqrt() < 1e-6, "at {t} s the car is at {p}");
+    let out = kinema(&["sample", &asset("../tests/common/no.glb"), "--times", "0", "--events"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--events applies to scenes"));
+}
+
+#[test]
 fn sample_errors_exit_2() {
     let scene = asset("scenes/seed_open.ron");
     for (times, msg) in [

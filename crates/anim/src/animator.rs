@@ -283,6 +283,34 @@ impl Animator {
         legs * total + if backward { total - s } else { s }
     }
 
+    /// The first clip time at which track `i` reaches key `k` of its path (`u = k`): the
+    /// key's own time under the keyed timings; under the arc-length timings, where the object
+    /// passes the key at another time, found by a scan of 256 steps and bisection to
+    /// `1e-12` of the clip. `k` past the last key answers the clip's end.
+    #[must_use]
+    pub fn clip_time_at_key(&self, i: usize, k: usize) -> f64 {
+        let track = &self.tracks[i];
+        let path = self.path_of(track);
+        let times = path.times();
+        let Some(&keyed) = times.get(k) else { return path.end() };
+        let timing = self.timing_of(track);
+        if matches!(timing, TimeMap::Keyed | TimeMap::KeyedLinear) || k == 0 {
+            return keyed;
+        }
+        let target = k as f64;
+        let u = |t: f64| timing.eval(path, t, &mut TimeCursor::default()).0;
+        let (start, end) = (path.start(), path.end());
+        let steps = 256;
+        let at = |j: usize| start + (end - start) * j as f64 / steps as f64;
+        let Some(j) = (1..=steps).find(|&j| u(at(j)) >= target) else { return end };
+        let (mut lo, mut hi) = (at(j - 1), at(j));
+        while hi - lo > 1e-12 * (end - start) {
+            let mid = 0.5 * (lo + hi);
+            if u(mid) >= target { hi = mid } else { lo = mid }
+        }
+        hi
+    }
+
     /// Track `i`'s position and velocity (per clip second) at clip time `clip` in
     /// `[path.start(), path.end()]`, ignoring playback: what a speed overlay plots.
     pub fn motion_at_clip(&self, i: usize, clip: f64) -> (DVec3, DVec3) {

@@ -29,6 +29,7 @@ mod animator;
 mod clip_rate;
 mod cycle;
 mod error;
+mod events;
 mod monotone;
 mod orientation;
 mod path;
@@ -42,13 +43,14 @@ pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
 pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
 pub use error::{AnimError, Problem};
+pub use events::{Crossing, EventKind, EventSpec, EventTrack, MAX_EVENT_LEGS};
 pub use monotone::MonotoneCubic;
 pub use orientation::{BANK_WINDOW, Bank, FrameKind, GRAVITY, Orientation, Target};
 pub use path::{MAX_COORDINATE, MotionPath};
 pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
 pub use scene::{
     CameraPose, CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
-    SceneSpec, Shape, parse_scene,
+    SceneEvent, SceneSpec, Shape, parse_scene,
 };
 pub use shape::Mesh;
 pub use speed_blend::{BlendClip, PhaseTable, SPEED_WINDOW, blend_weights};

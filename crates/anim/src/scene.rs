@@ -13,6 +13,7 @@ use crate::animator::{Animator, PathId, Pose, TrackId, TrackSpec};
 use crate::clip_rate::ClipSpec;
 use crate::cycle::{Cycle, cycle_of};
 use crate::error::{AnimError, Problem};
+use crate::events::{Crossing, EventKind, EventTrack};
 use crate::orientation::{Orientation, Target};
 use crate::path::MotionPath;
 use crate::playback::Playback;
@@ -38,6 +39,17 @@ pub struct ObjectInfo {
     pub track: TrackId,
     /// The model's clip it plays while it moves, if any.
     pub clip: Option<ClipSpec>,
+    /// Its events, validated against its path's key times.
+    pub events: EventTrack,
+}
+
+/// An event crossed by one object in a step of wall time (see [`Scene::events_between`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneEvent {
+    /// The object, an index into [`Scene::objects`].
+    pub object: usize,
+    /// What was crossed and when.
+    pub crossing: Crossing,
 }
 
 impl ObjectInfo {
@@ -208,12 +220,25 @@ impl Scene {
                     });
                 }
             }
+            let keys = &o.path.keys;
+            let clip = [keys.first().map_or(0.0, |k| k.time), keys.last().map_or(0.0, |k| k.time)];
+            // Where the object passes a key (its time under keyed timing); the key's written
+            // time when the track could not be built (its problems are reported already).
+            let built_track = path.is_some() && track.index() < animator.len();
+            let key_time = |k: usize| {
+                if built_track { animator.clip_time_at_key(track.index(), k) } else { keys[k].time }
+            };
+            let events = EventTrack::new(&o.events, clip, keys.len(), &key_time).unwrap_or_else(|e| {
+                problems.extend(prefix(at, e));
+                EventTrack::default()
+            });
             objects.push(ObjectInfo {
                 name: o.name.clone(),
                 model: o.model.clone(),
                 color: o.color,
                 track,
                 clip: o.clip.clone(),
+                events,
             });
         }
         let cam = &spec.camera;
@@ -273,6 +298,40 @@ impl Scene {
     /// Every object's pose at wall time `wall` into `out` (one per object).
     pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
         self.animator.poses(wall, out);
+    }
+
+    /// Appends to `out` every event the objects cross in the step of wall time from `t0` to
+    /// `t1` (their own markers, and `Finished` for a playback that stops), in playback order
+    /// across the scene: by wall time (backwards for a step back), objects in scene order at
+    /// equal times. Consecutive steps report each crossing once (see
+    /// [`EventTrack::crossings`]); `out` is cleared first and reused, so a player's per-frame
+    /// call does not allocate once it has grown.
+    pub fn events_between(&self, t0: f64, t1: f64, out: &mut Vec<SceneEvent>) {
+        out.clear();
+        for (i, info) in self.objects.iter().enumerate() {
+            let t = &self.animator.tracks()[info.track.index()];
+            if info.events.is_empty() && t.playback().is_periodic() {
+                continue;
+            }
+            let p = &self.animator.paths()[t.path()];
+            info.events.crossings_with(t.playback(), [p.start(), p.end()], [t0, t1], out, |crossing| {
+                SceneEvent { object: i, crossing }
+            });
+        }
+        let backward = t1 < t0;
+        // Stable: ties keep scene order, and each object's crossings are already in order.
+        out.sort_by(|a, b| {
+            let o = a.crossing.wall.total_cmp(&b.crossing.wall);
+            if backward { o.reverse() } else { o }
+        });
+    }
+
+    /// The name of an event as the scene writes it (`"finished"` for [`EventKind::Finished`]).
+    pub fn event_name(&self, e: &SceneEvent) -> &str {
+        match e.crossing.kind {
+            EventKind::Marker(k) => self.objects[e.object].events.name(k),
+            EventKind::Finished => "finished",
+        }
     }
 
     /// The camera at wall time `wall`.
@@ -371,6 +430,67 @@ mod tests {
         let cam = scene.camera(0.5);
         assert!((cam.target - poses[0].translation).length() < 1e-9);
         assert_eq!(scene.duration(), 4.0);
+    }
+
+    #[test]
+    fn events_from_a_scene_in_playback_order() {
+        let ron = r#"(objects: [
+            (name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (2, 0, 0))]),
+             playback: (mode: Once), events: [(at_key: 1, name: "middle"), (time: 0.25, name: "early")]),
+            (name: "b", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (0, 1, 0))]),
+             events: [(time: 0.5, name: "half")]),
+        ])"#;
+        let spec = parse_scene(ron, "e.ron").unwrap();
+        let scene = Scene::build(&spec, "e.ron", Path::new(".")).unwrap();
+        let mut out = Vec::new();
+        let listed = |out: &[SceneEvent]| -> Vec<(String, f64)> {
+            out.iter()
+                .map(|e| {
+                    (format!("{}.{}", scene.objects[e.object].name, scene.event_name(e)), e.crossing.wall)
+                })
+                .collect()
+        };
+        scene.events_between(0.0, 2.5, &mut out);
+        let want = [
+            ("a.early", 0.25),
+            ("b.half", 0.5),
+            ("a.middle", 1.0),
+            ("b.half", 1.5),
+            ("a.finished", 2.0),
+            ("b.half", 2.5),
+        ];
+        let got = listed(&out);
+        assert_eq!(got.len(), want.len(), "{got:?}");
+        for ((n, w), (wn, ww)) in got.iter().zip(want) {
+            assert_eq!(n, wn);
+            assert!((w - ww).abs() < 1e-12, "{n} at {w}");
+        }
+        scene.events_between(2.5, 0.0, &mut out);
+        let back: Vec<String> = listed(&out).into_iter().map(|(n, _)| n).collect();
+        assert_eq!(back, ["b.half", "b.half", "a.middle", "b.half", "a.early"]);
+        // At a key under constant-speed timing: when the object passes the key's position.
+        let ron = r#"(objects: [(name: "c", timing: ConstantSpeed, playback: (mode: Once),
+            path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (5, 0, 0))]),
+            events: [(at_key: 1, name: "key1")])])"#;
+        let mut scene = Scene::build(&parse_scene(ron, "c.ron").unwrap(), "c.ron", Path::new(".")).unwrap();
+        scene.events_between(0.0, 3.0, &mut out);
+        assert_eq!(scene.event_name(&out[0]), "key1");
+        let w = out[0].crossing.wall;
+        assert!((w - 0.4).abs() < 0.05, "a fifth of the length is passed at 0.4 s, not 1 s: {w}");
+        let mut poses = [Pose::default()];
+        scene.poses(w, &mut poses);
+        assert!((poses[0].translation - DVec3::X).length() < 1e-6, "{:?}", poses[0].translation);
+        // Bad events are located problems of the scene.
+        let ron = r#"(objects: [(name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]),
+            events: [(at_key: 2, name: "gate"), (time: -1, name: "x"), (name: "both", time: 0.5, at_key: 0)])])"#;
+        let spec = parse_scene(ron, "e.ron").unwrap();
+        let e = Scene::build(&spec, "e.ron", Path::new(".")).unwrap_err().to_string();
+        assert!(
+            e.contains("objects[0].events[0].at_key: the path has 2 keys (0..=1), there is no key 2"),
+            "{e}"
+        );
+        assert!(e.contains("objects[0].events[1].time: -1 is outside the clip"), "{e}");
+        assert!(e.contains("objects[0].events[2]: give `time` or `at_key`, not both"), "{e}");
     }
 
     #[test]

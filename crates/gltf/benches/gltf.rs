@@ -42,6 +42,7 @@ fn scene(timing_mix: bool) -> Scene {
                 playback: Playback { mode: LoopMode::Once, ..Playback::default() },
                 copies: None,
                 clip: None,
+                events: Vec::new(),
             }
         })
         .collect();

@@ -85,6 +85,27 @@ fn every_scene_round_trips_within_its_tolerance() {
 }
 
 #[test]
+fn events_are_written_to_the_animation_extras() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/coaster.ron");
+    let scene = Scene::load(&file).unwrap();
+    let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
+    let bytes = exported.glb();
+    let glb = gltf::Glb::from_slice(&bytes).unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&glb.json).unwrap();
+    let events = json["animations"][0]["extras"]["kinema_events"].as_array().unwrap();
+    let mut want = Vec::new();
+    scene.events_between(0.0, exported.report.duration, &mut want);
+    assert_eq!(events.len(), want.len());
+    assert_eq!(events.len(), 3, "{events:?}");
+    for (e, w) in events.iter().zip(&want) {
+        assert_eq!(e["event"], scene.event_name(w));
+        assert_eq!(e["time"].as_f64().unwrap(), w.crossing.wall);
+        let node = e["node"].as_u64().unwrap() as usize;
+        assert_eq!(json["nodes"][node]["name"], "rmf_car");
+    }
+}
+
+#[test]
 fn a_tighter_tolerance_is_honoured() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/timing.ron");
     let mut scene = Scene::load(&path).unwrap();
@@ -554,6 +575,7 @@ mod properties {
                         playback: Playback { offset, ..Playback::default() },
                         copies: None,
                         clip: None,
+                        events: Vec::new(),
                     }
                 })
                 .collect(),

@@ -69,6 +69,11 @@ enum Command {
         /// its model (`"joints": {OBJECT: {JOINT: [...]}}`).
         #[arg(long)]
         joints: bool,
+        /// For scenes: also the events the objects cross while playback steps from each listed
+        /// time to the next (`"events": [{"time", "object", "event"}, ...]`, in playback order;
+        /// `finished` when a Once playback ends).
+        #[arg(long)]
+        events: bool,
     },
     /// Export a scene's motion as an animated glTF file (.glb, or .gltf with the buffer
     /// embedded or, with --separate-bin, in a side .bin file).
@@ -215,17 +220,18 @@ fn main() -> ExitCode {
             };
             fit(source, closed, &at, samples)
         }
-        Some(Command::Sample { file, times, animation, joints }) => {
-            if is_gltf(&file) && joints {
+        Some(Command::Sample { file, times, animation, joints, events }) => {
+            if is_gltf(&file) && (joints || events) {
+                let flag = if joints { "--joints" } else { "--events" };
                 Err(Failure::input(anyhow::anyhow!(
-                    "--joints applies to scenes; a glTF file's sample lists every animated node"
+                    "{flag} applies to scenes; a glTF file's sample lists every animated node"
                 )))
             } else if is_gltf(&file) {
                 sample_gltf(&file, &times, animation.as_deref())
             } else if animation.is_some() {
                 Err(Failure::input(anyhow::anyhow!("--animation applies to glTF files, not scenes")))
             } else {
-                sample(&file, &times, joints)
+                sample(&file, &times, joints, events)
             }
         }
         Some(Command::Export { scene, output, tolerance, angle, duration, interpolation, separate_bin }) => {

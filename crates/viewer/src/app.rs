@@ -66,6 +66,43 @@ fn timeline_time(mode: LoopMode, t: f64, d: f64) -> f64 {
     Playback { mode, ..Playback::default() }.clip_time(t, 0.0, d)
 }
 
+/// The steps of display time a playhead step `p0 → p1` makes over a timeline of `[0, d]`
+/// repeating by `mode` (the display time being [`timeline_time`]): one per leg crossed, each
+/// within one leg, so a wrap from the end to the start is two steps (to `d`, then from 0) and
+/// a ping-pong turn is a step up to `d` and one back down. At most 8 legs (a frame does not
+/// skip more; a longer jump reports its first 8).
+fn timeline_steps(mode: LoopMode, p0: f64, p1: f64, d: f64, out: &mut Vec<(f64, f64)>) {
+    out.clear();
+    if !(d > 0.0 && p0.is_finite() && p1.is_finite()) || p0 == p1 {
+        return;
+    }
+    let (lo, hi) = (p0.min(p1), p0.max(p1));
+    let local = |x: f64, leg: f64| {
+        let y = x - leg * d;
+        match mode {
+            LoopMode::Once => x.clamp(0.0, d),
+            LoopMode::Loop => y,
+            LoopMode::PingPong if leg.rem_euclid(2.0) == 1.0 => d - y,
+            LoopMode::PingPong => y,
+        }
+    };
+    let mut leg = (lo / d).floor();
+    while leg * d < hi && out.len() < 8 {
+        let (a, b) = (lo.max(leg * d), hi.min((leg + 1.0) * d));
+        let step = (local(a, leg), local(b, leg));
+        if step.0 != step.1 {
+            out.push(if p1 > p0 { step } else { (step.1, step.0) });
+        }
+        leg += 1.0;
+    }
+    if p1 < p0 {
+        out.reverse();
+    }
+}
+
+/// How long an event stays lit on the timeline panel.
+const EVENT_FLASH: Duration = Duration::from_millis(1500);
+
 struct Gfx {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
@@ -102,6 +139,12 @@ struct App {
     labels: Vec<String>,
     report: ViewReport,
     cpu_total: Duration,
+    /// Events crossed recently, with when, lit on the panel for [`EVENT_FLASH`].
+    flashes: Vec<(String, Instant)>,
+    /// Scratch for the events of one frame.
+    steps: Vec<(f64, f64)>,
+    crossed: Vec<kinema_anim::SceneEvent>,
+    labels_now: Vec<String>,
 }
 
 /// Loads the file's text modification time (for the reload watcher).
@@ -177,6 +220,10 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         labels: Vec::new(),
         report: ViewReport::default(),
         cpu_total: Duration::ZERO,
+        flashes: Vec::new(),
+        steps: Vec::new(),
+        crossed: Vec::new(),
+        labels_now: Vec::new(),
     };
     app.refresh_labels();
     event_loop.set_control_flow(ControlFlow::Poll);
@@ -337,11 +384,22 @@ impl App {
 
     fn redraw(&mut self, el: &ActiveEventLoop) {
         let now = Instant::now();
+        let duration = self.content.duration();
+        let before = self.player.time();
         if let Some(last) = self.last_instant {
             self.player.advance((now - last).as_secs_f64());
         }
         self.last_instant = Some(now);
-        let duration = self.content.duration();
+        // Events crossed by playing (not by seeking, which happens elsewhere) light up.
+        timeline_steps(self.loop_mode, before, self.player.time(), duration, &mut self.steps);
+        for &(a, b) in &self.steps {
+            self.content.events_between(a, b, &mut self.crossed, &mut self.labels_now);
+            self.flashes.extend(self.labels_now.drain(..).map(|l| (l, now)));
+        }
+        self.flashes.retain(|(_, at)| now - *at < EVENT_FLASH);
+        if self.flashes.len() > 12 {
+            self.flashes.drain(..self.flashes.len() - 12);
+        }
         let t = timeline_time(self.loop_mode, self.player.time(), duration);
         let cpu_start = Instant::now();
         self.content.build_frame(t, self.overlays, &mut self.frame);
@@ -385,6 +443,7 @@ impl App {
         let show = self.show_panel;
         // Borrowed, not rebuilt: the panel's texts change only when a file is opened.
         let (status, file, objects) = (&self.status, &self.file_label, &self.labels);
+        let flashes = &self.flashes;
         let loop_name = self.loop_mode.name();
         let mut out = g.egui_ctx.run_ui(raw, |ui| {
             if !show {
@@ -403,6 +462,17 @@ impl App {
                     ui.label(format!("loop: {loop_name}"));
                     ui.checkbox(&mut follow, "scene camera");
                 });
+                if !flashes.is_empty() {
+                    ui.horizontal_wrapped(|ui| {
+                        for (label, at) in flashes.iter().rev() {
+                            // Bright when crossed, fading out over the flash.
+                            let fade = 1.0 - (now - *at).as_secs_f32() / EVENT_FLASH.as_secs_f32();
+                            let alpha = (80.0 + 175.0 * fade.clamp(0.0, 1.0)) as u8;
+                            let color = egui::Color32::from_rgba_unmultiplied(255, 210, 60, alpha);
+                            ui.colored_label(color, format!("◆ {label}"));
+                        }
+                    });
+                }
                 ui.horizontal(|ui| {
                     ui.checkbox(&mut overlays.curve, "curve");
                     ui.checkbox(&mut overlays.keys, "keys");
@@ -566,6 +636,38 @@ impl ApplicationHandler for App {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn playhead_steps_split_at_wraps_and_turns() {
+        let mut out = Vec::new();
+        timeline_steps(LoopMode::Loop, 0.5, 0.7, 2.0, &mut out);
+        assert_eq!(out, [(0.5, 0.7)]);
+        timeline_steps(LoopMode::Loop, 1.9, 2.3, 2.0, &mut out);
+        assert_eq!(out.len(), 2);
+        assert!(
+            (out[0].0 - 1.9).abs() < 1e-12
+                && out[0].1 == 2.0
+                && out[1].0 == 0.0
+                && (out[1].1 - 0.3).abs() < 1e-12
+        );
+        timeline_steps(LoopMode::PingPong, 1.9, 2.3, 2.0, &mut out);
+        assert!(out[0].1 == 2.0 && out[1].0 == 2.0 && (out[1].1 - 1.7).abs() < 1e-12, "{out:?}");
+        timeline_steps(LoopMode::Once, 1.9, 5.0, 2.0, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!((out[0].0 - 1.9).abs() < 1e-12 && out[0].1 == 2.0);
+        // Backwards (a negative rate): the same steps reversed.
+        timeline_steps(LoopMode::Loop, 2.3, 1.9, 2.0, &mut out);
+        assert!((out[0].0 - 0.3).abs() < 1e-12 && out[0].1 == 0.0 && out[1].0 == 2.0);
+        // Every step's display times agree with the timeline's own mapping at its ends.
+        for mode in [LoopMode::Loop, LoopMode::PingPong, LoopMode::Once] {
+            timeline_steps(mode, 0.3, 5.1, 2.0, &mut out);
+            assert!((out[0].0 - timeline_time(mode, 0.3, 2.0)).abs() < 1e-12);
+            assert!(
+                (out.last().unwrap().1 - timeline_time(mode, 5.1, 2.0)).abs() < 1e-12,
+                "{mode:?} {out:?}"
+            );
+        }
+    }
 
     #[test]
     fn loop_modes_wrap_the_timeline() {

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::default_color;
 use crate::clip_rate::ClipSpec;
 use crate::error::{AnimError, Problem};
+use crate::events::EventSpec;
 use crate::orientation::{Orientation, Target};
 use crate::playback::Playback;
 use crate::timing::Timing;
@@ -100,6 +101,10 @@ pub struct ObjectSpec {
     /// One of the model's own animations to play while the object moves (a walk cycle).
     #[serde(default)]
     pub clip: Option<ClipSpec>,
+    /// Named marks on the object's clip, reported as playback crosses them (see
+    /// [`EventTrack`](crate::EventTrack)).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventSpec>,
 }
 
 /// Many copies of one object: copy `k` (named `NAME.k`) moves along the object's path shifted

@@ -430,6 +430,8 @@ pub fn export_scene_with_progress(
     let mut assets = Assets::default();
     let mut animation = AnimationWriter::default();
     let mut roots = Vec::new();
+    // Each object's node, by object index (for the events in the animation's extras).
+    let mut object_nodes: Vec<u32> = Vec::with_capacity(scene.objects.len());
     let mut reports = Vec::with_capacity(n + 1);
     let rigs = load_rigs(scene)?;
     let mut characters = Vec::new();
@@ -477,6 +479,7 @@ pub fn export_scene_with_progress(
                 }
             }
             let me = doc.root.push(object);
+            object_nodes.push(me.value() as u32);
             roots.push(me);
             animation.add(&mut doc, me, &translation);
             if let Some(r) = &rotation {
@@ -488,7 +491,8 @@ pub fn export_scene_with_progress(
     let (cam_node, cam_report) = camera::camera(scene, &mut doc, &mut animation, targets)?;
     roots.push(cam_node);
     reports.push(cam_report);
-    if let Some(a) = animation.finish("kinema") {
+    if let Some(mut a) = animation.finish("kinema") {
+        a.extras = events_extras(scene, &object_nodes, duration);
         doc.root.push(a);
     }
     finish_scene(&mut doc, Some("kinema scene"), roots);
@@ -510,6 +514,32 @@ pub fn export_scene_with_progress(
             characters,
         },
     })
+}
+
+/// The scene's events over the exported `(0, duration]` as the animation's `extras`:
+/// `{"kinema_events": [{"time": 1.5, "node": 3, "object": "car", "event": "lap"}, ...]}` in
+/// playback order (what `kinema sample --events` lists for the same span; `finished` when a
+/// Once playback ends). glTF has no event type; `extras` is where the specification puts
+/// application data, and players that do not know it ignore it. `None` without events.
+fn events_extras(scene: &Scene, nodes: &[u32], duration: f64) -> gj::extras::Extras {
+    let mut crossed = Vec::new();
+    scene.events_between(0.0, duration, &mut crossed);
+    if crossed.is_empty() {
+        return None;
+    }
+    let list: Vec<serde_json::Value> = crossed
+        .iter()
+        .map(|e| {
+            serde_json::json!({
+                "time": e.crossing.wall,
+                "node": nodes[e.object],
+                "object": scene.objects[e.object].name,
+                "event": scene.event_name(e),
+            })
+        })
+        .collect();
+    let text = serde_json::json!({ "kinema_events": list }).to_string();
+    serde_json::value::RawValue::from_string(text).ok()
 }
 
 #[cfg(test)]

@@ -40,7 +40,15 @@ struct SampledPose {
     scale: [f64; 3],
 }
 
-pub(crate) fn sample(file: &Path, times: &str, joints: bool) -> Result<(), Failure> {
+/// One event crossed while sampling, as `kinema sample --events` prints it.
+#[derive(Serialize)]
+struct SampledEvent<'a> {
+    time: f64,
+    object: &'a str,
+    event: &'a str,
+}
+
+pub(crate) fn sample(file: &Path, times: &str, joints: bool, events: bool) -> Result<(), Failure> {
     let times = parse_times(times)?;
     let mut scene = kinema::anim::Scene::load(file).map_err(Failure::input)?;
     let joint_tracks = if joints { sample_joints(file, &scene, &times)? } else { serde_json::Map::new() };
@@ -65,11 +73,28 @@ pub(crate) fn sample(file: &Path, times: &str, joints: bool) -> Result<(), Failu
             serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?,
         );
     }
+    let mut out = serde_json::Map::new();
+    out.insert("objects".into(), objects.into());
     if joints {
-        println!("{}", serde_json::json!({ "objects": objects, "joints": joint_tracks }));
-    } else {
-        println!("{}", serde_json::json!({ "objects": objects }));
+        out.insert("joints".into(), joint_tracks.into());
     }
+    if events {
+        let mut crossed = Vec::new();
+        let mut listed = Vec::new();
+        for w in times.windows(2) {
+            scene.events_between(w[0], w[1], &mut crossed);
+            listed.extend(crossed.iter().map(|e| SampledEvent {
+                time: e.crossing.wall,
+                object: &scene.objects[e.object].name,
+                event: scene.event_name(e),
+            }));
+        }
+        out.insert(
+            "events".into(),
+            serde_json::to_value(listed).map_err(|e| Failure { code: 1, error: e.into() })?,
+        );
+    }
+    println!("{}", serde_json::Value::Object(out));
     Ok(())
 }
 

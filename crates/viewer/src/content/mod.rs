@@ -335,6 +335,27 @@ impl Content {
         }
     }
 
+    /// The events the scene's objects cross in the step of wall time `t0 → t1`, as labels
+    /// `OBJECT: EVENT`, into `out` (cleared first); `crossed` is reused scratch. A glTF file's
+    /// animations have no events.
+    pub fn events_between(
+        &self,
+        t0: f64,
+        t1: f64,
+        crossed: &mut Vec<kinema_anim::SceneEvent>,
+        out: &mut Vec<String>,
+    ) {
+        out.clear();
+        if let Content::Scene(s) = self {
+            s.scene.events_between(t0, t1, crossed);
+            out.extend(
+                crossed
+                    .iter()
+                    .map(|e| format!("{}: {}", s.scene.objects[e.object].name, s.scene.event_name(e))),
+            );
+        }
+    }
+
     /// Centre and radius of what is shown (for cameras and the grid).
     pub fn extent(&self) -> (Vec3, f32) {
         match self {
