@@ -4,8 +4,9 @@
 //! `R` restart, `L` loop mode (loop / once / ping-pong), `1`–`5` overlays (curve, keys, control
 //! polygon, frames, speed), `G` grid, `C` scene camera / orbit, `H` panel, `Esc` quit. Mouse:
 //! left drag orbits, right or middle drag pans, the wheel zooms (switching to the orbit
-//! camera). Dropping a `.ron` or `.glb`/`.gltf` file opens it; the open file is watched and
-//! reloaded when it changes, keeping the last good content and showing the error.
+//! camera). Dropping a `.ron` or `.glb`/`.gltf` file opens it; the open file and every model
+//! file a scene references are watched (`notify`, see [`crate::watch`]) and reloaded when one
+//! changes, keeping the last good content and showing the error.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -23,6 +24,7 @@ use crate::content::{Content, FrameData, Overlays};
 use crate::error::ViewerError;
 use crate::gpu::{self, GpuContext};
 use crate::renderer::Renderer;
+use crate::watch::{self, FileWatcher};
 
 /// Settings of `kinema view`.
 #[derive(Clone, Debug)]
@@ -131,8 +133,9 @@ struct App {
     cursor: Option<(f64, f64)>,
     shift: bool,
     last_instant: Option<Instant>,
-    watched: Option<SystemTime>,
-    last_check: Instant,
+    /// Live reload: a `notify` watcher on the file and its models, or (when one cannot
+    /// start) a poll of the file's modification time.
+    watcher: Reload,
     status: String,
     /// The panel's file line and object/animation lines, made when a file is opened.
     file_label: String,
@@ -147,9 +150,49 @@ struct App {
     labels_now: Vec<String>,
 }
 
-/// Loads the file's text modification time (for the reload watcher).
+/// Loads the file's text modification time (for the polling fallback).
 fn mtime(p: &Path) -> Option<SystemTime> {
     std::fs::metadata(p).and_then(|m| m.modified()).ok()
+}
+
+/// How the open files are watched for live reload.
+enum Reload {
+    /// `notify` events on the file and every model it references.
+    Notify(FileWatcher),
+    /// The file's modification time, checked every 400 ms (when `notify` cannot start).
+    Poll { mtime: Option<SystemTime>, last_check: Instant },
+}
+
+impl Reload {
+    /// Watches what `content` (opened from `file`) was read from.
+    fn start(file: &Path, content: &Content) -> Reload {
+        match FileWatcher::new(&content.source_files()) {
+            Ok(w) => Reload::Notify(w),
+            Err(e) => {
+                eprintln!("warning: {e}; checking {} every 400 ms instead", file.display());
+                Reload::Poll { mtime: mtime(file), last_check: Instant::now() }
+            }
+        }
+    }
+
+    /// `true` once after a change.
+    fn changed(&mut self, file: &Path) -> bool {
+        match self {
+            Reload::Notify(w) => w.changed(watch::DEBOUNCE),
+            Reload::Poll { mtime: seen, last_check } => {
+                if last_check.elapsed() < Duration::from_millis(400) {
+                    return false;
+                }
+                *last_check = Instant::now();
+                let now = mtime(file);
+                let changed = now.is_some() && now != *seen;
+                if changed {
+                    *seen = now;
+                }
+                changed
+            }
+        }
+    }
 }
 
 fn fonts() -> egui::FontDefinitions {
@@ -195,7 +238,7 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         content.set_camera(c)?;
     }
     let orbit = look_orbit(&opts.look, &content);
-    let watched = mtime(&opts.file);
+    let watcher = Reload::start(&opts.file, &content);
     let mut app = App {
         opts,
         started,
@@ -213,8 +256,7 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         cursor: None,
         shift: false,
         last_instant: None,
-        watched,
-        last_check: Instant::now(),
+        watcher,
         status: String::new(),
         file_label: String::new(),
         labels: Vec::new(),
@@ -314,7 +356,8 @@ impl App {
                 }
                 self.content = c;
                 self.opts.file = path.to_path_buf();
-                self.watched = mtime(path);
+                // The new content's files (a scene may now reference other models).
+                self.watcher = Reload::start(path, &self.content);
                 self.orbit = look_orbit(&self.opts.look, &self.content);
                 self.player.seek(0.0);
                 self.status.clear();
@@ -339,15 +382,10 @@ impl App {
     }
 
     fn watch(&mut self) {
-        if self.last_check.elapsed() < Duration::from_millis(400) {
-            return;
-        }
-        self.last_check = Instant::now();
-        let now = mtime(&self.opts.file);
-        if now.is_some() && now != self.watched {
-            self.watched = now;
+        if self.watcher.changed(&self.opts.file) {
             let t = self.player.time();
             let file = self.opts.file.clone();
+            eprintln!("reloading {} (it or a model it uses changed)", file.display());
             self.open(&file);
             self.player.seek(t);
         }

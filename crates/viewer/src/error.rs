@@ -49,6 +49,9 @@ pub enum ViewerError {
     /// Bad render settings (size, time range, frame rate).
     #[error("{0}")]
     Settings(String),
+    /// The file watcher for live reload could not start.
+    #[error("cannot watch the files for changes: {0}")]
+    Watch(String),
     /// The GPU reported an error while rendering.
     #[error("rendering failed: {0}")]
     Render(String),

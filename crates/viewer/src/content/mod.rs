@@ -335,6 +335,26 @@ impl Content {
         }
     }
 
+    /// The files this content was read from, for live reload: the opened file and, for a
+    /// scene, every model file it references.
+    pub fn source_files(&self) -> Vec<std::path::PathBuf> {
+        match self {
+            Content::Scene(s) => {
+                let mut files = vec![s.file.clone()];
+                for info in &s.scene.objects {
+                    if let kinema_anim::ModelSource::File(rel) = &info.model {
+                        let full = s.scene.base_dir.join(rel);
+                        if !files.contains(&full) {
+                            files.push(full);
+                        }
+                    }
+                }
+                files
+            }
+            Content::Gltf(g) => vec![g.file.clone()],
+        }
+    }
+
     /// The events the scene's objects cross in the step of wall time `t0 → t1`, as labels
     /// `OBJECT: EVENT`, into `out` (cleared first); `crossed` is reused scratch. A glTF file's
     /// animations have no events.
