@@ -294,10 +294,14 @@ impl Splitter<'_> {
                         // nodes (t = 0.31, 0.5, 0.69 of the piece). Where the speed's variation
                         // changes the remainder's sign inside the piece, the midpoint alone can
                         // sit near a zero of the error.
-                        CHEB_CHECKS.iter().zip(m.partial).all(|(&k, partial)| {
-                            let t_est = dt * quintic(&h, dt * partial * piece.inv_len);
-                            (t_est - dt * rule.nodes[k]).abs() * f[k] <= inv_tol
-                        })
+                        // Three independent evaluations, no early exit (they overlap).
+                        let scale = dt * piece.inv_len;
+                        let err = |i: usize| {
+                            let k = CHEB_CHECKS[i];
+                            (quintic(&h, scale * m.partial[i]) - rule.nodes[k]).abs() * f[k]
+                        };
+                        // (A NaN fails the comparison, so it is never accepted.)
+                        [err(0), err(1), err(2)].iter().all(|&e| dt * e <= inv_tol)
                     }
                     None => false,
                 }
@@ -337,6 +341,7 @@ fn quintic(h: &[f64; 5], sigma: f64) -> f64 {
 /// 6 - 3α - 3β - γ0/2 + γ1/2]`. `None` when an end speed is zero or the quintic is not
 /// provably monotone: its derivative, a quartic, must have non-negative Bernstein coefficients
 /// (sufficient, by the convex hull property).
+#[inline]
 fn inverse_quintic(q: &SpeedQuartic, ta: f64, tb: f64, len: f64, f: [f64; 2]) -> Option<[f64; 5]> {
     let dt = tb - ta;
     let alpha = len / (dt * f[0]);
