@@ -25,6 +25,7 @@ fn main() {
             playback: Playback { offset: -(k as f64) * 20.0 / n as f64, ..Playback::default() },
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
+            scale_keys: Vec::new(),
         };
         animator.add_track(path, &spec, &|_| None).expect("valid track");
     }

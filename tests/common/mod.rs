@@ -29,7 +29,7 @@ pub fn picked_objects(scene: &Scene) -> Vec<usize> {
     (0..scene.objects.len()).step_by((scene.objects.len() / 40).max(1)).collect()
 }
 
-/// Checks a player's replay (`{"objects": {NAME: [{"translation", "rotation"}, ...]}}`, one
+/// Checks a player's replay (`{"objects": {NAME: [{"translation", "rotation", "scale"}, ...]}}`, one
 /// entry per time) against the scene's world poses, within the export's tolerances (plus
 /// `f32` rounding); returns the largest distance and angle (degrees) seen.
 pub fn check_replay(
@@ -55,7 +55,12 @@ pub fn check_replay(
                     .map(|x| x.as_f64().unwrap())
                     .collect()
             };
-            let (p, q) = (v("translation"), v("rotation"));
+            let (p, q, s) = (v("translation"), v("rotation"), v("scale"));
+            // Scale: exact for constant scale, within 1e-4 (the export's scale tolerance) for
+            // keyed scale, plus f32 rounding.
+            let ds = (DVec3::new(s[0], s[1], s[2]) - poses[i].scale).abs().max_element();
+            let s_tol = 1.2e-4 * (1.0 + poses[i].scale.max_element());
+            assert!(ds <= s_tol, "{player}: {name} at t = {t} has scale {s:?}, not {}", poses[i].scale);
             let d = (DVec3::new(p[0], p[1], p[2]) - poses[i].translation).length();
             let a = DQuat::from_xyzw(q[0], q[1], q[2], q[3])
                 .normalize()

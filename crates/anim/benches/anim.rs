@@ -44,6 +44,7 @@ fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scatt
             playback: Playback { offset: -(slot as f64) * duration / objects as f64, ..Playback::default() },
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
+            scale_keys: Vec::new(),
         };
         a.add_track(p, &spec, &|_| None).unwrap();
     }

@@ -13,13 +13,14 @@ use glam::{Affine3A, DMat3, DQuat, DVec3, Vec3A};
 mod batch;
 mod track;
 
-use track::Kind;
+use track::{Kind, NO_SCALE_KEYS};
 pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 
 use crate::error::Problem;
 use crate::orientation::{FrameKind, OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
 use crate::playback::LoopMode;
+use crate::scale_keys::KeyedScale;
 use crate::timing::{TimeCursor, TimeMap};
 
 /// The part of a pose every output form shares.
@@ -42,6 +43,8 @@ pub struct Animator {
     timings: Vec<TimeMap>,
     /// Validated orientations, shared likewise.
     orients: Vec<OrientMap>,
+    /// Validated keyed scales, shared likewise.
+    scales: Vec<KeyedScale>,
     cursors: Vec<TimeCursor>,
     /// Tracks that look at another object: evaluated after the others.
     deferred: Vec<usize>,
@@ -93,7 +96,7 @@ impl Animator {
         spec: &TrackSpec,
         resolve: &dyn Fn(&str) -> Option<TrackId>,
     ) -> Result<TrackId, Vec<Problem>> {
-        let TrackSpec { timing, orientation, playback, scale, offset } = spec;
+        let TrackSpec { timing, orientation, playback, scale, offset, scale_keys } = spec;
         let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
         let mut problems = Vec::new();
         let path = path.index();
@@ -115,9 +118,21 @@ impl Animator {
             .build("orientation", &|name| resolve(name).map(TrackId::index))
             .map_err(|p| problems.extend(p))
             .ok();
+        let keyed = if scale_keys.is_empty() {
+            None
+        } else if self.scales.len() >= NO_SCALE_KEYS as usize {
+            problems.push(Problem {
+                at: "scale_keys".into(),
+                message: format!("an animator holds at most {NO_SCALE_KEYS} different keyed scales"),
+            });
+            None
+        } else {
+            KeyedScale::new(scale_keys).map_err(|p| problems.extend(p)).ok()
+        };
         let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
             return Err(problems);
         };
+        let scale_keys = keyed.map_or(NO_SCALE_KEYS, |k| intern(&mut self.scales, k) as u16);
         let index = self.tracks.len();
         if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
             self.deferred.push(index);
@@ -140,6 +155,7 @@ impl Animator {
             playback,
             scale,
             offset: *offset,
+            scale_keys,
         });
         self.cursors.push(TimeCursor::default());
         Ok(TrackId(index as u32))
@@ -177,7 +193,22 @@ impl Animator {
         let Placed { track, path, clip, u, du, vel, pos } = self.place(i, wall, cursor);
         let at = PathPoint { t: clip, u, du_dt: du, pos, tangent_hint: vel };
         let rotation = self.orient_of(track).eval(path, at, positions);
-        Pose { translation: pos, rotation, scale: track.scale }
+        Pose { translation: pos, rotation, scale: self.scale_of(track, clip) }
+    }
+
+    /// A track's scale at clip time `clip`: its constant scale times its keyed scale.
+    #[inline]
+    pub(crate) fn scale_of(&self, track: &Track, clip: f64) -> DVec3 {
+        match self.scales.get(track.scale_keys as usize) {
+            Some(keyed) => track.scale * keyed.eval(clip),
+            None => track.scale,
+        }
+    }
+
+    /// Track `i`'s scale at clip time `clip` (constant and keyed; see [`Track::scale`]).
+    #[must_use]
+    pub fn scale_at_clip(&self, i: usize, clip: f64) -> DVec3 {
+        self.scale_of(&self.tracks[i], clip)
     }
 
     /// Track `i` as an affine matrix, built from the rotation matrix directly (no
@@ -193,7 +224,7 @@ impl Animator {
         let Placed { track, path, clip, u, du, vel, pos: translation } = self.place(i, wall, cursor);
         let at = PathPoint { t: clip, u, du_dt: du, pos: translation, tangent_hint: vel };
         let m = self.orient_of(track).matrix(path, at, positions);
-        affine(&m, track.scale, translation)
+        affine(&m, self.scale_of(track, clip), translation)
     }
 
     #[inline]
@@ -562,6 +593,7 @@ mod tests {
                 playback: Playback { offset: k as f64, ..Playback::default() },
                 scale: DVec3::new(1.0, 2.0, 0.5),
                 offset: DVec3::ZERO,
+                scale_keys: Vec::new(),
             };
             a.add_track(p, &spec, &|_| None).unwrap();
         }

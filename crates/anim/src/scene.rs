@@ -205,6 +205,7 @@ impl Scene {
                     playback: o.playback,
                     scale: DVec3::splat(o.scale),
                     offset: *offset,
+                    scale_keys: o.scale_keys.clone(),
                 };
                 match animator.add_track(p, &spec, &resolve) {
                     Ok(t) => track = t,
@@ -491,6 +492,28 @@ mod tests {
         );
         assert!(e.contains("objects[0].events[1].time: -1 is outside the clip"), "{e}");
         assert!(e.contains("objects[0].events[2]: give `time` or `at_key`, not both"), "{e}");
+    }
+
+    #[test]
+    fn keyed_scale_reaches_poses_and_bad_keys_are_located() {
+        let ron = r#"(objects: [(name: "a", scale: 2, path: (keys: [(time: 0, position: (0, 0, 0)), (time: 2, position: (1, 0, 0))]),
+            scale_keys: [(time: 0, scale: 1.0), (time: 1, scale: (1, 3, 0.5))])])"#;
+        let mut scene = Scene::build(&parse_scene(ron, "s.ron").unwrap(), "s.ron", Path::new(".")).unwrap();
+        let mut poses = [Pose::default()];
+        scene.poses(1.0, &mut poses);
+        assert!((poses[0].scale - DVec3::new(2.0, 6.0, 1.0)).length() < 1e-12, "{}", poses[0].scale);
+        let ron = r#"(objects: [(name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 2, position: (1, 0, 0))]),
+            scale_keys: [(time: 0, scale: 1.0), (time: 0, scale: -1.0)])])"#;
+        let e = Scene::build(&parse_scene(ron, "s.ron").unwrap(), "s.ron", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("objects[0].scale_keys[1].time: times must increase"), "{e}");
+        assert!(
+            e.contains(
+                "objects[0].scale_keys[1].scale: must be positive on every axis, got [-1.0, -1.0, -1.0]"
+            ),
+            "{e}"
+        );
     }
 
     #[test]

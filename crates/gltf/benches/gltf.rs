@@ -43,6 +43,7 @@ fn scene(timing_mix: bool) -> Scene {
                 copies: None,
                 clip: None,
                 events: Vec::new(),
+                scale_keys: Vec::new(),
             }
         })
         .collect();

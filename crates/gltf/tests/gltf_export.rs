@@ -66,7 +66,16 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
                 scene.objects[i].name,
                 a.to_degrees()
             );
-            assert!(got.scale.as_dvec3().abs_diff_eq(p.scale, 1e-6));
+            // Keyed scale is exported as linear keys within the scale tolerance (1e-4).
+            let keyed = scene.animator.tracks()[scene.objects[i].track.index()].has_scale_keys();
+            let scale_tol = if keyed { 1.2e-4 } else { 1e-6 } * (1.0 + p.scale.max_element());
+            assert!(
+                got.scale.as_dvec3().abs_diff_eq(p.scale, scale_tol),
+                "{} t = {t}: scale {} vs {}",
+                scene.objects[i].name,
+                got.scale,
+                p.scale
+            );
             if exact {
                 exact_err = exact_err.max(d);
             }
@@ -576,6 +585,7 @@ mod properties {
                         copies: None,
                         clip: None,
                         events: Vec::new(),
+                        scale_keys: Vec::new(),
                     }
                 })
                 .collect(),

@@ -140,7 +140,7 @@ impl Animator {
             let track = &tracks[k];
             let path = self.path_of(track);
             let orient = self.orient_of(track);
-            let s = track.scale;
+            let s = self.scale_of(track, clip[k]);
             out[k] = match orient {
                 OrientMap::Follow { model_t32, bank, .. }
                     if track.kind != Kind::General && moving[k] && r2[k] > 1e-6 * h2[k] =>
@@ -194,6 +194,7 @@ mod tests {
     use crate::orientation::{Bank, FrameKind, Orientation, Target};
     use crate::path::MotionPath;
     use crate::playback::{LoopMode, Playback};
+    use crate::scale_keys::{ScaleKey, ScaleValue};
     use crate::timing::Timing;
 
     /// Every kind of track on every kind of path, over several blocks (one partial): the
@@ -301,6 +302,15 @@ mod tests {
                 },
                 scale: DVec3::new(1.0, 1.0 + (k % 3) as f64, 0.5),
                 offset: DVec3::new((k % 5) as f64, 0.0, -((k % 2) as f64)),
+                // Keyed scale on every fourth track: the staged code applies it as poses do.
+                scale_keys: if k % 4 == 1 {
+                    vec![
+                        ScaleKey { time: 0.0, scale: ScaleValue::Uniform(0.5) },
+                        ScaleKey { time: 1.5, scale: ScaleValue::Axes(DVec3::new(2.0, 1.0, 3.0)) },
+                    ]
+                } else {
+                    Vec::new()
+                },
             };
             a.add_track(paths[k % paths.len()], &spec, &|name| {
                 (name == "first").then_some(crate::TrackId::new(0))

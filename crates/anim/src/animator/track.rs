@@ -7,6 +7,7 @@ use glam::{Affine3A, DQuat, DVec3, Quat};
 use super::Animator;
 use crate::orientation::Orientation;
 use crate::playback::Playback;
+use crate::scale_keys::ScaleKey;
 use crate::timing::Timing;
 
 /// A transform: translation, rotation, scale (applied scale, then rotation, then
@@ -58,6 +59,8 @@ pub struct TrackSpec {
     /// A constant added to the path's positions: many tracks can share one path shape at
     /// different places (scene copies) without a path each.
     pub offset: DVec3,
+    /// Keyed scale over clip time, multiplying `scale` (none: constant).
+    pub scale_keys: Vec<ScaleKey>,
 }
 
 /// One animated object: which path, how time maps to it, how it turns, how it plays.
@@ -75,7 +78,14 @@ pub struct Track {
     pub(super) playback: Playback,
     pub(super) scale: DVec3,
     pub(super) offset: DVec3,
+    /// Index of its keyed scale in the animator's table, [`NO_SCALE_KEYS`] for none (16
+    /// bits keep the record at 96 bytes).
+    pub(super) scale_keys: u16,
 }
+
+/// [`Track::scale_keys`] of a track without keyed scale; also the number of different keyed
+/// scales an animator can hold.
+pub(super) const NO_SCALE_KEYS: u16 = u16::MAX;
 
 /// A track's class for the staged batch evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -101,9 +111,14 @@ impl Track {
     pub fn offset(&self) -> DVec3 {
         self.offset
     }
-    /// Its per-axis scale.
+    /// Its constant per-axis scale (keyed scale, if any, multiplies it:
+    /// [`Animator::scale_at_clip`](crate::Animator::scale_at_clip)).
     pub fn scale(&self) -> DVec3 {
         self.scale
+    }
+    /// Whether its scale is keyed over time.
+    pub fn has_scale_keys(&self) -> bool {
+        self.scale_keys != NO_SCALE_KEYS
     }
 }
 

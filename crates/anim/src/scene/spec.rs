@@ -12,6 +12,7 @@ use crate::error::{AnimError, Problem};
 use crate::events::EventSpec;
 use crate::orientation::{Orientation, Target};
 use crate::playback::Playback;
+use crate::scale_keys::ScaleKey;
 use crate::timing::Timing;
 
 /// A built-in model shape.
@@ -101,6 +102,11 @@ pub struct ObjectSpec {
     /// One of the model's own animations to play while the object moves (a walk cycle).
     #[serde(default)]
     pub clip: Option<ClipSpec>,
+    /// Keyed scale over the clip, multiplying `scale`: `[(time: 0, scale: 1.0),
+    /// (time: 2, scale: (1, 2, 1))]`, uniform or per axis, time exact and smooth (see
+    /// [`KeyedScale`](crate::KeyedScale)).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub scale_keys: Vec<ScaleKey>,
     /// Named marks on the object's clip, reported as playback crosses them (see
     /// [`EventTrack`](crate::EventTrack)).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

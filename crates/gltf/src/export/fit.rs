@@ -224,7 +224,13 @@ pub(crate) struct ObjectKeys {
     /// Whether the translation is written exactly (cubic segments as cubic splines).
     pub(crate) exact: bool,
     pub(crate) fixed: Option<DQuat>,
+    /// Linear scale keys, for an object with keyed scale (empty otherwise).
+    pub(crate) skeys: Vec<Key<3>>,
 }
+
+/// How close the exported linear scale keys stay to a keyed scale (scale units): keyed scale
+/// is smooth, not piecewise linear, so it is sampled adaptively.
+pub(crate) const SCALE_TOLERANCE: f64 = 1e-4;
 
 /// Fits the keys of object `object` of `scene` over `[0, duration]`.
 pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Result<ObjectKeys, GltfError> {
@@ -261,6 +267,8 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
     let others = |w: f64| move |j: usize| anim.position(j, w);
     let mut tkeys: Vec<Key<3>> = Vec::new();
     let mut rkeys: Vec<Key<4>> = Vec::new();
+    let mut skeys: Vec<Key<3>> = Vec::new();
+    let keyed_scale = track.has_scale_keys();
     let times = path.times();
     for piece in breaks.windows(2) {
         let (wa, wb) = (piece[0], piece[1]);
@@ -317,6 +325,16 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
                 )
             };
             append(&mut tkeys, &seg);
+            if keyed_scale {
+                let scale = |w: f64| anim.scale_at_clip(i, clip(w));
+                let seg = if slope == 0.0 {
+                    let s = scale(a);
+                    vec![k3(a, s, DVec3::ZERO, DVec3::ZERO), k3(b, s, DVec3::ZERO, DVec3::ZERO)]
+                } else {
+                    linear_keys(&scale, a, b, MARGIN * SCALE_TOLERANCE)
+                };
+                append(&mut skeys, &seg);
+            }
             // Rotation.
             if fixed.is_none() {
                 append(&mut rkeys, &rotation_keys(&|w| truth(w).2, a, b, MARGIN * angle, linear));
@@ -324,7 +342,7 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
         }
     }
     one_hemisphere(&mut rkeys);
-    Ok(ObjectKeys { tkeys, rkeys, exact, fixed })
+    Ok(ObjectKeys { tkeys, rkeys, exact, fixed, skeys })
 }
 
 #[cfg(test)]

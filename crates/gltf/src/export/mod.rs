@@ -305,6 +305,8 @@ const EXPORT_CHUNK: usize = 4096;
 struct Fitted {
     translation: Channel,
     rotation: Option<Channel>,
+    /// Keyed scale as linear keys (within [`fit::SCALE_TOLERANCE`]), when it has any.
+    scale: Option<Channel>,
     fixed: Option<DQuat>,
     report: NodeReport,
     /// A character's clip as played, when it has one.
@@ -314,7 +316,7 @@ struct Fitted {
 /// Fits object `i`'s keys, turns them into `f32` channels (checked as a reader checks them)
 /// and measures them against the scene.
 fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<Fitted, GltfError> {
-    let ObjectKeys { tkeys, rkeys, exact, fixed } = fit::object_keys(scene, i, targets)?;
+    let ObjectKeys { tkeys, rkeys, exact, fixed, skeys } = fit::object_keys(scene, i, targets)?;
     let cubic = targets.interpolation == KeyInterpolation::Cubic;
     let at = format!("objects[{i}]");
     let invalid = |what: &str, e: String| GltfError::invalid("<export>", &at, format!("{what} keys: {e}"));
@@ -342,6 +344,20 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<
             .map_err(|e| invalid("rotation", e))?,
         ),
     };
+    let scale = if skeys.is_empty() {
+        None
+    } else {
+        let channel = Channel::new(
+            i,
+            Property::Scale,
+            Interpolation::Linear,
+            times_f32(&skeys),
+            translation_values(&skeys, false),
+            3,
+        )
+        .map_err(|e| invalid("scale", e))?;
+        Some(channel)
+    };
     let truth = |w: f64| {
         let p = scene.animator.pose_at(scene.objects[i].track.index(), w);
         (p.translation, p.rotation)
@@ -365,7 +381,7 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<
         }
         _ => None,
     };
-    Ok(Fitted { translation, rotation, fixed, report, played })
+    Ok(Fitted { translation, rotation, scale, fixed, report, played })
 }
 
 /// The rigs of the models whose objects play clips, by file.
@@ -447,7 +463,7 @@ pub fn export_scene_with_progress(
         for (k, fitted) in fitted.into_iter().enumerate() {
             let i = chunk + k;
             let info = &scene.objects[i];
-            let Fitted { translation, rotation, fixed, report, played } = fitted?;
+            let Fitted { translation, rotation, scale: keyed_scale, fixed, report, played } = fitted?;
             // The object's node and its model.
             let first = translation.value(0);
             let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
@@ -484,6 +500,9 @@ pub fn export_scene_with_progress(
             animation.add(&mut doc, me, &translation);
             if let Some(r) = &rotation {
                 animation.add(&mut doc, me, r);
+            }
+            if let Some(s) = &keyed_scale {
+                animation.add(&mut doc, me, s);
             }
             reports.push(report);
         }
