@@ -41,6 +41,7 @@ pub mod mesh;
 mod pipelines;
 pub mod renderer;
 mod textures;
+mod timeline;
 pub mod watch;
 
 pub use app::{ViewOptions, run_window};

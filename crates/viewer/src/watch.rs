@@ -10,10 +10,11 @@
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, channel};
-use std::time::{Duration, Instant};
+use std::time::{Duration, Instant, SystemTime};
 
 use notify::{RecommendedWatcher, RecursiveMode, Watcher};
 
+use crate::content::Content;
 use crate::error::ViewerError;
 
 /// How long a burst of file events must be quiet before a reload.
@@ -79,6 +80,51 @@ impl FileWatcher {
                 true
             }
             _ => false,
+        }
+    }
+}
+
+/// Loads the file's text modification time (for the polling fallback).
+fn mtime(p: &Path) -> Option<SystemTime> {
+    std::fs::metadata(p).and_then(|m| m.modified()).ok()
+}
+
+/// How the open files are watched for live reload.
+pub(crate) enum Reload {
+    /// `notify` events on the file and every model it references.
+    Notify(FileWatcher),
+    /// The file's modification time, checked every 400 ms (when `notify` cannot start).
+    Poll { mtime: Option<SystemTime>, last_check: Instant },
+}
+
+impl Reload {
+    /// Watches what `content` (opened from `file`) was read from.
+    pub(crate) fn start(file: &Path, content: &Content) -> Reload {
+        match FileWatcher::new(&content.source_files()) {
+            Ok(w) => Reload::Notify(w),
+            Err(e) => {
+                eprintln!("warning: {e}; checking {} every 400 ms instead", file.display());
+                Reload::Poll { mtime: mtime(file), last_check: Instant::now() }
+            }
+        }
+    }
+
+    /// `true` once after a change.
+    pub(crate) fn changed(&mut self, file: &Path) -> bool {
+        match self {
+            Reload::Notify(w) => w.changed(DEBOUNCE),
+            Reload::Poll { mtime: seen, last_check } => {
+                if last_check.elapsed() < Duration::from_millis(400) {
+                    return false;
+                }
+                *last_check = Instant::now();
+                let now = mtime(file);
+                let changed = now.is_some() && now != *seen;
+                if changed {
+                    *seen = now;
+                }
+                changed
+            }
         }
     }
 }
