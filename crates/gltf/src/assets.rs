@@ -20,7 +20,7 @@ use kinema_anim::Shape;
 
 use crate::error::GltfError;
 use crate::export::document::Document;
-use crate::load::read_gltf;
+use crate::load::{GltfFile, read_gltf};
 use crate::mesh::{MorphTarget, read_primitive};
 use crate::skin::{Skeleton, VertexInfluences, read_influences};
 
@@ -237,16 +237,25 @@ pub(crate) fn builtin_mesh(
 
 /// Copies a model file's meshes (positions, normals, tangents, UVs, colours, joints and
 /// weights, morph targets and default weights, indices, base colour factor and texture), its
-/// skins and its default scene's node hierarchy.
+/// skins and its default scene's node hierarchy. `read` is the file already read, when the
+/// caller has it (a character's rig was built from it); otherwise the file is read here.
 pub(crate) fn copy_model(
     doc: &mut Document,
     assets: &mut Assets,
     path: &Path,
+    read: Option<&GltfFile>,
 ) -> Result<ModelNodes, GltfError> {
     if let Some(m) = assets.models.get(path) {
         return Ok(m.clone());
     }
-    let g = read_gltf(path)?;
+    let owned;
+    let g = match read {
+        Some(g) => g,
+        None => {
+            owned = read_gltf(path)?;
+            &owned
+        }
+    };
     // Images and textures.
     let mut image_map = HashMap::new();
     for img in g.document.images() {
@@ -309,7 +318,7 @@ pub(crate) fn copy_model(
         }
     }
     // The skin each mesh is drawn with (the first node's), for its joint indices' range.
-    let skeleton = Skeleton::from_gltf(&g)?;
+    let skeleton = Skeleton::from_gltf(g)?;
     let mut mesh_joints: HashMap<usize, usize> = HashMap::new();
     for node in g.document.nodes() {
         if let (Some(m), Some(s)) = (node.mesh(), skeleton.node_skin[node.index()]) {
@@ -320,7 +329,7 @@ pub(crate) fn copy_model(
     for m in g.document.meshes() {
         let mut prims = Vec::new();
         for prim in m.primitives() {
-            let data = read_primitive(&g, m.index(), &prim)?;
+            let data = read_primitive(g, m.index(), &prim)?;
             let n = data.positions.len();
             let vertex = Some(Target::ArrayBuffer);
             let mut attributes = BTreeMap::new();
@@ -351,7 +360,7 @@ pub(crate) fn copy_model(
                 attributes.insert(Valid(Semantic::Tangents), doc.floats(&t, Type::Vec4, vertex, false));
             }
             if let Some(&joints) = mesh_joints.get(&m.index()) {
-                let influences = read_influences(&g, m.index(), &prim, joints)?;
+                let influences = read_influences(g, m.index(), &prim, joints)?;
                 for (set, (j, w)) in skin_attributes(&influences).into_iter().enumerate() {
                     attributes.insert(Valid(Semantic::Joints(set as u32)), doc.joints(&j));
                     attributes.insert(

@@ -373,7 +373,7 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<
     };
     let played = match (&scene.objects[i].clip, &scene.objects[i].model) {
         (Some(_), ModelSource::File(rel)) => {
-            let rig = &rigs[&scene.base_dir.join(rel)];
+            let (_, rig) = &rigs[&scene.base_dir.join(rel)];
             Some(
                 clips::played_channels(scene, i, rig, targets)
                     .map_err(|e| GltfError::invalid("<export>", format!("objects[{i}].clip"), e))?,
@@ -385,7 +385,9 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<
 }
 
 /// The rigs of the models whose objects play clips, by file.
-type Rigs = std::collections::HashMap<std::path::PathBuf, crate::character::Rig>;
+/// With each, the file as read: the export copies the model from it instead of reading the
+/// file a second time.
+type Rigs = std::collections::HashMap<std::path::PathBuf, (crate::load::GltfFile, crate::character::Rig)>;
 
 /// Loads the rig of every model a character of `scene` uses, once each.
 fn load_rigs(scene: &Scene) -> Result<Rigs, GltfError> {
@@ -394,8 +396,9 @@ fn load_rigs(scene: &Scene) -> Result<Rigs, GltfError> {
         if let (Some(_), ModelSource::File(rel)) = (&o.clip, &o.model) {
             let file = scene.base_dir.join(rel);
             if let std::collections::hash_map::Entry::Vacant(slot) = rigs.entry(file) {
-                let rig = crate::character::Rig::from_gltf(&crate::load::read_gltf(slot.key())?)?;
-                slot.insert(rig);
+                let g = crate::load::read_gltf(slot.key())?;
+                let rig = crate::character::Rig::from_gltf(&g)?;
+                slot.insert((g, rig));
             }
         }
     }
@@ -480,7 +483,8 @@ pub fn export_scene_with_progress(
                 }
                 ModelSource::File(rel) => {
                     let file = scene.base_dir.join(rel);
-                    let model = copy_model(&mut doc, &mut assets, &file)?;
+                    let read = rigs.get(&file).map(|(g, _)| g);
+                    let model = copy_model(&mut doc, &mut assets, &file, read)?;
                     let instance = model.instantiate(&mut doc, &object_names);
                     object.children = (!instance.roots.is_empty()).then(|| instance.roots.clone());
                     roots.extend_from_slice(&instance.scene_roots);
