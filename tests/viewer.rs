@@ -235,27 +235,32 @@ fn render_errors_exit_2_without_output() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A Khronos sample model under `../shared/testdata/gltf-samples/`, or `None` (the test skips)
+/// when the data is missing outside CI; under CI a missing model fails.
+fn sample_model(rel: &str) -> Option<String> {
+    let path = format!("{}/../shared/testdata/gltf-samples/{rel}", env!("CARGO_MANIFEST_DIR"));
+    if Path::new(&path).is_file() {
+        Some(path)
+    } else {
+        assert!(!ci(), "test data missing under CI: {path}");
+        None
+    }
+}
+
+/// `kinema render INPUT -o OUT ARGS...`: exit code, stderr, and the image written (if any).
+fn render_png(input: &str, out: &Path, args: &[&str]) -> (Option<i32>, String, Option<Vec<u8>>) {
+    let o = kinema().args(["render", input, "-o"]).arg(out).args(args).output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), std::fs::read(out).ok())
+}
+
 /// `--eye/--target/--fov/--background/--animation`: a reproducible camera and clip, and
 /// located errors for bad values.
 #[test]
 fn render_takes_a_camera_a_background_and_an_animation() {
-    let fox =
-        format!("{}/../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb", env!("CARGO_MANIFEST_DIR"));
-    if !Path::new(&fox).is_file() {
-        assert!(!ci(), "test data missing under CI: {fox}");
-        return;
-    }
+    let Some(fox) = sample_model("Fox/glTF-Binary/Fox.glb") else { return };
     let dir = scratch("look");
     let render = |name: &str, extra: &[&str]| {
-        let out = dir.join(name);
-        let o = kinema()
-            .args(["render", &fox, "-o"])
-            .arg(&out)
-            .args(["--size", "96x72", "--time", "0.3"])
-            .args(extra)
-            .output()
-            .unwrap();
-        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), std::fs::read(&out).ok())
+        render_png(&fox, &dir.join(name), &[&["--size", "96x72", "--time", "0.3"][..], extra].concat())
     };
     let view = ["--eye", "150,60,150", "--target", "0,30,0", "--fov", "35", "--background", "0.2,0.3,0.4"];
     let (code, err, a) = render("a.png", &[&view[..], &["--animation", "Run"]].concat());
@@ -289,23 +294,10 @@ fn render_takes_a_camera_a_background_and_an_animation() {
 
 #[test]
 fn render_looks_through_a_files_own_cameras() {
-    let cameras =
-        format!("{}/../shared/testdata/gltf-samples/Cameras/glTF/Cameras.gltf", env!("CARGO_MANIFEST_DIR"));
-    if !Path::new(&cameras).is_file() {
-        assert!(!ci(), "test data missing under CI: {cameras}");
-        return;
-    }
+    let Some(cameras) = sample_model("Cameras/glTF/Cameras.gltf") else { return };
     let dir = scratch("cameras");
     let render = |name: &str, extra: &[&str]| {
-        let out = dir.join(name);
-        let o = kinema()
-            .args(["render", &cameras, "-o"])
-            .arg(&out)
-            .args(["--size", "64x64"])
-            .args(extra)
-            .output()
-            .unwrap();
-        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), std::fs::read(&out).ok())
+        render_png(&cameras, &dir.join(name), &[&["--size", "64x64"][..], extra].concat())
     };
     let (code, err, perspective) = render("p.png", &["--camera", "camera0"]);
     if !gpu_or_skip(&err) {

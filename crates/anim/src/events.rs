@@ -180,14 +180,10 @@ impl EventTrack {
         let first = out.len();
         let x_of = |w: f64| (w - playback.offset) * v;
         let (lo, hi) = if t0 < t1 { (x_of(t0), x_of(t1)) } else { (x_of(t1), x_of(t0)) };
-        let stops = !playback.is_periodic();
-        // Legs of a stopping playback: one for Once, `repeat` for the others.
-        let legs = match (playback.mode, playback.repeat) {
-            (LoopMode::Once, _) => Some(1u64),
-            (_, Some(r)) => Some(u64::from(r)),
-            (_, None) => None,
-        };
-        let x_end = legs.map(|n| n as f64 * d);
+        // A stopping playback plays `legs` legs and holds; the others repeat forever.
+        let legs = playback.legs();
+        let stops = legs.is_some();
+        let x_end = legs.map(|n| f64::from(n) * d);
         let (lo, hi) = match x_end {
             Some(xe) => (lo.clamp(0.0, xe), hi.clamp(0.0, xe)),
             None => (lo, hi),
@@ -195,7 +191,8 @@ impl EventTrack {
         let wall = |x: f64| playback.offset + x / v;
         let pingpong = playback.mode == LoopMode::PingPong;
         if !self.sorted.is_empty() && hi > lo {
-            let mut j = (lo / d).floor().max(if stops { 0.0 } else { f64::MIN }) as i64;
+            // (A stopping playback's `lo` is clamped to 0 above, so its first leg is 0.)
+            let mut j = (lo / d).floor() as i64;
             let j_last = (hi / d).floor() as i64;
             let j_last = match legs {
                 Some(n) => j_last.min(n as i64 - 1),
@@ -210,7 +207,9 @@ impl EventTrack {
                     let l = local(e).clamp(0.0, d);
                     let delta = if backward { d - l } else { l };
                     let x = base + delta;
-                    let arrives = delta > 0.0 || j == 0 || (!pingpong && playback.mode != LoopMode::Once);
+                    // A leg's first instant is an arrival on the first leg and on every lap
+                    // of a Loop (after the wrap); at a ping-pong turn it ended the leg before.
+                    let arrives = delta > 0.0 || j == 0 || playback.mode == LoopMode::Loop;
                     let inside =
                         (lo < x && x <= hi) || (delta == 0.0 && j == 0 && stops && lo <= 0.0 && hi > 0.0);
                     if arrives && inside {

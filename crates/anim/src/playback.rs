@@ -113,6 +113,17 @@ impl Playback {
         self.repeat.is_none() && !matches!(self.mode, LoopMode::Once)
     }
 
+    /// How many legs (laps; ping-pong legs) it plays before holding: 1 for `Once`, the repeat
+    /// count for the others, `None` when it repeats forever ([`is_periodic`](Self::is_periodic)).
+    #[inline]
+    #[must_use]
+    pub fn legs(&self) -> Option<u32> {
+        match (self.mode, self.repeat) {
+            (LoopMode::Once, _) => Some(1),
+            (_, r) => r,
+        }
+    }
+
     /// The wall-time period of a clip of `[start, end]` played this way: one lap `D / |v|`
     /// for `Loop`, two (there and back) for `PingPong`; `None` when the motion is not
     /// periodic (`Once`, a repeat count, zero speed, an empty clip).

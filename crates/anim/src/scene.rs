@@ -197,7 +197,8 @@ impl Scene {
                     }
                 }
             });
-            let mut track = TrackId::new(objects.len());
+            // The track added for this object, when its path and track are valid.
+            let mut added = None;
             if let Some(p) = path {
                 let spec = TrackSpec {
                     timing: o.timing.clone(),
@@ -208,7 +209,7 @@ impl Scene {
                     scale_keys: o.scale_keys.clone(),
                 };
                 match animator.add_track(p, &spec, &resolve) {
-                    Ok(t) => track = t,
+                    Ok(t) => added = Some(t),
                     Err(e) => problems.extend(prefix(at, e)),
                 }
             }
@@ -225,9 +226,9 @@ impl Scene {
             let clip = [keys.first().map_or(0.0, |k| k.time), keys.last().map_or(0.0, |k| k.time)];
             // Where the object passes a key (its time under keyed timing); the key's written
             // time when the track could not be built (its problems are reported already).
-            let built_track = path.is_some() && track.index() < animator.len();
-            let key_time = |k: usize| {
-                if built_track { animator.clip_time_at_key(track.index(), k) } else { keys[k].time }
+            let key_time = |k: usize| match added {
+                Some(t) => animator.clip_time_at_key(t.index(), k),
+                None => keys[k].time,
             };
             let events = EventTrack::new(&o.events, clip, keys.len(), &key_time).unwrap_or_else(|e| {
                 problems.extend(prefix(at, e));
@@ -237,7 +238,8 @@ impl Scene {
                 name: o.name.clone(),
                 model: o.model.clone(),
                 color: o.color,
-                track,
+                // (A failed track fails the scene; the index only keeps the record whole.)
+                track: added.unwrap_or(TrackId::new(objects.len())),
                 clip: o.clip.clone(),
                 events,
             });
