@@ -29,6 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         copies: None,
         clip: None,
         events: Vec::new(),
+        parent: None,
         scale_keys: Vec::new(),
     };
     let spec = SceneSpec {

@@ -105,5 +105,23 @@ fn frame(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frame);
+/// Riders: 10^4 tracks where every second one rides on the one before it (5000 riders in
+/// their parents' moving frames, composed in `f64` after the staged batch), beside the same
+/// tracks without a hierarchy.
+fn riders(c: &mut Criterion) {
+    let mut g = c.benchmark_group("riders");
+    g.sample_size(10).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    let n = 10_000;
+    let mut out = vec![Affine3A::IDENTITY; n];
+    g.throughput(Throughput::Elements(n as u64));
+    let mut plain = animator(n, Timing::ConstantSpeed, Orientation::default());
+    g.bench_function("no_parents", |b| b.iter(|| plain.evaluate(black_box(0.5), &mut out)));
+    let mut riding = animator(n, Timing::ConstantSpeed, Orientation::default());
+    let parents: Vec<_> = (0..n).map(|k| (k % 2 == 1).then(|| kinema_anim::TrackId::new(k - 1))).collect();
+    riding.set_parents(&parents).unwrap();
+    g.bench_function("half_riding", |b| b.iter(|| riding.evaluate(black_box(0.5), &mut out)));
+    g.finish();
+}
+
+criterion_group!(benches, frame, riders);
 criterion_main!(benches);

@@ -11,9 +11,10 @@
 use glam::{Affine3A, DMat3, DQuat, DVec3, Vec3A};
 
 mod batch;
+mod hierarchy;
 mod track;
 
-use track::{Kind, NO_SCALE_KEYS};
+use track::{Kind, NO_PARENT, NO_SCALE_KEYS};
 pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 
 use crate::error::Problem;
@@ -46,8 +47,15 @@ pub struct Animator {
     /// Validated keyed scales, shared likewise.
     scales: Vec<KeyedScale>,
     cursors: Vec<TimeCursor>,
-    /// Tracks that look at another object: evaluated after the others.
-    deferred: Vec<usize>,
+    /// Each track's parent ([`NO_PARENT`] for none; see [`Animator::set_parents`]).
+    parents: Vec<u32>,
+    /// The tracks whose pose depends on another's (a parent, a look-at target) and what they
+    /// depend on, each after its dependencies: evaluated after the others.
+    order: Vec<u32>,
+    /// `order` needs rebuilding (tracks were added since).
+    order_stale: bool,
+    /// Scratch of [`Animator::evaluate`]: the `f64` world poses of the tracks in `order`.
+    world: Vec<Pose>,
     /// One past the highest track a `LookAt` targets (must not exceed the track count when
     /// evaluated).
     targets_end: usize,
@@ -135,9 +143,9 @@ impl Animator {
         let scale_keys = keyed.map_or(NO_SCALE_KEYS, |k| intern(&mut self.scales, k) as u16);
         let index = self.tracks.len();
         if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
-            self.deferred.push(index);
             self.targets_end = self.targets_end.max(t + 1);
         }
+        self.order_stale = true;
         let kind = match orientation {
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: Some(_), .. } => {
@@ -182,20 +190,6 @@ impl Animator {
         Placed { track, path, clip, u, du, vel, pos: path.curve().position(u) + track.offset }
     }
 
-    #[inline]
-    fn pose_of(
-        &self,
-        i: usize,
-        wall: f64,
-        cursor: &mut TimeCursor,
-        positions: &dyn Fn(usize) -> DVec3,
-    ) -> Pose {
-        let Placed { track, path, clip, u, du, vel, pos } = self.place(i, wall, cursor);
-        let at = PathPoint { t: clip, u, du_dt: du, pos, tangent_hint: vel };
-        let rotation = self.orient_of(track).eval(path, at, positions);
-        Pose { translation: pos, rotation, scale: self.scale_of(track, clip) }
-    }
-
     /// A track's scale at clip time `clip`: its constant scale times its keyed scale.
     #[inline]
     pub(crate) fn scale_of(&self, track: &Track, clip: f64) -> DVec3 {
@@ -209,22 +203,6 @@ impl Animator {
     #[must_use]
     pub fn scale_at_clip(&self, i: usize, clip: f64) -> DVec3 {
         self.scale_of(&self.tracks[i], clip)
-    }
-
-    /// Track `i` as an affine matrix, built from the rotation matrix directly (no
-    /// quaternion round trip on the hot path).
-    #[inline]
-    fn affine_of(
-        &self,
-        i: usize,
-        wall: f64,
-        cursor: &mut TimeCursor,
-        positions: &dyn Fn(usize) -> DVec3,
-    ) -> Affine3A {
-        let Placed { track, path, clip, u, du, vel, pos: translation } = self.place(i, wall, cursor);
-        let at = PathPoint { t: clip, u, du_dt: du, pos: translation, tangent_hint: vel };
-        let m = self.orient_of(track).matrix(path, at, positions);
-        affine(&m, self.scale_of(track, clip), translation)
     }
 
     #[inline]
@@ -242,12 +220,7 @@ impl Animator {
         &self.orients[track.orientation as usize]
     }
 
-    /// The world position of track `i` at wall time `wall` (no cursor state is changed).
-    pub fn position(&self, i: usize, wall: f64) -> DVec3 {
-        self.position_from(i, wall, self.cursors[i])
-    }
-
-    /// [`position`](Self::position) searching from `cursor`.
+    /// Track `i`'s position in its parent's frame, searching from `cursor`.
     fn position_from(&self, i: usize, wall: f64, mut cursor: TimeCursor) -> DVec3 {
         let track = &self.tracks[i];
         let (_, u, _, _) = self.param(track, wall, &mut cursor);
@@ -384,14 +357,6 @@ impl Animator {
         }
     }
 
-    /// Track `i`'s pose at wall time `wall`, evaluated alone (other tracks' positions as
-    /// needed); no cursor state is changed.
-    #[must_use]
-    pub fn pose_at(&self, i: usize, wall: f64) -> Pose {
-        let mut cursor = self.cursors[i];
-        self.pose_of(i, wall, &mut cursor, &|j| self.position(j, wall))
-    }
-
     /// Panics unless every `LookAt` target track has been added.
     fn assert_targets_exist(&self) {
         assert!(
@@ -409,15 +374,12 @@ impl Animator {
     pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
         assert_eq!(out.len(), self.tracks.len(), "poses: one output per track");
         self.assert_targets_exist();
+        self.refresh_order();
         let mut cursors = std::mem::take(&mut self.cursors);
         for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
-            *o = self.pose_of(i, wall, c, &|_| DVec3::ZERO);
+            *o = self.local_in(i, wall, c, None, &|_| DVec3::ZERO);
         }
-        for &i in &self.deferred {
-            let mut c = cursors[i];
-            let p = self.pose_of(i, wall, &mut c, &|j| out[j].translation);
-            out[i] = p;
-        }
+        self.finish_poses(wall, out, &cursors);
         self.cursors = cursors;
     }
 
@@ -436,20 +398,11 @@ impl Animator {
     pub fn evaluate(&mut self, wall: f64, out: &mut [Affine3A]) {
         assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
         self.assert_targets_exist();
-        let mut cursors = std::mem::take(&mut self.cursors);
+        self.refresh_order();
+        let (mut cursors, mut world) = (std::mem::take(&mut self.cursors), std::mem::take(&mut self.world));
         self.evaluate_blocks(0, wall, out, &mut cursors);
-        self.finish_deferred(wall, out, &mut cursors);
-        self.cursors = cursors;
-    }
-
-    /// Redoes the tracks that look at another object, with that object's `f64` position (not
-    /// the `f32` one just written, whose rounding would tilt the view of a nearby target).
-    fn finish_deferred(&self, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
-        for &i in &self.deferred {
-            let mut cursor = cursors[i];
-            out[i] = self.affine_of(i, wall, &mut cursor, &|j| self.position_from(j, wall, cursors[j]));
-            cursors[i] = cursor;
-        }
+        self.finish_affines(wall, out, &cursors, &mut world);
+        (self.cursors, self.world) = (cursors, world);
     }
 
     /// [`evaluate`](Self::evaluate) split over rayon's thread pool.
@@ -461,14 +414,15 @@ impl Animator {
         const CHUNK: usize = 16 * batch::BLOCK;
         assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
         self.assert_targets_exist();
-        let mut cursors = std::mem::take(&mut self.cursors);
+        self.refresh_order();
+        let (mut cursors, mut world) = (std::mem::take(&mut self.cursors), std::mem::take(&mut self.world));
         let this = &*self;
         out.par_chunks_mut(CHUNK)
             .zip(cursors.par_chunks_mut(CHUNK))
             .enumerate()
             .for_each(|(chunk, (o, c))| this.evaluate_blocks(chunk * CHUNK, wall, o, c));
-        self.finish_deferred(wall, out, &mut cursors);
-        self.cursors = cursors;
+        self.finish_affines(wall, out, &cursors, &mut world);
+        (self.cursors, self.world) = (cursors, world);
     }
 }
 

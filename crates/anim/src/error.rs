@@ -53,3 +53,34 @@ pub enum AnimError {
         problems: Vec<Problem>,
     },
 }
+
+/// Why [`Animator::set_parents`](crate::Animator::set_parents) refused a hierarchy.
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum AttachError {
+    /// Not one entry per track.
+    #[error("{given} parents given for {tracks} tracks")]
+    Count {
+        /// Entries given.
+        given: usize,
+        /// Tracks in the animator.
+        tracks: usize,
+    },
+    /// A parent that is not a track of the animator.
+    #[error("track {track}'s parent {parent} does not exist ({tracks} tracks)")]
+    NoTrack {
+        /// The attached track.
+        track: usize,
+        /// The parent asked for.
+        parent: usize,
+        /// Tracks in the animator.
+        tracks: usize,
+    },
+    /// Tracks whose poses depend on each other in a ring: each moves in the next one's frame,
+    /// or looks at a track that moves in the next one's frame, and the last depends on the
+    /// first (a track its own parent is a ring of one).
+    #[error("tracks {tracks:?} depend on each other in a cycle (parents and look-at targets)")]
+    Cycle {
+        /// The ring, each depending on the next.
+        tracks: Vec<usize>,
+    },
+}

@@ -43,7 +43,7 @@ mod timing;
 pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
 pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
-pub use error::{AnimError, Problem};
+pub use error::{AnimError, AttachError, Problem};
 pub use events::{Crossing, EventKind, EventSpec, EventTrack, MAX_EVENT_LEGS};
 pub use monotone::MonotoneCubic;
 pub use orientation::{BANK_WINDOW, Bank, FrameKind, GRAVITY, Orientation, Target};

@@ -19,6 +19,7 @@ use crate::path::MotionPath;
 use crate::playback::Playback;
 use crate::timing::{TimeCursor, TimeMap};
 
+mod attach;
 mod spec;
 pub use spec::{
     CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectSpec, PathSpec, SceneSpec, Shape, parse_scene,
@@ -93,6 +94,8 @@ struct CameraRig {
     path: Option<(MotionPath, TimeMap, Playback)>,
     target: CameraTarget,
     fov_deg: f64,
+    /// The object the eye rides on.
+    parent: Option<TrackId>,
 }
 
 #[derive(Clone, Debug)]
@@ -160,6 +163,7 @@ impl Scene {
         // Object k's track is the k-th added (any object that fails fails the scene), so a
         // name further down the scene resolves before its track exists.
         let resolve = |n: &str| names.get(n).map(|&k| TrackId::new(k));
+        let parents = attach::parents_of(&expanded, &names, &mut problems);
         let mut animator = Animator::new();
         let mut objects = Vec::with_capacity(expanded.len());
         // Copies of one scene object share its path (built once).
@@ -244,7 +248,18 @@ impl Scene {
                 events,
             });
         }
+        if problems.is_empty() {
+            attach::attach(&mut animator, &expanded, &parents, &mut problems);
+        }
         let cam = &spec.camera;
+        let parent = cam.parent.as_deref().and_then(|n| {
+            let t = resolve(n);
+            if t.is_none() {
+                problems
+                    .push(Problem { at: "camera.parent".into(), message: format!("no object named `{n}`") });
+            }
+            t
+        });
         let target = match &cam.target {
             Target::Point(p) => CameraTarget::Point(*p),
             Target::Object(n) => match resolve(n) {
@@ -294,7 +309,7 @@ impl Scene {
         if !problems.is_empty() {
             return Err(AnimError::Invalid { file: file.to_string(), problems });
         }
-        let camera = CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg };
+        let camera = CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg, parent };
         Ok(Scene { objects, light: spec.light.clone(), animator, camera, base_dir: base_dir.to_path_buf() })
     }
 
@@ -347,6 +362,10 @@ impl Scene {
             }
             None => self.camera.position,
         };
+        let eye = match self.camera.parent {
+            Some(p) => self.animator.pose_at(p.index(), wall).frame_point(eye),
+            None => eye,
+        };
         let target = match self.camera.target {
             CameraTarget::Point(p) => p,
             CameraTarget::Object(t) => self.animator.position(t.index(), wall),
@@ -363,11 +382,25 @@ impl Scene {
             out.extend(playback.breaks(path.start(), path.end(), until));
         }
         if let CameraTarget::Object(i) = self.camera.target {
-            let t = &self.animator.tracks()[i.index()];
-            let p = &self.animator.paths()[t.path()];
-            out.extend(t.playback().breaks(p.start(), p.end(), until));
+            self.track_breaks(i.index(), until, &mut out);
+        }
+        if let Some(p) = self.camera.parent {
+            self.track_breaks(p.index(), until, &mut out);
         }
         out
+    }
+
+    /// Appends the wraps, turns and stops within `[0, until]` of track `i` and of every track
+    /// it rides on (each a kink of its world motion).
+    pub fn track_breaks(&self, i: usize, until: f64, out: &mut Vec<f64>) {
+        let a = &self.animator;
+        let mut next = Some(i);
+        while let Some(k) = next {
+            let t = &a.tracks()[k];
+            let p = &a.paths()[t.path()];
+            out.extend(t.playback().breaks(p.start(), p.end(), until));
+            next = a.parent(k);
+        }
     }
 
     /// The length of the scene's whole motion before it repeats, and why (see [`Cycle`]):
@@ -513,6 +546,64 @@ mod tests {
         assert!(
             e.contains(
                 "objects[0].scale_keys[1].scale: must be positive on every axis, got [-1.0, -1.0, -1.0]"
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn objects_and_the_camera_ride_on_objects() {
+        // A cart moving along x at 1 unit/s, facing +x (Follow turns +z to the tangent); a
+        // flag 1 up and 1 behind it in its frame, and the camera 2 above it.
+        let ron = r#"(camera: (parent: "cart", position: (0, 2, 0), target: Object("flag")),
+            objects: [
+            (name: "flag", parent: "cart", orientation: Fixed((0, 0, 0, 1)),
+             path: (keys: [(time: 0, position: (0, 1, -1)), (time: 4, position: (0, 1, -1.000001))])),
+            (name: "cart", scale: 5, timing: KeyedLinear,
+             path: (keys: [(time: 0, position: (0, 0, 0)), (time: 4, position: (4, 0, 0))])),
+        ])"#;
+        let mut scene = Scene::build(&parse_scene(ron, "r.ron").unwrap(), "r.ron", Path::new(".")).unwrap();
+        let mut poses = [Pose::default(); 2];
+        scene.poses(2.0, &mut poses);
+        // The cart's +z is world +x: "behind" (-z) is -x, and the cart's scale 5 stays its own.
+        let want = DVec3::new(1.0, 1.0, 0.0);
+        assert!((poses[0].translation - want).length() < 1e-5, "{}", poses[0].translation);
+        let cam = scene.camera(2.0);
+        assert!((cam.eye - DVec3::new(2.0, 2.0, 0.0)).length() < 1e-9, "{}", cam.eye);
+        assert!((cam.target - poses[0].translation).length() < 1e-12);
+        // The camera's kinks include its parent's (the cart's wrap at 4 s).
+        assert!(scene.camera_breaks(8.0).contains(&4.0), "{:?}", scene.camera_breaks(8.0));
+        // Unknown, self and circular parents are located problems that name the ring.
+        let ron = r#"(camera: (parent: "ghost"), objects: [
+            (name: "a", parent: "b", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "b", parent: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "c", parent: "c", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "d", parent: "nobody", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+        ])"#;
+        let e = Scene::build(&parse_scene(ron, "p.ron").unwrap(), "p.ron", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("objects[2].parent: `c` cannot ride on itself"), "{e}");
+        assert!(e.contains("objects[3].parent: no object named `nobody`"), "{e}");
+        assert!(e.contains("camera.parent: no object named `ghost`"), "{e}");
+        let ron = r#"(objects: [
+            (name: "a", parent: "b", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "b", parent: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "eye", orientation: LookAt(target: Object("pupil")),
+             path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+            (name: "pupil", parent: "eye", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))])),
+        ])"#;
+        let e = Scene::build(&parse_scene(ron, "p.ron").unwrap(), "p.ron", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("objects[0].parent: a cycle: `a` rides on `b`, `b` rides on `a`"), "{e}");
+        let ron = ron.replace(r#"parent: "b","#, "").replace(r#"parent: "a","#, "");
+        let e = Scene::build(&parse_scene(&ron, "p.ron").unwrap(), "p.ron", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(
+                "objects[2].orientation.target: a cycle: `eye` looks at `pupil`, which rides on `eye`"
             ),
             "{e}"
         );

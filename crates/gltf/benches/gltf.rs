@@ -43,6 +43,7 @@ fn scene(timing_mix: bool) -> Scene {
                 copies: None,
                 clip: None,
                 events: Vec::new(),
+                parent: None,
                 scale_keys: Vec::new(),
             }
         })

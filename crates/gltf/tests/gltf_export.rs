@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use base64::Engine as _;
 use glam::{DQuat, DVec3};
 use kinema_anim::{Pose, Scene, parse_scene};
-use kinema_gltf::{AnimationSet, ExportOptions, Interpolation, NodePose, Property, export_scene, parse_gltf};
+use kinema_gltf::{
+    AnimationSet, ExportOptions, Interpolation, NodePose, Property, Skeleton, export_scene, parse_gltf,
+};
 
 fn scenes() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes");
@@ -30,7 +32,11 @@ fn reload(glb: &[u8]) -> AnimationSet {
 fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64) {
     let exported = export_scene(scene, options).unwrap_or_else(|e| panic!("{e}"));
     let report = exported.report.clone();
-    let set = reload(&exported.glb());
+    let glb = exported.glb();
+    let set = reload(&glb);
+    // Objects ride on objects as nodes under nodes: compare world transforms.
+    let g = parse_gltf(&glb, "export.glb", Path::new("")).unwrap();
+    let skeleton = Skeleton::from_gltf(&g).unwrap_or_else(|e| panic!("{e}"));
     let nodes: Vec<usize> = scene
         .objects
         .iter()
@@ -52,14 +58,20 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
         scene.poses(t, &mut poses);
         set.sample_into(&[0], t, &mut nodes_pose);
         for (i, (p, &node)) in poses.iter().zip(&nodes).enumerate() {
-            let got = &nodes_pose[node];
-            let d = (got.translation.as_dvec3() - p.translation).length();
-            let exact = report.nodes[i].exact;
+            let got = world_pose(&skeleton, &nodes_pose, node);
+            let d = (got.translation - p.translation).length();
+            // Exact in the world when its keys and those of all it rides on are.
+            let mut exact = report.nodes[i].exact;
+            let mut up = scene.animator.parent(scene.objects[i].track.index());
+            while let Some(p) = up {
+                exact &= report.nodes[p].exact;
+                up = scene.animator.parent(p);
+            }
             let speed = ((ahead[i].translation - behind[i].translation).length() / (2.0 * h)).min(1e6);
             let slack = 4e-7 * (1.0 + p.translation.length()) + 2.4e-7 * (1.0 + t) * speed;
             let limit = if exact { slack } else { report.tolerance + slack };
             assert!(d <= limit, "{} t = {t}: distance {d} > {limit}", scene.objects[i].name);
-            let a = 2.0 * got.rotation.as_dquat().dot(p.rotation).abs().min(1.0).acos();
+            let a = 2.0 * got.rotation.dot(p.rotation).abs().min(1.0).acos();
             assert!(
                 a.to_degrees() <= report.angle_deg + 1e-3,
                 "{} t = {t}: angle {}°",
@@ -70,7 +82,7 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
             let keyed = scene.animator.tracks()[scene.objects[i].track.index()].has_scale_keys();
             let scale_tol = if keyed { 1.2e-4 } else { 1e-6 } * (1.0 + p.scale.max_element());
             assert!(
-                got.scale.as_dvec3().abs_diff_eq(p.scale, scale_tol),
+                got.scale.abs_diff_eq(p.scale, scale_tol),
                 "{} t = {t}: scale {} vs {}",
                 scene.objects[i].name,
                 got.scale,
@@ -83,6 +95,28 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
         }
     }
     (exact_err, all_err)
+}
+
+/// Node `node`'s world transform in `f64` (a parent's scale as a per-axis factor: the export's
+/// frame nodes have none, so this is exact for them).
+fn world_pose(skeleton: &Skeleton, local: &[NodePose], node: usize) -> Pose {
+    let pose = |k: usize| Pose {
+        translation: local[k].translation.as_dvec3(),
+        rotation: local[k].rotation.as_dquat(),
+        scale: local[k].scale.as_dvec3(),
+    };
+    let mut world = pose(node);
+    let mut next = skeleton.parents[node];
+    while let Some(p) = next {
+        let parent = pose(p as usize);
+        world = Pose {
+            translation: parent.translation + parent.rotation * (parent.scale * world.translation),
+            rotation: parent.rotation * world.rotation,
+            scale: parent.scale * world.scale,
+        };
+        next = skeleton.parents[p as usize];
+    }
+    world
 }
 
 #[test]
@@ -546,15 +580,21 @@ mod properties {
 
     fn scene_strategy() -> impl Strategy<Value = SceneSpec> {
         let key = (0.2f64..2.0, -10.0f64..10.0, -3.0f64..3.0, -10.0f64..10.0);
-        let object =
-            (prop::collection::vec(key, 3..8), any::<bool>(), 0usize..4, any::<bool>(), -1.5f64..1.5);
+        let object = (
+            prop::collection::vec(key, 3..8),
+            any::<bool>(),
+            0usize..4,
+            any::<bool>(),
+            -1.5f64..1.5,
+            0usize..3,
+        );
         prop::collection::vec(object, 1..4).prop_map(|objects| SceneSpec {
             camera: CameraSpec::default(),
             light: LightSpec::default(),
             objects: objects
                 .into_iter()
                 .enumerate()
-                .map(|(i, (keys, closed, timing, fixed, offset))| {
+                .map(|(i, (keys, closed, timing, fixed, offset, rides))| {
                     let mut t = 0.0;
                     let mut keys: Vec<KeySpec> = keys
                         .into_iter()
@@ -585,6 +625,8 @@ mod properties {
                         copies: None,
                         clip: None,
                         events: Vec::new(),
+                        // Some ride on an earlier object (so never in a cycle).
+                        parent: (rides < i).then(|| format!("o{rides}")),
                         scale_keys: Vec::new(),
                     }
                 })

@@ -9,7 +9,7 @@
 //! live on the stack: no allocation.
 //!
 //! Clip time, `u`, `du/dt` and the position are computed exactly as the one-track path
-//! ([`Animator::affine_of`]) computes them, in `f64`. The frame of a rotation-minimizing
+//! ([`Animator::pose_at`]) computes them, in `f64`. The frame of a rotation-minimizing
 //! `Follow` track, banking included, is computed in `f32` (the output's precision) from the
 //! path's adaptive normal table (within 1e-7 rad of the full interpolant), so its matrix
 //! agrees with the one-track code to about 1e-6. Every other track (Frenet, fixed, keyed,
@@ -43,7 +43,8 @@ impl Animator {
 
     /// Tracks `first .. first + out.len()` (at most [`BLOCK`]) at wall time `wall`, into `out`,
     /// with their cursors `cursors`. Tracks looking at another object are written with the
-    /// others' positions as zero; [`Animator::finish_deferred`] redoes them.
+    /// others' positions as zero, and tracks with a parent in its frame; [`Animator::finish_affines`]
+    /// redoes them.
     fn evaluate_block(&self, first: usize, wall: f64, out: &mut [Affine3A], cursors: &mut [TimeCursor]) {
         let n = out.len();
         assert!(n <= BLOCK && cursors.len() == n, "evaluate_block: a block of at most {BLOCK}");

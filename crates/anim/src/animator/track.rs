@@ -29,6 +29,28 @@ impl Default for Pose {
 }
 
 impl Pose {
+    /// Point `p` of this pose's moving frame in the frame's surroundings: `t + R p` (the
+    /// pose's scale is not applied; see [`Self::attached_to`]).
+    #[inline]
+    #[must_use]
+    pub fn frame_point(&self, p: DVec3) -> DVec3 {
+        self.translation + self.rotation * p
+    }
+
+    /// This pose, given in the moving frame of `parent`, in `parent`'s surroundings: the
+    /// translation `t_p + R_p t`, the rotation `R_p R`, the scale unchanged. A frame is a
+    /// parent's position and rotation, not its scale: a model's scale sizes the model and
+    /// does not stretch what rides on it (so the result is always a pose, never sheared).
+    #[inline]
+    #[must_use]
+    pub fn attached_to(&self, parent: &Pose) -> Pose {
+        Pose {
+            translation: parent.frame_point(self.translation),
+            rotation: parent.rotation * self.rotation,
+            scale: self.scale,
+        }
+    }
+
     /// As an `f32` affine transform.
     #[inline]
     pub fn to_affine(&self) -> Affine3A {
@@ -86,6 +108,9 @@ pub struct Track {
 /// [`Track::scale_keys`] of a track without keyed scale; also the number of different keyed
 /// scales an animator can hold.
 pub(super) const NO_SCALE_KEYS: u16 = u16::MAX;
+
+/// An entry of the animator's parent table for a track without a parent.
+pub(super) const NO_PARENT: u32 = u32::MAX;
 
 /// A track's class for the staged batch evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

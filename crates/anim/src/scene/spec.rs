@@ -111,6 +111,11 @@ pub struct ObjectSpec {
     /// [`EventTrack`](crate::EventTrack)).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub events: Vec<EventSpec>,
+    /// The object it rides on: its path (and `Follow` frame) is then in that object's moving
+    /// frame, its position and rotation (not its scale), to any depth (see
+    /// [`Animator::set_parents`](crate::Animator::set_parents)).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
 }
 
 /// Many copies of one object: copy `k` (named `NAME.k`) moves along the object's path shifted
@@ -218,6 +223,10 @@ pub struct CameraSpec {
     /// Playback of the path.
     #[serde(default)]
     pub playback: Playback,
+    /// An object the eye rides on: `position` or the path is then in that object's moving
+    /// frame (a camera rig on a car). The target stays a point of the world or an object.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<String>,
 }
 
 impl Default for CameraSpec {
@@ -229,6 +238,7 @@ impl Default for CameraSpec {
             path: None,
             timing: Timing::default(),
             playback: Playback::default(),
+            parent: None,
         }
     }
 }

@@ -256,10 +256,15 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
     }
     let mut breaks = pb.breaks(start, end, duration);
     // A look-at target's own wraps are kinks of this object's rotation.
+    // (Its world position's kinks, that is: the target's and all it rides on.)
     if let Some(j) = anim.look_at_track(i).filter(|&j| j != i) {
-        let t = &anim.tracks()[j];
-        let p = &anim.paths()[t.path()];
-        breaks.extend(t.playback().breaks(p.start(), p.end(), duration));
+        scene.track_breaks(j, duration, &mut breaks);
+    }
+    // A look-at rotation in a parent's frame is the world one turned back by the parent's:
+    // the parent's kinks are kinks of it.
+    let look_in_frame = anim.looks_at_target(i) && anim.parent(i).is_some();
+    if let Some(p) = anim.parent(i).filter(|_| look_in_frame) {
+        scene.track_breaks(p, duration, &mut breaks);
     }
     let breaks = breakpoints(breaks, duration);
     let exact = anim.piecewise_linear_u(i) && !linear;
@@ -337,7 +342,10 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             }
             // Rotation.
             if fixed.is_none() {
-                append(&mut rkeys, &rotation_keys(&|w| truth(w).2, a, b, MARGIN * angle, linear));
+                let rotation = |w: f64| {
+                    if look_in_frame { anim.local_pose_at(i, w).rotation } else { truth(w).2 }
+                };
+                append(&mut rkeys, &rotation_keys(&rotation, a, b, MARGIN * angle, linear));
             }
         }
     }

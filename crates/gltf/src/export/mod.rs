@@ -33,6 +33,7 @@ mod camera;
 mod clips;
 pub(crate) mod document;
 pub mod fit;
+mod hierarchy;
 
 use glam::{DQuat, DVec3};
 use gltf::json::{self as gj, Index};
@@ -43,6 +44,7 @@ pub use self::clips::CharacterReport;
 use self::document::{AnimationWriter, Document, GLB_LIMIT, glb_size};
 pub use self::fit::KeyInterpolation;
 use self::fit::{Key, ObjectKeys, Targets, times_f32};
+use self::hierarchy::Hierarchy;
 use crate::assets::{Assets, builtin_mesh, copy_model};
 use crate::clip::{Channel, Interpolation, Property};
 use crate::error::GltfError;
@@ -358,8 +360,9 @@ fn fit_object(scene: &Scene, i: usize, targets: Targets, rigs: &Rigs) -> Result<
         .map_err(|e| invalid("scale", e))?;
         Some(channel)
     };
+    // The keys are in the parent's frame (the node hierarchy composes them).
     let truth = |w: f64| {
-        let p = scene.animator.pose_at(scene.objects[i].track.index(), w);
+        let p = scene.animator.local_pose_at(scene.objects[i].track.index(), w);
         (p.translation, p.rotation)
     };
     let (max_d, max_a) = measure(&truth, &translation, rotation.as_ref());
@@ -456,10 +459,11 @@ pub fn export_scene_with_progress(
     let mut characters = Vec::new();
     let object_names: std::collections::HashSet<&str> =
         scene.objects.iter().map(|o| o.name.as_str()).collect();
+    let mut hierarchy = Hierarchy::of(scene);
     for chunk in (0..n).step_by(EXPORT_CHUNK) {
         let count = EXPORT_CHUNK.min(n - chunk);
         let fitted = par_map(count, &|k| {
-            let out = fit_object(scene, chunk + k, targets, &rigs);
+            let out = fit_object(scene, chunk + k, hierarchy.targets(chunk + k, targets), &rigs);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, n);
             out
         });
@@ -471,7 +475,16 @@ pub fn export_scene_with_progress(
             let first = translation.value(0);
             let first = DVec3::new(first[0] as f64, first[1] as f64, first[2] as f64);
             let scale = scene.animator.tracks()[info.track.index()].scale();
-            let mut object = node(&info.name, first, fixed.unwrap_or(DQuat::IDENTITY), Some(scale));
+            let rotation0 = fixed.unwrap_or(DQuat::IDENTITY);
+            // An object others ride on moves a frame node (`NAME frame`: translation and
+            // rotation), which holds its riders and its own node (scale and model): a frame is
+            // a position and a rotation, not a scale. Any other object is one node.
+            let frame = hierarchy.has_riders[i]
+                .then(|| doc.root.push(node(&format!("{} frame", info.name), first, rotation0, None)));
+            let mut object = match frame {
+                Some(_) => node(&info.name, DVec3::ZERO, DQuat::IDENTITY, Some(scale)),
+                None => node(&info.name, first, rotation0, Some(scale)),
+            };
             match &info.model {
                 ModelSource::Builtin(shape) => {
                     object.mesh = Some(builtin_mesh(
@@ -500,10 +513,14 @@ pub fn export_scene_with_progress(
             }
             let me = doc.root.push(object);
             object_nodes.push(me.value() as u32);
-            roots.push(me);
-            animation.add(&mut doc, me, &translation);
+            let moving = frame.unwrap_or(me);
+            if let Some(f) = frame {
+                doc.root.nodes[f.value()].children = Some(vec![me]);
+            }
+            hierarchy.top.push(moving);
+            animation.add(&mut doc, moving, &translation);
             if let Some(r) = &rotation {
-                animation.add(&mut doc, me, r);
+                animation.add(&mut doc, moving, r);
             }
             if let Some(s) = &keyed_scale {
                 animation.add(&mut doc, me, s);
@@ -511,6 +528,7 @@ pub fn export_scene_with_progress(
             reports.push(report);
         }
     }
+    roots.extend(hierarchy.attach(&mut doc));
     let (cam_node, cam_report) = camera::camera(scene, &mut doc, &mut animation, targets)?;
     roots.push(cam_node);
     reports.push(cam_report);

@@ -147,6 +147,10 @@ impl SceneContent {
             if i >= MAX_OVERLAY_PATHS {
                 break;
             }
+            // A rider's path moves with what it rides on: a fixed overlay would misplace it.
+            if anim.parent(i).is_some() {
+                continue;
+            }
             let path = &anim.paths()[track.path()];
             let curve = path.curve();
             let shift = track.offset().as_vec3();
