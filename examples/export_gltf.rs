@@ -31,6 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         events: Vec::new(),
         parent: None,
         scale_keys: Vec::new(),
+        roll_keys: Vec::new(),
     };
     let spec = SceneSpec {
         camera: CameraSpec::default(),

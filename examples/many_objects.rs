@@ -26,6 +26,7 @@ fn main() {
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
             scale_keys: Vec::new(),
+            roll_keys: Vec::new(),
         };
         animator.add_track(path, &spec, &|_| None).expect("valid track");
     }

@@ -45,6 +45,7 @@ fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scatt
             scale: DVec3::ONE,
             offset: DVec3::ZERO,
             scale_keys: Vec::new(),
+            roll_keys: Vec::new(),
         };
         a.add_track(p, &spec, &|_| None).unwrap();
     }

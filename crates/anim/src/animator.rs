@@ -21,6 +21,7 @@ use crate::error::Problem;
 use crate::orientation::{FrameKind, OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
 use crate::playback::LoopMode;
+use crate::roll_keys::KeyedRoll;
 use crate::scale_keys::KeyedScale;
 use crate::timing::{TimeCursor, TimeMap};
 
@@ -42,8 +43,8 @@ pub struct Animator {
     tracks: Vec<Track>,
     /// Validated timings, shared by consecutive tracks with equal ones.
     timings: Vec<TimeMap>,
-    /// Validated orientations, shared likewise.
-    orients: Vec<OrientMap>,
+    /// Validated orientations, each with its keyed roll (if any), shared likewise.
+    orients: Vec<(OrientMap, Option<KeyedRoll>)>,
     /// Validated keyed scales, shared likewise.
     scales: Vec<KeyedScale>,
     cursors: Vec<TimeCursor>,
@@ -104,7 +105,7 @@ impl Animator {
         spec: &TrackSpec,
         resolve: &dyn Fn(&str) -> Option<TrackId>,
     ) -> Result<TrackId, Vec<Problem>> {
-        let TrackSpec { timing, orientation, playback, scale, offset, scale_keys } = spec;
+        let TrackSpec { timing, orientation, playback, scale, offset, scale_keys, roll_keys } = spec;
         let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
         let mut problems = Vec::new();
         let path = path.index();
@@ -137,16 +138,24 @@ impl Animator {
         } else {
             KeyedScale::new(scale_keys).map_err(|p| problems.extend(p)).ok()
         };
+        let roll = if roll_keys.is_empty() {
+            None
+        } else {
+            Some(KeyedRoll::new(roll_keys, spec.orientation.model_forward()).map_err(|p| problems.extend(p)))
+        };
         let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
             return Err(problems);
         };
         let scale_keys = keyed.map_or(NO_SCALE_KEYS, |k| intern(&mut self.scales, k) as u16);
+        let roll = roll.and_then(Result::ok);
         let index = self.tracks.len();
         if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
             self.targets_end = self.targets_end.max(t + 1);
         }
         self.order_stale = true;
         let kind = match orientation {
+            // Rolling tracks take the one-track orientation code, which applies the roll.
+            _ if roll.is_some() => Kind::General,
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
             OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: Some(_), .. } => {
                 Kind::FollowRmfBank
@@ -154,7 +163,7 @@ impl Animator {
             _ => Kind::General,
         };
         let timing = intern(&mut self.timings, timing);
-        let orientation = intern(&mut self.orients, orientation);
+        let orientation = intern(&mut self.orients, (orientation, roll));
         self.tracks.push(Track {
             path: path as u32,
             timing,
@@ -199,6 +208,18 @@ impl Animator {
         }
     }
 
+    /// A track's keyed roll at clip time `clip`, if it rolls.
+    #[inline]
+    pub(crate) fn roll_at(&self, track: &Track, clip: f64) -> Option<DQuat> {
+        self.orients[track.orientation as usize].1.as_ref().map(|roll| roll.rotation(clip))
+    }
+
+    /// A track's orientation `rotation` with its keyed roll at clip time `clip` applied.
+    #[inline]
+    pub(crate) fn rolled(&self, track: &Track, clip: f64, rotation: DQuat) -> DQuat {
+        self.roll_at(track, clip).map_or(rotation, |roll| rotation * roll)
+    }
+
     /// Track `i`'s scale at clip time `clip` (constant and keyed; see [`Track::scale`]).
     #[must_use]
     pub fn scale_at_clip(&self, i: usize, clip: f64) -> DVec3 {
@@ -217,7 +238,13 @@ impl Animator {
 
     #[inline]
     fn orient_of(&self, track: &Track) -> &OrientMap {
-        &self.orients[track.orientation as usize]
+        &self.orients[track.orientation as usize].0
+    }
+
+    /// Whether track `i` rolls by keys on top of its orientation.
+    #[must_use]
+    pub fn rolls(&self, i: usize) -> bool {
+        self.orients[self.tracks[i].orientation as usize].1.is_some()
     }
 
     /// Track `i`'s position in its parent's frame, searching from `cursor`.
@@ -245,7 +272,7 @@ impl Animator {
         let pos = path.curve().position(u) + track.offset;
         let vel = path.curve().velocity(u) * (du * slope);
         let at = PathPoint { t: clip, u, du_dt: du * track.playback.speed.abs(), pos, tangent_hint: None };
-        let rot = self.orient_of(track).eval(path, at, positions);
+        let rot = self.rolled(track, clip, self.orient_of(track).eval(path, at, positions));
         (pos, vel, rot)
     }
 
@@ -338,11 +365,11 @@ impl Animator {
         }
     }
 
-    /// Track `i`'s constant rotation, if its orientation is `Fixed`.
+    /// Track `i`'s constant rotation, if its orientation is `Fixed` (and it does not roll).
     #[must_use]
     pub fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
         match *self.orient_of(&self.tracks[i]) {
-            OrientMap::Fixed(q) => Some(q),
+            OrientMap::Fixed(q) if !self.rolls(i) => Some(q),
             _ => None,
         }
     }
@@ -548,6 +575,7 @@ mod tests {
                 scale: DVec3::new(1.0, 2.0, 0.5),
                 offset: DVec3::ZERO,
                 scale_keys: Vec::new(),
+                roll_keys: Vec::new(),
             };
             a.add_track(p, &spec, &|_| None).unwrap();
         }

@@ -34,6 +34,7 @@ mod monotone;
 mod orientation;
 mod path;
 mod playback;
+mod roll_keys;
 mod scale_keys;
 mod scene;
 mod shape;
@@ -49,6 +50,7 @@ pub use monotone::MonotoneCubic;
 pub use orientation::{BANK_WINDOW, Bank, FrameKind, GRAVITY, Orientation, Target};
 pub use path::{MAX_COORDINATE, MotionPath};
 pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
+pub use roll_keys::{KeyedRoll, RollKey};
 pub use scale_keys::{KeyedScale, ScaleKey, ScaleValue};
 pub use scene::{
     CameraPose, CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,

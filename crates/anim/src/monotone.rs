@@ -12,12 +12,32 @@
 //! the interpolant is exactly linear. Open ends take the secant of the end interval; a
 //! periodic interpolant wraps the neighbours around.
 
+use crate::error::Problem;
+
 /// A C1 monotone cubic through `(x_k, y_k)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MonotoneCubic {
     x: Vec<f64>,
     y: Vec<f64>,
     m: Vec<f64>,
+}
+
+/// Checks key times (`field[k].time`): each finite and after the one before, appending a
+/// located problem for each that is not. What every keyed curve's validation shares.
+pub(crate) fn check_increasing(times: impl Iterator<Item = f64>, field: &str, problems: &mut Vec<Problem>) {
+    let mut prev: Option<f64> = None;
+    for (k, t) in times.enumerate() {
+        let at = format!("{field}[{k}].time");
+        if !t.is_finite() {
+            problems.push(Problem { at, message: "not finite".into() });
+            continue;
+        }
+        if let Some(p) = prev.filter(|&p| t <= p) {
+            problems
+                .push(Problem { at, message: format!("times must increase ({t} does not come after {p})") });
+        }
+        prev = Some(t);
+    }
 }
 
 fn steffen(s0: f64, s1: f64, h0: f64, h1: f64) -> f64 {

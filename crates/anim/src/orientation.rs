@@ -206,6 +206,15 @@ fn rotation(a: DVec3, b: DVec3, model_t: &DMat3) -> DMat3 {
 }
 
 impl Orientation {
+    /// The model's forward axis as this orientation sees it (`forward` of `Follow` and
+    /// `LookAt`; `+Z` otherwise): what a keyed roll turns about.
+    pub fn model_forward(&self) -> DVec3 {
+        match self {
+            Orientation::Follow { forward, .. } | Orientation::LookAt { forward, .. } => *forward,
+            _ => DVec3::Z,
+        }
+    }
+
     /// Validates; `resolve` maps object names to indices.
     pub(crate) fn build(
         &self,

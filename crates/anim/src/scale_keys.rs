@@ -11,7 +11,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
-use crate::monotone::MonotoneCubic;
+use crate::monotone::{MonotoneCubic, check_increasing};
 
 /// A scale value: uniform or per axis.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -58,19 +58,8 @@ impl KeyedScale {
         if keys.is_empty() {
             problems.push(Problem { at: "scale_keys".into(), message: "needs at least one key".into() });
         }
+        check_increasing(keys.iter().map(|k| k.time), "scale_keys", &mut problems);
         for (k, key) in keys.iter().enumerate() {
-            if !key.time.is_finite() {
-                problems.push(Problem { at: format!("scale_keys[{k}].time"), message: "not finite".into() });
-            } else if k > 0 && key.time <= keys[k - 1].time {
-                problems.push(Problem {
-                    at: format!("scale_keys[{k}].time"),
-                    message: format!(
-                        "times must increase ({} does not come after {})",
-                        key.time,
-                        keys[k - 1].time
-                    ),
-                });
-            }
             let v = key.scale.to_vec();
             if !(v.is_finite() && v.min_element() > 0.0) {
                 problems.push(Problem {
@@ -144,8 +133,8 @@ mod tests {
         ])
         .unwrap_err();
         let e: Vec<String> = e.iter().map(ToString::to_string).collect();
-        assert_eq!(e[0], "scale_keys[0].scale: must be positive on every axis, got [0.0, 0.0, 0.0]");
-        assert_eq!(e[1], "scale_keys[1].time: times must increase (0.5 does not come after 1)");
+        assert_eq!(e[0], "scale_keys[1].time: times must increase (0.5 does not come after 1)");
+        assert_eq!(e[1], "scale_keys[0].scale: must be positive on every axis, got [0.0, 0.0, 0.0]");
         assert_eq!(e[2], "scale_keys[1].scale: must be positive on every axis, got [1.0, -2.0, 1.0]");
     }
 }

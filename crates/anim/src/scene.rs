@@ -211,6 +211,7 @@ impl Scene {
                     scale: DVec3::splat(o.scale),
                     offset: *offset,
                     scale_keys: o.scale_keys.clone(),
+                    roll_keys: o.roll_keys.clone(),
                 };
                 match animator.add_track(p, &spec, &resolve) {
                     Ok(t) => added = Some(t),
@@ -607,6 +608,31 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    #[test]
+    fn roll_keys_turn_the_model_about_its_forward_axis() {
+        // Along +x under Follow: the model's +z points along +x and its +y up. A quarter roll
+        // (halfway from 0 to 180° at t = 1) turns its up to world +z: right-handed about +x.
+        let ron = r#"(objects: [(name: "a", timing: KeyedLinear,
+            path: (keys: [(time: 0, position: (0, 0, 0)), (time: 2, position: (2, 0, 0))]),
+            roll_keys: [(time: 0, deg: 0), (time: 2, deg: 180)])])"#;
+        let mut scene = Scene::build(&parse_scene(ron, "r.ron").unwrap(), "r.ron", Path::new(".")).unwrap();
+        let mut poses = [Pose::default()];
+        scene.poses(1.0, &mut poses);
+        let r = poses[0].rotation;
+        assert!((r * DVec3::Z - DVec3::X).length() < 1e-6, "{}", r * DVec3::Z);
+        assert!((r * DVec3::Y - DVec3::Z).length() < 1e-6, "{}", r * DVec3::Y);
+        let ron = r#"(objects: [(name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 2, position: (2, 0, 0))]),
+            roll_keys: [(time: 1, deg: 0), (time: 0.5, deg: inf)])])"#;
+        let e = Scene::build(&parse_scene(ron, "r.ron").unwrap(), "r.ron", Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("objects[0].roll_keys[1].time: times must increase (0.5 does not come after 1)"),
+            "{e}"
+        );
+        assert!(e.contains("objects[0].roll_keys[1].deg: not finite"), "{e}");
     }
 
     #[test]

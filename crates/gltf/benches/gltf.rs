@@ -45,6 +45,7 @@ fn scene(timing_mix: bool) -> Scene {
                 events: Vec::new(),
                 parent: None,
                 scale_keys: Vec::new(),
+                roll_keys: Vec::new(),
             }
         })
         .collect();

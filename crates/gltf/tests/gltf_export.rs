@@ -628,6 +628,7 @@ mod properties {
                         // Some ride on an earlier object (so never in a cycle).
                         parent: (rides < i).then(|| format!("o{rides}")),
                         scale_keys: Vec::new(),
+                        roll_keys: Vec::new(),
                     }
                 })
                 .collect(),

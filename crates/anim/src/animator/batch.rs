@@ -179,6 +179,10 @@ impl Animator {
                         tangent_hint: hint,
                     };
                     let m = orient.matrix(path, at, &|_| DVec3::ZERO);
+                    let m = match self.roll_at(track, clip[k]) {
+                        Some(roll) => m * glam::DMat3::from_quat(roll),
+                        None => m,
+                    };
                     affine(&m, s, pos[k])
                 }
             };
@@ -195,6 +199,7 @@ mod tests {
     use crate::orientation::{Bank, FrameKind, Orientation, Target};
     use crate::path::MotionPath;
     use crate::playback::{LoopMode, Playback};
+    use crate::roll_keys::RollKey;
     use crate::scale_keys::{ScaleKey, ScaleValue};
     use crate::timing::Timing;
 
@@ -309,6 +314,12 @@ mod tests {
                         ScaleKey { time: 0.0, scale: ScaleValue::Uniform(0.5) },
                         ScaleKey { time: 1.5, scale: ScaleValue::Axes(DVec3::new(2.0, 1.0, 3.0)) },
                     ]
+                } else {
+                    Vec::new()
+                },
+                // Keyed roll on every fifth: the staged code takes the one-track rotation.
+                roll_keys: if k % 5 == 2 {
+                    vec![RollKey { time: 0.0, deg: -20.0 }, RollKey { time: 2.0, deg: 200.0 }]
                 } else {
                     Vec::new()
                 },

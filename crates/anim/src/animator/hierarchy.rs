@@ -159,6 +159,7 @@ impl Animator {
             }
             _ => orient.eval(placed.path, at, positions),
         };
+        let rotation = self.rolled(track, placed.clip, rotation);
         Pose { translation: placed.pos, rotation, scale: self.scale_of(track, placed.clip) }
     }
 

@@ -7,6 +7,7 @@ use glam::{Affine3A, DQuat, DVec3, Quat};
 use super::Animator;
 use crate::orientation::Orientation;
 use crate::playback::Playback;
+use crate::roll_keys::RollKey;
 use crate::scale_keys::ScaleKey;
 use crate::timing::Timing;
 
@@ -83,6 +84,9 @@ pub struct TrackSpec {
     pub offset: DVec3,
     /// Keyed scale over clip time, multiplying `scale` (none: constant).
     pub scale_keys: Vec<ScaleKey>,
+    /// Keyed roll about the model's forward axis over clip time, on top of the orientation
+    /// (none: no roll).
+    pub roll_keys: Vec<RollKey>,
 }
 
 /// One animated object: which path, how time maps to it, how it turns, how it plays.

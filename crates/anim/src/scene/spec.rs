@@ -12,6 +12,7 @@ use crate::error::{AnimError, Problem};
 use crate::events::EventSpec;
 use crate::orientation::{Orientation, Target};
 use crate::playback::Playback;
+use crate::roll_keys::RollKey;
 use crate::scale_keys::ScaleKey;
 use crate::timing::Timing;
 
@@ -107,6 +108,11 @@ pub struct ObjectSpec {
     /// [`KeyedScale`](crate::KeyedScale)).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub scale_keys: Vec<ScaleKey>,
+    /// Keyed roll about the model's forward axis, on top of the orientation:
+    /// `[(time: 0, deg: 0), (time: 2, deg: 360)]` (a barrel roll along a `Follow` path),
+    /// time exact and smooth (see [`KeyedRoll`](crate::KeyedRoll)).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub roll_keys: Vec<RollKey>,
     /// Named marks on the object's clip, reported as playback crosses them (see
     /// [`EventTrack`](crate::EventTrack)).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
