@@ -84,3 +84,54 @@ pub enum AttachError {
         tracks: Vec<usize>,
     },
 }
+
+/// Why an edited scene could not be patched into its text (see
+/// [`patch_paths`](crate::patch_paths)).
+#[derive(Clone, Debug, Error, PartialEq, Eq)]
+pub enum EditError {
+    /// The text does not read as a scene.
+    #[error("{0}")]
+    Parse(String),
+    /// The text no longer reads as the scene that was edited (it changed on disk).
+    #[error("{file}: the file changed since it was loaded; not overwriting it")]
+    Stale {
+        /// The file.
+        file: String,
+    },
+    /// The edit changes more than paths.
+    #[error("{what}")]
+    Unsupported {
+        /// What cannot be patched.
+        what: String,
+    },
+    /// The text's RON could not be followed at a byte offset.
+    #[error("byte {offset}: {message}")]
+    Source {
+        /// Byte offset into the text.
+        offset: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value the scene has was not found where the text should hold it.
+    #[error("{at}: {message}")]
+    Structure {
+        /// Where in the scene.
+        at: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file could not be read back or written (read-only, a missing folder, ...).
+    #[error("{file}: {message}")]
+    Write {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The patched text did not read back as the edited scene (nothing is written).
+    #[error("{file}: the patched text does not read back as the edited scene")]
+    Verify {
+        /// The file.
+        file: String,
+    },
+}

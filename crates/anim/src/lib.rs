@@ -26,6 +26,7 @@
 //! ```
 
 mod animator;
+mod atomic;
 mod clip_rate;
 mod cycle;
 mod error;
@@ -38,13 +39,15 @@ mod roll_keys;
 mod scale_keys;
 mod scene;
 mod shape;
+mod source_patch;
 pub mod speed_blend;
 mod timing;
 
 pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
+pub use atomic::write_atomic_with;
 pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
-pub use error::{AnimError, AttachError, Problem};
+pub use error::{AnimError, AttachError, EditError, Problem};
 pub use events::{Crossing, EventKind, EventSpec, EventTrack, MAX_EVENT_LEGS};
 pub use monotone::MonotoneCubic;
 pub use orientation::{BANK_WINDOW, Bank, FrameKind, GRAVITY, Orientation, Target};
@@ -57,5 +60,6 @@ pub use scene::{
     SceneEvent, SceneSpec, Shape, parse_scene,
 };
 pub use shape::Mesh;
+pub use source_patch::{patch_paths, save_patched};
 pub use speed_blend::{BlendClip, PhaseTable, SPEED_WINDOW, blend_weights};
 pub use timing::{TimeCursor, Timing};
