@@ -124,5 +124,54 @@ fn riders(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frame, riders);
+/// Editing: one drag step of a key of a 1000-key path and the scene rebuilt from the edited
+/// spec (the whole refit: spline, arc-length table, frames, validation), beside fitting the
+/// same keys' spline alone.
+fn edit(c: &mut Criterion) {
+    use kinema_anim::{KeySpec, ObjectSpec, PathRef, PathSpec, Scene, SceneEditor, SceneSpec};
+    let mut g = c.benchmark_group("edit");
+    g.sample_size(20).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_millis(500));
+    let keys: Vec<KeySpec> = (0..1000)
+        .map(|i| {
+            let x = i as f64;
+            KeySpec {
+                time: x * 0.1,
+                position: DVec3::new((x * 0.1).sin() * 10.0, (x * 0.037).cos() * 3.0, x * 0.05),
+            }
+        })
+        .collect();
+    let object = ObjectSpec {
+        name: "long".into(),
+        model: kinema_anim::ModelSource::default(),
+        scale: 1.0,
+        color: None,
+        path: PathSpec { keys: keys.clone(), closed: false },
+        timing: Timing::ConstantSpeed,
+        orientation: Orientation::default(),
+        playback: Playback::default(),
+        copies: None,
+        clip: None,
+        scale_keys: Vec::new(),
+        roll_keys: Vec::new(),
+        events: Vec::new(),
+        parent: None,
+    };
+    let spec = SceneSpec { camera: Default::default(), light: Default::default(), objects: vec![object] };
+    let mut editor = SceneEditor::new(spec);
+    let mut step = 0.0;
+    g.bench_function("drag_and_rebuild_1000_keys", |b| {
+        b.iter(|| {
+            step += 1e-3;
+            editor.drag_key(PathRef::Object(0), 500, DVec3::new(step, 1.0, 25.0)).unwrap();
+            black_box(Scene::build(editor.spec(), "bench", std::path::Path::new(".")).unwrap())
+        })
+    });
+    let points: Vec<DVec3> = keys.iter().map(|k| k.position).collect();
+    g.bench_function("spline_fit_only_1000_keys", |b| {
+        b.iter(|| black_box(kinema_curve::UniformBSpline::fit(black_box(&points)).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frame, riders, edit);
 criterion_main!(benches);

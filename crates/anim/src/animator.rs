@@ -328,7 +328,18 @@ impl Animator {
         if matches!(timing, TimeMap::Keyed | TimeMap::KeyedLinear) || k == 0 {
             return keyed;
         }
-        let target = k as f64;
+        self.clip_time_at_u(i, k as f64)
+    }
+
+    /// The first clip time at which track `i` reaches curve parameter `u` (where a viewer's
+    /// click on the curve puts a new key, so the motion around it keeps its timing): a scan of
+    /// 256 steps and bisection to `1e-12` of the clip. `u` past the curve's end answers the
+    /// clip's end.
+    #[must_use]
+    pub fn clip_time_at_u(&self, i: usize, target: f64) -> f64 {
+        let track = &self.tracks[i];
+        let path = self.path_of(track);
+        let timing = self.timing_of(track);
         let u = |t: f64| timing.eval(path, t, &mut TimeCursor::default()).0;
         let (start, end) = (path.start(), path.end());
         let steps = 256;

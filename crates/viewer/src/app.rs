@@ -21,6 +21,7 @@ use winit::window::{Window, WindowId};
 
 use crate::camera::Orbit;
 use crate::content::{Content, FrameData, Overlays};
+use crate::edit::{Editing, Outcome, View};
 use crate::error::ViewerError;
 use crate::gpu::{self, GpuContext};
 use crate::renderer::Renderer;
@@ -97,6 +98,11 @@ struct App {
     steps: Vec<(f64, f64)>,
     crossed: Vec<kinema_anim::SceneEvent>,
     labels_now: Vec<String>,
+    /// Path editing (E): the edit of the scene file, while the mode is on.
+    editing: Option<Editing>,
+    /// The camera drawn last and the window size (what picking projects with).
+    view: Option<View>,
+    ctrl: bool,
 }
 
 fn fonts() -> egui::FontDefinitions {
@@ -170,6 +176,9 @@ pub fn run_window(opts: ViewOptions) -> Result<ViewReport, ViewerError> {
         steps: Vec::new(),
         crossed: Vec::new(),
         labels_now: Vec::new(),
+        editing: None,
+        view: None,
+        ctrl: false,
     };
     app.refresh_labels();
     event_loop.set_control_flow(ControlFlow::Poll);
@@ -287,6 +296,19 @@ impl App {
 
     fn watch(&mut self) {
         if self.watcher.changed(&self.opts.file) {
+            // Our own save, or a change under unsaved edits (kept; saving will refuse).
+            let disk = std::fs::read_to_string(&self.opts.file).unwrap_or_default();
+            if let Some(e) = &self.editing {
+                if e.is_loaded_text(&disk) {
+                    return;
+                }
+                if e.unsaved() {
+                    self.status =
+                        "the file changed on disk; your unsaved edits are kept (saving will refuse)".into();
+                    return;
+                }
+                self.editing = None;
+            }
             let t = self.player.time();
             let file = self.opts.file.clone();
             eprintln!("reloading {} (it or a model it uses changed)", file.display());
@@ -297,6 +319,9 @@ impl App {
 
     fn key(&mut self, event: &KeyEvent, el: &ActiveEventLoop) {
         if event.state != ElementState::Pressed {
+            return;
+        }
+        if self.edit_key(&event.logical_key) {
             return;
         }
         let step = if self.shift { 1.0 } else { 1.0 / 30.0 };
@@ -321,6 +346,61 @@ impl App {
                 _ => {}
             },
             _ => {}
+        }
+    }
+
+    /// Edit mode's keys (E toggles it); `true` when the key was the editor's.
+    fn edit_key(&mut self, key: &Key) -> bool {
+        let name = match key {
+            Key::Named(NamedKey::Delete) => "delete",
+            Key::Named(NamedKey::Backspace) => "backspace",
+            Key::Character(c) => c.as_str(),
+            _ => return false,
+        };
+        if name.eq_ignore_ascii_case("e") && !self.ctrl {
+            self.editing = match self.editing.take() {
+                Some(_) => None,
+                None if self.content.scene_mut().is_none() => {
+                    self.status = "only scenes (.ron) can be edited".into();
+                    None
+                }
+                None => Editing::start(&self.opts.file).map_err(|e| self.status = e).ok(),
+            };
+            if self.editing.is_some() {
+                self.status = crate::edit::HELP.into();
+                self.overlays.keys = true;
+                self.overlays.curve = true;
+            }
+            return true;
+        }
+        let Some(editing) = &mut self.editing else { return false };
+        let Some(content) = self.content.scene_mut() else { return false };
+        let cursor = self.cursor.map(|(x, y)| (x as f32, y as f32));
+        match editing.key(name, self.ctrl, self.shift, &content.scene, self.view.as_ref(), cursor) {
+            Outcome::Ignored => false,
+            Outcome::Message(m) => {
+                self.status = m;
+                true
+            }
+            Outcome::Edited => {
+                self.apply_edit();
+                true
+            }
+        }
+    }
+
+    /// Rebuilds the scene from the edit; a scene that does not validate undoes the edit.
+    fn apply_edit(&mut self) {
+        let (Some(editing), Some(content)) = (&mut self.editing, self.content.scene_mut()) else { return };
+        let base = content.scene.base_dir.clone();
+        match editing.build(&base).map(|scene| content.set_scene(scene)) {
+            Ok(Ok(())) => self.status = editing.status(),
+            Ok(Err(e)) => self.status = e.to_string(),
+            Err(e) => {
+                editing.editor.undo();
+                editing.end_drag();
+                self.status = format!("edit undone: {e}");
+            }
         }
     }
 
@@ -359,6 +439,7 @@ impl App {
             camera
         };
         let Some(g) = &mut self.gfx else { return };
+        self.view = Some(View { camera, width: g.config.width, height: g.config.height });
         g.renderer.prepare(&g.ctx, &self.frame, &camera);
         let surface_texture = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(s) | wgpu::CurrentSurfaceTexture::Suboptimal(s) => s,
@@ -530,14 +611,45 @@ impl ApplicationHandler for App {
                 }
             }
             WindowEvent::DroppedFile(path) => self.open(&path),
-            WindowEvent::ModifiersChanged(m) => self.shift = m.state().shift_key(),
+            WindowEvent::ModifiersChanged(m) => {
+                self.shift = m.state().shift_key();
+                self.ctrl = m.state().control_key() || m.state().super_key();
+            }
             WindowEvent::KeyboardInput { event, .. } if !consumed => self.key(&event, el),
             WindowEvent::MouseInput { state, button, .. } if !consumed => {
-                self.drag = (state == ElementState::Pressed).then_some(button);
+                // In edit mode a left press on a key picks it for a drag instead of orbiting.
+                let picked = match (&mut self.editing, &self.view, self.cursor) {
+                    (Some(e), Some(v), Some((x, y))) if button == MouseButton::Left => {
+                        if state == ElementState::Pressed {
+                            e.pick(v, (x as f32, y as f32)).is_some()
+                        } else {
+                            e.end_drag();
+                            false
+                        }
+                    }
+                    _ => false,
+                };
+                if let Some(e) = self.editing.as_ref().filter(|_| picked) {
+                    self.status = e.status();
+                }
+                self.drag = (state == ElementState::Pressed && !picked).then_some(button);
             }
-            WindowEvent::MouseInput { state: ElementState::Released, .. } => self.drag = None,
+            WindowEvent::MouseInput { state: ElementState::Released, .. } => {
+                self.drag = None;
+                if let Some(e) = &mut self.editing {
+                    e.end_drag();
+                }
+            }
             WindowEvent::CursorMoved { position, .. } => {
                 let (x, y) = (position.x, position.y);
+                if let (Some(e), Some(v)) = (&mut self.editing, &self.view)
+                    && e.dragging_key()
+                {
+                    match e.drag_to(v, (x as f32, y as f32)) {
+                        Ok(()) => self.apply_edit(),
+                        Err(p) => self.status = p.to_string(),
+                    }
+                }
                 if let (Some(button), Some((px, py))) = (self.drag, self.cursor) {
                     let (dx, dy) = ((x - px) as f32, (y - py) as f32);
                     if self.follow_scene_camera {

@@ -77,6 +77,32 @@ impl Camera {
         }
         Some(((ndc.x + 1.0) * 0.5 * width as f32, (1.0 - ndc.y) * 0.5 * height as f32))
     }
+
+    /// The ray through pixel `(x, y)` of a `width × height` image: its origin and its
+    /// direction (not unit), in world space, as [`Self::view_proj`] sees it.
+    pub fn ray(&self, x: f32, y: f32, width: u32, height: u32) -> (Vec3, Vec3) {
+        let aspect = width as f32 / height as f32;
+        let (nx, ny) = (2.0 * x / width as f32 - 1.0, 1.0 - 2.0 * y / height as f32);
+        let f = (self.target - self.eye).normalize();
+        let r = f.cross(self.up).normalize();
+        let u = r.cross(f);
+        match self.ortho {
+            Some(h) => (self.eye + r * (nx * h * aspect) + u * (ny * h), f),
+            None => {
+                let t = (0.5 * self.fov_deg.to_radians()).tan();
+                (self.eye, f + r * (nx * t * aspect) + u * (ny * t))
+            }
+        }
+    }
+
+    /// The point seen at pixel `(x, y)` in the plane that faces the camera through `p`: where
+    /// a drag in the screen plane takes `p` (`None` when that plane is behind the camera).
+    pub fn screen_plane_point(&self, p: Vec3, x: f32, y: f32, width: u32, height: u32) -> Option<Vec3> {
+        let (o, d) = self.ray(x, y, width, height);
+        let f = (self.target - self.eye).normalize();
+        let s = (p - o).dot(f) / d.dot(f);
+        (s > 0.0).then(|| o + d * s)
+    }
 }
 
 /// Orbit/pan/zoom around a target point, driven by mouse deltas.

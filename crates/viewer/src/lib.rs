@@ -29,6 +29,7 @@ pub mod app;
 pub mod camera;
 pub mod content;
 mod deform;
+pub mod edit;
 pub mod environment;
 mod error;
 pub mod gpu;

@@ -270,6 +270,14 @@ impl Content {
         }
     }
 
+    /// The scene, when the content is one (what the path editor edits).
+    pub fn scene_mut(&mut self) -> Option<&mut SceneContent> {
+        match self {
+            Content::Scene(s) => Some(s),
+            Content::Gltf(_) => None,
+        }
+    }
+
     /// Plays only the glTF animation `key` (a name or an index). A scene has no animations
     /// of its own: an error, as for a key the file does not have.
     pub fn set_animation(&mut self, key: &str) -> Result<(), ViewerError> {

@@ -139,68 +139,7 @@ impl SceneContent {
                 w
             })
             .collect();
-        // Overlays from the paths.
-        let anim = &scene.animator;
-        let mut overlay: [Vec<LineVertex>; 5] = Default::default();
-        let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for (i, track) in anim.tracks().iter().enumerate() {
-            if i >= MAX_OVERLAY_PATHS {
-                break;
-            }
-            // A rider's path moves with what it rides on: a fixed overlay would misplace it.
-            if anim.parent(i).is_some() {
-                continue;
-            }
-            let path = &anim.paths()[track.path()];
-            let curve = path.curve();
-            let shift = track.offset().as_vec3();
-            let n = curve.segment_count();
-            let samples = (n * 24).clamp(2, 20_000);
-            let pts: Vec<Vec3> = (0..=samples)
-                .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3() + shift)
-                .collect();
-            for w in pts.windows(2) {
-                seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
-                lo = lo.min(w[0]);
-                hi = hi.max(w[0]);
-            }
-            let size = ((hi - lo).length() * 0.01).max(0.02);
-            for k in 0..=n {
-                let d = curve.position(k as f64).as_vec3() + shift;
-                for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-                    seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
-                }
-            }
-            let cps = curve.control_points();
-            for w in cps.windows(2) {
-                seg(&mut overlay[2], w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
-            }
-            let frames = path.frames();
-            let count = (n * 4).clamp(4, 4000);
-            for k in 0..=count {
-                let u = n as f64 * k as f64 / count as f64;
-                let f = frames.frame(curve, u);
-                let p = curve.position(u).as_vec3() + shift;
-                let l = size * 4.0;
-                seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
-                seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
-                seg(&mut overlay[3], p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
-            }
-            // Speed along the path under this object's timing.
-            let (t0, t1) = (path.start(), path.end());
-            let m = samples.min(4000);
-            let speeds: Vec<(Vec3, f32)> = (0..=m)
-                .map(|k| {
-                    let (p, v) = anim.motion_at_clip(i, t0 + (t1 - t0) * k as f64 / m as f64);
-                    (p.as_vec3(), v.length() as f32)
-                })
-                .collect();
-            let top = speeds.iter().map(|s| s.1).fold(1e-9f32, f32::max);
-            for w in speeds.windows(2) {
-                let c = ramp(w[0].1 / top);
-                seg(&mut overlay[4], w[0].0, w[1].0, c);
-            }
-        }
+        let (overlay, lo, hi) = path_overlays(&scene);
         let (center, radius) = if lo.is_finite() {
             ((lo + hi) * 0.5, ((hi - lo).length() * 0.5).max(1.0))
         } else {
@@ -267,8 +206,93 @@ impl SceneContent {
         }
     }
 
+    /// Replaces the scene by `scene`, built from the same file with edited paths (same
+    /// objects, models and clips): its overlays and characters' bindings follow it, the
+    /// models and the framing stay.
+    ///
+    /// # Errors
+    /// A character's clip no longer binds to the scene.
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), ViewerError> {
+        for ch in &mut self.characters {
+            let Some(rig) = &self.rigs[ch.model] else { continue };
+            let spec = scene.objects[ch.object].clip.as_ref().expect("characters have clips");
+            ch.binding = ClipBinding::bind(rig, spec, &scene, ch.object)
+                .map_err(|e| ViewerError::Settings(format!("objects[{}].clip: {e}", ch.object)))?;
+        }
+        self.overlay = path_overlays(&scene).0;
+        self.scene = scene;
+        Ok(())
+    }
+
     /// World position of object `i` at time `t`.
     pub fn position(&self, i: usize, t: f64) -> Vec3 {
         self.scene.animator.position(self.scene.objects[i].track.index(), t).as_vec3()
     }
+}
+
+/// The static overlay lines of a scene's paths (curve, keys, control polygon, frames, speed)
+/// and the bounds of its curves.
+fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
+    let anim = &scene.animator;
+    let mut overlay: [Vec<LineVertex>; 5] = Default::default();
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for (i, track) in anim.tracks().iter().enumerate() {
+        if i >= MAX_OVERLAY_PATHS {
+            break;
+        }
+        // A rider's path moves with what it rides on: a fixed overlay would misplace it.
+        if anim.parent(i).is_some() {
+            continue;
+        }
+        let path = &anim.paths()[track.path()];
+        let curve = path.curve();
+        let shift = track.offset().as_vec3();
+        let n = curve.segment_count();
+        let samples = (n * 24).clamp(2, 20_000);
+        let pts: Vec<Vec3> = (0..=samples)
+            .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3() + shift)
+            .collect();
+        for w in pts.windows(2) {
+            seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
+            lo = lo.min(w[0]);
+            hi = hi.max(w[0]);
+        }
+        let size = ((hi - lo).length() * 0.01).max(0.02);
+        for k in 0..=n {
+            let d = curve.position(k as f64).as_vec3() + shift;
+            for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
+            }
+        }
+        let cps = curve.control_points();
+        for w in cps.windows(2) {
+            seg(&mut overlay[2], w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
+        }
+        let frames = path.frames();
+        let count = (n * 4).clamp(4, 4000);
+        for k in 0..=count {
+            let u = n as f64 * k as f64 / count as f64;
+            let f = frames.frame(curve, u);
+            let p = curve.position(u).as_vec3() + shift;
+            let l = size * 4.0;
+            seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
+            seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
+            seg(&mut overlay[3], p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
+        }
+        // Speed along the path under this object's timing.
+        let (t0, t1) = (path.start(), path.end());
+        let m = samples.min(4000);
+        let speeds: Vec<(Vec3, f32)> = (0..=m)
+            .map(|k| {
+                let (p, v) = anim.motion_at_clip(i, t0 + (t1 - t0) * k as f64 / m as f64);
+                (p.as_vec3(), v.length() as f32)
+            })
+            .collect();
+        let top = speeds.iter().map(|s| s.1).fold(1e-9f32, f32::max);
+        for w in speeds.windows(2) {
+            let c = ramp(w[0].1 / top);
+            seg(&mut overlay[4], w[0].0, w[1].0, c);
+        }
+    }
+    (overlay, lo, hi)
 }

@@ -1,0 +1,393 @@
+//! Editing a scene's paths in the window: picking keys on screen, dragging them in the screen
+//! plane, inserting keys where the curve is clicked, and saving the edit back into the file
+//! (the model and its checks are `kinema_anim`'s [`SceneEditor`]; the file is patched in place
+//! by [`save_patched`]).
+//!
+//! Keys are shown and picked for objects that ride on nothing (a rider's keys are in a moving
+//! frame); the keys of an object with copies are the shared path's.
+
+use std::path::{Path, PathBuf};
+
+use glam::{DVec3, Vec3};
+use kinema_anim::{EditError, PathRef, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched};
+
+use crate::camera::Camera;
+
+/// How close (pixels) the cursor must be to a key to pick it, or to the curve to insert.
+pub const PICK_RADIUS: f32 = 12.0;
+
+/// A key of the scene file: `objects[object].path.keys[key]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Selection {
+    /// The scene file's object.
+    pub object: usize,
+    /// The key.
+    pub key: usize,
+}
+
+/// What the camera shows the edit through: the camera drawn last and the window's size.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    /// The camera.
+    pub camera: Camera,
+    /// Window width, pixels.
+    pub width: u32,
+    /// Window height, pixels.
+    pub height: u32,
+}
+
+impl View {
+    fn project(&self, p: DVec3) -> Option<(f32, f32)> {
+        self.camera.project(p.as_vec3(), self.width, self.height)
+    }
+}
+
+/// A scene file being edited.
+pub struct Editing {
+    /// The edit and its undo history.
+    pub editor: SceneEditor,
+    file: PathBuf,
+    /// The file's text as loaded (or last saved), and the scene it reads as.
+    loaded_text: String,
+    loaded: SceneSpec,
+    /// The key picked last.
+    pub selected: Option<Selection>,
+    /// A drag of the selected key is under way.
+    pub dragging: bool,
+    /// The button that picked the selected key is still down.
+    held: bool,
+}
+
+impl Editing {
+    /// Starts editing the scene file `file`.
+    ///
+    /// # Errors
+    /// The file cannot be read or does not parse.
+    pub fn start(file: &Path) -> Result<Editing, String> {
+        let name = file.display().to_string();
+        let text = std::fs::read_to_string(file).map_err(|e| format!("{name}: {e}"))?;
+        let spec = parse_scene(&text, &name).map_err(|e| e.to_string())?;
+        Ok(Editing {
+            editor: SceneEditor::new(spec.clone()),
+            file: file.to_path_buf(),
+            loaded_text: text,
+            loaded: spec,
+            selected: None,
+            dragging: false,
+            held: false,
+        })
+    }
+
+    /// Whether there are edits not yet saved.
+    pub fn unsaved(&self) -> bool {
+        *self.editor.spec() != self.loaded
+    }
+
+    /// The pickable keys: each editable object's keys, in world coordinates.
+    fn keys(&self) -> impl Iterator<Item = (Selection, DVec3)> + '_ {
+        let spec = self.editor.spec();
+        spec.objects.iter().enumerate().filter(|(_, o)| o.parent.is_none()).flat_map(move |(i, o)| {
+            o.path
+                .keys
+                .iter()
+                .enumerate()
+                .map(move |(k, key)| (Selection { object: i, key: k }, key.position))
+        })
+    }
+
+    /// The key nearest the cursor within [`PICK_RADIUS`], picked (and selected) for a drag.
+    pub fn pick(&mut self, view: &View, cursor: (f32, f32)) -> Option<Selection> {
+        let mut best: Option<(f32, Selection)> = None;
+        for (sel, p) in self.keys() {
+            let Some((x, y)) = view.project(p) else { continue };
+            let d = ((x - cursor.0).powi(2) + (y - cursor.1).powi(2)).sqrt();
+            if d <= PICK_RADIUS && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, sel));
+            }
+        }
+        let picked = best.map(|(_, s)| s);
+        if picked.is_some() {
+            self.selected = picked;
+            self.held = true;
+        }
+        picked
+    }
+
+    /// Moves the selected key under the cursor, at the depth it had (a drag in the screen
+    /// plane); one undo step per drag.
+    ///
+    /// # Errors
+    /// The key is behind the camera, or the editor refuses the move.
+    pub fn drag_to(&mut self, view: &View, cursor: (f32, f32)) -> Result<(), Problem> {
+        let Some(sel) = self.selected else { return Ok(()) };
+        let which = PathRef::Object(sel.object);
+        let at = || format!("objects[{}].path.keys[{}]", sel.object, sel.key);
+        let p = self
+            .editor
+            .path(which)
+            .and_then(|p| p.keys.get(sel.key))
+            .ok_or_else(|| Problem { at: at(), message: "no such key".into() })?;
+        let target = drag_point(view, p.position.as_vec3(), cursor)
+            .ok_or_else(|| Problem { at: at(), message: "behind the camera".into() })?;
+        self.dragging = true;
+        self.editor.drag_key(which, sel.key, target.as_dvec3())
+    }
+
+    /// Ends a drag.
+    pub fn end_drag(&mut self) {
+        self.dragging = false;
+        self.held = false;
+        self.editor.end_drag();
+    }
+
+    /// Whether a picked key follows the cursor (its button still down).
+    pub fn dragging_key(&self) -> bool {
+        self.held && self.selected.is_some()
+    }
+
+    /// Inserts a key on the selected object's curve at the point nearest the cursor (within
+    /// [`PICK_RADIUS`]), at the time the object passes that point, so the motion around it
+    /// keeps its timing. Returns the new key.
+    ///
+    /// # Errors
+    /// Nothing selected, the cursor not near the curve, or the editor refuses the key.
+    pub fn insert_at(
+        &mut self,
+        scene: &Scene,
+        view: &View,
+        cursor: (f32, f32),
+    ) -> Result<Selection, Problem> {
+        let none = |m: &str| Problem { at: "edit".into(), message: m.into() };
+        let sel = self.selected.ok_or_else(|| none("select a key of the path first"))?;
+        // The scene object of the file's object (its first copy), and its track.
+        let name = &self.editor.spec().objects[sel.object].name;
+        let copy0 = format!("{name}.0");
+        let info = scene
+            .objects
+            .iter()
+            .find(|o| o.name == *name || o.name == copy0)
+            .ok_or_else(|| none("the object is not in the scene"))?;
+        let track = info.track.index();
+        let anim = &scene.animator;
+        let t = &anim.tracks()[track];
+        let curve = anim.paths()[t.path()].curve();
+        let n = curve.segment_count();
+        let samples = (n * 32).clamp(2, 40_000);
+        let mut best: Option<(f32, f64)> = None;
+        for s in 0..=samples {
+            let u = n as f64 * s as f64 / samples as f64;
+            let Some((x, y)) = view.project(curve.position(u)) else { continue };
+            let d = ((x - cursor.0).powi(2) + (y - cursor.1).powi(2)).sqrt();
+            if d <= PICK_RADIUS && best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, u));
+            }
+        }
+        let (_, u) = best.ok_or_else(|| none("click nearer the curve to insert a key"))?;
+        let time = anim.clip_time_at_u(track, u);
+        let key = self.editor.insert_key(PathRef::Object(sel.object), time, curve.position(u))?;
+        let sel = Selection { object: sel.object, key };
+        self.selected = Some(sel);
+        Ok(sel)
+    }
+
+    /// The scene as edited, built (with `scene`'s folder for its models).
+    ///
+    /// # Errors
+    /// The edited scene does not validate (its problems, located).
+    pub fn build(&self, base_dir: &Path) -> Result<Scene, String> {
+        Scene::build(self.editor.spec(), &self.file.display().to_string(), base_dir)
+            .map_err(|e| e.to_string())
+    }
+
+    /// Saves the edit into the file, patched in place (see [`save_patched`]).
+    ///
+    /// # Errors
+    /// The file changed on disk since it was loaded, is read-only, or the patch fails; the
+    /// edit stays in memory.
+    pub fn save(&mut self) -> Result<(), EditError> {
+        save_patched(&self.file, &self.loaded_text, &self.loaded, self.editor.spec())?;
+        self.loaded_text = std::fs::read_to_string(&self.file).map_err(|e| EditError::Write {
+            file: self.file.display().to_string(),
+            message: e.to_string(),
+        })?;
+        self.loaded = self.editor.spec().clone();
+        Ok(())
+    }
+
+    /// Whether `text` is what this edit last loaded or saved (a reload of the same text is
+    /// not a change on disk).
+    pub fn is_loaded_text(&self, text: &str) -> bool {
+        self.loaded_text == text
+    }
+}
+
+/// What a key press in edit mode did.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// The paths changed: rebuild the scene from [`SceneEditor::spec`].
+    Edited,
+    /// A message for the status line (a refused edit, a save).
+    Message(String),
+    /// Not an editing key.
+    Ignored,
+}
+
+/// The keys of edit mode, as the panel lists them.
+pub const HELP: &str = "edit: drag keys · I insert at cursor · Del delete · O open/close · Ctrl+Z/Ctrl+Y undo/redo · Ctrl+S save · E done";
+
+impl Editing {
+    /// Handles a key press in edit mode (`key` as typed, or `"Delete"`/`"Backspace"`).
+    pub fn key(
+        &mut self,
+        key: &str,
+        ctrl: bool,
+        shift: bool,
+        scene: &Scene,
+        view: Option<&View>,
+        cursor: Option<(f32, f32)>,
+    ) -> Outcome {
+        let edited = |r: Result<(), Problem>| match r {
+            Ok(()) => Outcome::Edited,
+            Err(p) => Outcome::Message(p.to_string()),
+        };
+        let selected = self.selected;
+        match (key.to_ascii_lowercase().as_str(), ctrl) {
+            ("z", true) if shift => self.redo_outcome(),
+            ("z", true) => match self.editor.undo() {
+                Some(_) => Outcome::Edited,
+                None => Outcome::Message("nothing to undo".into()),
+            },
+            ("y", true) => self.redo_outcome(),
+            ("s", true) => match self.save() {
+                Ok(()) => Outcome::Message(format!("saved {}", self.file.display())),
+                Err(e) => Outcome::Message(format!("not saved: {e}")),
+            },
+            ("delete" | "backspace", false) => match selected {
+                Some(s) => {
+                    let r = self.editor.delete_key(PathRef::Object(s.object), s.key);
+                    if r.is_ok() {
+                        self.selected = None;
+                    }
+                    edited(r)
+                }
+                None => Outcome::Message("pick a key to delete".into()),
+            },
+            ("o", false) => match selected {
+                Some(s) => edited(self.editor.toggle_closed(PathRef::Object(s.object))),
+                None => Outcome::Message("pick a key of the path to open or close".into()),
+            },
+            ("i", false) => match (view, cursor) {
+                (Some(v), Some(c)) => edited(self.insert_at(scene, v, c).map(|_| ())),
+                _ => Outcome::Message("move the cursor over the curve to insert a key".into()),
+            },
+            _ => Outcome::Ignored,
+        }
+    }
+
+    fn redo_outcome(&mut self) -> Outcome {
+        match self.editor.redo() {
+            Some(_) => Outcome::Edited,
+            None => Outcome::Message("nothing to redo".into()),
+        }
+    }
+
+    /// A line for the panel: the selection and whether the edit is saved.
+    pub fn status(&self) -> String {
+        let sel = match self.selected {
+            Some(s) => {
+                let o = &self.editor.spec().objects[s.object];
+                match o.path.keys.get(s.key) {
+                    Some(k) => format!(
+                        "{} key {} at t = {} ({:.3}, {:.3}, {:.3})",
+                        o.name, s.key, k.time, k.position.x, k.position.y, k.position.z
+                    ),
+                    None => o.name.clone(),
+                }
+            }
+            None => "no key picked".into(),
+        };
+        format!("{sel}{}", if self.unsaved() { " · unsaved" } else { "" })
+    }
+}
+
+/// The world point the screen-plane drag of `p` to pixel `cursor` reaches: on the ray
+/// through the cursor, in the plane through `p` that faces the camera.
+pub fn drag_point(view: &View, p: Vec3, cursor: (f32, f32)) -> Option<Vec3> {
+    view.camera.screen_plane_point(p, cursor.0, cursor.1, view.width, view.height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn view() -> View {
+        View {
+            camera: Camera::look_at(Vec3::new(0.0, 0.0, 10.0), Vec3::ZERO, 45.0, 10.0),
+            width: 800,
+            height: 600,
+        }
+    }
+
+    #[test]
+    fn a_screen_plane_drag_keeps_depth_and_lands_under_the_cursor() {
+        let v = view();
+        let p = Vec3::new(1.0, 0.5, -2.0);
+        let (x, y) = v.camera.project(p, v.width, v.height).unwrap();
+        // Unprojecting where it is gives it back.
+        assert!((drag_point(&v, p, (x, y)).unwrap() - p).length() < 1e-4);
+        // Dragged 100 px right: it stays in its plane facing the camera (z = -2 here), and
+        // appears under the cursor.
+        let q = drag_point(&v, p, (x + 100.0, y)).unwrap();
+        assert!((q.z - p.z).abs() < 1e-4 && q.x > p.x && (q.y - p.y).abs() < 1e-4, "{q}");
+        let (qx, qy) = v.camera.project(q, v.width, v.height).unwrap();
+        assert!((qx - x - 100.0).abs() < 0.01 && (qy - y).abs() < 0.01);
+        // 100 px at 12 units from the eye with a 45° view 600 px tall is 12 tan(22.5°) / 3.
+        let want = 12.0 * (22.5f32).to_radians().tan() / 3.0;
+        assert!((q.x - p.x - want).abs() < 1e-3, "{} vs {want}", q.x - p.x);
+    }
+
+    #[test]
+    fn picking_dragging_inserting_and_saving_a_scene_file() {
+        let dir = std::env::temp_dir().join(format!("kinema-edit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("e.ron");
+        let text = "// a comment that stays\n(objects: [(name: \"a\", path: (keys: [\n    (time: 0, position: (-2, 0, 0)),\n    (time: 1, position: (0, 1, 0)),\n    (time: 2, position: (2, 0, 0)),\n]))])\n";
+        std::fs::write(&file, text).unwrap();
+        let mut e = Editing::start(&file).unwrap();
+        let v = view();
+        // Picks key 1 a few pixels off, nothing far away.
+        let (x, y) = v.camera.project(Vec3::new(0.0, 1.0, 0.0), v.width, v.height).unwrap();
+        assert_eq!(e.pick(&v, (x + 5.0, y - 3.0)), Some(Selection { object: 0, key: 1 }));
+        let mut far = Editing::start(&file).unwrap();
+        assert_eq!(far.pick(&v, (5.0, 5.0)), None);
+        // Drags it up 50 px in three moves: one undo step.
+        for dy in [10.0, 30.0, 50.0] {
+            e.drag_to(&v, (x, y - dy)).unwrap();
+        }
+        e.end_drag();
+        let moved = e.editor.spec().objects[0].path.keys[1].position;
+        assert!(moved.y > 1.5 && moved.x.abs() < 1e-4 && moved.z.abs() < 1e-4, "{moved}");
+        assert!(e.unsaved());
+        let scene = e.build(&dir).unwrap();
+        // Inserts on the curve between keys 1 and 2, at the time the object passes there.
+        let mid = scene.animator.paths()[0].curve().position(1.5);
+        let (mx, my) = v.camera.project(mid.as_vec3(), v.width, v.height).unwrap();
+        let new = e.insert_at(&scene, &v, (mx, my)).unwrap();
+        assert_eq!(new.key, 2);
+        let k = e.editor.spec().objects[0].path.keys[2];
+        assert!((k.time - 1.5).abs() < 0.02 && (k.position - mid).length() < 0.05, "{k:?}");
+        e.build(&dir).unwrap();
+        // Saved in place: the comment stays, the file reads as the edit.
+        e.save().unwrap();
+        let saved = std::fs::read_to_string(&file).unwrap();
+        assert!(saved.starts_with("// a comment that stays\n"), "{saved}");
+        assert_eq!(parse_scene(&saved, "e.ron").unwrap(), *e.editor.spec());
+        assert!(!e.unsaved());
+        // Changed on disk behind the editor's back: the next save refuses.
+        e.editor.undo();
+        std::fs::write(&file, format!("{saved}// someone else\n")).unwrap();
+        let err = e.save().unwrap_err().to_string();
+        assert!(err.contains("changed since it was loaded"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
