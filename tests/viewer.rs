@@ -315,3 +315,100 @@ fn render_looks_through_a_files_own_cameras() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--camera applies to glTF files"));
 }
+
+/// Runs `xdotool ARGS` on display `display`.
+fn xdotool(display: &str, args: &[&str]) -> String {
+    let out = Command::new("xdotool").args(args).env("DISPLAY", display).output();
+    match out {
+        Ok(o) => String::from_utf8_lossy(&o.stdout).trim().to_string(),
+        Err(e) => {
+            assert!(!ci(), "xdotool is needed in CI: {e}");
+            String::new()
+        }
+    }
+}
+
+/// Edit mode with synthetic input: E, a left drag of a key 60 px up, Ctrl+S, Escape; the
+/// saved file has that key moved up in the screen plane, and every other byte as it was.
+#[test]
+fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
+    let Some(x) = xvfb() else { return };
+    if Command::new("xdotool").arg("version").output().is_err() {
+        assert!(!ci(), "xdotool is needed in CI");
+        eprintln!("skipping: xdotool not found");
+        return;
+    }
+    let dir = scratch("edit");
+    let file = dir.join("edit.ron");
+    // A fixed camera 10 in front of the keys, looking at the middle one.
+    let text = "// Keys to drag.\n(\n    camera: (position: (0, 0, 10), target: Point((0, 0, 0)), fov_deg: 45),\n    objects: [(name: \"a\", model: Builtin(Cube), scale: 0.2, path: (keys: [\n        (time: 0, position: (-3, 0, 0)), // left\n        (time: 2, position: (0, 0, 0)),  // middle\n        (time: 4, position: (3, 0, 0)),  // right\n    ]))],\n)\n";
+    std::fs::write(&file, text).unwrap();
+    let (w, h) = (480.0f64, 320.0f64);
+    let mut child = kinema()
+        .args(["view", file.to_str().unwrap(), "--size", "480x320"])
+        .env("DISPLAY", &x.1)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let window = xdotool(&x.1, &["search", "--sync", "--name", "kinema"]);
+    let window = window.lines().next().unwrap_or_default().to_string();
+    assert!(!window.is_empty() || !ci(), "no kinema window");
+    if window.is_empty() {
+        let _ = child.kill();
+        return;
+    }
+    // Frames drawn before input (lavapipe is slow); the middle key is the window's centre.
+    std::thread::sleep(Duration::from_secs(4));
+    let (cx, cy) = (w / 2.0, h / 2.0);
+    let at = |px: f64, py: f64| [px.round().to_string(), py.round().to_string()];
+    let step = Duration::from_millis(250);
+    let [mx, my] = at(cx, cy);
+    // Keys go to the focused window as XTEST input (a window ignores sent events).
+    xdotool(&x.1, &["windowfocus", &window]);
+    xdotool(&x.1, &["mousemove", "--window", &window, &mx, &my]);
+    std::thread::sleep(step);
+    xdotool(&x.1, &["key", "e"]);
+    std::thread::sleep(step);
+    xdotool(&x.1, &["mousedown", "1"]);
+    for dy in [15.0, 30.0, 45.0, 60.0] {
+        std::thread::sleep(step);
+        let [px, py] = at(cx, cy - dy);
+        xdotool(&x.1, &["mousemove", "--window", &window, &px, &py]);
+    }
+    std::thread::sleep(step);
+    xdotool(&x.1, &["mouseup", "1"]);
+    std::thread::sleep(step);
+    xdotool(&x.1, &["key", "ctrl+s"]);
+    std::thread::sleep(Duration::from_secs(1));
+    xdotool(&x.1, &["key", "Escape"]);
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("the window did not close on Escape");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    if !gpu_or_skip(&err) {
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    let saved = std::fs::read_to_string(&file).unwrap();
+    let spec = kinema::anim::parse_scene(&saved, "edit.ron").unwrap();
+    let p = spec.objects[0].path.keys[1].position;
+    // 60 px of a 320 px, 45° view at distance 10: 60 / 160 × 10 tan 22.5° up.
+    let want = 60.0 / 160.0 * 10.0 * (22.5f64).to_radians().tan();
+    assert!(
+        (p.y - want).abs() < 0.05 && p.x.abs() < 0.05 && p.z.abs() < 1e-3,
+        "{p} (want y = {want}): {saved}"
+    );
+    // Only the middle key's line changed; its comment and every other line are as written.
+    let changed: Vec<(&str, &str)> = text.lines().zip(saved.lines()).filter(|(a, b)| a != b).collect();
+    assert_eq!(changed.len(), 1, "{changed:#?}");
+    assert!(changed[0].1.ends_with("),  // middle"), "{}", changed[0].1);
+    assert_eq!(saved.lines().count(), text.lines().count());
+}

@@ -21,7 +21,9 @@ use winit::window::{Window, WindowId};
 
 use crate::camera::Orbit;
 use crate::content::{Content, FrameData, Overlays};
-use crate::edit::{Editing, Outcome, View};
+use crate::edit::{Editing, View};
+
+mod editing;
 use crate::error::ViewerError;
 use crate::gpu::{self, GpuContext};
 use crate::renderer::Renderer;
@@ -349,61 +351,6 @@ impl App {
         }
     }
 
-    /// Edit mode's keys (E toggles it); `true` when the key was the editor's.
-    fn edit_key(&mut self, key: &Key) -> bool {
-        let name = match key {
-            Key::Named(NamedKey::Delete) => "delete",
-            Key::Named(NamedKey::Backspace) => "backspace",
-            Key::Character(c) => c.as_str(),
-            _ => return false,
-        };
-        if name.eq_ignore_ascii_case("e") && !self.ctrl {
-            self.editing = match self.editing.take() {
-                Some(_) => None,
-                None if self.content.scene_mut().is_none() => {
-                    self.status = "only scenes (.ron) can be edited".into();
-                    None
-                }
-                None => Editing::start(&self.opts.file).map_err(|e| self.status = e).ok(),
-            };
-            if self.editing.is_some() {
-                self.status = crate::edit::HELP.into();
-                self.overlays.keys = true;
-                self.overlays.curve = true;
-            }
-            return true;
-        }
-        let Some(editing) = &mut self.editing else { return false };
-        let Some(content) = self.content.scene_mut() else { return false };
-        let cursor = self.cursor.map(|(x, y)| (x as f32, y as f32));
-        match editing.key(name, self.ctrl, self.shift, &content.scene, self.view.as_ref(), cursor) {
-            Outcome::Ignored => false,
-            Outcome::Message(m) => {
-                self.status = m;
-                true
-            }
-            Outcome::Edited => {
-                self.apply_edit();
-                true
-            }
-        }
-    }
-
-    /// Rebuilds the scene from the edit; a scene that does not validate undoes the edit.
-    fn apply_edit(&mut self) {
-        let (Some(editing), Some(content)) = (&mut self.editing, self.content.scene_mut()) else { return };
-        let base = content.scene.base_dir.clone();
-        match editing.build(&base).map(|scene| content.set_scene(scene)) {
-            Ok(Ok(())) => self.status = editing.status(),
-            Ok(Err(e)) => self.status = e.to_string(),
-            Err(e) => {
-                editing.editor.undo();
-                editing.end_drag();
-                self.status = format!("edit undone: {e}");
-            }
-        }
-    }
-
     fn redraw(&mut self, el: &ActiveEventLoop) {
         let now = Instant::now();
         let duration = self.content.duration();
@@ -617,39 +564,16 @@ impl ApplicationHandler for App {
             }
             WindowEvent::KeyboardInput { event, .. } if !consumed => self.key(&event, el),
             WindowEvent::MouseInput { state, button, .. } if !consumed => {
-                // In edit mode a left press on a key picks it for a drag instead of orbiting.
-                let picked = match (&mut self.editing, &self.view, self.cursor) {
-                    (Some(e), Some(v), Some((x, y))) if button == MouseButton::Left => {
-                        if state == ElementState::Pressed {
-                            e.pick(v, (x as f32, y as f32)).is_some()
-                        } else {
-                            e.end_drag();
-                            false
-                        }
-                    }
-                    _ => false,
-                };
-                if let Some(e) = self.editing.as_ref().filter(|_| picked) {
-                    self.status = e.status();
-                }
+                let picked = self.edit_press(button, state);
                 self.drag = (state == ElementState::Pressed && !picked).then_some(button);
             }
             WindowEvent::MouseInput { state: ElementState::Released, .. } => {
                 self.drag = None;
-                if let Some(e) = &mut self.editing {
-                    e.end_drag();
-                }
+                self.edit_release();
             }
             WindowEvent::CursorMoved { position, .. } => {
                 let (x, y) = (position.x, position.y);
-                if let (Some(e), Some(v)) = (&mut self.editing, &self.view)
-                    && e.dragging_key()
-                {
-                    match e.drag_to(v, (x as f32, y as f32)) {
-                        Ok(()) => self.apply_edit(),
-                        Err(p) => self.status = p.to_string(),
-                    }
-                }
+                self.edit_move(x, y);
                 if let (Some(button), Some((px, py))) = (self.drag, self.cursor) {
                     let (dx, dy) = ((x - px) as f32, (y - py) as f32);
                     if self.follow_scene_camera {

@@ -130,7 +130,10 @@ impl Editing {
         let target = drag_point(view, p.position.as_vec3(), cursor)
             .ok_or_else(|| Problem { at: at(), message: "behind the camera".into() })?;
         self.dragging = true;
-        self.editor.drag_key(which, sel.key, target.as_dvec3())
+        // The screen math is f32: keep the digits it has (1.5533009, not 1.5533008575439453).
+        let shortest = |c: f32| c.to_string().parse::<f64>().unwrap_or(c as f64);
+        let target = DVec3::new(shortest(target.x), shortest(target.y), shortest(target.z));
+        self.editor.drag_key(which, sel.key, target)
     }
 
     /// Ends a drag.
@@ -275,6 +278,23 @@ impl Editing {
             ("o", false) => match selected {
                 Some(s) => edited(self.editor.toggle_closed(PathRef::Object(s.object))),
                 None => Outcome::Message("pick a key of the path to open or close".into()),
+            },
+            ("," | "<" | "." | ">", false) => match selected {
+                // Retime the picked key by a frame (Shift: a quarter second), kept strictly
+                // between its neighbours.
+                Some(s) => {
+                    let sign = if matches!(key, "," | "<") { -1.0 } else { 1.0 };
+                    let step = if shift { 0.25 } else { 1.0 / 30.0 };
+                    let which = PathRef::Object(s.object);
+                    match self.editor.path(which).and_then(|p| p.keys.get(s.key)) {
+                        Some(k) => {
+                            let t = ((k.time + sign * step) * 1e6).round() / 1e6;
+                            edited(self.editor.retime_key(which, s.key, t))
+                        }
+                        None => Outcome::Message("pick a key to retime".into()),
+                    }
+                }
+                None => Outcome::Message("pick a key to retime".into()),
             },
             ("i", false) => match (view, cursor) {
                 (Some(v), Some(c)) => edited(self.insert_at(scene, v, c).map(|_| ())),
