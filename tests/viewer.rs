@@ -357,6 +357,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     assert!(!window.is_empty() || !ci(), "no kinema window");
     if window.is_empty() {
         let _ = child.kill();
+        let _ = child.wait();
         return;
     }
     // Frames drawn before input (lavapipe is slow); the middle key is the window's centre.
@@ -387,6 +388,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > Duration::from_secs(30) {
             let _ = child.kill();
+            let _ = child.wait();
             panic!("the window did not close on Escape");
         }
         std::thread::sleep(Duration::from_millis(100));
