@@ -201,22 +201,24 @@ impl Animator {
         }
     }
 
+    /// Track `k`'s world pose, with `world` holding the final world poses of what it depends
+    /// on (its parent, its look-at target's parent: earlier in [`Self::order`]).
+    fn world_in(&self, k: usize, wall: f64, cursors: &[TimeCursor], world: &[Pose]) -> Pose {
+        let frame = self.parent(k).map(|p| world[p]);
+        let at = |j: usize| {
+            let local = self.position_from(j, wall, cursors[j]);
+            self.parent(j).map_or(local, |p| world[p].frame_point(local))
+        };
+        let local = self.local_in(k, wall, &mut cursors[k].clone(), frame.as_ref(), &at);
+        frame.map_or(local, |f| local.attached_to(&f))
+    }
+
     /// Finishes [`Self::poses`]: the tracks of [`Self::order`], in `out` (which holds every
     /// track as if it had no parent).
     pub(super) fn finish_poses(&self, wall: f64, out: &mut [Pose], cursors: &[TimeCursor]) {
         for &k in &self.order {
             let k = k as usize;
-            let frame = self.parent(k).map(|p| out[p]);
-            let world_pose = {
-                let out = &*out;
-                let at = |j: usize| {
-                    let local = self.position_from(j, wall, cursors[j]);
-                    self.parent(j).map_or(local, |p| out[p].frame_point(local))
-                };
-                let local = self.local_in(k, wall, &mut cursors[k].clone(), frame.as_ref(), &at);
-                frame.map_or(local, |f| local.attached_to(&f))
-            };
-            out[k] = world_pose;
+            out[k] = self.world_in(k, wall, cursors, out);
         }
     }
 
@@ -231,18 +233,8 @@ impl Animator {
     ) {
         for &k in &self.order {
             let k = k as usize;
-            let frame = self.parent(k).map(|p| world[p]);
-            let pose = {
-                let world = &*world;
-                let at = |j: usize| {
-                    let local = self.position_from(j, wall, cursors[j]);
-                    self.parent(j).map_or(local, |p| world[p].frame_point(local))
-                };
-                let local = self.local_in(k, wall, &mut cursors[k].clone(), frame.as_ref(), &at);
-                frame.map_or(local, |f| local.attached_to(&f))
-            };
-            world[k] = pose;
-            out[k] = pose.to_affine();
+            world[k] = self.world_in(k, wall, cursors, world);
+            out[k] = world[k].to_affine();
         }
     }
 }
