@@ -56,6 +56,8 @@ pub struct Editing {
     pub dragging: bool,
     /// The button that picked the selected key is still down.
     held: bool,
+    /// A drag along one world axis (0 x, 1 y, 2 z) instead of the screen plane.
+    pub axis: Option<usize>,
 }
 
 impl Editing {
@@ -75,6 +77,7 @@ impl Editing {
             selected: None,
             dragging: false,
             held: false,
+            axis: None,
         })
     }
 
@@ -127,8 +130,11 @@ impl Editing {
             .path(which)
             .and_then(|p| p.keys.get(sel.key))
             .ok_or_else(|| Problem { at: at(), message: "no such key".into() })?;
-        let target = drag_point(view, p.position.as_vec3(), cursor)
-            .ok_or_else(|| Problem { at: at(), message: "behind the camera".into() })?;
+        let target = match self.axis {
+            Some(a) => axis_point(view, p.position.as_vec3(), Vec3::AXES[a], cursor),
+            None => drag_point(view, p.position.as_vec3(), cursor),
+        }
+        .ok_or_else(|| Problem { at: at(), message: "behind the camera or along the view".into() })?;
         self.dragging = true;
         // The screen math is f32: keep the digits it has (1.5533009, not 1.5533008575439453).
         let shortest = |c: f32| c.to_string().parse::<f64>().unwrap_or(c as f64);
@@ -236,7 +242,7 @@ pub enum Outcome {
 }
 
 /// The keys of edit mode, as the panel lists them.
-pub const HELP: &str = "edit: drag keys · I insert at cursor · Del delete · O open/close · Ctrl+Z/Ctrl+Y undo/redo · Ctrl+S save · E done";
+pub const HELP: &str = "edit: drag keys (X/Y/Z: along an axis) · I insert at cursor · Del delete · O open/close · Ctrl+Z/Ctrl+Y undo/redo · Ctrl+S save · E done";
 
 impl Editing {
     /// Handles a key press in edit mode (`key` as typed, or `"Delete"`/`"Backspace"`).
@@ -296,6 +302,14 @@ impl Editing {
                 }
                 None => Outcome::Message("pick a key to retime".into()),
             },
+            (a @ ("x" | "y" | "z"), false) => {
+                let a = usize::from(a == "y") + 2 * usize::from(a == "z");
+                self.axis = if self.axis == Some(a) { None } else { Some(a) };
+                Outcome::Message(match self.axis {
+                    Some(a) => format!("dragging along {}", ["x", "y", "z"][a]),
+                    None => "dragging in the screen plane".into(),
+                })
+            }
             ("i", false) => match (view, cursor) {
                 (Some(v), Some(c)) => edited(self.insert_at(scene, v, c).map(|_| ())),
                 _ => Outcome::Message("move the cursor over the curve to insert a key".into()),
@@ -328,6 +342,23 @@ impl Editing {
         };
         format!("{sel}{}", if self.unsaved() { " · unsaved" } else { "" })
     }
+}
+
+/// The point of the line through `p` along `axis` nearest the ray through pixel `cursor`:
+/// where a one-axis drag takes `p` (`None` when the axis points along the view ray).
+///
+/// With the line `p + a s` and the ray `o + d t`, `w = p - o`, the nearest point has
+/// `s = ((a·d)(d·w) - (d·d)(a·w)) / ((a·a)(d·d) - (a·d)²)`.
+pub fn axis_point(view: &View, p: Vec3, axis: Vec3, cursor: (f32, f32)) -> Option<Vec3> {
+    let (o, d) = view.camera.ray(cursor.0, cursor.1, view.width, view.height);
+    let w = p - o;
+    let (aa, ad, dd) = (axis.dot(axis), axis.dot(d), d.dot(d));
+    let denom = aa * dd - ad * ad;
+    if denom <= 1e-6 * aa * dd {
+        return None;
+    }
+    let s = (ad * d.dot(w) - dd * axis.dot(w)) / denom;
+    Some(p + axis * s)
 }
 
 /// The world point the screen-plane drag of `p` to pixel `cursor` reaches: on the ray
@@ -364,6 +395,28 @@ mod tests {
         // 100 px at 12 units from the eye with a 45° view 600 px tall is 12 tan(22.5°) / 3.
         let want = 12.0 * (22.5f32).to_radians().tan() / 3.0;
         assert!((q.x - p.x - want).abs() < 1e-3, "{} vs {want}", q.x - p.x);
+    }
+
+    #[test]
+    fn a_one_axis_drag_follows_the_cursor_along_the_axis_only() {
+        let v = view();
+        let p = Vec3::new(1.0, 0.5, -2.0);
+        let (x, y) = v.camera.project(p, v.width, v.height).unwrap();
+        // Along x: the same as the screen-plane drag for a sideways move (x is in the plane).
+        let q = axis_point(&v, p, Vec3::X, (x + 100.0, y)).unwrap();
+        let r = drag_point(&v, p, (x + 100.0, y)).unwrap();
+        assert!((q - r).length() < 1e-3, "{q} vs {r}");
+        // Moving the cursor up barely moves a point along x (the nearest point of the axis
+        // to a ray that passes above it: a perspective shift under 5% of the screen-plane move).
+        let q = axis_point(&v, p, Vec3::X, (x, y - 80.0)).unwrap();
+        let plane = drag_point(&v, p, (x, y - 80.0)).unwrap();
+        assert!((q - p).length() < 0.05 * (plane - p).length(), "{q}");
+        // Along y, a diagonal move changes y only, and upward.
+        let q = axis_point(&v, p, Vec3::Y, (x + 30.0, y - 50.0)).unwrap();
+        assert!(q.x == p.x && q.z == p.z && q.y > p.y, "{q}");
+        // An axis along the view ray through the point has no nearest point to pick.
+        let through = (p - v.camera.eye).normalize();
+        assert!(axis_point(&v, p, through, (x, y)).is_none());
     }
 
     #[test]
