@@ -37,6 +37,6 @@ pub use export::{
     ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene,
     export_scene_with_progress, shape_glb,
 };
-pub use load::{GltfFile, parse_gltf, read_gltf};
+pub use load::{GltfFile, external_files, parse_gltf, read_gltf};
 pub use mesh::{MorphTarget, PrimitiveData, read_primitive};
 pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};

@@ -54,6 +54,34 @@ pub fn read_gltf(path: &Path) -> Result<GltfFile, GltfError> {
     parse_gltf(&bytes, &file, &dir)
 }
 
+/// The external files a `.gltf`/`.glb` file at `path` reads (its buffers' and images' URIs,
+/// resolved as loading resolves them), without reading them: what a live reload watches
+/// besides the file itself. A file that cannot be read or parsed, and URIs loading would
+/// refuse, give nothing (loading reports them).
+pub fn external_files(path: &Path) -> Vec<PathBuf> {
+    let Ok(bytes) = std::fs::read(path) else { return Vec::new() };
+    let Ok(gltf) = ::gltf::Gltf::from_slice_without_validation(&bytes) else { return Vec::new() };
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let file = path.display().to_string();
+    let buffers = gltf.document.buffers().filter_map(|b| match b.source() {
+        ::gltf::buffer::Source::Uri(uri) => Some(uri.to_string()),
+        ::gltf::buffer::Source::Bin => None,
+    });
+    let images = gltf.document.images().filter_map(|i| match i.source() {
+        ::gltf::image::Source::Uri { uri, .. } => Some(uri.to_string()),
+        ::gltf::image::Source::View { .. } => None,
+    });
+    let mut out: Vec<PathBuf> = Vec::new();
+    for uri in buffers.chain(images).filter(|u| !u.starts_with("data:")) {
+        if let Ok(p) = resolve_uri(&uri, &dir, &file, "uri")
+            && !out.contains(&p)
+        {
+            out.push(p);
+        }
+    }
+    out
+}
+
 /// Parses glTF bytes (JSON or GLB); `file` names it in errors, `dir` resolves relative URIs.
 pub fn parse_gltf(bytes: &[u8], file: &str, dir: &Path) -> Result<GltfFile, GltfError> {
     check_glb_header(bytes, file)?;
@@ -355,6 +383,21 @@ mod tests {
         assert!(e.contains("declared length 0"), "{e}");
         let e = parse_gltf(b"glTF\x02\0", "f.glb", Path::new("")).unwrap_err().to_string();
         assert!(e.contains("6 bytes"), "{e}");
+    }
+
+    #[test]
+    fn external_files_are_the_buffers_and_images_a_gltf_reads() {
+        let dir = std::env::temp_dir().join(format!("kinema-external-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = r#"{"asset": {"version": "2.0"},
+            "buffers": [{"uri": "mesh.bin", "byteLength": 4}, {"uri": "data:application/octet-stream;base64,AAAA", "byteLength": 3}],
+            "images": [{"uri": "tex%20ture.png"}, {"uri": "../outside.png"}, {"uri": "mesh.bin"}]}"#;
+        let path = dir.join("m.gltf");
+        std::fs::write(&path, json).unwrap();
+        // Data URIs and refused URIs are not files to watch; duplicates once.
+        assert_eq!(external_files(&path), [dir.join("mesh.bin"), dir.join("tex ture.png")]);
+        assert!(external_files(&dir.join("missing.gltf")).is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -343,24 +343,37 @@ impl Content {
         }
     }
 
-    /// The files this content was read from, for live reload: the opened file and, for a
-    /// scene, every model file it references.
+    /// The files this content was read from, for live reload: the opened file, for a scene
+    /// every model file it references, and the external buffers and images of each glTF file.
     pub fn source_files(&self) -> Vec<std::path::PathBuf> {
-        match self {
+        let mut models = Vec::new();
+        let mut files = match self {
             Content::Scene(s) => {
-                let mut files = vec![s.file.clone()];
                 for info in &s.scene.objects {
                     if let kinema_anim::ModelSource::File(rel) = &info.model {
                         let full = s.scene.base_dir.join(rel);
-                        if !files.contains(&full) {
-                            files.push(full);
+                        if !models.contains(&full) {
+                            models.push(full);
                         }
                     }
                 }
-                files
+                vec![s.file.clone()]
             }
-            Content::Gltf(g) => vec![g.file.clone()],
+            Content::Gltf(g) => {
+                models.push(g.file.clone());
+                Vec::new()
+            }
+        };
+        for m in models {
+            let external = kinema_gltf::external_files(&m);
+            files.push(m);
+            for e in external {
+                if !files.contains(&e) {
+                    files.push(e);
+                }
+            }
         }
+        files
     }
 
     /// The events the scene's objects cross in the step of wall time `t0 → t1`, as labels
@@ -550,6 +563,25 @@ mod tests {
         let caps = (f.instances.capacity(), f.batches.capacity(), f.lines.capacity());
         c.build_frame(2.0, Overlays::default(), &mut f);
         assert_eq!(caps, (f.instances.capacity(), f.batches.capacity(), f.lines.capacity()));
+    }
+
+    #[test]
+    fn live_reload_watches_a_gltfs_external_buffers_and_images() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../../shared/testdata/gltf-samples/BoxTextured/glTF");
+        if !dir.is_dir() {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "test data missing in CI: {}",
+                dir.display()
+            );
+            eprintln!("skipping: {} missing", dir.display());
+            return;
+        }
+        let file = dir.join("BoxTextured.gltf");
+        let c = Content::load(&file).unwrap();
+        let files = c.source_files();
+        assert_eq!(files, [file.clone(), dir.join("BoxTextured0.bin"), dir.join("CesiumLogoFlat.png")]);
     }
 
     #[test]
