@@ -145,20 +145,19 @@ impl SceneEditor {
     /// No such key, a time that is not finite, or one that would not keep times increasing.
     pub fn retime_key(&mut self, which: PathRef, k: usize, time: f64) -> Result<(), Problem> {
         self.dragging = None;
-        self.apply(which, true, |p, at| {
-            let n = p.keys.len();
-            let key = format!("{at}.keys[{k}].time");
-            if k >= n {
-                return Err(problem(key, format!("the path has {n} keys")));
-            }
-            let lo = if k > 0 { p.keys[k - 1].time } else { f64::NEG_INFINITY };
-            let hi = p.keys.get(k + 1).map_or(f64::INFINITY, |k| k.time);
-            if !(time.is_finite() && time > lo && time < hi) {
-                return Err(problem(key, format!("{time} must lie strictly between {lo} and {hi}")));
-            }
-            p.keys[k].time = time;
-            Ok(())
-        })
+        self.apply(which, true, |p, at| set_time(p, at, k, time))
+    }
+
+    /// Retimes key `k` during a drag on a timeline: one undo step per drag, as
+    /// [`Self::drag_key`].
+    ///
+    /// # Errors
+    /// As [`Self::retime_key`].
+    pub fn drag_time(&mut self, which: PathRef, k: usize, time: f64) -> Result<(), Problem> {
+        let first = self.dragging != Some((which, k));
+        self.apply(which, first, |p, at| set_time(p, at, k, time))?;
+        self.dragging = Some((which, k));
+        Ok(())
     }
 
     /// Inserts a key at `time` and `position` between the keys around `time` (the viewer
@@ -270,6 +269,21 @@ impl SceneEditor {
     }
 }
 
+fn set_time(p: &mut PathSpec, at: &str, k: usize, time: f64) -> Result<(), Problem> {
+    let n = p.keys.len();
+    let key = format!("{at}.keys[{k}].time");
+    if k >= n {
+        return Err(problem(key, format!("the path has {n} keys")));
+    }
+    let lo = if k > 0 { p.keys[k - 1].time } else { f64::NEG_INFINITY };
+    let hi = p.keys.get(k + 1).map_or(f64::INFINITY, |k| k.time);
+    if !(time.is_finite() && time > lo && time < hi) {
+        return Err(problem(key, format!("{time} must lie strictly between {lo} and {hi}")));
+    }
+    p.keys[k].time = time;
+    Ok(())
+}
+
 fn set_position(p: &mut PathSpec, at: &str, k: usize, position: DVec3) -> Result<(), Problem> {
     let n = p.keys.len();
     if k >= n {
@@ -332,6 +346,16 @@ mod tests {
             e.redo().unwrap();
         }
         assert_eq!(*e.spec(), edited);
+        // A timeline drag of a key's time is one undo step.
+        for t in [1.6, 1.7, 1.8] {
+            e.drag_time(a, 2, t).unwrap();
+        }
+        e.end_drag();
+        assert_eq!(e.path(a).unwrap().keys[2].time, 1.8);
+        e.undo();
+        assert_eq!(*e.spec(), edited);
+        e.redo();
+        e.undo();
         // A new edit clears the redo stack.
         e.undo();
         e.move_key(a, 0, DVec3::ONE).unwrap();

@@ -415,6 +415,8 @@ impl App {
         let (status, file, objects) = (&self.status, &self.file_label, &self.labels);
         let flashes = &self.flashes;
         let loop_name = self.loop_mode.name();
+        let markers = self.editing.as_ref().and_then(Editing::key_times);
+        let mut marker_drag = None;
         let mut out = g.egui_ctx.run_ui(raw, |ui| {
             if !show {
                 return;
@@ -432,6 +434,9 @@ impl App {
                     ui.label(format!("loop: {loop_name}"));
                     ui.checkbox(&mut follow, "scene camera");
                 });
+                if let Some((times, picked)) = &markers {
+                    marker_drag = editing::key_markers(ui, times, *picked);
+                }
                 if !flashes.is_empty() {
                     ui.horizontal_wrapped(|ui| {
                         for (label, at) in flashes.iter().rev() {
@@ -509,6 +514,8 @@ impl App {
         g.ctx.queue.submit(extra.into_iter().chain([encoder.finish()]));
         g.window.pre_present_notify();
         g.ctx.queue.present(surface_texture);
+        // (After the frame: the markers' drag edits the scene the frame was built from.)
+        self.marker_drag(marker_drag);
         self.cpu_total += cpu_before_wait + cpu_resume.elapsed();
         self.report.frames += 1;
         if self.report.frames == 1 {

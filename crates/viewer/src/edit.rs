@@ -325,6 +325,30 @@ impl Editing {
         }
     }
 
+    /// The picked object's key times and the picked key, for the timeline's key markers.
+    pub fn key_times(&self) -> Option<(Vec<f64>, usize)> {
+        let s = self.selected?;
+        let keys = &self.editor.path(PathRef::Object(s.object))?.keys;
+        Some((keys.iter().map(|k| k.time).collect(), s.key))
+    }
+
+    /// Drags key `k`'s time on the timeline to `time`, kept a millisecond inside its
+    /// neighbours (so times stay strictly increasing); one undo step per drag.
+    ///
+    /// # Errors
+    /// Nothing picked, or the editor refuses the time.
+    pub fn drag_time(&mut self, k: usize, time: f64) -> Result<(), Problem> {
+        let none = || Problem { at: "edit".into(), message: "pick a key first".into() };
+        let s = self.selected.ok_or_else(none)?;
+        let which = PathRef::Object(s.object);
+        let keys = &self.editor.path(which).ok_or_else(none)?.keys;
+        let lo = if k > 0 { keys[k - 1].time + 1e-3 } else { f64::NEG_INFINITY };
+        let hi = keys.get(k + 1).map_or(f64::INFINITY, |k| k.time - 1e-3);
+        let t = (time.clamp(lo, hi) * 1e3).round() / 1e3;
+        self.selected = Some(Selection { object: s.object, key: k });
+        self.editor.drag_time(which, k, t)
+    }
+
     /// A line for the panel: the selection and whether the edit is saved.
     pub fn status(&self) -> String {
         let sel = match self.selected {
@@ -438,6 +462,18 @@ mod tests {
             e.drag_to(&v, (x, y - dy)).unwrap();
         }
         e.end_drag();
+        // The timeline's markers: key 1's time dragged past key 2 stays a millisecond short.
+        assert_eq!(e.key_times(), Some((vec![0.0, 1.0, 2.0], 1)));
+        e.drag_time(1, 5.0).unwrap();
+        e.drag_time(1, 1.25).unwrap();
+        e.end_drag();
+        assert_eq!(e.editor.spec().objects[0].path.keys[1].time, 1.25);
+        e.drag_time(1, 5.0).unwrap();
+        e.end_drag();
+        assert_eq!(e.editor.spec().objects[0].path.keys[1].time, 1.999);
+        e.editor.undo();
+        e.editor.undo();
+        assert_eq!(e.editor.spec().objects[0].path.keys[1].time, 1.0);
         let moved = e.editor.spec().objects[0].path.keys[1].position;
         assert!(moved.y > 1.5 && moved.x.abs() < 1e-4 && moved.z.abs() < 1e-4, "{moved}");
         assert!(e.unsaved());

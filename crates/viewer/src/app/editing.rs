@@ -82,6 +82,19 @@ impl App {
         picked
     }
 
+    /// Applies what the timeline's key markers did.
+    pub(super) fn marker_drag(&mut self, drag: Option<MarkerDrag>) {
+        let Some(e) = &mut self.editing else { return };
+        match drag {
+            Some(MarkerDrag::Moved(k, t)) => match e.drag_time(k, t) {
+                Ok(()) => self.apply_edit(),
+                Err(p) => self.status = p.to_string(),
+            },
+            Some(MarkerDrag::Done) => e.end_drag(),
+            None => {}
+        }
+    }
+
     /// A button released anywhere: a drag ends.
     pub(super) fn edit_release(&mut self) {
         if let Some(e) = &mut self.editing {
@@ -100,4 +113,47 @@ impl App {
             }
         }
     }
+}
+
+/// What the timeline's key markers did this frame.
+pub(super) enum MarkerDrag {
+    /// Key `.0` dragged to time `.1` (clip seconds).
+    Moved(usize, f64),
+    /// The drag ended.
+    Done,
+}
+
+/// The picked object's keys as markers on a strip over its clip (`times`, the picked one
+/// `picked` highlighted); a marker dragged sideways retimes its key.
+pub(super) fn key_markers(ui: &mut egui::Ui, times: &[f64], picked: usize) -> Option<MarkerDrag> {
+    let (&first, &last) = (times.first()?, times.last()?);
+    // Within the window even when the panel's rows are wider than it.
+    let width = ui.available_width().min(ui.clip_rect().right() - ui.cursor().left() - 8.0).max(40.0);
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 18.0), egui::Sense::hover());
+    // A tenth of the clip of room on either side, so the end keys can move outward too.
+    let pad = 0.1 * (last - first).max(1e-6);
+    let (t0, t1) = (first - pad, last + pad);
+    let x_of = |t: f64| rect.left() + ((t - t0) / (t1 - t0)) as f32 * rect.width();
+    let t_of = |x: f32| t0 + ((x - rect.left()) / rect.width().max(1.0)) as f64 * (t1 - t0);
+    let painter = ui.painter_at(rect);
+    let y = rect.center().y;
+    painter.line_segment([egui::pos2(x_of(first), y), egui::pos2(x_of(last), y)], (1.0, egui::Color32::GRAY));
+    let mut out = None;
+    for (k, &t) in times.iter().enumerate() {
+        let r = egui::Rect::from_center_size(egui::pos2(x_of(t), y), egui::vec2(8.0, 14.0));
+        let resp = ui.interact(r, ui.scope_id().with(("key marker", k)), egui::Sense::drag());
+        let color =
+            if k == picked { egui::Color32::from_rgb(255, 210, 60) } else { egui::Color32::LIGHT_GRAY };
+        painter.rect_filled(r.shrink(1.0), 2.0, color);
+        if resp.dragged()
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            out = Some(MarkerDrag::Moved(k, t_of(p.x)));
+        }
+        if resp.drag_stopped() {
+            out = Some(MarkerDrag::Done);
+        }
+        resp.on_hover_text(format!("key {k} at {t} s: drag to retime"));
+    }
+    out
 }
