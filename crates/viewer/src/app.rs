@@ -386,7 +386,11 @@ impl App {
             camera
         };
         let Some(g) = &mut self.gfx else { return };
-        self.view = Some(View { camera, width: g.config.width, height: g.config.height });
+        let view = View { camera, width: g.config.width, height: g.config.height };
+        if let Some(e) = &self.editing {
+            e.gizmo_lines(&view, &mut self.frame.lines);
+        }
+        self.view = Some(view);
         g.renderer.prepare(&g.ctx, &self.frame, &camera);
         let surface_texture = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(s) | wgpu::CurrentSurfaceTexture::Suboptimal(s) => s,

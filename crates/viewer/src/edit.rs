@@ -16,6 +16,12 @@ use crate::camera::Camera;
 /// How close (pixels) the cursor must be to a key to pick it, or to the curve to insert.
 pub const PICK_RADIUS: f32 = 12.0;
 
+/// Length (pixels) of the translate gizmo's axis handles at the picked key.
+pub const GIZMO_PIXELS: f32 = 70.0;
+
+/// The handle colours: x red, y green, z blue (as every 3D tool draws them).
+const AXIS_COLORS: [[f32; 4]; 3] = [[1.0, 0.25, 0.2, 1.0], [0.3, 1.0, 0.3, 1.0], [0.3, 0.5, 1.0, 1.0]];
+
 /// A key of the scene file: `objects[object].path.keys[key]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Selection {
@@ -58,6 +64,8 @@ pub struct Editing {
     held: bool,
     /// A drag along one world axis (0 x, 1 y, 2 z) instead of the screen plane.
     pub axis: Option<usize>,
+    /// The axis of the gizmo handle this drag grabbed (overrides `axis` until it ends).
+    handle: Option<usize>,
 }
 
 impl Editing {
@@ -78,6 +86,7 @@ impl Editing {
             dragging: false,
             held: false,
             axis: None,
+            handle: None,
         })
     }
 
@@ -98,8 +107,58 @@ impl Editing {
         })
     }
 
-    /// The key nearest the cursor within [`PICK_RADIUS`], picked (and selected) for a drag.
+    /// The picked key's position and its gizmo handles' ends, in world coordinates.
+    fn gizmo(&self, view: &View) -> Option<(Vec3, [Vec3; 3])> {
+        let s = self.selected?;
+        let p = self.editor.path(PathRef::Object(s.object))?.keys.get(s.key)?.position.as_vec3();
+        let (x, y) = view.project(p.as_dvec3())?;
+        let len = (drag_point(view, p, (x + GIZMO_PIXELS, y))? - p).length();
+        Some((p, Vec3::AXES.map(|a| p + a * len)))
+    }
+
+    /// Appends the translate gizmo at the picked key (three axis handles) to `lines`.
+    pub fn gizmo_lines(&self, view: &View, lines: &mut Vec<crate::content::LineVertex>) {
+        let Some((p, ends)) = self.gizmo(view) else { return };
+        for (a, end) in ends.iter().enumerate() {
+            let color =
+                if self.handle.or(self.axis) == Some(a) { [1.0, 0.85, 0.1, 1.0] } else { AXIS_COLORS[a] };
+            lines.push(crate::content::LineVertex { position: p.to_array(), color });
+            lines.push(crate::content::LineVertex { position: end.to_array(), color });
+        }
+    }
+
+    /// The gizmo handle under the cursor (within 6 px of its outer 80%), if any.
+    fn handle_at(&self, view: &View, cursor: (f32, f32)) -> Option<usize> {
+        let (p, ends) = self.gizmo(view)?;
+        let (px, py) = view.project(p.as_dvec3())?;
+        let mut best = None;
+        for (a, end) in ends.iter().enumerate() {
+            let Some((ex, ey)) = view.project(end.as_dvec3()) else { continue };
+            let (dx, dy) = (ex - px, ey - py);
+            let l2 = dx * dx + dy * dy;
+            if l2 < 25.0 {
+                continue; // seen end-on: no handle to grab
+            }
+            let f = ((cursor.0 - px) * dx + (cursor.1 - py) * dy) / l2;
+            let (qx, qy) = (px + f * dx, py + f * dy);
+            let d = ((cursor.0 - qx).powi(2) + (cursor.1 - qy).powi(2)).sqrt();
+            if (0.2..=1.05).contains(&f) && d <= 6.0 && best.is_none_or(|(bd, _)| d < bd) {
+                best = Some((d, a));
+            }
+        }
+        best.map(|(_, a)| a)
+    }
+
+    /// Picks for a drag: a handle of the picked key's gizmo (a drag along its axis), else
+    /// the key nearest the cursor within [`PICK_RADIUS`] (a drag in the screen plane, or along
+    /// the axis X/Y/Z chose).
     pub fn pick(&mut self, view: &View, cursor: (f32, f32)) -> Option<Selection> {
+        if let Some(a) = self.handle_at(view, cursor) {
+            self.handle = Some(a);
+            self.held = true;
+            return self.selected;
+        }
+        self.handle = None;
         let mut best: Option<(f32, Selection)> = None;
         for (sel, p) in self.keys() {
             let Some((x, y)) = view.project(p) else { continue };
@@ -130,7 +189,7 @@ impl Editing {
             .path(which)
             .and_then(|p| p.keys.get(sel.key))
             .ok_or_else(|| Problem { at: at(), message: "no such key".into() })?;
-        let target = match self.axis {
+        let target = match self.handle.or(self.axis) {
             Some(a) => axis_point(view, p.position.as_vec3(), Vec3::AXES[a], cursor),
             None => drag_point(view, p.position.as_vec3(), cursor),
         }
@@ -146,6 +205,7 @@ impl Editing {
     pub fn end_drag(&mut self) {
         self.dragging = false;
         self.held = false;
+        self.handle = None;
         self.editor.end_drag();
     }
 
@@ -441,6 +501,41 @@ mod tests {
         // An axis along the view ray through the point has no nearest point to pick.
         let through = (p - v.camera.eye).normalize();
         assert!(axis_point(&v, p, through, (x, y)).is_none());
+    }
+
+    #[test]
+    fn the_gizmos_handles_drag_along_their_axes() {
+        let dir = std::env::temp_dir().join(format!("kinema-gizmo-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("g.ron");
+        std::fs::write(&file, "(objects: [(name: \"a\", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (2, 0, 0))]))])").unwrap();
+        let mut e = Editing::start(&file).unwrap();
+        let v = view();
+        let (x, y) = v.camera.project(Vec3::ZERO, v.width, v.height).unwrap();
+        assert!(e.pick(&v, (x, y)).is_some());
+        e.end_drag();
+        let mut lines = Vec::new();
+        e.gizmo_lines(&v, &mut lines);
+        assert_eq!(lines.len(), 6);
+        // The x handle ends 70 px right of the key; y 70 px up; z points at the camera (no
+        // handle to grab end-on).
+        let end = |k: usize| v.camera.project(Vec3::from(lines[k].position), v.width, v.height).unwrap();
+        let (ex, ey) = end(1);
+        assert!((ex - x - GIZMO_PIXELS).abs() < 0.5 && (ey - y).abs() < 0.5, "{ex} {ey}");
+        assert!((end(3).1 - (y - GIZMO_PIXELS)).abs() < 0.5);
+        // Grabbing the y handle halfway and dragging diagonally moves the key along y only.
+        assert!(e.pick(&v, (x + 2.0, y - 35.0)).is_some());
+        e.drag_to(&v, (x + 40.0, y - 80.0)).unwrap();
+        e.end_drag();
+        let p = e.editor.spec().objects[0].path.keys[0].position;
+        assert!(p.x == 0.0 && p.z == 0.0 && p.y > 0.3, "{p}");
+        // Off the handles, the press picks the key itself: a screen-plane drag.
+        let (x, y) = v.camera.project(p.as_vec3(), v.width, v.height).unwrap();
+        assert!(e.pick(&v, (x - 3.0, y + 3.0)).is_some());
+        e.drag_to(&v, (x + 20.0, y + 20.0)).unwrap();
+        let q = e.editor.spec().objects[0].path.keys[0].position;
+        assert!(q.x > 0.0 && q.y < p.y, "{q}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
