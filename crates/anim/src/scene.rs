@@ -374,6 +374,24 @@ impl Scene {
         CameraPose { eye, target, fov_deg: self.camera.fov_deg }
     }
 
+    /// The track the camera rides on (`camera.parent`), if any.
+    #[must_use]
+    pub fn camera_parent(&self) -> Option<TrackId> {
+        self.camera.parent
+    }
+
+    /// The farthest the eye gets from its parent's origin, in the parent's frame: a bound
+    /// from its path's control points (the curve stays in their hull) or its fixed position.
+    #[must_use]
+    pub fn camera_reach(&self) -> f64 {
+        match &self.camera.path {
+            Some((path, _, _)) => {
+                path.curve().control_points().iter().map(|c| c.length()).fold(0.0, f64::max)
+            }
+            None => self.camera.position.length(),
+        }
+    }
+
     /// Every wall time at which some object's or the camera's clip wraps, turns or stops
     /// within `[0, until]` (what an export must put a key at).
     #[must_use]

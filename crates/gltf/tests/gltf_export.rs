@@ -60,11 +60,12 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
         for (i, (p, &node)) in poses.iter().zip(&nodes).enumerate() {
             let got = world_pose(&skeleton, &nodes_pose, node);
             let d = (got.translation - p.translation).length();
-            // Exact in the world when its keys and those of all it rides on are.
+            // Exact in the world when its keys are and all it rides on has exact translation
+            // keys and a fixed rotation (rotation keys within the angle tolerance swing it).
             let mut exact = report.nodes[i].exact;
             let mut up = scene.animator.parent(scene.objects[i].track.index());
             while let Some(p) = up {
-                exact &= report.nodes[p].exact;
+                exact &= report.nodes[p].exact && report.nodes[p].rotation_keys == 0;
                 up = scene.animator.parent(p);
             }
             let speed = ((ahead[i].translation - behind[i].translation).length() / (2.0 * h)).min(1e6);
@@ -117,6 +118,39 @@ fn world_pose(skeleton: &Skeleton, local: &[NodePose], node: usize) -> Pose {
         next = skeleton.parents[p as usize];
     }
     world
+}
+
+/// A camera riding on a car is a node under the car's frame node, keyed in that frame: its
+/// world pose, composed as a player composes it, follows the scene's camera.
+#[test]
+fn a_riding_camera_is_a_child_node_that_follows_the_scene_camera() {
+    let ron = r#"(camera: (parent: "car", position: (0, 2, -4), target: Object("car")),
+        objects: [(name: "car", scale: 2, timing: ConstantSpeed,
+            path: (closed: true, keys: [(time: 0, position: (5, 0, 0)), (time: 2, position: (0, 1, 5)),
+                (time: 4, position: (-5, 0, 0)), (time: 6, position: (0, -1, -5)), (time: 8, position: (5, 0, 0))]))])"#;
+    let scene = Scene::build(&parse_scene(ron, "c.ron").unwrap(), "c.ron", Path::new(".")).unwrap();
+    let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
+    let glb = exported.glb();
+    let set = reload(&glb);
+    let g = parse_gltf(&glb, "export.glb", Path::new("")).unwrap();
+    let skeleton = Skeleton::from_gltf(&g).unwrap();
+    let node = |name: &str| set.node_names.iter().position(|x| x == name).unwrap();
+    let (camera, frame) = (node("camera"), node("car frame"));
+    assert_eq!(skeleton.parents[camera], Some(frame as u32), "the camera rides under the car's frame node");
+    let tol = exported.report.tolerance;
+    let mut local = vec![NodePose::default(); set.rest.len()];
+    for k in 0..200 {
+        let t = 8.0 * (k as f64 + 0.37) / 200.0;
+        set.sample_into(&[0], t, &mut local);
+        let got = world_pose(&skeleton, &local, camera);
+        let want = scene.camera(t);
+        let d = (got.translation - want.eye).length();
+        assert!(d <= tol + 1e-5, "t = {t}: eye off by {d} (tolerance {tol})");
+        let look = got.rotation * DVec3::NEG_Z;
+        let to = (want.target - want.eye).normalize();
+        let a = look.dot(to).clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(a <= exported.report.angle_deg + 0.01, "t = {t}: looks {a}° off");
+    }
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! The scene's camera in the export: a node with a perspective camera looking down its -Z
-//! at the target, keyed adaptively (linear positions, slerp rotations).
+//! at the target, keyed adaptively (linear positions, slerp rotations); in its parent's
+//! frame when it rides on an object.
 
 use glam::{DMat3, DQuat, DVec3};
 use gltf::json::{self as gj, Index};
@@ -24,13 +25,27 @@ pub(super) fn camera(
     targets: Targets,
 ) -> Result<(Index<gj::Node>, NodeReport), GltfError> {
     let Targets { duration, tol, angle, interpolation } = targets;
-    let cam = |w: f64| {
+    let world = |w: f64| {
         let c = scene.camera(w);
         let fwd = (c.target - c.eye).normalize_or(DVec3::NEG_Z);
         let up = if fwd.cross(DVec3::Y).length_squared() < 1e-12 { DVec3::Z } else { DVec3::Y };
         let right = fwd.cross(up).normalize();
         let up = right.cross(fwd);
         (c.eye, DQuat::from_mat3(&DMat3::from_cols(right, up, -fwd)).normalize())
+    };
+    // A camera riding on an object is keyed in its frame (the node sits under the object's
+    // frame node): `R_p⁻¹ (eye - t_p)`, `R_p⁻¹ R`.
+    let parent = scene.camera_parent();
+    let cam = |w: f64| {
+        let (eye, rot) = world(w);
+        match parent {
+            Some(p) => {
+                let f = scene.animator.pose_at(p.index(), w);
+                let back = f.rotation.inverse();
+                (back * (eye - f.translation), (back * rot).normalize())
+            }
+            None => (eye, rot),
+        }
     };
     let breaks = breakpoints(scene.camera_breaks(duration), duration);
     let mut ckeys: Vec<Key<3>> = Vec::new();

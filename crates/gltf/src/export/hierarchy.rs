@@ -27,6 +27,10 @@ pub(super) struct Hierarchy {
     chain: Vec<u32>,
     /// How far each object's riders (and theirs) reach from its origin, in its frame.
     reach: Vec<f64>,
+    /// The object the camera rides on.
+    pub(super) camera_parent: Option<usize>,
+    /// The number of nodes in the camera's chain (1 without a parent).
+    camera_chain: u32,
     /// Each object's top node, in object order as objects are written.
     pub(super) top: Vec<Index<gj::Node>>,
 }
@@ -74,8 +78,30 @@ impl Hierarchy {
             let far = cps.iter().map(|c| (*c + track.offset()).length()).fold(0.0, f64::max);
             reach[p] = reach[p].max(far + reach[i]);
         }
+        // The camera rides as a leaf: its parent's chain grows by one.
+        let camera_parent = scene.camera_parent().map(|t| object_of_track[t.index()]);
+        if let Some(p) = camera_parent {
+            has_riders[p] = true;
+            reach[p] = reach[p].max(scene.camera_reach());
+            // Every object on the camera's chain up from its parent is one longer below.
+            let (mut k, mut below) = (Some(p), 2);
+            while let Some(j) = k {
+                down[j] = down[j].max(below);
+                below += 1;
+                k = parents[j];
+            }
+        }
         let chain = (0..n).map(|i| up[i] + down[i] - 1).collect();
-        Hierarchy { parents, has_riders, chain, reach, top: Vec::with_capacity(n) }
+        let camera_chain = camera_parent.map_or(1, |p| up[p] + 1);
+        Hierarchy {
+            parents,
+            has_riders,
+            chain,
+            reach,
+            camera_parent,
+            camera_chain,
+            top: Vec::with_capacity(n),
+        }
     }
 
     /// Object `i`'s share of the export's tolerances.
@@ -90,6 +116,23 @@ impl Hierarchy {
             angle = angle.min(tol / self.reach[i]);
         }
         Targets { tol, angle, ..all }
+    }
+
+    /// The camera's share of the export's tolerances (a leaf of its parent's chain).
+    pub(super) fn camera_targets(&self, all: Targets) -> Targets {
+        let d = self.camera_chain as f64;
+        if d <= 1.0 {
+            return all;
+        }
+        Targets { tol: all.tol / (2.0 * d), angle: all.angle / d, ..all }
+    }
+
+    /// Puts the camera's node under its parent's frame node (`true`), when it rides.
+    pub(super) fn attach_camera(&self, doc: &mut Document, camera: Index<gj::Node>) -> bool {
+        let Some(p) = self.camera_parent else { return false };
+        let frame = self.top[p].value();
+        doc.root.nodes[frame].children.get_or_insert_with(Vec::new).push(camera);
+        true
     }
 
     /// Puts every rider's top node under its parent's frame node; returns the roots.

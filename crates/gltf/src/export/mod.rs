@@ -528,9 +528,12 @@ pub fn export_scene_with_progress(
             reports.push(report);
         }
     }
+    let (cam_node, cam_report) =
+        camera::camera(scene, &mut doc, &mut animation, hierarchy.camera_targets(targets))?;
+    if !hierarchy.attach_camera(&mut doc, cam_node) {
+        roots.push(cam_node);
+    }
     roots.extend(hierarchy.attach(&mut doc));
-    let (cam_node, cam_report) = camera::camera(scene, &mut doc, &mut animation, targets)?;
-    roots.push(cam_node);
     reports.push(cam_report);
     if let Some(mut a) = animation.finish("kinema") {
         a.extras = events_extras(scene, &object_nodes, duration);
