@@ -385,6 +385,9 @@ impl App {
             }
             camera
         };
+        if let (Some(e), Some(c)) = (&mut self.editing, self.content.scene_mut()) {
+            e.follow(&c.scene, t);
+        }
         let Some(g) = &mut self.gfx else { return };
         let view = View { camera, width: g.config.width, height: g.config.height };
         if let Some(e) = &self.editing {

@@ -9,7 +9,9 @@
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
-use kinema_anim::{EditError, PathRef, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched};
+use kinema_anim::{
+    EditError, PathRef, Pose, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched,
+};
 
 use crate::camera::Camera;
 
@@ -66,6 +68,9 @@ pub struct Editing {
     pub axis: Option<usize>,
     /// The axis of the gizmo handle this drag grabbed (overrides `axis` until it ends).
     handle: Option<usize>,
+    /// Each file object's moving frame now (the world pose of what it rides on; `None` for
+    /// the world, or a parent not in the scene), set by [`Self::follow`].
+    frames: Vec<Option<Pose>>,
 }
 
 impl Editing {
@@ -87,6 +92,7 @@ impl Editing {
             held: false,
             axis: None,
             handle: None,
+            frames: Vec::new(),
         })
     }
 
@@ -95,22 +101,51 @@ impl Editing {
         *self.editor.spec() != self.loaded
     }
 
-    /// The pickable keys: each editable object's keys, in world coordinates.
-    fn keys(&self) -> impl Iterator<Item = (Selection, DVec3)> + '_ {
-        let spec = self.editor.spec();
-        spec.objects.iter().enumerate().filter(|(_, o)| o.parent.is_none()).flat_map(move |(i, o)| {
-            o.path
-                .keys
-                .iter()
-                .enumerate()
-                .map(move |(k, key)| (Selection { object: i, key: k }, key.position))
-        })
+    /// Follows the riders' frames to wall time `wall` (each frame, before picking or drawing),
+    /// so a rider's keys show and drag where its parent has carried them.
+    pub fn follow(&mut self, scene: &Scene, wall: f64) {
+        let objects = &self.editor.spec().objects;
+        self.frames.resize(objects.len(), None);
+        for (frame, o) in self.frames.iter_mut().zip(objects) {
+            *frame = o.parent.as_deref().and_then(|name| {
+                let parent = scene.objects.iter().find(|p| p.name == name)?;
+                Some(scene.animator.pose_at(parent.track.index(), wall))
+            });
+        }
     }
 
-    /// The picked key's position and its gizmo handles' ends, in world coordinates.
+    /// Object `i`'s moving frame now (`None`: the world).
+    fn frame(&self, i: usize) -> Option<&Pose> {
+        self.frames.get(i).and_then(Option::as_ref)
+    }
+
+    /// A point of object `i`'s path in the world.
+    fn to_world(&self, i: usize, p: DVec3) -> DVec3 {
+        self.frame(i).map_or(p, |f| f.frame_point(p))
+    }
+
+    /// The pickable keys in world coordinates: every object's, a rider's where its parent
+    /// has carried it (one whose parent is not followed yet is left out).
+    fn keys(&self) -> impl Iterator<Item = (Selection, DVec3)> + '_ {
+        let spec = self.editor.spec();
+        spec.objects
+            .iter()
+            .enumerate()
+            .filter(|(i, o)| o.parent.is_none() || self.frame(*i).is_some())
+            .flat_map(move |(i, o)| {
+                o.path
+                    .keys
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, key)| (Selection { object: i, key: k }, self.to_world(i, key.position)))
+            })
+    }
+
+    /// The picked key's world position and its gizmo handles' ends.
     fn gizmo(&self, view: &View) -> Option<(Vec3, [Vec3; 3])> {
         let s = self.selected?;
-        let p = self.editor.path(PathRef::Object(s.object))?.keys.get(s.key)?.position.as_vec3();
+        let local = self.editor.path(PathRef::Object(s.object))?.keys.get(s.key)?.position;
+        let p = self.to_world(s.object, local).as_vec3();
         let (x, y) = view.project(p.as_dvec3())?;
         let len = (drag_point(view, p, (x + GIZMO_PIXELS, y))? - p).length();
         Some((p, Vec3::AXES.map(|a| p + a * len)))
@@ -189,11 +224,17 @@ impl Editing {
             .path(which)
             .and_then(|p| p.keys.get(sel.key))
             .ok_or_else(|| Problem { at: at(), message: "no such key".into() })?;
+        let world = self.to_world(sel.object, p.position).as_vec3();
         let target = match self.handle.or(self.axis) {
-            Some(a) => axis_point(view, p.position.as_vec3(), Vec3::AXES[a], cursor),
-            None => drag_point(view, p.position.as_vec3(), cursor),
+            Some(a) => axis_point(view, world, Vec3::AXES[a], cursor),
+            None => drag_point(view, world, cursor),
         }
         .ok_or_else(|| Problem { at: at(), message: "behind the camera or along the view".into() })?;
+        // Back into the path's frame for a rider.
+        let target = match self.frame(sel.object) {
+            Some(f) => (f.rotation.inverse() * (target.as_dvec3() - f.translation)).as_vec3(),
+            None => target,
+        };
         self.dragging = true;
         // The screen math is f32: keep the digits it has (1.5533009, not 1.5533008575439453).
         let shortest = |c: f32| c.to_string().parse::<f64>().unwrap_or(c as f64);
@@ -245,7 +286,7 @@ impl Editing {
         let mut best: Option<(f32, f64)> = None;
         for s in 0..=samples {
             let u = n as f64 * s as f64 / samples as f64;
-            let Some((x, y)) = view.project(curve.position(u)) else { continue };
+            let Some((x, y)) = view.project(self.to_world(sel.object, curve.position(u))) else { continue };
             let d = ((x - cursor.0).powi(2) + (y - cursor.1).powi(2)).sqrt();
             if d <= PICK_RADIUS && best.is_none_or(|(b, _)| d < b) {
                 best = Some((d, u));
@@ -501,6 +542,40 @@ mod tests {
         // An axis along the view ray through the point has no nearest point to pick.
         let through = (p - v.camera.eye).normalize();
         assert!(axis_point(&v, p, through, (x, y)).is_none());
+    }
+
+    #[test]
+    fn a_riders_keys_show_and_drag_in_its_parents_moving_frame() {
+        let dir = std::env::temp_dir().join(format!("kinema-rider-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("r.ron");
+        // The base turns a quarter about y (Fixed) and sits at (1, 0, 0); the rider's key 0 at
+        // (0, 0, 1) of its frame is at (2, 0, 0) in the world.
+        let text = "(objects: [
+            (name: \"base\", orientation: Fixed((0, 0.70710678, 0, 0.70710678)), path: (keys: [(time: 0, position: (1, 0, 0)), (time: 1, position: (1, 0, 0.000001))])),
+            (name: \"rider\", parent: \"base\", path: (keys: [(time: 0, position: (0, 0, 1)), (time: 1, position: (0, 1, 1))])),
+        ])";
+        std::fs::write(&file, text).unwrap();
+        let mut e = Editing::start(&file).unwrap();
+        let scene = e.build(&dir).unwrap();
+        let v = view();
+        e.follow(&scene, 0.0);
+        let (x, y) = v.camera.project(Vec3::new(2.0, 0.0, 0.0), v.width, v.height).unwrap();
+        assert_eq!(e.pick(&v, (x, y)), Some(Selection { object: 1, key: 0 }));
+        // Dragged up 40 px in the screen plane: world +y, which is the frame's +y too.
+        e.drag_to(&v, (x, y - 40.0)).unwrap();
+        e.end_drag();
+        let k = e.editor.spec().objects[1].path.keys[0].position;
+        assert!(k.x.abs() < 1e-4 && (k.z - 1.0).abs() < 1e-4 && k.y > 0.1, "{k}");
+        // Along the world x handle: the frame's -z (a quarter turn about y takes -z to +x... so
+        // world +x is local +z).
+        e.axis = Some(0);
+        let (x, y) = v.camera.project(Vec3::new(2.0, k.y as f32, 0.0), v.width, v.height).unwrap();
+        assert!(e.pick(&v, (x, y)).is_some());
+        e.drag_to(&v, (x + 30.0, y)).unwrap();
+        let m = e.editor.spec().objects[1].path.keys[0].position;
+        assert!(m.z > k.z + 0.1 && (m.x - k.x).abs() < 1e-4 && (m.y - k.y).abs() < 1e-4, "{m} from {k}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
