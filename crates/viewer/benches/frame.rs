@@ -190,5 +190,46 @@ fn environment(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frames, environment);
+/// One drag step of edit mode on a 1000-key path: the key moved, the scene rebuilt from the
+/// edited spec and handed to the content (overlays and bindings rebuilt, models kept), beside
+/// the scene rebuild alone.
+fn edit(c: &mut Criterion) {
+    use glam::DVec3;
+    use kinema_anim::{PathRef, SceneEditor};
+    let keys: Vec<String> = (0..1000)
+        .map(|i| {
+            let x = i as f64;
+            format!(
+                "(time: {}, position: ({}, {}, {}))",
+                x * 0.1,
+                (x * 0.1).sin() * 10.0,
+                (x * 0.037).cos() * 3.0,
+                x * 0.05
+            )
+        })
+        .collect();
+    let text =
+        format!("(objects: [(name: \"long\", timing: ConstantSpeed, path: (keys: [{}]))])", keys.join(", "));
+    let spec = parse_scene(&text, "long").unwrap();
+    let scene = Scene::build(&spec, "long", Path::new(".")).unwrap();
+    let mut content = SceneContent::new(scene, Path::new("long")).unwrap();
+    let mut editor = SceneEditor::new(spec);
+    let mut g = c.benchmark_group("edit");
+    g.sample_size(20).measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_millis(500));
+    let mut step = 0.0;
+    g.bench_function("drag_rebuild_and_set_scene_1000_keys", |b| {
+        b.iter(|| {
+            step += 1e-3;
+            editor.drag_key(PathRef::Object(0), 500, DVec3::new(step, 1.0, 25.0)).unwrap();
+            let scene = Scene::build(editor.spec(), "long", Path::new(".")).unwrap();
+            content.set_scene(black_box(scene)).unwrap();
+        })
+    });
+    g.bench_function("scene_rebuild_only_1000_keys", |b| {
+        b.iter(|| black_box(Scene::build(editor.spec(), "long", Path::new(".")).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frames, environment, edit);
 criterion_main!(benches);
