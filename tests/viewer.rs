@@ -63,7 +63,10 @@ fn xvfb() -> Option<Xvfb> {
     let taken = |n: u32| {
         Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists()
     };
-    let mut n = 100 + std::process::id() % 800;
+    // Tests of one process run in parallel: each call its own display, not only each process.
+    static CALLS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let mut n = 100 + (std::process::id() + 37 * call) % 800;
     while taken(n) {
         n = 100 + (n - 99) % 800;
     }
@@ -352,7 +355,8 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let window = xdotool(&x.1, &["search", "--sync", "--name", "kinema"]);
+    // The window's title names the file.
+    let window = xdotool(&x.1, &["search", "--sync", "--name", "edit.ron"]);
     let window = window.lines().next().unwrap_or_default().to_string();
     assert!(!window.is_empty() || !ci(), "no kinema window");
     if window.is_empty() {
@@ -413,4 +417,65 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     assert_eq!(changed.len(), 1, "{changed:#?}");
     assert!(changed[0].1.ends_with("),  // middle"), "{}", changed[0].1);
     assert_eq!(saved.lines().count(), text.lines().count());
+}
+
+/// Live reload in a real window: a scene saved the way editors save (a temporary file renamed
+/// over it) is reloaded, and an invalid save keeps the last good scene with its error shown.
+#[test]
+fn view_reloads_a_scene_saved_by_renaming_over_it() {
+    let Some(x) = xvfb() else { return };
+    if Command::new("xdotool").arg("version").output().is_err() {
+        assert!(!ci(), "xdotool is needed in CI");
+        eprintln!("skipping: xdotool not found");
+        return;
+    }
+    let dir = scratch("reload");
+    let file = dir.join("r.ron");
+    let scene = |x: f64| {
+        format!(
+            "(objects: [(name: \"a\", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: ({x}, 0, 0))]))])"
+        )
+    };
+    std::fs::write(&file, scene(1.0)).unwrap();
+    let mut child = kinema()
+        .args(["view", file.to_str().unwrap(), "--size", "320x240"])
+        .env("DISPLAY", &x.1)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let window = xdotool(&x.1, &["search", "--sync", "--name", "r.ron"]);
+    let window = window.lines().next().unwrap_or_default().to_string();
+    std::thread::sleep(Duration::from_secs(3));
+    let save = |text: &str| {
+        let tmp = dir.join(".r.ron.tmp");
+        std::fs::write(&tmp, text).unwrap();
+        std::fs::rename(&tmp, &file).unwrap();
+        std::thread::sleep(Duration::from_secs(2));
+    };
+    save(&scene(3.0));
+    save("(objects: [(name: \"a\", pathh: ())])");
+    if !window.is_empty() {
+        xdotool(&x.1, &["windowfocus", &window]);
+        xdotool(&x.1, &["key", "Escape"]);
+    }
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the window did not close on Escape");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    if !gpu_or_skip(&err) {
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    // Two reloads (the good save and the bad one), the bad one reported with its place.
+    assert_eq!(err.matches("reloading").count(), 2, "{err}");
+    assert!(err.contains("r.ron:1:") && err.contains("pathh"), "{err}");
 }
