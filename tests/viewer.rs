@@ -331,14 +331,52 @@ fn xdotool(display: &str, args: &[&str]) -> String {
     }
 }
 
+/// Whether xdotool is here (in CI it must be).
+fn has_xdotool() -> bool {
+    let found = Command::new("xdotool").arg("version").output().is_ok();
+    if !found {
+        assert!(!ci(), "xdotool is needed in CI");
+        eprintln!("skipping: xdotool not found");
+    }
+    found
+}
+
+/// `kinema view FILE --size SIZE` on the display of `x`, and its window (found by the file's
+/// name, which the title holds; empty when xdotool finds none).
+fn open_window(x: &Xvfb, file: &Path, size: &str) -> (std::process::Child, String) {
+    let child = kinema()
+        .args(["view", file.to_str().unwrap(), "--size", size])
+        .env("DISPLAY", &x.1)
+        .env_remove("WAYLAND_DISPLAY")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let name = file.file_name().unwrap().to_string_lossy().into_owned();
+    let window = xdotool(&x.1, &["search", "--sync", "--name", &name]);
+    (child, window.lines().next().unwrap_or_default().to_string())
+}
+
+/// Waits (30 s at most) for the window process to exit, and returns its output.
+fn closed(mut child: std::process::Child) -> std::process::Output {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("the window did not close on Escape");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
 /// Edit mode with synthetic input: E, a left drag of a key 60 px up, Ctrl+S, Escape; the
 /// saved file has that key moved up in the screen plane, and every other byte as it was.
 #[test]
 fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     let Some(x) = xvfb() else { return };
-    if Command::new("xdotool").arg("version").output().is_err() {
-        assert!(!ci(), "xdotool is needed in CI");
-        eprintln!("skipping: xdotool not found");
+    if !has_xdotool() {
         return;
     }
     let dir = scratch("edit");
@@ -347,17 +385,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     let text = "// Keys to drag.\n(\n    camera: (position: (0, 0, 10), target: Point((0, 0, 0)), fov_deg: 45),\n    objects: [(name: \"a\", model: Builtin(Cube), scale: 0.2, path: (keys: [\n        (time: 0, position: (-3, 0, 0)), // left\n        (time: 2, position: (0, 0, 0)),  // middle\n        (time: 4, position: (3, 0, 0)),  // right\n    ]))],\n)\n";
     std::fs::write(&file, text).unwrap();
     let (w, h) = (480.0f64, 320.0f64);
-    let mut child = kinema()
-        .args(["view", file.to_str().unwrap(), "--size", "480x320"])
-        .env("DISPLAY", &x.1)
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The window's title names the file.
-    let window = xdotool(&x.1, &["search", "--sync", "--name", "edit.ron"]);
-    let window = window.lines().next().unwrap_or_default().to_string();
+    let (mut child, window) = open_window(&x, &file, "480x320");
     assert!(!window.is_empty() || !ci(), "no kinema window");
     if window.is_empty() {
         let _ = child.kill();
@@ -388,16 +416,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     xdotool(&x.1, &["key", "ctrl+s"]);
     std::thread::sleep(Duration::from_secs(1));
     xdotool(&x.1, &["key", "Escape"]);
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("the window did not close on Escape");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let out = child.wait_with_output().unwrap();
+    let out = closed(child);
     let err = String::from_utf8_lossy(&out.stderr);
     if !gpu_or_skip(&err) {
         return;
@@ -424,9 +443,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
 #[test]
 fn view_reloads_a_scene_saved_by_renaming_over_it() {
     let Some(x) = xvfb() else { return };
-    if Command::new("xdotool").arg("version").output().is_err() {
-        assert!(!ci(), "xdotool is needed in CI");
-        eprintln!("skipping: xdotool not found");
+    if !has_xdotool() {
         return;
     }
     let dir = scratch("reload");
@@ -437,16 +454,7 @@ fn view_reloads_a_scene_saved_by_renaming_over_it() {
         )
     };
     std::fs::write(&file, scene(1.0)).unwrap();
-    let mut child = kinema()
-        .args(["view", file.to_str().unwrap(), "--size", "320x240"])
-        .env("DISPLAY", &x.1)
-        .env_remove("WAYLAND_DISPLAY")
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let window = xdotool(&x.1, &["search", "--sync", "--name", "r.ron"]);
-    let window = window.lines().next().unwrap_or_default().to_string();
+    let (child, window) = open_window(&x, &file, "320x240");
     std::thread::sleep(Duration::from_secs(3));
     let save = |text: &str| {
         let tmp = dir.join(".r.ron.tmp");
@@ -460,16 +468,7 @@ fn view_reloads_a_scene_saved_by_renaming_over_it() {
         xdotool(&x.1, &["windowfocus", &window]);
         xdotool(&x.1, &["key", "Escape"]);
     }
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("the window did not close on Escape");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let out = child.wait_with_output().unwrap();
+    let out = closed(child);
     let err = String::from_utf8_lossy(&out.stderr);
     if !gpu_or_skip(&err) {
         return;

@@ -141,13 +141,12 @@ impl Animator {
         let roll = if roll_keys.is_empty() {
             None
         } else {
-            Some(KeyedRoll::new(roll_keys, spec.orientation.model_forward()).map_err(|p| problems.extend(p)))
+            KeyedRoll::new(roll_keys, spec.orientation.model_forward()).map_err(|p| problems.extend(p)).ok()
         };
         let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
             return Err(problems);
         };
         let scale_keys = keyed.map_or(NO_SCALE_KEYS, |k| intern(&mut self.scales, k) as u16);
-        let roll = roll.and_then(Result::ok);
         let index = self.tracks.len();
         if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
             self.targets_end = self.targets_end.max(t + 1);

@@ -127,8 +127,18 @@ impl SceneEditor {
     /// # Errors
     /// As [`Self::move_key`].
     pub fn drag_key(&mut self, which: PathRef, k: usize, position: DVec3) -> Result<(), Problem> {
+        self.drag(which, k, |p, at| set_position(p, at, k, position))
+    }
+
+    /// One step of a drag of key `k`: its first step records the undo step, the rest join it.
+    fn drag(
+        &mut self,
+        which: PathRef,
+        k: usize,
+        edit: impl FnOnce(&mut PathSpec, &str) -> Result<(), Problem>,
+    ) -> Result<(), Problem> {
         let first = self.dragging != Some((which, k));
-        self.apply(which, first, |p, at| set_position(p, at, k, position))?;
+        self.apply(which, first, edit)?;
         self.dragging = Some((which, k));
         Ok(())
     }
@@ -154,10 +164,7 @@ impl SceneEditor {
     /// # Errors
     /// As [`Self::retime_key`].
     pub fn drag_time(&mut self, which: PathRef, k: usize, time: f64) -> Result<(), Problem> {
-        let first = self.dragging != Some((which, k));
-        self.apply(which, first, |p, at| set_time(p, at, k, time))?;
-        self.dragging = Some((which, k));
-        Ok(())
+        self.drag(which, k, |p, at| set_time(p, at, k, time))
     }
 
     /// Inserts a key at `time` and `position` between the keys around `time` (the viewer

@@ -110,14 +110,13 @@ impl Reader<'_> {
         start..self.i
     }
 
-    fn string(&mut self) -> Result<(), EditError> {
-        // "..." with escapes, or r#"..."# raw strings (the `r` already consumed by `word`).
+    /// A string from its opening quote (`raw`: after an `r`, with its `#`s still to read).
+    fn string(&mut self, raw: bool) -> Result<(), EditError> {
         let mut hashes = 0;
-        while self.s.get(self.i) == Some(&b'#') {
+        while raw && self.s.get(self.i) == Some(&b'#') {
             hashes += 1;
             self.i += 1;
         }
-        let raw = hashes > 0 || self.i > 0 && self.s[self.i - 1] == b'r';
         self.i += 1; // opening quote
         while self.i < self.s.len() {
             match self.s[self.i] {
@@ -146,7 +145,7 @@ impl Reader<'_> {
         };
         match self.s[self.i] {
             b'"' => {
-                self.string()?;
+                self.string(false)?;
                 Ok(Node::Atom { span: start..self.i })
             }
             b'\'' => {
@@ -164,7 +163,7 @@ impl Reader<'_> {
                     return Err(self.err("unexpected character"));
                 }
                 if &self.s[w.clone()] == b"r" && matches!(self.s.get(self.i), Some(b'"' | b'#')) {
-                    self.string()?;
+                    self.string(true)?;
                     return Ok(Node::Atom { span: start..self.i });
                 }
                 // `Name(...)`: a named struct, tuple or enum variant.
@@ -342,7 +341,7 @@ pub fn patch_paths(
 }
 
 /// Saves an edit of the scene file `path`: patches `after` into the text as it was loaded
-/// (`loaded`, which read as `before`) and writes it atomically.
+/// (`loaded`, which read as `before`) and writes it atomically. Returns the text written.
 ///
 /// # Errors
 /// The file changed on disk since it was loaded ([`EditError::Stale`]: it is not
@@ -353,7 +352,7 @@ pub fn save_patched(
     loaded: &str,
     before: &SceneSpec,
     after: &SceneSpec,
-) -> Result<(), EditError> {
+) -> Result<String, EditError> {
     let file = path.display().to_string();
     let write_error = |e: std::io::Error| EditError::Write { file: file.clone(), message: e.to_string() };
     let now = std::fs::read_to_string(path).map_err(write_error)?;
@@ -364,7 +363,8 @@ pub fn save_patched(
     if std::fs::metadata(path).map_err(write_error)?.permissions().readonly() {
         return Err(EditError::Write { file, message: "the file is read-only".into() });
     }
-    crate::atomic::write_atomic_with(path, &mut |w| w.write_all(text.as_bytes())).map_err(write_error)
+    crate::atomic::write_atomic_with(path, &mut |w| w.write_all(text.as_bytes())).map_err(write_error)?;
+    Ok(text)
 }
 
 #[cfg(test)]
@@ -434,6 +434,12 @@ mod tests {
         assert!(patched.contains("(time: 0.5, position: (0.5, 0.25, 0))"), "{patched}");
         assert!(patched.contains("path: (closed: true, keys:"), "{patched}");
         assert_eq!(parse_scene(&patched, "t.ron").unwrap(), after);
+        // Raw strings (with quotes and hashes inside) are followed as strings.
+        let raw = "(objects: [(name: r#\"a\"b\"#, path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0))]))])";
+        let b = parse_scene(raw, "r.ron").unwrap();
+        let mut a = b.clone();
+        a.objects[0].path.keys[1].position.z = 2.0;
+        assert!(patch_paths(raw, "r.ron", &b, &a).unwrap().contains("(time: 1, position: (1, 0, 2))"));
         // Other changes are refused, and so is a text that no longer reads as `before`.
         let mut renamed = before.clone();
         renamed.objects[0].name = "z".into();

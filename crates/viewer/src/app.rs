@@ -299,8 +299,8 @@ impl App {
     fn watch(&mut self) {
         if self.watcher.changed(&self.opts.file) {
             // Our own save, or a change under unsaved edits (kept; saving will refuse).
-            let disk = std::fs::read_to_string(&self.opts.file).unwrap_or_default();
             if let Some(e) = &self.editing {
+                let disk = std::fs::read_to_string(&self.opts.file).unwrap_or_default();
                 if e.is_loaded_text(&disk) {
                     return;
                 }
@@ -422,7 +422,7 @@ impl App {
         let (status, file, objects) = (&self.status, &self.file_label, &self.labels);
         let flashes = &self.flashes;
         let loop_name = self.loop_mode.name();
-        let markers = self.editing.as_ref().and_then(Editing::key_times);
+        let markers = self.editing.as_ref().and_then(Editing::picked_keys);
         let mut marker_drag = None;
         let mut out = g.egui_ctx.run_ui(raw, |ui| {
             if !show {
@@ -441,8 +441,8 @@ impl App {
                     ui.label(format!("loop: {loop_name}"));
                     ui.checkbox(&mut follow, "scene camera");
                 });
-                if let Some((times, picked)) = &markers {
-                    marker_drag = editing::key_markers(ui, times, *picked);
+                if let Some((keys, picked)) = markers {
+                    marker_drag = editing::key_markers(ui, keys, picked);
                 }
                 if !flashes.is_empty() {
                     ui.horizontal_wrapped(|ui| {

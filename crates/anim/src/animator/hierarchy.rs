@@ -175,10 +175,24 @@ impl Animator {
     /// targets as needed); no cursor state is changed.
     #[must_use]
     pub fn pose_at(&self, i: usize, wall: f64) -> Pose {
-        let mut chain = vec![i];
-        while let Some(p) = chain.last().and_then(|&k| self.parent(k)) {
-            chain.push(p);
+        // The chain from `i` up to its root, on the stack for the usual shallow hierarchies
+        // (a per-frame query, for a riding camera), on the heap past 16 deep.
+        const SHALLOW: usize = 16;
+        let (mut shallow, mut deep, mut n) = ([0usize; SHALLOW], Vec::new(), 0);
+        let mut next = Some(i);
+        while let Some(k) = next {
+            if n < SHALLOW {
+                shallow[n] = k;
+            } else {
+                if deep.is_empty() {
+                    deep.extend_from_slice(&shallow);
+                }
+                deep.push(k);
+            }
+            n += 1;
+            next = self.parent(k);
         }
+        let chain = if n <= SHALLOW { &shallow[..n] } else { &deep[..] };
         let mut world: Option<Pose> = None;
         for &k in chain.iter().rev() {
             let mut cursor = self.cursors[k];

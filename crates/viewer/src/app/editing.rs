@@ -3,6 +3,8 @@
 use winit::event::{ElementState, MouseButton};
 use winit::keyboard::{Key, NamedKey};
 
+use kinema_anim::KeySpec;
+
 use super::App;
 use crate::edit::{Editing, Outcome};
 
@@ -123,10 +125,10 @@ pub(super) enum MarkerDrag {
     Done,
 }
 
-/// The picked object's keys as markers on a strip over its clip (`times`, the picked one
+/// The picked object's keys as markers on a strip over its clip (`keys`, the picked one
 /// `picked` highlighted); a marker dragged sideways retimes its key.
-pub(super) fn key_markers(ui: &mut egui::Ui, times: &[f64], picked: usize) -> Option<MarkerDrag> {
-    let (&first, &last) = (times.first()?, times.last()?);
+pub(super) fn key_markers(ui: &mut egui::Ui, keys: &[KeySpec], picked: usize) -> Option<MarkerDrag> {
+    let (first, last) = (keys.first()?.time, keys.last()?.time);
     // Within the window even when the panel's rows are wider than it.
     let width = ui.available_width().min(ui.clip_rect().right() - ui.cursor().left() - 8.0).max(40.0);
     let (rect, _) = ui.allocate_exact_size(egui::vec2(width, 18.0), egui::Sense::hover());
@@ -139,7 +141,7 @@ pub(super) fn key_markers(ui: &mut egui::Ui, times: &[f64], picked: usize) -> Op
     let y = rect.center().y;
     painter.line_segment([egui::pos2(x_of(first), y), egui::pos2(x_of(last), y)], (1.0, egui::Color32::GRAY));
     let mut out = None;
-    for (k, &t) in times.iter().enumerate() {
+    for (k, t) in keys.iter().map(|key| key.time).enumerate() {
         let r = egui::Rect::from_center_size(egui::pos2(x_of(t), y), egui::vec2(8.0, 14.0));
         let resp = ui.interact(r, ui.scope_id().with(("key marker", k)), egui::Sense::drag());
         let color =

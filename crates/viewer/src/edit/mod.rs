@@ -1,19 +1,21 @@
 //! Editing a scene's paths in the window: picking keys on screen, dragging them in the screen
-//! plane, inserting keys where the curve is clicked, and saving the edit back into the file
-//! (the model and its checks are `kinema_anim`'s [`SceneEditor`]; the file is patched in place
-//! by [`save_patched`]).
+//! plane or along an axis (the math in `screen`), inserting keys on the curve under the
+//! cursor, and saving the edit back into the file (the model and its checks are
+//! `kinema_anim`'s [`SceneEditor`]; the file is patched in place by [`save_patched`]).
 //!
-//! Keys are shown and picked for objects that ride on nothing (a rider's keys are in a moving
-//! frame); the keys of an object with copies are the shared path's.
+//! A rider's keys show and drag where its parent has carried them ([`Editing::follow`]); the
+//! keys of an object with copies are the shared path's.
 
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
 use kinema_anim::{
-    EditError, PathRef, Pose, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched,
+    EditError, KeySpec, PathRef, Pose, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched,
 };
 
-use crate::camera::Camera;
+mod screen;
+
+pub use screen::{View, axis_point, drag_point};
 
 /// How close (pixels) the cursor must be to a key to pick it, or to the curve to insert.
 pub const PICK_RADIUS: f32 = 12.0;
@@ -31,23 +33,6 @@ pub struct Selection {
     pub object: usize,
     /// The key.
     pub key: usize,
-}
-
-/// What the camera shows the edit through: the camera drawn last and the window's size.
-#[derive(Clone, Copy, Debug)]
-pub struct View {
-    /// The camera.
-    pub camera: Camera,
-    /// Window width, pixels.
-    pub width: u32,
-    /// Window height, pixels.
-    pub height: u32,
-}
-
-impl View {
-    fn project(&self, p: DVec3) -> Option<(f32, f32)> {
-        self.camera.project(p.as_vec3(), self.width, self.height)
-    }
 }
 
 /// A scene file being edited.
@@ -71,6 +56,8 @@ pub struct Editing {
     /// Each file object's moving frame now (the world pose of what it rides on; `None` for
     /// the world, or a parent not in the scene), set by [`Self::follow`].
     frames: Vec<Option<Pose>>,
+    /// The track each file object rides on, found by [`Self::follow`] once.
+    parent_tracks: Vec<Option<usize>>,
 }
 
 impl Editing {
@@ -93,6 +80,7 @@ impl Editing {
             axis: None,
             handle: None,
             frames: Vec::new(),
+            parent_tracks: Vec::new(),
         })
     }
 
@@ -105,12 +93,16 @@ impl Editing {
     /// so a rider's keys show and drag where its parent has carried them.
     pub fn follow(&mut self, scene: &Scene, wall: f64) {
         let objects = &self.editor.spec().objects;
+        // Edits change paths only: which track each rider rides on is found once.
+        if self.parent_tracks.len() != objects.len() {
+            self.parent_tracks = objects
+                .iter()
+                .map(|o| o.parent.as_deref().and_then(|name| scene_track(scene, name)))
+                .collect();
+        }
         self.frames.resize(objects.len(), None);
-        for (frame, o) in self.frames.iter_mut().zip(objects) {
-            *frame = o.parent.as_deref().and_then(|name| {
-                let parent = scene.objects.iter().find(|p| p.name == name)?;
-                Some(scene.animator.pose_at(parent.track.index(), wall))
-            });
+        for (frame, parent) in self.frames.iter_mut().zip(&self.parent_tracks) {
+            *frame = parent.map(|t| scene.animator.pose_at(t, wall));
         }
     }
 
@@ -269,15 +261,8 @@ impl Editing {
     ) -> Result<Selection, Problem> {
         let none = |m: &str| Problem { at: "edit".into(), message: m.into() };
         let sel = self.selected.ok_or_else(|| none("select a key of the path first"))?;
-        // The scene object of the file's object (its first copy), and its track.
-        let name = &self.editor.spec().objects[sel.object].name;
-        let copy0 = format!("{name}.0");
-        let info = scene
-            .objects
-            .iter()
-            .find(|o| o.name == *name || o.name == copy0)
+        let track = scene_track(scene, &self.editor.spec().objects[sel.object].name)
             .ok_or_else(|| none("the object is not in the scene"))?;
-        let track = info.track.index();
         let anim = &scene.animator;
         let t = &anim.tracks()[track];
         let curve = anim.paths()[t.path()].curve();
@@ -315,11 +300,7 @@ impl Editing {
     /// The file changed on disk since it was loaded, is read-only, or the patch fails; the
     /// edit stays in memory.
     pub fn save(&mut self) -> Result<(), EditError> {
-        save_patched(&self.file, &self.loaded_text, &self.loaded, self.editor.spec())?;
-        self.loaded_text = std::fs::read_to_string(&self.file).map_err(|e| EditError::Write {
-            file: self.file.display().to_string(),
-            message: e.to_string(),
-        })?;
+        self.loaded_text = save_patched(&self.file, &self.loaded_text, &self.loaded, self.editor.spec())?;
         self.loaded = self.editor.spec().clone();
         Ok(())
     }
@@ -329,6 +310,13 @@ impl Editing {
     pub fn is_loaded_text(&self, text: &str) -> bool {
         self.loaded_text == text
     }
+}
+
+/// The track of the scene object a file object named `name` became (its first copy, `NAME.0`,
+/// when it has copies).
+fn scene_track(scene: &Scene, name: &str) -> Option<usize> {
+    let copy0 = format!("{name}.0");
+    scene.objects.iter().find(|o| o.name == name || o.name == copy0).map(|o| o.track.index())
 }
 
 /// What a key press in edit mode did.
@@ -426,11 +414,10 @@ impl Editing {
         }
     }
 
-    /// The picked object's key times and the picked key, for the timeline's key markers.
-    pub fn key_times(&self) -> Option<(Vec<f64>, usize)> {
+    /// The picked object's keys and the picked key, for the timeline's key markers.
+    pub fn picked_keys(&self) -> Option<(&[KeySpec], usize)> {
         let s = self.selected?;
-        let keys = &self.editor.path(PathRef::Object(s.object))?.keys;
-        Some((keys.iter().map(|k| k.time).collect(), s.key))
+        Some((&self.editor.path(PathRef::Object(s.object))?.keys, s.key))
     }
 
     /// Drags key `k`'s time on the timeline to `time`, kept a millisecond inside its
@@ -469,80 +456,11 @@ impl Editing {
     }
 }
 
-/// The point of the line through `p` along `axis` nearest the ray through pixel `cursor`:
-/// where a one-axis drag takes `p` (`None` when the axis points along the view ray).
-///
-/// With the line `p + a s` and the ray `o + d t`, `w = p - o`, the nearest point has
-/// `s = ((a·d)(d·w) - (d·d)(a·w)) / ((a·a)(d·d) - (a·d)²)`.
-pub fn axis_point(view: &View, p: Vec3, axis: Vec3, cursor: (f32, f32)) -> Option<Vec3> {
-    let (o, d) = view.camera.ray(cursor.0, cursor.1, view.width, view.height);
-    let w = p - o;
-    let (aa, ad, dd) = (axis.dot(axis), axis.dot(d), d.dot(d));
-    let denom = aa * dd - ad * ad;
-    if denom <= 1e-6 * aa * dd {
-        return None;
-    }
-    let s = (ad * d.dot(w) - dd * axis.dot(w)) / denom;
-    Some(p + axis * s)
-}
-
-/// The world point the screen-plane drag of `p` to pixel `cursor` reaches: on the ray
-/// through the cursor, in the plane through `p` that faces the camera.
-pub fn drag_point(view: &View, p: Vec3, cursor: (f32, f32)) -> Option<Vec3> {
-    view.camera.screen_plane_point(p, cursor.0, cursor.1, view.width, view.height)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn view() -> View {
-        View {
-            camera: Camera::look_at(Vec3::new(0.0, 0.0, 10.0), Vec3::ZERO, 45.0, 10.0),
-            width: 800,
-            height: 600,
-        }
-    }
-
-    #[test]
-    fn a_screen_plane_drag_keeps_depth_and_lands_under_the_cursor() {
-        let v = view();
-        let p = Vec3::new(1.0, 0.5, -2.0);
-        let (x, y) = v.camera.project(p, v.width, v.height).unwrap();
-        // Unprojecting where it is gives it back.
-        assert!((drag_point(&v, p, (x, y)).unwrap() - p).length() < 1e-4);
-        // Dragged 100 px right: it stays in its plane facing the camera (z = -2 here), and
-        // appears under the cursor.
-        let q = drag_point(&v, p, (x + 100.0, y)).unwrap();
-        assert!((q.z - p.z).abs() < 1e-4 && q.x > p.x && (q.y - p.y).abs() < 1e-4, "{q}");
-        let (qx, qy) = v.camera.project(q, v.width, v.height).unwrap();
-        assert!((qx - x - 100.0).abs() < 0.01 && (qy - y).abs() < 0.01);
-        // 100 px at 12 units from the eye with a 45° view 600 px tall is 12 tan(22.5°) / 3.
-        let want = 12.0 * (22.5f32).to_radians().tan() / 3.0;
-        assert!((q.x - p.x - want).abs() < 1e-3, "{} vs {want}", q.x - p.x);
-    }
-
-    #[test]
-    fn a_one_axis_drag_follows_the_cursor_along_the_axis_only() {
-        let v = view();
-        let p = Vec3::new(1.0, 0.5, -2.0);
-        let (x, y) = v.camera.project(p, v.width, v.height).unwrap();
-        // Along x: the same as the screen-plane drag for a sideways move (x is in the plane).
-        let q = axis_point(&v, p, Vec3::X, (x + 100.0, y)).unwrap();
-        let r = drag_point(&v, p, (x + 100.0, y)).unwrap();
-        assert!((q - r).length() < 1e-3, "{q} vs {r}");
-        // Moving the cursor up barely moves a point along x (the nearest point of the axis
-        // to a ray that passes above it: a perspective shift under 5% of the screen-plane move).
-        let q = axis_point(&v, p, Vec3::X, (x, y - 80.0)).unwrap();
-        let plane = drag_point(&v, p, (x, y - 80.0)).unwrap();
-        assert!((q - p).length() < 0.05 * (plane - p).length(), "{q}");
-        // Along y, a diagonal move changes y only, and upward.
-        let q = axis_point(&v, p, Vec3::Y, (x + 30.0, y - 50.0)).unwrap();
-        assert!(q.x == p.x && q.z == p.z && q.y > p.y, "{q}");
-        // An axis along the view ray through the point has no nearest point to pick.
-        let through = (p - v.camera.eye).normalize();
-        assert!(axis_point(&v, p, through, (x, y)).is_none());
-    }
+    use screen::tests::view;
 
     #[test]
     fn a_riders_keys_show_and_drag_in_its_parents_moving_frame() {
@@ -633,7 +551,8 @@ mod tests {
         }
         e.end_drag();
         // The timeline's markers: key 1's time dragged past key 2 stays a millisecond short.
-        assert_eq!(e.key_times(), Some((vec![0.0, 1.0, 2.0], 1)));
+        let (keys, picked) = e.picked_keys().unwrap();
+        assert_eq!((keys.iter().map(|k| k.time).collect::<Vec<_>>(), picked), (vec![0.0, 1.0, 2.0], 1));
         e.drag_time(1, 5.0).unwrap();
         e.drag_time(1, 1.25).unwrap();
         e.end_drag();
