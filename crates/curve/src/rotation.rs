@@ -6,7 +6,7 @@
 //! quaternion keys component by component (Blender) play, so an exporter writing for them
 //! checks its keys against both.
 
-use glam::{BVec4A, DQuat, Mat4, Quat, Vec4};
+use glam::{DQuat, Quat, Vec4};
 
 /// Below this angle between the inputs (radians) slerp is taken as a normalized lerp: the two
 /// agree to far below `f64` rounding of the sine ratio there.
@@ -93,96 +93,71 @@ fn normalized(q: DQuat, fallback: DQuat) -> DQuat {
     if n > 0.0 { q / n } else { fallback }
 }
 
-/// The series of [`slerp_poly`] in `f32`: its `u_i`, `v_i` (the eighth scaled by `μ`), and
-/// how many terms keys `x - 1` apart need. A truncated term is below `|x - 1|^n / 2`, so
-/// keys close together (most of a clip's: `|x - 1| < 2e-3` is 0.13 rad apart) need 3 terms
-/// for `f32` accuracy rather than 8.
-mod series32 {
-    pub(super) const MU: f32 = 1.852_981_1;
-    pub(super) const U: [f32; 8] =
-        [1.0 / 3.0, 1.0 / 10.0, 1.0 / 21.0, 1.0 / 36.0, 1.0 / 55.0, 1.0 / 78.0, 1.0 / 105.0, MU / 136.0];
-    pub(super) const V: [f32; 8] =
-        [1.0 / 3.0, 2.0 / 5.0, 3.0 / 7.0, 4.0 / 9.0, 5.0 / 11.0, 6.0 / 13.0, 7.0 / 15.0, MU * 8.0 / 17.0];
-    /// Terms needed for `|x - 1| <= m`.
-    #[inline]
-    pub(super) fn terms(m: f32) -> usize {
-        if m < 1e-4 {
-            2
-        } else if m < 2e-3 {
-            3
-        } else if m < 3e-2 {
-            5
-        } else {
-            8
+/// A slerp's arc, prepared once for many evaluations (a clip's key interval, sampled frame
+/// after frame): with `b' = ±b` on the shorter arc, `d = a · b'`, the unit quaternion
+/// `c = (b' − d a) / |b' − d a|` orthogonal to `a` and `θ = atan2(|b' − d a|, d)` (in
+/// `[0, π/2]`),
+///
+/// `slerp(a, b, s) = a cos(sθ) + c sin(sθ)`
+///
+/// exactly (the two forms are the same great circle at the same rate), without a division.
+/// Keys closer than `1e-12` give `c = 0`, `θ = 0`: the arc stays at `a`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlerpArc {
+    /// The start, `a`.
+    pub from: DQuat,
+    /// The unit quaternion orthogonal to `a` toward `b'`.
+    pub toward: DQuat,
+    /// The arc's angle `θ` in quaternion space (half the rotation angle), radians.
+    pub angle: f64,
+}
+
+impl SlerpArc {
+    /// The arc from unit `a` to unit `b`.
+    #[must_use]
+    pub fn new(a: DQuat, b: DQuat) -> SlerpArc {
+        let d = a.dot(b);
+        let (b, d) = if d < 0.0 { (-b, -d) } else { (b, d) };
+        let c = b - a * d;
+        let len = c.length();
+        if len < 1e-12 {
+            return SlerpArc { from: a, toward: DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0), angle: 0.0 };
         }
+        SlerpArc { from: a, toward: c / len, angle: len.atan2(d) }
+    }
+
+    /// The point at `s` (0 at `a`, 1 at `b`).
+    #[must_use]
+    pub fn at(&self, s: f64) -> DQuat {
+        let (sin, cos) = (s * self.angle).sin_cos();
+        self.from * cos + self.toward * sin
     }
 }
 
-/// [`slerp_poly`] in `f32`, for sampling many characters' clips: the same series, evaluated
-/// in single precision and cut short for keys close together (within 2e-6 rad of [`slerp`]
-/// for unit keys, tested); keys more than 2 rad apart take [`slerp`] in `f64`.
+/// Four [`SlerpArc`]s at `s`, lane by lane in `f32`, structure of arrays: `from` and `toward`
+/// hold the `x, y, z, w` components of four arcs, `angle` their angles (at most `π/2`).
+/// `sin` and `cos` of `x = sθ ∈ [0, π/2]` are their Taylor polynomials to `x¹¹` and `x¹²`
+/// (truncation below `(π/2)¹³/13! < 6e-8`), so the result is within 2e-7 of unit length and
+/// 5e-7 rad of [`slerp`] (tested: 2.9e-7 at worst), with no square root, division or branch.
 #[inline]
 #[must_use]
-pub fn slerp_poly_f32(a: Quat, b: Quat, s: f32) -> Quat {
-    use series32::{U, V, terms};
-    let d = a.dot(b);
-    if d.abs() < 0.540_302_3 {
-        return slerp(a.as_dquat(), b.as_dquat(), s as f64).as_quat();
+pub fn slerp_arcs_f32x4(from: &[Vec4; 4], toward: &[Vec4; 4], angle: Vec4, s: Vec4) -> [Vec4; 4] {
+    const SIN: [f32; 5] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0];
+    const COS: [f32; 6] =
+        [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
+    let x = s * angle;
+    let x2 = x * x;
+    let mut sin = Vec4::splat(SIN[4]);
+    for &k in SIN[..4].iter().rev() {
+        sin = sin * x2 + Vec4::splat(k);
     }
-    let b = if d < 0.0 { -b } else { b };
-    let xm1 = d.abs().min(1.0) - 1.0;
-    let n = terms(-xm1);
-    let weight = |t: f32| {
-        let t2 = t * t;
-        let mut acc = 1.0;
-        for i in (0..n).rev() {
-            acc = 1.0 + (U[i] * t2 - V[i]) * xm1 * acc;
-        }
-        t * acc
-    };
-    let q = a * weight(1.0 - s) + b * weight(s);
-    let n = q.length();
-    if n > 0.0 { q / n } else { a }
-}
-
-/// Four [`slerp_poly_f32`]s at once, lane by lane (structure of arrays inside: the series'
-/// dependent multiply-adds of four rotations overlap), with the same results to `f32`
-/// rounding.
-#[must_use]
-pub fn slerp_poly_f32x4(a: [Quat; 4], b: [Quat; 4], s: [f32; 4]) -> [Quat; 4] {
-    use series32::{U, V, terms};
-    // Transposed: one vector per component, a lane per rotation.
-    let soa = |q: &[Quat; 4]| Mat4::from_cols(q[0].into(), q[1].into(), q[2].into(), q[3].into()).transpose();
-    let (ma, mb) = (soa(&a), soa(&b));
-    let (ax, ay, az, aw) = (ma.x_axis, ma.y_axis, ma.z_axis, ma.w_axis);
-    let (bx, by, bz, bw) = (mb.x_axis, mb.y_axis, mb.z_axis, mb.w_axis);
-    let d = ax * bx + ay * by + az * bz + aw * bw;
-    let sign = Vec4::select(d.cmplt(Vec4::ZERO), Vec4::splat(-1.0), Vec4::ONE);
-    let xm1 = d.abs().min(Vec4::ONE) - Vec4::ONE;
-    let sv = Vec4::from_array(s);
-    let (t0, t1) = (Vec4::ONE - sv, sv);
-    let (t0sq, t1sq) = (t0 * t0, t1 * t1);
-    let (mut w0, mut w1) = (Vec4::ONE, Vec4::ONE);
-    // As many terms as the farthest-apart lane needs (the lanes beyond 2 rad are redone below).
-    let n = terms(-Vec4::select(d.abs().cmplt(Vec4::splat(0.540_302_3)), Vec4::ZERO, xm1).min_element());
-    for i in (0..n).rev() {
-        w0 = Vec4::ONE + (t0sq * U[i] - Vec4::splat(V[i])) * xm1 * w0;
-        w1 = Vec4::ONE + (t1sq * U[i] - Vec4::splat(V[i])) * xm1 * w1;
+    let sin = x + x * x2 * sin;
+    let mut cos = Vec4::splat(COS[5]);
+    for &k in COS[..5].iter().rev() {
+        cos = cos * x2 + Vec4::splat(k);
     }
-    let (w0, w1) = (t0 * w0, t1 * w1 * sign);
-    let (x, y, z, w) = (ax * w0 + bx * w1, ay * w0 + by * w1, az * w0 + bz * w1, aw * w0 + bw * w1);
-    let inv = (x * x + y * y + z * z + w * w).sqrt().recip();
-    let far: BVec4A = d.abs().cmplt(Vec4::splat(0.540_302_3));
-    let out = Mat4::from_cols(x * inv, y * inv, z * inv, w * inv).transpose();
-    let mut out = [out.x_axis, out.y_axis, out.z_axis, out.w_axis].map(Quat::from_vec4);
-    if far.any() || !inv.is_finite() {
-        for (l, o) in out.iter_mut().enumerate() {
-            if far.test(l) || !inv[l].is_finite() {
-                *o = slerp_poly_f32(a[l], b[l], s[l]);
-            }
-        }
-    }
-    out
+    let cos = Vec4::ONE + x2 * cos;
+    std::array::from_fn(|j| from[j] * cos + toward[j] * sin)
 }
 
 #[cfg(test)]
@@ -210,6 +185,41 @@ mod tests {
     }
 
     #[test]
+    fn slerp_arcs_are_slerp() {
+        let mut worst = (0.0f64, 0.0f64);
+        for k in 0..=200 {
+            // Angles between the keys from 0 to nearly 2π: both arcs of the sign flip.
+            let theta = 1.999 * std::f64::consts::PI * k as f64 / 200.0;
+            let a = DQuat::from_axis_angle(DVec3::new(1.0, 2.0, -0.5).normalize(), 0.3);
+            let b = a * DQuat::from_axis_angle(DVec3::new(-0.2, 0.4, 1.0).normalize(), theta);
+            let arc = SlerpArc::new(a, b);
+            let lanes = |q: DQuat| q.as_quat().to_array().map(Vec4::splat);
+            for j in 0..=16 {
+                let s = j as f64 / 16.0;
+                let want = slerp(a, b, s);
+                let exact = arc.at(s);
+                worst.0 = worst.0.max(2.0 * (exact - want).length().min((exact + want).length()));
+                let q = slerp_arcs_f32x4(
+                    &lanes(arc.from),
+                    &lanes(arc.toward),
+                    Vec4::splat(arc.angle as f32),
+                    Vec4::splat(s as f32),
+                );
+                let q = DQuat::from_xyzw(q[0].x as f64, q[1].y as f64, q[2].z as f64, q[3].w as f64);
+                assert!((q.length() - 1.0).abs() < 2e-7, "{}", q.length());
+                worst.1 = worst.1.max(angle_between(q.normalize(), want));
+            }
+        }
+        assert!(worst.0 < 1e-12 && worst.1 < 5e-7, "{worst:?}");
+        // Equal and opposite keys: the arc stays put.
+        let a = DQuat::from_rotation_y(0.4);
+        for b in [a, -a] {
+            let arc = SlerpArc::new(a, b);
+            assert_eq!((arc.angle, arc.at(0.7)), (0.0, a));
+        }
+    }
+
+    #[test]
     fn polynomial_slerp_is_within_1e6_rad_of_slerp() {
         let mut worst = 0.0f64;
         for k in 0..=200 {
@@ -224,41 +234,6 @@ mod tests {
             }
         }
         assert!(worst < 1e-6, "{worst}");
-    }
-
-    #[test]
-    fn f32_polynomial_slerp_is_within_2e6_rad_of_slerp() {
-        let mut worst = 0.0f64;
-        for k in 0..=400 {
-            let angle = 3.0 * k as f64 / 400.0; // up to 3 rad apart (the fallback beyond 2)
-            let a = DQuat::from_axis_angle(DVec3::new(0.3, 1.0, -0.2).normalize(), 0.4);
-            let b = a * DQuat::from_axis_angle(DVec3::new(-1.0, 0.5, 0.7).normalize(), angle);
-            for j in 0..=16 {
-                let s = j as f64 / 16.0;
-                let got = slerp_poly_f32(a.as_quat(), b.as_quat(), s as f32).as_dquat();
-                let want = slerp(a, b, s);
-                // The f32 inputs are themselves rotations a few 1e-8 rad from a and b.
-                let q = if got.dot(want) < 0.0 { -got } else { got };
-                worst = worst.max(2.0 * (q - want).length());
-            }
-        }
-        assert!(worst < 2e-6, "{worst}");
-    }
-
-    #[test]
-    fn four_lanes_equal_four_calls() {
-        let q = |k: usize, angle: f32| {
-            Quat::from_axis_angle(glam::Vec3::new(0.3, 1.0, -0.2 * k as f32).normalize(), angle)
-        };
-        // Near, opposite hemispheres, beyond the series' 2 rad, and equal keys.
-        let a = [q(0, 0.1), q(1, 0.5), q(2, 0.0), q(3, 1.0)];
-        let b = [q(0, 0.4), -q(1, 1.5), q(2, 2.8), q(3, 1.0)];
-        let s = [0.3, 0.7, 0.5, 0.0];
-        let four = slerp_poly_f32x4(a, b, s);
-        for l in 0..4 {
-            let one = slerp_poly_f32(a[l], b[l], s[l]);
-            assert!((four[l] - one).length() < 1e-6 || (four[l] + one).length() < 1e-6, "lane {l}");
-        }
     }
 
     #[test]

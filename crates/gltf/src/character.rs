@@ -6,8 +6,9 @@
 //! Evaluating a character samples its clip into node-local poses (each channel from the key
 //! found last time: forward playback touches the next key at most) with the clip's compiled
 //! `f32` form ([`ClipSampler`]: rotations within 2e-6 rad of
-//! the specification's slerp, four at a time), composes world matrices parents first (as
-//! 3×4 affine products), and writes every skin's skinning matrices into one flat buffer.
+//! the specification's slerp, four at a time), then composes world matrices parents first and
+//! writes every skin's skinning matrices into one flat buffer, four characters at a time, one
+//! a SIMD lane (3×4 affine products entry by entry, without shuffles).
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the `f64` reference it is tested against.
 //!
@@ -18,12 +19,16 @@
 //! [`ClipBinding`](crate::binding::ClipBinding) sets both from a scene object's clip
 //! specification at a wall time.
 
+use std::cell::RefCell;
+
 use glam::{Mat4, Vec3};
 use kinema_anim::{LoopMode, Playback};
 use kinema_curve::rotation::nlerp_f32;
+use smallvec::SmallVec;
 
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
+use crate::lanes::Affine4;
 use crate::load::GltfFile;
 use crate::sampler::ClipSampler;
 use crate::skin::Skeleton;
@@ -44,6 +49,10 @@ pub struct Rig {
     /// World matrices of every node at rest.
     rest_world: Vec<Mat4>,
 }
+
+/// A character's key cursors, one per timeline of its clip: inline for up to four (no
+/// pointer to chase per character), on the heap beyond.
+type Cursors = SmallVec<[u32; 4]>;
 
 /// A clip's root motion: its top-most translated node and that node's horizontal
 /// displacement over one cycle, in the node's parent space.
@@ -67,7 +76,7 @@ pub struct BlendLayer {
     pub time: f64,
     /// Its weight in `[0, 1]`; 0 leaves the character's own clip alone.
     pub weight: f32,
-    cursors: Vec<u32>,
+    cursors: Cursors,
     posed_clip: Option<usize>,
     local: Vec<NodePose>,
 }
@@ -86,7 +95,7 @@ pub struct CharacterState {
     /// Whether clips play in place: the horizontal progression of a clip's root motion is
     /// removed (its sway and bob stay).
     pub in_place: bool,
-    cursors: Vec<u32>,
+    cursors: Cursors,
     /// The clip `local` was last posed with: properties that clip does not animate hold the
     /// rest pose and need no reset while it plays.
     posed_clip: Option<usize>,
@@ -135,7 +144,7 @@ impl Rig {
             clip,
             time,
             weight: 0.0,
-            cursors: vec![0; self.animations.clips[clip].channels.len()],
+            cursors: Cursors::from_elem(0, self.samplers[clip].cursor_count()),
             posed_clip: None,
             local: self.animations.rest.clone(),
         }
@@ -166,7 +175,7 @@ impl Rig {
             time,
             blend: None,
             in_place: false,
-            cursors: vec![0; self.animations.clips[clip].channels.len()],
+            cursors: Cursors::from_elem(0, self.samplers[clip].cursor_count()),
             posed_clip: None,
             local: self.animations.rest.clone(),
             world: vec![Mat4::IDENTITY; n],
@@ -179,9 +188,10 @@ impl Rig {
     fn sample_layer(&self, layer: Layer<'_>, time: f64, playback: &Playback, in_place: bool) {
         let Layer { clip: index, cursors, posed_clip, local } = layer;
         let clip = &self.animations.clips[index];
-        if cursors.len() != clip.channels.len() {
+        let sampler = &self.samplers[index];
+        if cursors.len() != sampler.cursor_count() {
             cursors.clear();
-            cursors.resize(clip.channels.len(), 0);
+            cursors.resize(sampler.cursor_count(), 0);
         }
         let (start, end) = (clip.start as f64, clip.end as f64);
         let t = playback.clip_time(time, start, end);
@@ -195,7 +205,7 @@ impl Rig {
             }
             *posed_clip = Some(index);
         }
-        self.samplers[index].sample(clip, t, cursors, local);
+        sampler.sample(clip, t, cursors, local);
         if in_place
             && let Some(rm) = self.root_motion[index]
             && end > start
@@ -206,6 +216,55 @@ impl Rig {
 
     /// Evaluates one character at its time. No allocation once its buffers are sized.
     pub fn evaluate(&self, c: &mut CharacterState) {
+        self.evaluate_all(std::slice::from_mut(c));
+    }
+
+    /// Evaluates every character (each at its own time, with its own clip): each one's clips
+    /// sampled into its local poses, then world and skinning matrices four characters at a
+    /// time, one a SIMD lane (entry by entry, as ozz-animation's SoA local-to-model job). No allocation once the buffers are sized
+    /// (the lanes' scratch, 192 bytes a node, is kept per thread).
+    ///
+    /// # Panics
+    /// If a character's buffers were not made by this rig ([`Self::character`]).
+    pub fn evaluate_all(&self, characters: &mut [CharacterState]) {
+        self.evaluate_each(characters.iter_mut());
+    }
+
+    /// [`Self::evaluate_all`] for characters that are not side by side (each inside a bigger
+    /// per-object record, say).
+    ///
+    /// # Panics
+    /// If a character's buffers were not made by this rig ([`Self::character`]).
+    pub fn evaluate_each<'a>(&self, characters: impl IntoIterator<Item = &'a mut CharacterState>) {
+        thread_local! {
+            static LANES: RefCell<Vec<Affine4>> = const { RefCell::new(Vec::new()) };
+        }
+        LANES.with_borrow_mut(|lanes| {
+            lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
+            let mut quad: SmallVec<[&mut CharacterState; 4]> = SmallVec::new();
+            for c in characters {
+                self.sample_character(c);
+                quad.push(c);
+                if quad.len() == 4 {
+                    self.matrices(&mut quad, lanes);
+                    quad.clear();
+                }
+            }
+            if !quad.is_empty() {
+                self.matrices(&mut quad, lanes);
+            }
+        });
+    }
+
+    /// [`Self::evaluate_all`] on all cores.
+    #[cfg(feature = "rayon")]
+    pub fn evaluate_all_par(&self, characters: &mut [CharacterState]) {
+        use rayon::prelude::*;
+        characters.par_chunks_mut(64).for_each(|chunk| self.evaluate_all(chunk));
+    }
+
+    /// Samples a character's clip (and blend layer) into its local poses.
+    fn sample_character(&self, c: &mut CharacterState) {
         let layer = Layer {
             clip: c.clip,
             cursors: &mut c.cursors,
@@ -227,32 +286,38 @@ impl Rig {
             // `local` now holds a mix: the next evaluation starts again from rest.
             c.posed_clip = None;
         }
-        self.skeleton.world_matrices(&c.local, &mut c.world);
-        for s in 0..self.skeleton.skins.len() {
-            let r = self.skin_range(s);
-            self.skeleton.skinning_matrices(s, &c.world, &mut c.skinning[r]);
-        }
     }
 
-    /// Evaluates every character (each at its own time, with its own clip).
-    pub fn evaluate_all(&self, characters: &mut [CharacterState]) {
-        for c in characters {
-            self.evaluate(c);
+    /// World and skinning matrices of up to four characters from their local poses, one a
+    /// lane (a missing lane repeats the last character), parents first; `lanes` holds one
+    /// [`Affine4`] a node.
+    fn matrices(&self, quad: &mut [&mut CharacterState], lanes: &mut [Affine4]) {
+        let n = quad.len();
+        let skeleton = &self.skeleton;
+        for &i in &skeleton.order {
+            let i = i as usize;
+            let pose = |l: usize| &quad[l.min(n - 1)].local[i];
+            let local = Affine4::from_poses([pose(0), pose(1), pose(2), pose(3)]);
+            let world = match skeleton.parents[i] {
+                Some(p) => lanes[p as usize].mul(&local),
+                None => local,
+            };
+            world.store(n, |l, m| quad[l].world[i] = m);
+            lanes[i] = world;
         }
-    }
-
-    /// [`Self::evaluate_all`] on all cores.
-    #[cfg(feature = "rayon")]
-    pub fn evaluate_all_par(&self, characters: &mut [CharacterState]) {
-        use rayon::prelude::*;
-        characters.par_chunks_mut(64).for_each(|chunk| self.evaluate_all(chunk));
+        for (s, skin) in skeleton.skins.iter().enumerate() {
+            let base = self.skin_offsets[s];
+            for (k, (&j, bind)) in skin.joints.iter().zip(&skin.inverse_bind).enumerate() {
+                lanes[j as usize].mul_mat4(bind, n, |l, m| quad[l].skinning[base + k] = m);
+            }
+        }
     }
 }
 
 /// One clip's sampling state (borrowed from a character or its blend layer).
 struct Layer<'a> {
     clip: usize,
-    cursors: &'a mut Vec<u32>,
+    cursors: &'a mut Cursors,
     posed_clip: &'a mut Option<usize>,
     local: &'a mut [NodePose],
 }
@@ -323,23 +388,45 @@ mod tests {
     use super::*;
     use std::path::Path;
 
-    #[test]
-    fn compiled_evaluation_matches_the_plain_sampler() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
+    /// The rig of a test model, `None` (outside CI) when the test data is missing.
+    fn model(relative: &str) -> Option<Rig> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata").join(relative);
         if !path.is_file() {
             assert!(std::env::var("CI").is_err(), "test data missing under CI: {}", path.display());
-            return;
+            return None;
         }
-        let g = crate::read_gltf(&path).unwrap();
-        let rig = Rig::from_gltf(&g).unwrap();
+        Some(Rig::from_gltf(&crate::read_gltf(&path).unwrap()).unwrap())
+    }
+
+    /// Models whose clips share one timeline (Fox), have a timeline per channel or several
+    /// (CesiumMan, RiggedFigure, RecursiveSkeletons), step and cubic-spline channels
+    /// (InterpolationTest) and morph weights (AnimatedMorphCube).
+    const MODELS: [&str; 6] = [
+        "gltf-samples/Fox/glTF-Binary/Fox.glb",
+        "gltf-samples/CesiumMan/glTF-Binary/CesiumMan.glb",
+        "gltf-skins-materials/RiggedFigure/glTF-Binary/RiggedFigure.glb",
+        "gltf-skins-materials/RecursiveSkeletons/glTF-Binary/RecursiveSkeletons.glb",
+        "gltf-samples/InterpolationTest/glTF-Binary/InterpolationTest.glb",
+        "gltf-samples/AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb",
+    ];
+
+    #[test]
+    fn compiled_evaluation_matches_the_plain_sampler() {
+        for m in MODELS {
+            if let Some(rig) = model(m) {
+                compiled_matches_plain(&rig);
+            }
+        }
+    }
+
+    fn compiled_matches_plain(rig: &Rig) {
         // One character switching clips: nothing of the previous clip may stay in its pose.
         let mut c = rig.character(0, 0.0);
         for clip in 0..rig.animations.clips.len() {
             c.clip = clip;
             let mut poses = rig.animations.rest.clone();
             let mut world = vec![Mat4::IDENTITY; poses.len()];
-            let mut skin = vec![Mat4::IDENTITY; rig.skeleton.skins[0].joints.len()];
+            let mut skin = vec![Mat4::IDENTITY; rig.joint_count()];
             // Forward by 1/60 s, a jump back, and forward again through the loop's wrap.
             let steps = (0..200)
                 .map(|k| k as f64 / 60.0)
@@ -355,7 +442,9 @@ mod tests {
                 );
                 rig.animations.sample_into(&[clip], clip_t, &mut poses);
                 rig.skeleton.world_matrices(&poses, &mut world);
-                rig.skeleton.skinning_matrices(0, &world, &mut skin);
+                for s in 0..rig.skeleton.skins.len() {
+                    rig.skeleton.skinning_matrices(s, &world, &mut skin[rig.skin_range(s)]);
+                }
                 // The compiled f32 sampler against the f64 reference: rotations within 2e-6 rad
                 // (the issue asks 1e-5 of the spec's slerp), translations to f32 rounding.
                 for (a, b) in c.local.iter().zip(&poses) {
@@ -366,12 +455,51 @@ mod tests {
                         (a.translation - b.translation).length() <= 2e-6 * (1.0 + b.translation.length())
                     );
                     assert!((a.scale - b.scale).length() <= 2e-6 * b.scale.length());
+                    assert_eq!(a.weights, b.weights);
                 }
-                for (a, b) in c.skinning[rig.skin_range(0)].iter().zip(&skin) {
+                for (a, b) in c.skinning.iter().zip(&skin) {
                     let d = (*a - *b).to_cols_array().iter().fold(0.0f32, |m, x| m.max(x.abs()));
                     // A rotation off by 2e-6 rad moves a point as far as the model is big.
                     let size = world.iter().map(|m| m.w_axis.truncate().length()).fold(1.0, f32::max);
                     assert!(d <= 4e-6 * size, "clip {clip} at {t}: {d} (model size {size})");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_lane_is_its_own_character() {
+        // Seven characters (a full quad and three lanes of the next), each with its own clip,
+        // time and playback, one blending: evaluated together, each gets exactly the bits it
+        // gets evaluated alone.
+        for m in MODELS {
+            let Some(rig) = model(m) else { continue };
+            let clips = rig.animations.clips.len();
+            let mut together: Vec<CharacterState> = (0..7)
+                .map(|k| {
+                    let mut c = rig.character(k % clips, 0.37 * k as f64);
+                    c.in_place = k % 2 == 1;
+                    if k == 5 {
+                        let mut layer = rig.blend_layer((k + 1) % clips, 0.2);
+                        layer.weight = 0.4;
+                        c.blend = Some(layer);
+                    }
+                    c
+                })
+                .collect();
+            let mut alone = together.clone();
+            for frame in 0..3 {
+                for (a, b) in together.iter_mut().zip(&mut alone) {
+                    a.time += 0.05 * frame as f64;
+                    b.time = a.time;
+                }
+                rig.evaluate_all(&mut together);
+                for b in &mut alone {
+                    rig.evaluate(b);
+                }
+                for (k, (a, b)) in together.iter().zip(&alone).enumerate() {
+                    assert_eq!(a.local, b.local, "{m}: character {k}");
+                    assert_eq!((&a.world, &a.skinning), (&b.world, &b.skinning), "{m}: character {k}");
                 }
             }
         }

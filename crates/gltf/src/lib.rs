@@ -24,6 +24,7 @@ mod check;
 pub mod clip;
 mod error;
 pub mod export;
+mod lanes;
 pub mod load;
 pub mod mesh;
 pub mod sampler;

@@ -1,36 +1,107 @@
 //! The runtime form of a clip for sampling many characters: its `LINEAR` translation,
 //! rotation and scale channels as flat `f32` tracks of typed keys (ozz-animation keeps
-//! compiled tracks apart from the offline data the same way), sampled in single precision with
-//! the polynomial slerp ([`slerp_poly_f32`], within 2e-6 rad of the specification's slerp).
+//! compiled tracks apart from the offline data the same way), sampled in single precision.
+//! Rotation tracks sharing key times are stored four to a group, key by key in SIMD lanes, each
+//! key interval's slerp arc prepared ([`SlerpArc`]): sampling four rotations is one fixed
+//! polynomial per lane ([`slerp_arcs_f32x4`], within 5e-7 rad of the specification's slerp),
+//! with no search, square root or branch per track.
 //! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler.
 //!
 //! The interpolation parameter `s = (t - t_k) / (t_{k+1} - t_k)` is computed in `f64` from
 //! the clip time, so long clips lose nothing to `f32` time; only the blend is `f32`.
+//!
+//! Tracks with the same key times (a baked clip's channels usually share one input accessor)
+//! share one key cursor: the key interval is found once per timeline, not once per channel,
+//! and a character keeps one cursor per timeline ([`ClipSampler::cursor_count`]; the Fox's
+//! clips need one each).
+//! Values too small to matter — components under 1e-12 of a unit quaternion (or of an arc's
+//! orthogonal direction), or of the
+//! largest value of a translation or scale track — are stored as zero, so no product of two
+//! of them is a denormal (Fox's Run holds 100 components near 1e-20; denormal arithmetic is
+//! many times slower on x86).
 
-use glam::{Quat, Vec3};
-use kinema_curve::rotation::{slerp_poly_f32, slerp_poly_f32x4};
+use glam::{DQuat, Mat4, Vec3, Vec4};
+use kinema_curve::rotation::{SlerpArc, slerp_arcs_f32x4};
 
-use crate::clip::{Channel, Clip, Interpolation, NodePose, Property};
+use crate::clip::{Clip, Interpolation, NodePose, Property};
 
 /// One `LINEAR` channel's keys, typed.
 #[derive(Clone, Debug, PartialEq)]
 struct Track<T> {
-    /// The channel's index in its clip (the character's cursor for it).
-    channel: u32,
+    /// The character's cursor for this track's key times (one per distinct timeline).
+    slot: u32,
     /// The node it animates.
     node: u32,
     times: Box<[f32]>,
     values: Box<[T]>,
 }
 
-/// A clip compiled for sampling: typed `LINEAR` tracks, and the indices of the channels the
-/// general sampler handles.
+/// A clip compiled for sampling: typed `LINEAR` tracks, and the channels the general sampler
+/// handles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipSampler {
     translations: Vec<Track<Vec3>>,
     scales: Vec<Track<Vec3>>,
-    rotations: Vec<Track<Quat>>,
-    general: Vec<u32>,
+    rotations: Vec<RotationLanes>,
+    /// General channels: (channel index in the clip, cursor slot).
+    general: Vec<(u32, u32)>,
+    /// Cursor slots in all.
+    cursors: usize,
+}
+
+/// Up to four `LINEAR` rotation tracks with the same key times, key by key in lanes (a lane
+/// past the last track repeats it).
+#[derive(Clone, Debug, PartialEq)]
+struct RotationLanes {
+    /// The cursor of the key times (as [`Track::slot`]).
+    slot: u32,
+    /// The nodes of the lanes in use (one to four).
+    nodes: Box<[u32]>,
+    times: Box<[f32]>,
+    /// Per key `k`, the arc from key `k` to key `k + 1` (the last key's stays there).
+    arcs: Box<[ArcLanes]>,
+}
+
+/// Four slerp arcs ([`SlerpArc`]), components in lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ArcLanes {
+    from: [Vec4; 4],
+    toward: [Vec4; 4],
+    angle: Vec4,
+}
+
+impl RotationLanes {
+    /// The lanes of `tracks` (one to four, sharing key times): each key normalized in `f64`
+    /// and every interval's arc prepared.
+    fn new(tracks: &[&Track<DQuat>]) -> RotationLanes {
+        let first = tracks[0];
+        let n = first.times.len();
+        let arcs = (0..n)
+            .map(|k| {
+                let arc = |l: usize| {
+                    let v = &tracks[l.min(tracks.len() - 1)].values;
+                    SlerpArc::new(v[k], v[(k + 1).min(n - 1)])
+                };
+                let arcs: [SlerpArc; 4] = std::array::from_fn(arc);
+                let lanes = |f: &dyn Fn(&SlerpArc) -> DQuat| -> [Vec4; 4] {
+                    let q = arcs.map(|a| Vec4::from(flush(f(&a).as_quat().to_array(), 1.0)));
+                    let m = Mat4::from_cols(q[0], q[1], q[2], q[3]).transpose();
+                    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
+                };
+                ArcLanes {
+                    from: lanes(&|a| a.from),
+                    toward: lanes(&|a| a.toward),
+                    angle: Vec4::from(arcs.map(|a| a.angle as f32)),
+                }
+            })
+            .collect();
+        RotationLanes {
+            slot: first.slot,
+            nodes: tracks.iter().map(|t| t.node).collect(),
+            times: first.times.clone(),
+            arcs,
+        }
+    }
 }
 
 impl ClipSampler {
@@ -42,69 +113,133 @@ impl ClipSampler {
             scales: Vec::new(),
             rotations: Vec::new(),
             general: Vec::new(),
+            cursors: 0,
         };
+        let mut rotations = Vec::new();
+        // One cursor per distinct timeline of the typed tracks, then one per general channel.
+        let mut timelines: Vec<&[f32]> = Vec::new();
+        let mut general = Vec::new();
         for (i, ch) in clip.channels.iter().enumerate() {
-            let (channel, node) = (i as u32, ch.node as u32);
-            let times: Box<[f32]> = ch.times().into();
-            let vec3s =
-                |c: &Channel| -> Box<[Vec3]> { c.values().chunks_exact(3).map(Vec3::from_slice).collect() };
-            match (ch.interpolation, ch.property) {
-                (Interpolation::Linear, Property::Translation) => {
-                    out.translations.push(Track { channel, node, times, values: vec3s(ch) });
-                }
-                (Interpolation::Linear, Property::Scale) => {
-                    out.scales.push(Track { channel, node, times, values: vec3s(ch) });
-                }
-                (Interpolation::Linear, Property::Rotation) => {
-                    let values = ch.values().chunks_exact(4).map(Quat::from_slice).collect();
-                    out.rotations.push(Track { channel, node, times, values });
-                }
-                _ => out.general.push(channel),
+            let linear = ch.interpolation == Interpolation::Linear;
+            if !linear || ch.property == Property::Weights {
+                general.push(i as u32);
+                continue;
+            }
+            let slot = timelines.iter().position(|&t| t == ch.times()).unwrap_or_else(|| {
+                timelines.push(ch.times());
+                timelines.len() - 1
+            });
+            let (slot, node, times) = (slot as u32, ch.node as u32, ch.times().into());
+            if ch.property == Property::Rotation {
+                let unit = |q: &[f32]| {
+                    let q = DQuat::from_xyzw(q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
+                    let len = q.length();
+                    if len > 0.0 { q / len } else { DQuat::IDENTITY }
+                };
+                let values = ch.values().chunks_exact(4).map(unit).collect();
+                rotations.push(Track { slot, node, times, values });
+                continue;
+            }
+            let big = ch.values().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+            let values =
+                ch.values().chunks_exact(3).map(|v| flush(Vec3::from_slice(v).into(), big).into()).collect();
+            let track = Track { slot, node, times, values };
+            match ch.property {
+                Property::Translation => out.translations.push(track),
+                _ => out.scales.push(track),
+            }
+        }
+        // Tracks sharing a cursor next to each other: each timeline is searched once a sample.
+        for v in [&mut out.translations, &mut out.scales] {
+            v.sort_by_key(|t| t.slot);
+        }
+        let first = timelines.len() as u32;
+        out.general = general.into_iter().zip(first..).collect();
+        out.cursors = first as usize + out.general.len();
+        // Rotations with the same key times four to a group.
+        rotations.sort_by_key(|t| t.slot);
+        for same in rotations.chunk_by(|a, b| a.slot == b.slot) {
+            for group in same.chunks(4) {
+                out.rotations.push(RotationLanes::new(&group.iter().collect::<Vec<_>>()));
             }
         }
         out
     }
 
+    /// How many key cursors a character playing the clip keeps: one per distinct timeline of
+    /// its `LINEAR` tracks, one per other channel.
+    #[must_use]
+    pub fn cursor_count(&self) -> usize {
+        self.cursors
+    }
+
     /// Samples every channel of `clip` (the clip this sampler was compiled from) at clip time
-    /// `t` into `local`, each from its cursor in `cursors` (one per channel).
+    /// `t` into `local`, searching keys from `cursors` ([`Self::cursor_count`] of them).
     pub fn sample(&self, clip: &Clip, t: f64, cursors: &mut [u32], local: &mut [NodePose]) {
+        let mut keys = Timeline { cursor: u32::MAX, key: Key::At(0) };
         for tr in &self.translations {
-            local[tr.node as usize].translation = lerp_track(tr, t, &mut cursors[tr.channel as usize]);
+            local[tr.node as usize].translation = lerp_track(tr, keys.locate(tr, t, cursors));
         }
         for tr in &self.scales {
-            local[tr.node as usize].scale = lerp_track(tr, t, &mut cursors[tr.channel as usize]);
+            local[tr.node as usize].scale = lerp_track(tr, keys.locate(tr, t, cursors));
         }
-        // Rotations four at a time (one slerp per lane); a clamped key is a slerp from the
-        // key to itself.
-        let mut groups = self.rotations.chunks_exact(4);
-        for group in &mut groups {
-            let (mut a, mut b, mut s) = ([Quat::IDENTITY; 4], [Quat::IDENTITY; 4], [0.0f32; 4]);
-            for (l, tr) in group.iter().enumerate() {
-                (a[l], b[l], s[l]) = match locate(&tr.times, t, &mut cursors[tr.channel as usize]) {
-                    Key::At(k) => (tr.values[k], tr.values[k], 0.0),
-                    Key::Between(k, f) => (tr.values[k], tr.values[k + 1], f),
-                };
-            }
-            let q = slerp_poly_f32x4(a, b, s);
-            for (tr, q) in group.iter().zip(q) {
-                local[tr.node as usize].rotation = q;
-            }
-        }
-        for tr in groups.remainder() {
-            let cursor = &mut cursors[tr.channel as usize];
-            local[tr.node as usize].rotation = match locate(&tr.times, t, cursor) {
-                Key::At(k) => tr.values[k],
-                Key::Between(k, s) => slerp_poly_f32(tr.values[k], tr.values[k + 1], s),
+        // Four rotations a group; a clamped key is its arc at 0.
+        for g in &self.rotations {
+            let (k, s) = match keys.locate_in(g.slot, &g.times, t, cursors) {
+                Key::At(k) => (k, 0.0),
+                Key::Between(k, s) => (k, s),
             };
+            let arc = &g.arcs[k];
+            let q = slerp_arcs_f32x4(&arc.from, &arc.toward, arc.angle, Vec4::splat(s));
+            let q = Mat4::from_cols(q[0], q[1], q[2], q[3]).transpose();
+            for (l, &node) in g.nodes.iter().enumerate() {
+                local[node as usize].rotation = glam::Quat::from_vec4(q.col(l));
+            }
         }
-        for &c in &self.general {
+        for &(c, slot) in &self.general {
             let ch = &clip.channels[c as usize];
-            local[ch.node].apply_from(ch, t, &mut cursors[c as usize]);
+            local[ch.node].apply_from(ch, t, &mut cursors[slot as usize]);
         }
     }
 }
 
+/// `v` with the components under `1e-12 · scale` set to zero (they only make denormals).
+fn flush<const N: usize>(mut v: [f32; N], scale: f32) -> [f32; N] {
+    for x in &mut v {
+        if x.abs() < 1e-12 * scale {
+            *x = 0.0;
+        }
+    }
+    v
+}
+
+/// The key interval found last, for the tracks that share its cursor.
+struct Timeline {
+    cursor: u32,
+    key: Key,
+}
+
+impl Timeline {
+    /// Where `t` falls among `tr`'s keys: the last answer when `tr` shares its cursor, else
+    /// searched from that cursor.
+    #[inline]
+    fn locate<T>(&mut self, tr: &Track<T>, t: f64, cursors: &mut [u32]) -> Key {
+        self.locate_in(tr.slot, &tr.times, t, cursors)
+    }
+
+    /// Where `t` falls among `times`, whose cursor is `cursors[slot]`.
+    #[inline]
+    fn locate_in(&mut self, slot: u32, times: &[f32], t: f64, cursors: &mut [u32]) -> Key {
+        if slot != self.cursor {
+            self.cursor = slot;
+            self.key = locate(times, t, &mut cursors[slot as usize]);
+        }
+        self.key
+    }
+}
+
 /// Where a time falls among a track's keys.
+#[derive(Clone, Copy)]
 enum Key {
     /// On (or clamped to) key `k`.
     At(usize),
@@ -139,8 +274,8 @@ fn locate(times: &[f32], t: f64, cursor: &mut u32) -> Key {
 }
 
 #[inline]
-fn lerp_track(tr: &Track<Vec3>, t: f64, cursor: &mut u32) -> Vec3 {
-    match locate(&tr.times, t, cursor) {
+fn lerp_track(tr: &Track<Vec3>, key: Key) -> Vec3 {
+    match key {
         Key::At(k) => tr.values[k],
         Key::Between(k, s) => tr.values[k].lerp(tr.values[k + 1], s),
     }

@@ -186,10 +186,17 @@ impl SceneContent {
         frame.joints.clear();
         frame.morph_weights.clear();
         for ch in &mut self.characters {
+            ch.binding.set(&self.scene, t, &mut ch.state);
+        }
+        // Each model's characters together: four at a time in SIMD lanes.
+        for (m, rig) in self.rigs.iter().enumerate() {
+            if let Some(rig) = rig {
+                rig.evaluate_each(self.characters.iter_mut().filter(|c| c.model == m).map(|c| &mut c.state));
+            }
+        }
+        for ch in &self.characters {
             let Some(rig) = &self.rigs[ch.model] else { continue };
             let track = self.scene.objects[ch.object].track.index();
-            ch.binding.set(&self.scene, t, &mut ch.state);
-            rig.evaluate(&mut ch.state);
             let joint_base = frame.joints.len() as u32;
             frame.joints.extend_from_slice(&ch.state.skinning);
             Posed {

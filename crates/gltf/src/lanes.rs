@@ -1,0 +1,173 @@
+//! World and skinning matrices of four characters at once, one character per SIMD lane.
+//!
+//! Structure of arrays, as ozz-animation's local-to-model job keeps its SoA transforms: every
+//! entry of a matrix is one `Vec4` holding that entry for four characters, so a TRS → matrix
+//! conversion and a matrix product are straight multiply-adds, with no shuffles inside them
+//! (the array-of-structures form spends most of its time moving quaternion components between
+//! lanes). The characters' poses are transposed into lanes once per node and their matrices
+//! transposed back once per output.
+//!
+//! With a node's local rotation `q = (x, y, z, w)`, scale `s` and translation `t`, its local
+//! matrix is `R(q) · diag(s)` with `t` as the last column, where
+//!
+//! ```text
+//!        ⎡ 1 − 2(y² + z²)   2(xy − wz)       2(xz + wy)     ⎤
+//! R(q) = ⎢ 2(xy + wz)       1 − 2(x² + z²)   2(yz − wx)     ⎥
+//!        ⎣ 2(xz − wy)       2(yz + wx)       1 − 2(x² + y²) ⎦
+//! ```
+//!
+//! (glTF 2.0 §3.5.3; the quaternion is unit, so no normalization is needed). A node's world
+//! matrix is its parent's times its local one (both affine: the last row `0 0 0 1` is implied
+//! and never computed), and a joint's skinning matrix is `W(j) · B` with the inverse bind
+//! matrix `B` (a full 4×4: its last row is copied, since `W`'s last row is `0 0 0 1`).
+
+use glam::{Mat4, Vec4};
+
+use crate::clip::NodePose;
+
+/// Four affine transforms entry by entry: `rows[r][c]` is row `r`, column `c` (column 3 the
+/// translation) of each lane's matrix; the last row `0 0 0 1` is implied.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Affine4 {
+    rows: [[Vec4; 4]; 3],
+}
+
+impl Affine4 {
+    /// Four identities.
+    pub(crate) const IDENTITY: Affine4 = Affine4 {
+        rows: [
+            [Vec4::ONE, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO],
+            [Vec4::ZERO, Vec4::ONE, Vec4::ZERO, Vec4::ZERO],
+            [Vec4::ZERO, Vec4::ZERO, Vec4::ONE, Vec4::ZERO],
+        ],
+    };
+
+    /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
+    #[inline]
+    pub(crate) fn from_poses(poses: [&NodePose; 4]) -> Affine4 {
+        let [a, b, c, d] = poses;
+        let q = Mat4::from_cols(a.rotation.into(), b.rotation.into(), c.rotation.into(), d.rotation.into())
+            .transpose();
+        let t = Mat4::from_cols(
+            a.translation.extend(0.0),
+            b.translation.extend(0.0),
+            c.translation.extend(0.0),
+            d.translation.extend(0.0),
+        )
+        .transpose();
+        let s = Mat4::from_cols(
+            a.scale.extend(0.0),
+            b.scale.extend(0.0),
+            c.scale.extend(0.0),
+            d.scale.extend(0.0),
+        )
+        .transpose();
+        let (x, y, z, w) = (q.x_axis, q.y_axis, q.z_axis, q.w_axis);
+        let (x2, y2, z2) = (x + x, y + y, z + z);
+        let (xx, xy, xz) = (x * x2, x * y2, x * z2);
+        let (yy, yz, zz) = (y * y2, y * z2, z * z2);
+        let (wx, wy, wz) = (w * x2, w * y2, w * z2);
+        let (sx, sy, sz) = (s.x_axis, s.y_axis, s.z_axis);
+        let one = Vec4::ONE;
+        Affine4 {
+            rows: [
+                [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, t.x_axis],
+                [(xy + wz) * sx, (one - (xx + zz)) * sy, (yz - wx) * sz, t.y_axis],
+                [(xz - wy) * sx, (yz + wx) * sy, (one - (xx + yy)) * sz, t.z_axis],
+            ],
+        }
+    }
+
+    /// `self · m`, lane by lane.
+    #[inline]
+    pub(crate) fn mul(&self, m: &Affine4) -> Affine4 {
+        let (p, m) = (&self.rows, &m.rows);
+        let mut rows = [[Vec4::ZERO; 4]; 3];
+        for (out, p) in rows.iter_mut().zip(p) {
+            for c in 0..4 {
+                out[c] = p[0] * m[0][c] + p[1] * m[1][c] + p[2] * m[2][c];
+            }
+            out[3] += p[3];
+        }
+        Affine4 { rows }
+    }
+
+    /// `self · b` for one matrix `b` shared by the lanes: `put(l, matrix)` for each of the
+    /// first `lanes` lanes.
+    #[inline]
+    pub(crate) fn mul_mat4(&self, b: &Mat4, lanes: usize, put: impl FnMut(usize, Mat4)) {
+        let cols = b.to_cols_array_2d();
+        let mut rows = [[Vec4::ZERO; 4]; 3];
+        for (out, p) in rows.iter_mut().zip(&self.rows) {
+            for (o, col) in out.iter_mut().zip(&cols) {
+                *o = p[0] * col[0] + p[1] * col[1] + p[2] * col[2] + p[3] * col[3];
+            }
+        }
+        let last = [cols[0][3], cols[1][3], cols[2][3], cols[3][3]].map(Vec4::splat);
+        store(&rows, last, lanes, put);
+    }
+
+    /// `put(l, matrix)` for each of the first `lanes` lanes.
+    #[inline]
+    pub(crate) fn store(&self, lanes: usize, put: impl FnMut(usize, Mat4)) {
+        store(&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE], lanes, put);
+    }
+}
+
+/// Rows 0–2 of four matrices (entry by entry) and their shared last row: `put(l, matrix)`
+/// for each of the first `lanes` lanes.
+#[inline]
+fn store(rows: &[[Vec4; 4]; 3], last: [Vec4; 4], lanes: usize, mut put: impl FnMut(usize, Mat4)) {
+    // Column c of every lane: the transpose of (row 0, row 1, row 2, last row) at column c.
+    let cols: [Mat4; 4] =
+        std::array::from_fn(|c| Mat4::from_cols(rows[0][c], rows[1][c], rows[2][c], last[c]).transpose());
+    for l in 0..lanes.min(4) {
+        put(l, Mat4::from_cols(cols[0].col(l), cols[1].col(l), cols[2].col(l), cols[3].col(l)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Affine3A, Quat, Vec3};
+
+    fn pose(k: f32) -> NodePose {
+        NodePose {
+            translation: Vec3::new(k, 2.0 - k, 0.5 * k),
+            rotation: Quat::from_axis_angle(Vec3::new(1.0, k, -0.5).normalize(), 0.3 + k),
+            scale: Vec3::new(1.0 + 0.1 * k, 0.7, 1.3 - 0.2 * k),
+            weights: Vec::new(),
+        }
+    }
+
+    fn near(a: &Mat4, b: &Mat4) -> bool {
+        a.abs_diff_eq(*b, 1e-5)
+    }
+
+    #[test]
+    fn lanes_match_the_affine_products_of_each_pose() {
+        let poses: Vec<NodePose> = (0..8).map(|k| pose(k as f32 * 0.37)).collect();
+        let trs = |p: &NodePose| {
+            Mat4::from(Affine3A::from_scale_rotation_translation(p.scale, p.rotation, p.translation))
+        };
+        let a = Affine4::from_poses([&poses[0], &poses[1], &poses[2], &poses[3]]);
+        let b = Affine4::from_poses([&poses[4], &poses[5], &poses[6], &poses[7]]);
+        let bind = Mat4::from_cols_array(&[
+            0.9, 0.1, 0.0, 0.0, -0.1, 0.9, 0.2, 0.0, 0.0, -0.2, 1.1, 0.0, 0.3, -0.4, 0.5, 1.0,
+        ]);
+        let mut out = [Mat4::ZERO; 4];
+        a.mul(&b).store(4, |l, m| out[l] = m);
+        for l in 0..4 {
+            assert!(near(&out[l], &(trs(&poses[l]) * trs(&poses[l + 4]))), "lane {l}: {}", out[l]);
+        }
+        // Fewer outputs than lanes: only those are written.
+        let mut two = [Mat4::ZERO; 2];
+        a.mul_mat4(&bind, 2, |l, m| two[l] = m);
+        for l in 0..2 {
+            assert!(near(&two[l], &(trs(&poses[l]) * bind)), "lane {l}: {}", two[l]);
+        }
+        let mut one = Mat4::ZERO;
+        Affine4::IDENTITY.store(1, |_, m| one = m);
+        assert_eq!(one, Mat4::IDENTITY);
+    }
+}
