@@ -5,9 +5,11 @@ use kinema_gltf::{NodePose, Rig};
 
 use super::FrameData;
 use crate::instance::{Batch, InstanceRaw, Morph};
+use crate::material::AlphaMode;
 use crate::mesh::Model;
 
-/// A posed model to draw: one instance per node and primitive, skinned primitives placed by
+/// A posed model to draw: one instance per node and primitive (a primitive drawn right after
+/// the same one of another character joins its batch), skinned primitives placed by
 /// their joints (from `joint_base` in the frame's joint buffer, skin by skin as the rig lays
 /// them out) and the object's transform, the others by their node's world matrix too.
 pub(super) struct Posed<'a> {
@@ -26,6 +28,9 @@ impl Posed<'_> {
     pub(super) fn push(&self, frame: &mut FrameData) {
         for &node in &self.model.order {
             let n = &self.model.nodes[node];
+            if n.primitives.is_empty() {
+                continue;
+            }
             let weights = frame.morph_weights.len() as u32;
             frame.morph_weights.extend_from_slice(&self.local[node].weights);
             for &prim in &n.primitives {
@@ -39,7 +44,24 @@ impl Posed<'_> {
                 let placed = if skin.is_some() { self.object } else { self.object * self.world[node] };
                 let start = frame.instances.len() as u32;
                 frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
-                frame.batches.push(Batch { model: self.model_index, primitive: prim, start, count: 1 });
+                // The same primitive of the model posed just before (the next character of a
+                // crowd): one instanced draw. Blended primitives stay apart, sorted by depth.
+                let blended = matches!(self.model.primitives[prim].material.alpha, AlphaMode::Blend);
+                match frame.batches.last_mut() {
+                    Some(b)
+                        if !blended
+                            && (b.model, b.primitive) == (self.model_index, prim)
+                            && b.start + b.count == start =>
+                    {
+                        b.count += 1;
+                    }
+                    _ => frame.batches.push(Batch {
+                        model: self.model_index,
+                        primitive: prim,
+                        start,
+                        count: 1,
+                    }),
+                }
             }
         }
     }
