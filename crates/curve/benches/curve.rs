@@ -162,6 +162,27 @@ fn arc_length(c: &mut Criterion) {
     g.bench_function("param_at_length_random_1000seg", |b| {
         b.iter(|| queries.iter().map(|&s| table.param_at_length(black_box(s))).sum::<f64>())
     });
+    // The plain reference: a binary search over cumulative segment lengths (5-point
+    // Gauss–Legendre) and a linear step within the segment (no accuracy guarantee).
+    let cumulative: Vec<f64> = std::iter::once(0.0)
+        .chain(curve.segments().iter().scan(0.0, |s, seg| {
+            let q = SpeedQuartic::new(seg);
+            *s += GL5.iter().map(|&(x, w)| w * q.speed(x)).sum::<f64>();
+            Some(*s)
+        }))
+        .collect();
+    g.bench_function("plain_binary_search_lerp_1000seg", |b| {
+        b.iter(|| {
+            queries
+                .iter()
+                .map(|&s| {
+                    let s = black_box(s);
+                    let k = cumulative.partition_point(|&c| c <= s).clamp(1, cumulative.len() - 1) - 1;
+                    k as f64 + (s - cumulative[k]) / (cumulative[k + 1] - cumulative[k])
+                })
+                .sum::<f64>()
+        })
+    });
     g.bench_function("param_at_length_sorted_cursor_1000seg", |b| {
         b.iter(|| {
             let mut cursor = LengthCursor::default();

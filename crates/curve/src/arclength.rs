@@ -22,8 +22,10 @@
 //!
 //! Pieces next to a point where the speed vanishes (a cusp, a stop) never meet condition 2;
 //! below `2^-16` of a segment they are kept and inverted exactly instead (bisection guarded
-//! Newton on the quadrature). A query finds its piece through a uniform bucket index over
-//! length (O(1) expected, O(log n) worst case) and evaluates one quintic.
+//! Newton on the quadrature). A query finds its piece through a uniform index over length
+//! with twice as many buckets as pieces, where all but a few buckets hold at most one piece
+//! start: one comparison, no search (a search among the few starts of a crowded bucket
+//! otherwise), then one quintic, evaluated by Estrin's scheme for a short dependency chain.
 
 use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
@@ -73,9 +75,23 @@ pub struct ArcLengthTable {
     pieces: Vec<Piece>,
     /// First piece of each segment; `segments + 1` entries.
     seg_first: Vec<u32>,
-    /// `buckets[k]`: the piece holding length `k · total / B`; `B + 1` entries.
-    buckets: Vec<u32>,
+    /// The length index: `B` equal buckets of length ([`Bucket`]).
+    buckets: Vec<Bucket>,
+    /// `B / total`.
     bucket_scale: f64,
+}
+
+/// One bucket `b` of the length index, the lengths `s` with `⌊s · B / total⌋ = b` (clamped
+/// to the last bucket): `first`, the last piece starting in an earlier bucket (the piece
+/// holding the bucket's start), and `count`, how many pieces start inside the bucket after it.
+/// With `count <= 1` (all but a few buckets, with twice as many buckets as pieces) the piece
+/// of `s` is `first + (s >= split)`, `split` the start of the one piece inside (`+∞` if none):
+/// a comparison, not a search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Bucket {
+    split: f64,
+    first: u32,
+    count: u32,
 }
 
 /// A per-caller hint for [`ArcLengthTable::param_at_length_cached`]: the last piece found, so
@@ -122,17 +138,21 @@ impl ArcLengthTable {
     }
 
     fn build_buckets(&mut self) {
-        let count = self.pieces.len().max(1);
-        self.bucket_scale = if self.total > 0.0 { count as f64 / self.total } else { 0.0 };
-        self.buckets = Vec::with_capacity(count + 1);
-        let mut p = 0usize;
-        let step = self.total / count as f64;
-        for k in 0..=count {
-            let s = k as f64 * step;
-            while p + 1 < self.pieces.len() && self.pieces[p + 1].s0 <= s {
-                p += 1;
+        let n = self.pieces.len();
+        let nb = (2 * n).max(1);
+        self.bucket_scale = if self.total > 0.0 { nb as f64 / self.total } else { 0.0 };
+        self.buckets = Vec::with_capacity(nb);
+        let mut first = 0;
+        for b in 0..nb {
+            // The last piece starting in an earlier bucket (the bucket of a length is the one
+            // `find_piece` computes, rounding included).
+            let bucket = |s: f64| bucket_of(s, self.bucket_scale, nb);
+            while first + 1 < n && bucket(self.pieces[first + 1].s0) < b {
+                first += 1;
             }
-            self.buckets.push(p as u32);
+            let inside = self.pieces[first + 1..].iter().take_while(|p| bucket(p.s0) == b).count();
+            let split = if inside > 0 { self.pieces[first + 1].s0 } else { f64::INFINITY };
+            self.buckets.push(Bucket { split, first: first as u32, count: inside as u32 });
         }
     }
 
@@ -168,8 +188,11 @@ impl ArcLengthTable {
     /// accuracy, monotone in `s`. An open curve clamps `s` to `[0, length()]`; a closed curve
     /// wraps it. A curve of zero length answers 0.
     pub fn param_at_length(&self, s: f64) -> f64 {
-        let mut cursor = LengthCursor::default();
-        self.param_at_length_cached(s, &mut cursor)
+        if self.total == 0.0 {
+            return 0.0;
+        }
+        let s = self.wrap(s);
+        self.invert(&self.pieces[self.find_piece(s)], s)
     }
 
     /// [`param_at_length`](Self::param_at_length) with a cursor remembered between calls:
@@ -202,10 +225,16 @@ impl ArcLengthTable {
         }
     }
 
+    /// The piece holding length `s` (in `[0, total]`): the last one starting at or before it.
+    #[inline]
     fn find_piece(&self, s: f64) -> usize {
-        let b = ((s * self.bucket_scale) as usize).min(self.buckets.len() - 2);
-        let (lo, hi) = (self.buckets[b] as usize, self.buckets[b + 1] as usize);
-        lo + self.pieces[lo..=hi].partition_point(|p| p.s0 <= s).saturating_sub(1)
+        let e = self.buckets[bucket_of(s, self.bucket_scale, self.buckets.len())];
+        let first = e.first as usize;
+        if e.count <= 1 {
+            return first + usize::from(s >= e.split);
+        }
+        let inside = &self.pieces[first..=first + e.count as usize];
+        first + inside.partition_point(|p| p.s0 <= s).saturating_sub(1)
     }
 
     #[inline]
@@ -321,11 +350,22 @@ impl Splitter<'_> {
     }
 }
 
-/// `σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))`.
+/// The bucket of length `s` among `count` buckets of `1 / scale` each, the last one taking
+/// what rounds beyond it.
+#[inline]
+fn bucket_of(s: f64, scale: f64, count: usize) -> usize {
+    // Through i64: one conversion instruction (`as usize` takes several on x86-64).
+    ((s * scale) as i64).clamp(0, count as i64 - 1) as usize
+}
+
+/// `σ (h1 + h2 σ + h3 σ² + h4 σ³ + h5 σ⁴)`, by Estrin's scheme: `σ ((h1 + h2 σ) + σ² (h3 +
+/// h4 σ) + σ⁴ h5)` has a dependency chain of five operations where Horner's has ten (a query's
+/// latency is mostly this chain).
 #[inline]
 fn quintic(h: &[f64; 5], sigma: f64) -> f64 {
     let [h1, h2, h3, h4, h5] = *h;
-    sigma * (h1 + sigma * (h2 + sigma * (h3 + sigma * (h4 + sigma * h5))))
+    let s2 = sigma * sigma;
+    sigma * ((h1 + h2 * sigma) + s2 * (h3 + h4 * sigma) + (s2 * s2) * h5)
 }
 
 /// The quintic Hermite inverse of a piece `[ta, tb]` of length `len` with end speeds `f`:
@@ -455,6 +495,25 @@ mod tests {
         let t = ArcLengthTable::new(&c, 1e-6).unwrap();
         assert_eq!(t.length(), 0.0);
         assert_eq!(t.param_at_length(1.0), 0.0);
+    }
+
+    #[test]
+    fn the_bucket_index_finds_the_piece_a_search_finds() {
+        // Many pieces of very different lengths (a stop, tight accuracy) and a zero-length run.
+        let d = [DVec3::ZERO, DVec3::X, DVec3::X, DVec3::new(2.0, 1.0, 0.0), DVec3::Y, DVec3::Y, DVec3::Y];
+        for acc in [1e-3, 1e-10] {
+            let t = ArcLengthTable::new(&UniformBSpline::fit(&d).unwrap(), acc).unwrap();
+            let search = |s: f64| t.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1);
+            let mut queries: Vec<f64> = (0..=10_000).map(|k| t.length() * k as f64 / 10_000.0).collect();
+            for p in &t.pieces {
+                // Every boundary and its neighbours in the last bit.
+                queries.extend([p.s0, p.s0.next_down(), p.s0.next_up()].map(|s| s.clamp(0.0, t.length())));
+            }
+            for s in queries {
+                assert_eq!(t.find_piece(s), search(s), "accuracy {acc}, s = {s:e}");
+            }
+            assert!(t.pieces.len() > 6, "{}", t.pieces.len());
+        }
     }
 
     #[test]
