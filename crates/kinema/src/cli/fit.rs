@@ -110,20 +110,41 @@ impl Serialize for Coords {
     }
 }
 
-/// Control points serialized straight from the slice (no copy of millions of points).
-struct ControlPoints<'a>(&'a [DVec3], usize);
-
-impl Serialize for ControlPoints<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.0.iter().map(|&p| Coords(p, self.1)))
+/// Writes the JSON of `points` (each an array of its first `dim` coordinates),
+/// comma-separated, as `serde_json` writes them inside an array. Millions of points are
+/// formatted on two threads, a block of 2^16 points each at a time (the output is the same
+/// bytes as one serializer's; the buffers hold two blocks, not the whole text).
+fn write_control_points(w: &mut impl std::io::Write, points: &[DVec3], dim: usize) -> std::io::Result<()> {
+    const BLOCK: usize = 1 << 16;
+    let format = |out: &mut Vec<u8>, points: &[DVec3]| {
+        out.clear();
+        for &p in points {
+            out.push(b',');
+            serde_json::to_writer(&mut *out, &Coords(p, dim)).expect("numbers always serialize");
+        }
+    };
+    let (mut a, mut b) = (Vec::with_capacity(BLOCK * 24 * dim), Vec::with_capacity(BLOCK * 24 * dim));
+    for (k, pair) in points.chunks(2 * BLOCK).enumerate() {
+        let (first, second) = pair.split_at(pair.len().min(BLOCK));
+        if second.is_empty() {
+            format(&mut a, first);
+        } else {
+            std::thread::scope(|s| {
+                let worker = s.spawn(|| format(&mut a, first));
+                format(&mut b, second);
+                worker.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+            });
+        }
+        // Every point was written with a comma before it: the very first one drops it.
+        w.write_all(&a[usize::from(k == 0)..])?;
+        w.write_all(&b[..if second.is_empty() { 0 } else { b.len() }])?;
     }
+    Ok(())
 }
 
 #[derive(Serialize)]
-struct FitOutput<'a> {
-    closed: bool,
-    control_points: ControlPoints<'a>,
-    samples: Vec<FitSample>,
+struct FitTail<'a> {
+    samples: &'a [FitSample],
 }
 
 /// `kinema fit`: solves for the control points only (the curve's per-segment coefficients are
@@ -153,30 +174,30 @@ pub(crate) fn fit(path: Source, closed: bool, at: &[f64], samples: Option<usize>
     if let Some(count) = samples {
         us.extend((0..count).map(|k| sample_param(segments, k, count)));
     }
-    let out = FitOutput {
-        closed,
-        control_points: ControlPoints(&cps, dim),
-        samples: us
-            .iter()
-            .map(|&u| {
-                let [p, v, a] = derivatives_from_control_points(&cps, closed, u);
-                FitSample {
-                    u,
-                    position: Coords(p, dim),
-                    velocity: Coords(v, dim),
-                    acceleration: Coords(a, dim),
-                }
-            })
-            .collect(),
-    };
+    let samples: Vec<FitSample> = us
+        .iter()
+        .map(|&u| {
+            let [p, v, a] = derivatives_from_control_points(&cps, closed, u);
+            FitSample { u, position: Coords(p, dim), velocity: Coords(v, dim), acceleration: Coords(a, dim) }
+        })
+        .collect();
+    // `{"closed":…,"control_points":[…],"samples":[…]}`: the control points formatted in
+    // parallel, the samples' JSON (`{"samples":[…]}`) supplying the end.
+    let tail = serde_json::to_vec(&FitTail { samples: &samples })
+        .context("formatting the samples")
+        .map_err(|e| Failure { code: 1, error: e })?;
     let stdout = std::io::stdout();
     let mut w = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
-    serde_json::to_writer(&mut w, &out)
-        .map_err(anyhow::Error::from)
-        .and_then(|()| std::io::Write::write_all(&mut w, b"\n").map_err(Into::into))
-        .and_then(|()| std::io::Write::flush(&mut w).map_err(Into::into))
-        .context("writing the fit")
-        .map_err(|e| Failure { code: 1, error: e })?;
+    let mut write = || -> std::io::Result<()> {
+        use std::io::Write;
+        write!(w, "{{\"closed\":{closed},\"control_points\":[")?;
+        write_control_points(&mut w, &cps, dim)?;
+        w.write_all(b"],")?;
+        w.write_all(&tail[1..])?;
+        w.write_all(b"\n")?;
+        w.flush()
+    };
+    write().context("writing the fit").map_err(|e| Failure { code: 1, error: e })?;
     Ok(())
 }
 

@@ -33,6 +33,8 @@ struct CsvRows<'a> {
     file: &'a str,
     set: PointSet,
     seen_row: bool,
+    /// The line of the first point (named when a later row has another dimension).
+    first_line: usize,
 }
 
 /// At most this many fields are kept of a row (more is an error that only needs the count).
@@ -40,7 +42,40 @@ const MAX_FIELDS: usize = 4;
 
 impl<'a> CsvRows<'a> {
     fn new(file: &'a str) -> Self {
-        CsvRows { file, set: PointSet { dim: 0, points: Vec::new(), locations: Vec::new() }, seen_row: false }
+        CsvRows {
+            file,
+            set: PointSet { dim: 0, points: Vec::new(), locations: Vec::new() },
+            seen_row: false,
+            first_line: 0,
+        }
+    }
+
+    /// A reader for the rows after those `self` has read (same file, dimension and header
+    /// state), collecting its own points.
+    fn continuing(&self) -> Self {
+        CsvRows {
+            file: self.file,
+            set: PointSet { dim: self.set.dim, points: Vec::new(), locations: Vec::new() },
+            seen_row: self.seen_row,
+            first_line: self.first_line,
+        }
+    }
+
+    /// Reads the lines of `bytes` (whole lines; the last may lack its line break), the first
+    /// being line `after + 1`. Returns the number of the last line read.
+    fn block(&mut self, after: usize, bytes: &[u8]) -> Result<usize, PointsError> {
+        let mut line_no = after;
+        let mut start = 0;
+        for end in memchr::memchr_iter(b'\n', bytes) {
+            line_no += 1;
+            self.any_row(line_no, &bytes[start..=end])?;
+            start = end + 1;
+        }
+        if start < bytes.len() {
+            line_no += 1;
+            self.any_row(line_no, &bytes[start..])?;
+        }
+        Ok(line_no)
     }
 
     /// The common row, `x,y` or `x,y,z` with plain numbers and nothing else, read straight
@@ -170,8 +205,9 @@ impl<'a> CsvRows<'a> {
         let set = &mut self.set;
         if set.dim == 0 {
             set.dim = dim;
+            self.first_line = line_no;
         } else if dim != set.dim {
-            let first = set.locations[0].line;
+            let first = self.first_line;
             return Err(syntax(
                 file,
                 at(fields[0].0),
@@ -187,46 +223,88 @@ impl<'a> CsvRows<'a> {
     }
 }
 
-/// Streams a CSV file through a 1 MiB buffer, a line at a time without copying it (only a
-/// line cut by the buffer's end is copied, into a reused buffer): a file of millions of rows
-/// is never held in memory as text. Rows of plain numbers take [`CsvRows::fast_row`]; the
-/// rest, [`CsvRows::row`].
+/// Streams a CSV file in blocks of whole lines ([`read_csv_stream`], 8 MiB blocks): a file of
+/// millions of rows is never held in memory as text.
 pub(super) fn read_csv_file(path: &Path, file: &str) -> Result<PointSet, PointsError> {
-    use std::io::BufRead;
     let io = |source| PointsError::Io { file: file.to_string(), source };
-    let mut reader = std::io::BufReader::with_capacity(1 << 20, std::fs::File::open(path).map_err(io)?);
+    read_csv_stream(std::fs::File::open(path).map_err(io)?, file, 8 << 20)
+}
+
+/// Reads CSV text from `source` in blocks of whole lines of about `block` bytes. Until the
+/// first point has fixed the dimension the blocks are read one after the other; then two at
+/// a time, on two threads, each into its own points, appended in file order. Rows of plain
+/// numbers take [`CsvRows::fast_row`], the rest [`CsvRows::row`]; an error is the first in
+/// file order, as a reader going line by line finds it.
+fn read_csv_stream(
+    mut source: impl std::io::Read,
+    file: &str,
+    block: usize,
+) -> Result<PointSet, PointsError> {
+    let io = |source| PointsError::Io { file: file.to_string(), source };
     let mut csv = CsvRows::new(file);
-    let mut carry: Vec<u8> = Vec::with_capacity(256);
-    let mut line_no = 0;
-    loop {
-        let buf = reader.fill_buf().map_err(io)?;
-        if buf.is_empty() {
-            if !carry.is_empty() {
-                line_no += 1;
-                csv.any_row(line_no, &carry)?;
+    let (mut rest, mut blocks) = (Vec::new(), [Vec::new(), Vec::new()]);
+    let (mut line_no, mut eof) = (0, false);
+    let mut more: Option<CsvRows<'_>> = None;
+    while !eof {
+        for b in &mut blocks {
+            b.clear();
+            if !eof {
+                eof = next_block(&mut source, &mut rest, b, block).map_err(io)?;
             }
-            break;
         }
-        let len = buf.len();
-        let mut start = 0;
-        for end in memchr::memchr_iter(b'\n', buf) {
-            line_no += 1;
-            if carry.is_empty() {
-                csv.any_row(line_no, &buf[start..=end])?;
-            } else {
-                carry.extend_from_slice(&buf[start..=end]);
-                csv.any_row(line_no, &carry)?;
-                carry.clear();
+        if csv.set.dim == 0 || blocks[1].is_empty() {
+            for b in &blocks {
+                line_no = csv.block(line_no, b)?;
             }
-            start = end + 1;
+            continue;
         }
-        carry.extend_from_slice(&buf[start..]);
-        reader.consume(len);
+        let [first, second] = &blocks;
+        let second_after = line_no + memchr::memchr_iter(b'\n', first).count();
+        // The second block's reader keeps its buffers from pair to pair (no fresh pages).
+        let more = more.get_or_insert_with(|| csv.continuing());
+        more.set.points.clear();
+        more.set.locations.clear();
+        let (a, b) = std::thread::scope(|s| {
+            let worker = s.spawn(|| more.block(second_after, second));
+            let a = csv.block(line_no, first);
+            (a, worker.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+        });
+        a?;
+        line_no = b?;
+        csv.set.points.extend_from_slice(&more.set.points);
+        csv.set.locations.extend_from_slice(&more.set.locations);
     }
     if csv.set.points.is_empty() {
         return Err(PointsError::Empty { file: file.to_string() });
     }
     Ok(csv.set)
+}
+
+/// Fills `out` with the next whole lines of `source` (what `rest` carried over first), about
+/// `block` bytes or up to the end of a longer line; the bytes after the last line break go
+/// back to `rest`. Returns whether the source has ended (`out` then holds all that was left).
+fn next_block(
+    source: &mut impl std::io::Read,
+    rest: &mut Vec<u8>,
+    out: &mut Vec<u8>,
+    block: usize,
+) -> std::io::Result<bool> {
+    use std::io::Read;
+    out.append(rest);
+    loop {
+        let want = block.saturating_sub(out.len()).max(1);
+        let read = source.by_ref().take(want as u64).read_to_end(out)?;
+        if read < want {
+            return Ok(true);
+        }
+        if out.len() >= block
+            && let Some(end) = memchr::memrchr(b'\n', out)
+        {
+            rest.extend_from_slice(&out[end + 1..]);
+            out.truncate(end + 1);
+            return Ok(false);
+        }
+    }
 }
 
 impl CsvRows<'_> {
@@ -316,6 +394,41 @@ mod tests {
         let e = read_points(&path).unwrap_err().to_string();
         assert!(e.ends_with("big.csv:120004:3: expected a number, found `zwei`"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn blocks_read_on_two_threads_read_as_text_does() {
+        // Blocks far smaller than the rows' text: every pair is read on two threads, rows are
+        // cut at every place, and the first error in file order is reported.
+        let mut text = String::from("\u{feff}x,y,z\r\n# a comment\n");
+        for i in 0..3_000 {
+            text.push_str(&format!("{i},{}.25,-{}e-3\r\n", i * 2, i * 3));
+            if i % 700 == 0 {
+                text.push_str("  \n1; 2; 3\n");
+            }
+        }
+        text.push_str("7,8,9");
+        let parsed = parse_points(&text, Format::Csv, "t.csv").unwrap();
+        for block in [1, 7, 64, 1000, 1 << 20] {
+            let streamed = read_csv_stream(std::io::Cursor::new(&text), "t.csv", block).unwrap();
+            assert_eq!(streamed, parsed, "block {block}");
+        }
+        // Errors in both blocks of a pair, or only in the second: the earlier line is named.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        lines[2000] = "1,zwei,3".into();
+        let late = lines.join("\n");
+        lines[1500] = "1,2".into();
+        let early = lines.join("\n");
+        for block in [64, 1000, 10_000, 16_000, 30_000] {
+            let e =
+                |t: &str| read_csv_stream(std::io::Cursor::new(t), "t.csv", block).unwrap_err().to_string();
+            assert_eq!(e(&late), "t.csv:2001:3: expected a number, found `zwei`", "block {block}");
+            assert_eq!(
+                e(&early),
+                "t.csv:1501:1: this row has 2 coordinates, the rows before it (from line 3) have 3",
+                "block {block}"
+            );
+        }
     }
 
     #[test]
