@@ -383,12 +383,15 @@ fn quintic(h: &[f64; 5], sigma: f64) -> f64 {
 /// (sufficient, by the convex hull property).
 #[inline]
 fn inverse_quintic(q: &SpeedQuartic, ta: f64, tb: f64, len: f64, f: [f64; 2]) -> Option<[f64; 5]> {
-    let dt = tb - ta;
-    let alpha = len / (dt * f[0]);
-    let beta = len / (dt * f[1]);
-    let curvature =
-        |t: f64, v: f64| -(len * len / dt) * q.squared_speed_derivative(t) / (2.0 * v * v * v * v);
-    let (g0, g1) = (curvature(ta, f[0]), curvature(tb, f[1]));
+    // Three divisions (independent: they overlap), not five.
+    let k = len / (tb - ta);
+    let (r0, r1) = (1.0 / f[0], 1.0 / f[1]);
+    let (alpha, beta) = (k * r0, k * r1);
+    let curvature = |t: f64, r: f64| {
+        let r2 = r * r;
+        -0.5 * (len * k) * q.squared_speed_derivative(t) * (r2 * r2)
+    };
+    let (g0, g1) = (curvature(ta, r0), curvature(tb, r1));
     let h = [
         alpha,
         0.5 * g0,

@@ -124,8 +124,12 @@ pub const CHEB_N: usize = 8;
 pub struct ChebyshevRule {
     /// The nodes `t_j`.
     pub nodes: [f64; CHEB_N + 1],
-    /// Per node `j`, its weight in the integral, the three partial integrals and `c_5..c_8`.
-    weights: [[f64; 8]; CHEB_N + 1],
+    /// The weights of the sums `f_j + f_{8-j}` (`j < 4`) and `f_4`: in the integral, the
+    /// symmetric part of the partial integral to `t_3`, `c_6` and `c_8`.
+    even: [[f64; 4]; 5],
+    /// The weights of the differences `f_j - f_{8-j}` (`j < 4`): in the antisymmetric parts
+    /// of the partial integrals to `t_3` and `t_4`, `c_5` and `c_7`.
+    odd: [[f64; 4]; 4],
 }
 
 /// What [`ChebyshevRule::apply`] gives for one set of samples (on `[0, 1]`; scale by a piece's
@@ -172,35 +176,57 @@ impl ChebyshevRule {
             let half = if j == 0 || j == CHEB_N { 0.5 } else { 1.0 };
             scale * half * ((k * j) as f64 * std::f64::consts::PI / n).cos()
         };
-        let weights = std::array::from_fn(|j| {
+        // The nodes are symmetric (t_{8-j} = 1 - t_j): the integral and the even coefficients
+        // weigh f_j and f_{8-j} alike, the odd coefficients oppositely (and f_4 not at all),
+        // and reflection turns the partial integral to t_5 into the whole minus the partial
+        // integral to t_3 of the reflected samples. So every sum runs over the four sums and
+        // four differences of mirrored samples (and f_4): half the products.
+        let (t3, t4) = (nodes[CHEB_CHECKS[0]], nodes[CHEB_CHECKS[1]]);
+        let even = std::array::from_fn(|j| {
+            let mirror = CHEB_N - j;
+            let half = |a: f64, b: f64| if j == 4 { a } else { 0.5 * (a + b) };
             [
                 integral(j, 1.0),
-                integral(j, nodes[CHEB_CHECKS[0]]),
-                integral(j, nodes[CHEB_CHECKS[1]]),
-                integral(j, nodes[CHEB_CHECKS[2]]),
-                coefficient(CHEB_N - 3, j),
+                half(integral(j, t3), integral(mirror, t3)),
                 coefficient(CHEB_N - 2, j),
-                coefficient(CHEB_N - 1, j),
                 coefficient(CHEB_N, j),
             ]
         });
-        Self { nodes, weights }
+        let odd = std::array::from_fn(|j| {
+            let mirror = CHEB_N - j;
+            [
+                0.5 * (integral(j, t3) - integral(mirror, t3)),
+                0.5 * (integral(j, t4) - integral(mirror, t4)),
+                coefficient(CHEB_N - 3, j),
+                coefficient(CHEB_N - 1, j),
+            ]
+        });
+        Self { nodes, even, odd }
     }
 
     /// The integral, the partial integrals and the error estimate of the samples
-    /// `f[j] = f(t_j)`, in one pass (eight independent sums).
+    /// `f[j] = f(t_j)`, in one pass (eight independent sums over the mirrored pairs).
     #[inline]
     pub fn apply(&self, f: &[f64; CHEB_N + 1]) -> ChebyshevMoments {
-        let mut acc = [0.0; 8];
-        for (w, &fj) in self.weights.iter().zip(f) {
-            for (a, &wk) in acc.iter_mut().zip(w) {
-                *a += wk * fj;
+        let (mut even, mut odd) = ([0.0; 4], [0.0; 4]);
+        for j in 0..4 {
+            let (sum, diff) = (f[j] + f[CHEB_N - j], f[j] - f[CHEB_N - j]);
+            for k in 0..4 {
+                even[k] += self.even[j][k] * sum;
+                odd[k] += self.odd[j][k] * diff;
             }
         }
+        for (e, w) in even.iter_mut().zip(self.even[4]) {
+            *e += w * f[4];
+        }
+        let [integral, sym3, c6, c8] = even;
+        let [anti3, anti4, c5, c7] = odd;
         ChebyshevMoments {
-            integral: acc[0],
-            partial: [acc[1], acc[2], acc[3]],
-            error: tail_estimate(acc[4].abs() + acc[5].abs(), acc[6].abs() + acc[7].abs()),
+            integral,
+            // ∫_0^{t_5} p = ∫_0^1 p - (∫_0^{t_3} p of the mirrored samples); ∫_0^{1/2} p is half
+            // the whole plus the antisymmetric part.
+            partial: [sym3 + anti3, 0.5 * integral + anti4, integral - sym3 + anti3],
+            error: tail_estimate(c5.abs() + c6.abs(), c7.abs() + c8.abs()),
         }
     }
 }

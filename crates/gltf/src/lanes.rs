@@ -45,23 +45,9 @@ impl Affine4 {
     /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
     #[inline]
     pub(crate) fn from_poses(poses: [&NodePose; 4]) -> Affine4 {
-        let [a, b, c, d] = poses;
-        let q = Mat4::from_cols(a.rotation.into(), b.rotation.into(), c.rotation.into(), d.rotation.into())
-            .transpose();
-        let t = Mat4::from_cols(
-            a.translation.extend(0.0),
-            b.translation.extend(0.0),
-            c.translation.extend(0.0),
-            d.translation.extend(0.0),
-        )
-        .transpose();
-        let s = Mat4::from_cols(
-            a.scale.extend(0.0),
-            b.scale.extend(0.0),
-            c.scale.extend(0.0),
-            d.scale.extend(0.0),
-        )
-        .transpose();
+        let q = in_lanes(poses, |p| p.rotation.into());
+        let t = in_lanes(poses, |p| p.translation.extend(0.0));
+        let s = in_lanes(poses, |p| p.scale.extend(0.0));
         let (x, y, z, w) = (q.x_axis, q.y_axis, q.z_axis, q.w_axis);
         let (x2, y2, z2) = (x + x, y + y, z + z);
         let (xx, xy, xz) = (x * x2, x * y2, x * z2);
@@ -112,6 +98,13 @@ impl Affine4 {
     pub(crate) fn store(&self, lanes: usize, put: impl FnMut(usize, Mat4)) {
         store(&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE], lanes, put);
     }
+}
+
+/// One vector of each of four poses, components in lanes: the transpose of the four side by
+/// side (`x_axis` holds the four `x`s).
+#[inline]
+fn in_lanes(poses: [&NodePose; 4], v: impl Fn(&NodePose) -> Vec4) -> Mat4 {
+    Mat4::from_cols(v(poses[0]), v(poses[1]), v(poses[2]), v(poses[3])).transpose()
 }
 
 /// Rows 0–2 of four matrices (entry by entry) and their shared last row: `put(l, matrix)`
