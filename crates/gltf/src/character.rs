@@ -5,12 +5,13 @@
 //!
 //! Evaluating a character samples its clip into node-local poses (each channel from the key
 //! found last time: forward playback touches the next key at most) with the clip's compiled
-//! `f32` form ([`ClipSampler`]: rotations within 2e-6 rad of
-//! the specification's slerp, four at a time), then composes world matrices parents first and
+//! `f32` form ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's slerp,
+//! four tracks a group), then composes world matrices parents first and
 //! writes every skin's skinning matrices into one flat buffer, four characters at a time, one
 //! a SIMD lane (3×4 affine products entry by entry, without shuffles).
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
-//! [`Skeleton::skinning_matrices`] are the `f64` reference it is tested against.
+//! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
+//! interpolation, one node at a time).
 //!
 //! A character may mix a second clip in ([`BlendLayer`]: translations and scales lerped,
 //! rotations nlerped on the shorter arc, morph weights lerped), and may play its clips in
@@ -221,8 +222,9 @@ impl Rig {
 
     /// Evaluates every character (each at its own time, with its own clip): each one's clips
     /// sampled into its local poses, then world and skinning matrices four characters at a
-    /// time, one a SIMD lane (entry by entry, as ozz-animation's SoA local-to-model job). No allocation once the buffers are sized
-    /// (the lanes' scratch, 192 bytes a node, is kept per thread).
+    /// time, one a SIMD lane (entry by entry, as ozz-animation's SoA local-to-model job). No
+    /// allocation once the buffers are sized (the lanes' scratch, 192 bytes a node, is kept per
+    /// thread).
     ///
     /// # Panics
     /// If a character's buffers were not made by this rig ([`Self::character`]).

@@ -1,8 +1,8 @@
 //! The runtime form of a clip for sampling many characters: its `LINEAR` translation,
 //! rotation and scale channels as flat `f32` tracks of typed keys (ozz-animation keeps
 //! compiled tracks apart from the offline data the same way), sampled in single precision.
-//! Rotation tracks sharing key times are stored four to a group, key by key in SIMD lanes, each
-//! key interval's slerp arc prepared ([`SlerpArc`]): sampling four rotations is one fixed
+//! Rotation tracks sharing key times are stored four to a group, key by key in SIMD lanes,
+//! each key interval's slerp arc prepared ([`SlerpArc`]): sampling four rotations is one fixed
 //! polynomial per lane ([`slerp_arcs_f32x4`], within 5e-7 rad of the specification's slerp),
 //! with no search, square root or branch per track.
 //! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler.
@@ -14,11 +14,11 @@
 //! share one key cursor: the key interval is found once per timeline, not once per channel,
 //! and a character keeps one cursor per timeline ([`ClipSampler::cursor_count`]; the Fox's
 //! clips need one each).
+//!
 //! Values too small to matter — components under 1e-12 of a unit quaternion (or of an arc's
-//! orthogonal direction), or of the
-//! largest value of a translation or scale track — are stored as zero, so no product of two
-//! of them is a denormal (Fox's Run holds 100 components near 1e-20; denormal arithmetic is
-//! many times slower on x86).
+//! orthogonal direction), or of the largest value of a translation or scale track — are
+//! stored as zero, so no product of two of them is a denormal (Fox's Run holds 100 components
+//! near 1e-20; denormal arithmetic is many times slower on x86).
 
 use glam::{DQuat, Mat4, Vec3, Vec4};
 use kinema_curve::rotation::{SlerpArc, slerp_arcs_f32x4};
