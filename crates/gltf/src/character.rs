@@ -20,7 +20,7 @@
 //! [`ClipBinding`](crate::binding::ClipBinding) sets both from a scene object's clip
 //! specification at a wall time.
 
-use std::cell::RefCell;
+use std::cell::Cell;
 
 use glam::{Mat4, Vec3};
 use kinema_anim::{LoopMode, Playback};
@@ -239,23 +239,25 @@ impl Rig {
     /// If a character's buffers were not made by this rig ([`Self::character`]).
     pub fn evaluate_each<'a>(&self, characters: impl IntoIterator<Item = &'a mut CharacterState>) {
         thread_local! {
-            static LANES: RefCell<Vec<Affine4>> = const { RefCell::new(Vec::new()) };
+            static LANES: Cell<Vec<Affine4>> = const { Cell::new(Vec::new()) };
         }
-        LANES.with_borrow_mut(|lanes| {
-            lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
-            let mut quad: SmallVec<[&mut CharacterState; 4]> = SmallVec::new();
-            for c in characters {
-                self.sample_character(c);
-                quad.push(c);
-                if quad.len() == 4 {
-                    self.matrices(&mut quad, lanes);
-                    quad.clear();
-                }
+        // Taken out while in use (an evaluation started from inside `characters` gets a
+        // scratch of its own), put back after.
+        let mut lanes = LANES.take();
+        lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
+        let mut quad: SmallVec<[&mut CharacterState; 4]> = SmallVec::new();
+        for c in characters {
+            self.sample_character(c);
+            quad.push(c);
+            if quad.len() == 4 {
+                self.matrices(&mut quad, &mut lanes);
+                quad.clear();
             }
-            if !quad.is_empty() {
-                self.matrices(&mut quad, lanes);
-            }
-        });
+        }
+        if !quad.is_empty() {
+            self.matrices(&mut quad, &mut lanes);
+        }
+        LANES.set(lanes);
     }
 
     /// [`Self::evaluate_all`] on all cores.
