@@ -509,6 +509,22 @@ mod tests {
         }
     }
 
+    #[test]
+    fn an_evaluation_inside_the_characters_iterator_gets_its_own_scratch() {
+        let Some(rig) = model(MODELS[0]) else { return };
+        let mut outer: Vec<CharacterState> = (0..5).map(|k| rig.character(0, 0.1 * k as f64)).collect();
+        let mut inner = rig.character(1, 0.3);
+        let mut alone = outer.clone();
+        rig.evaluate_all(&mut alone);
+        rig.evaluate_each(outer.iter_mut().inspect(|_| rig.evaluate(&mut inner)));
+        for (a, b) in outer.iter().zip(&alone) {
+            assert_eq!(a.skinning, b.skinning);
+        }
+        let mut fresh = rig.character(1, 0.3);
+        rig.evaluate(&mut fresh);
+        assert_eq!(inner.skinning, fresh.skinning);
+    }
+
     /// A two-node file whose root `hips` moves 2 forward (+Z) and 0.2 up over its one-second
     /// clip.
     fn walking_hips() -> Rig {
