@@ -142,16 +142,20 @@ impl ArcLengthTable {
         let nb = (2 * n).max(1);
         self.bucket_scale = if self.total > 0.0 { nb as f64 / self.total } else { 0.0 };
         self.buckets = Vec::with_capacity(nb);
-        let mut first = 0;
+        // One sweep: the pieces' buckets (as `find_piece` computes them, rounding included)
+        // never decrease, so each piece after the first is met once, in the bucket it starts in.
+        let scale = self.bucket_scale;
+        let bucket = |j: usize| self.pieces.get(j).map_or(usize::MAX, |p| bucket_of(p.s0, scale, nb));
+        let (mut next, mut next_bucket) = (1, bucket(1));
         for b in 0..nb {
-            // The last piece starting in an earlier bucket (the bucket of a length is the one
-            // `find_piece` computes, rounding included).
-            let bucket = |s: f64| bucket_of(s, self.bucket_scale, nb);
-            while first + 1 < n && bucket(self.pieces[first + 1].s0) < b {
-                first += 1;
+            // `next - 1` is the last piece starting in an earlier bucket.
+            let (first, start) = (next - 1, next);
+            while next_bucket == b {
+                next += 1;
+                next_bucket = bucket(next);
             }
-            let inside = self.pieces[first + 1..].iter().take_while(|p| bucket(p.s0) == b).count();
-            let split = if inside > 0 { self.pieces[first + 1].s0 } else { f64::INFINITY };
+            let inside = next - start;
+            let split = if inside > 0 { self.pieces[start].s0 } else { f64::INFINITY };
             self.buckets.push(Bucket { split, first: first as u32, count: inside as u32 });
         }
     }
