@@ -331,14 +331,16 @@ fn xdotool(display: &str, args: &[&str]) -> String {
     }
 }
 
-/// Whether xdotool is here (in CI it must be).
-fn has_xdotool() -> bool {
+/// A display for a window test driven by xdotool; `None` (skipped, saying why) without Xvfb
+/// or xdotool, which CI must have.
+fn window_display() -> Option<Xvfb> {
+    let x = xvfb()?;
     let found = Command::new("xdotool").arg("version").output().is_ok();
     if !found {
         assert!(!ci(), "xdotool is needed in CI");
         eprintln!("skipping: xdotool not found");
     }
-    found
+    found.then_some(x)
 }
 
 /// `kinema view FILE --size SIZE` on the display of `x`, and its window (found by the file's
@@ -357,8 +359,9 @@ fn open_window(x: &Xvfb, file: &Path, size: &str) -> (std::process::Child, Strin
     (child, window.lines().next().unwrap_or_default().to_string())
 }
 
-/// Waits (30 s at most) for the window process to exit, and returns its output.
-fn closed(mut child: std::process::Child) -> std::process::Output {
+/// Waits (30 s at most) for the window process to exit, which it must do with success, and
+/// returns its stderr; `None` where there is no graphics adapter (skipped).
+fn closed_cleanly(mut child: std::process::Child) -> Option<String> {
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > Duration::from_secs(30) {
@@ -368,17 +371,20 @@ fn closed(mut child: std::process::Child) -> std::process::Output {
         }
         std::thread::sleep(Duration::from_millis(100));
     }
-    child.wait_with_output().unwrap()
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    if !gpu_or_skip(&err) {
+        return None;
+    }
+    assert!(out.status.success(), "{err}");
+    Some(err)
 }
 
 /// Edit mode with synthetic input: E, a left drag of a key 60 px up, Ctrl+S, Escape; the
 /// saved file has that key moved up in the screen plane, and every other byte as it was.
 #[test]
 fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
-    let Some(x) = xvfb() else { return };
-    if !has_xdotool() {
-        return;
-    }
+    let Some(x) = window_display() else { return };
     let dir = scratch("edit");
     let file = dir.join("edit.ron");
     // A fixed camera 10 in front of the keys, looking at the middle one.
@@ -416,12 +422,9 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
     xdotool(&x.1, &["key", "ctrl+s"]);
     std::thread::sleep(Duration::from_secs(1));
     xdotool(&x.1, &["key", "Escape"]);
-    let out = closed(child);
-    let err = String::from_utf8_lossy(&out.stderr);
-    if !gpu_or_skip(&err) {
+    if closed_cleanly(child).is_none() {
         return;
     }
-    assert!(out.status.success(), "{err}");
     let saved = std::fs::read_to_string(&file).unwrap();
     let spec = kinema::anim::parse_scene(&saved, "edit.ron").unwrap();
     let p = spec.objects[0].path.keys[1].position;
@@ -442,10 +445,7 @@ fn view_drags_a_key_with_the_mouse_and_saves_the_file_in_place() {
 /// over it) is reloaded, and an invalid save keeps the last good scene with its error shown.
 #[test]
 fn view_reloads_a_scene_saved_by_renaming_over_it() {
-    let Some(x) = xvfb() else { return };
-    if !has_xdotool() {
-        return;
-    }
+    let Some(x) = window_display() else { return };
     let dir = scratch("reload");
     let file = dir.join("r.ron");
     let scene = |x: f64| {
@@ -468,12 +468,7 @@ fn view_reloads_a_scene_saved_by_renaming_over_it() {
         xdotool(&x.1, &["windowfocus", &window]);
         xdotool(&x.1, &["key", "Escape"]);
     }
-    let out = closed(child);
-    let err = String::from_utf8_lossy(&out.stderr);
-    if !gpu_or_skip(&err) {
-        return;
-    }
-    assert!(out.status.success(), "{err}");
+    let Some(err) = closed_cleanly(child) else { return };
     // Two reloads (the good save and the bad one), the bad one reported with its place.
     assert_eq!(err.matches("reloading").count(), 2, "{err}");
     assert!(err.contains("r.ron:1:") && err.contains("pathh"), "{err}");

@@ -28,11 +28,11 @@ use crate::clip::{Clip, Interpolation, NodePose, Property};
 /// One `LINEAR` channel's keys, typed.
 #[derive(Clone, Debug, PartialEq)]
 struct Track<T> {
-    /// The character's cursor for this track's key times (one per distinct timeline).
+    /// Its key times: the index of the clip's timeline ([`ClipSampler::timelines`]), which
+    /// is also the character's cursor for them.
     slot: u32,
     /// The node it animates.
     node: u32,
-    times: Box<[f32]>,
     values: Box<[T]>,
 }
 
@@ -43,6 +43,8 @@ pub struct ClipSampler {
     translations: Vec<Track<Vec3>>,
     scales: Vec<Track<Vec3>>,
     rotations: Vec<RotationLanes>,
+    /// The distinct key times of the typed tracks, indexed by their slot.
+    timelines: Vec<Box<[f32]>>,
     /// General channels: (channel index in the clip, cursor slot).
     general: Vec<(u32, u32)>,
     /// Cursor slots in all.
@@ -53,11 +55,10 @@ pub struct ClipSampler {
 /// past the last track repeats it).
 #[derive(Clone, Debug, PartialEq)]
 struct RotationLanes {
-    /// The cursor of the key times (as [`Track::slot`]).
+    /// The key times (as [`Track::slot`]).
     slot: u32,
     /// The nodes of the lanes in use (one to four).
     nodes: Box<[u32]>,
-    times: Box<[f32]>,
     /// Per key `k`, the arc from key `k` to key `k + 1` (the last key's stays there).
     arcs: Box<[ArcLanes]>,
 }
@@ -73,9 +74,9 @@ struct ArcLanes {
 impl RotationLanes {
     /// The lanes of `tracks` (one to four, sharing key times): each key normalized in `f64`
     /// and every interval's arc prepared.
-    fn new(tracks: &[&Track<DQuat>]) -> RotationLanes {
-        let first = tracks[0];
-        let n = first.times.len();
+    fn new(tracks: &[Track<DQuat>]) -> RotationLanes {
+        let first = &tracks[0];
+        let n = first.values.len();
         let arcs = (0..n)
             .map(|k| {
                 let arc = |l: usize| {
@@ -95,12 +96,7 @@ impl RotationLanes {
                 }
             })
             .collect();
-        RotationLanes {
-            slot: first.slot,
-            nodes: tracks.iter().map(|t| t.node).collect(),
-            times: first.times.clone(),
-            arcs,
-        }
+        RotationLanes { slot: first.slot, nodes: tracks.iter().map(|t| t.node).collect(), arcs }
     }
 }
 
@@ -112,6 +108,7 @@ impl ClipSampler {
             translations: Vec::new(),
             scales: Vec::new(),
             rotations: Vec::new(),
+            timelines: Vec::new(),
             general: Vec::new(),
             cursors: 0,
         };
@@ -129,7 +126,7 @@ impl ClipSampler {
                 timelines.push(ch.times());
                 timelines.len() - 1
             });
-            let (slot, node, times) = (slot as u32, ch.node as u32, ch.times().into());
+            let (slot, node) = (slot as u32, ch.node as u32);
             if ch.property == Property::Rotation {
                 let unit = |q: &[f32]| {
                     let q = DQuat::from_xyzw(q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
@@ -137,13 +134,13 @@ impl ClipSampler {
                     if len > 0.0 { q / len } else { DQuat::IDENTITY }
                 };
                 let values = ch.values().chunks_exact(4).map(unit).collect();
-                rotations.push(Track { slot, node, times, values });
+                rotations.push(Track { slot, node, values });
                 continue;
             }
             let big = ch.values().iter().fold(0.0f32, |m, v| m.max(v.abs()));
             let values =
                 ch.values().chunks_exact(3).map(|v| flush(Vec3::from_slice(v).into(), big).into()).collect();
-            let track = Track { slot, node, times, values };
+            let track = Track { slot, node, values };
             match ch.property {
                 Property::Translation => out.translations.push(track),
                 _ => out.scales.push(track),
@@ -154,13 +151,14 @@ impl ClipSampler {
             v.sort_by_key(|t| t.slot);
         }
         let first = timelines.len() as u32;
+        out.timelines = timelines.into_iter().map(Into::into).collect();
         out.general = general.into_iter().zip(first..).collect();
         out.cursors = first as usize + out.general.len();
         // Rotations with the same key times four to a group.
         rotations.sort_by_key(|t| t.slot);
         for same in rotations.chunk_by(|a, b| a.slot == b.slot) {
             for group in same.chunks(4) {
-                out.rotations.push(RotationLanes::new(&group.iter().collect::<Vec<_>>()));
+                out.rotations.push(RotationLanes::new(group));
             }
         }
         out
@@ -178,14 +176,14 @@ impl ClipSampler {
     pub fn sample(&self, clip: &Clip, t: f64, cursors: &mut [u32], local: &mut [NodePose]) {
         let mut keys = Timeline { cursor: u32::MAX, key: Key::At(0) };
         for tr in &self.translations {
-            local[tr.node as usize].translation = lerp_track(tr, keys.locate(tr, t, cursors));
+            local[tr.node as usize].translation = lerp_track(tr, keys.locate(self, tr.slot, t, cursors));
         }
         for tr in &self.scales {
-            local[tr.node as usize].scale = lerp_track(tr, keys.locate(tr, t, cursors));
+            local[tr.node as usize].scale = lerp_track(tr, keys.locate(self, tr.slot, t, cursors));
         }
         // Four rotations a group; a clamped key is its arc at 0.
         for g in &self.rotations {
-            let (k, s) = match keys.locate_in(g.slot, &g.times, t, cursors) {
+            let (k, s) = match keys.locate(self, g.slot, t, cursors) {
                 Key::At(k) => (k, 0.0),
                 Key::Between(k, s) => (k, s),
             };
@@ -220,19 +218,13 @@ struct Timeline {
 }
 
 impl Timeline {
-    /// Where `t` falls among `tr`'s keys: the last answer when `tr` shares its cursor, else
-    /// searched from that cursor.
+    /// Where `t` falls among timeline `slot`'s keys: the last answer when the previous track
+    /// had the same timeline, else searched from its cursor `cursors[slot]`.
     #[inline]
-    fn locate<T>(&mut self, tr: &Track<T>, t: f64, cursors: &mut [u32]) -> Key {
-        self.locate_in(tr.slot, &tr.times, t, cursors)
-    }
-
-    /// Where `t` falls among `times`, whose cursor is `cursors[slot]`.
-    #[inline]
-    fn locate_in(&mut self, slot: u32, times: &[f32], t: f64, cursors: &mut [u32]) -> Key {
+    fn locate(&mut self, sampler: &ClipSampler, slot: u32, t: f64, cursors: &mut [u32]) -> Key {
         if slot != self.cursor {
             self.cursor = slot;
-            self.key = locate(times, t, &mut cursors[slot as usize]);
+            self.key = locate(&sampler.timelines[slot as usize], t, &mut cursors[slot as usize]);
         }
         self.key
     }

@@ -112,7 +112,7 @@ impl Serialize for Coords {
 
 /// Writes the JSON of `points` (each an array of its first `dim` coordinates),
 /// comma-separated, as `serde_json` writes them inside an array. Millions of points are
-/// formatted on two threads, a block of 2^16 points each at a time (the output is the same
+/// formatted on two threads (`rayon::join`), a block of 2^16 points each at a time (the output is the same
 /// bytes as one serializer's; the buffers hold two blocks, not the whole text).
 fn write_control_points(w: &mut impl std::io::Write, points: &[DVec3], dim: usize) -> std::io::Result<()> {
     const BLOCK: usize = 1 << 16;
@@ -126,18 +126,10 @@ fn write_control_points(w: &mut impl std::io::Write, points: &[DVec3], dim: usiz
     let (mut a, mut b) = (Vec::with_capacity(BLOCK * 24 * dim), Vec::with_capacity(BLOCK * 24 * dim));
     for (k, pair) in points.chunks(2 * BLOCK).enumerate() {
         let (first, second) = pair.split_at(pair.len().min(BLOCK));
-        if second.is_empty() {
-            format(&mut a, first);
-        } else {
-            std::thread::scope(|s| {
-                let worker = s.spawn(|| format(&mut a, first));
-                format(&mut b, second);
-                worker.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-            });
-        }
+        rayon::join(|| format(&mut a, first), || format(&mut b, second));
         // Every point was written with a comma before it: the very first one drops it.
         w.write_all(&a[usize::from(k == 0)..])?;
-        w.write_all(&b[..if second.is_empty() { 0 } else { b.len() }])?;
+        w.write_all(&b)?;
     }
     Ok(())
 }

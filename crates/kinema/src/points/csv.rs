@@ -232,7 +232,7 @@ pub(super) fn read_csv_file(path: &Path, file: &str) -> Result<PointSet, PointsE
 
 /// Reads CSV text from `source` in blocks of whole lines of about `block` bytes. Until the
 /// first point has fixed the dimension the blocks are read one after the other; then two at
-/// a time, on two threads, each into its own points, appended in file order. Rows of plain
+/// a time, on two threads (`rayon::join`), each into its own points, appended in file order. Rows of plain
 /// numbers take [`CsvRows::fast_row`], the rest [`CsvRows::row`]; an error is the first in
 /// file order, as a reader going line by line finds it.
 fn read_csv_stream(
@@ -264,11 +264,7 @@ fn read_csv_stream(
         let more = more.get_or_insert_with(|| csv.continuing());
         more.set.points.clear();
         more.set.locations.clear();
-        let (a, b) = std::thread::scope(|s| {
-            let worker = s.spawn(|| more.block(second_after, second));
-            let a = csv.block(line_no, first);
-            (a, worker.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-        });
+        let (a, b) = rayon::join(|| csv.block(line_no, first), || more.block(second_after, second));
         a?;
         line_no = b?;
         csv.set.points.extend_from_slice(&more.set.points);

@@ -462,19 +462,25 @@ mod tests {
 
     use screen::tests::view;
 
+    /// `text` written to `NAME` in a fresh scratch folder `kinema-TAG-PID`, and its editing.
+    fn edit_file(tag: &str, name: &str, text: &str) -> (PathBuf, PathBuf, Editing) {
+        let dir = std::env::temp_dir().join(format!("kinema-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join(name);
+        std::fs::write(&file, text).unwrap();
+        let e = Editing::start(&file).unwrap();
+        (dir, file, e)
+    }
+
     #[test]
     fn a_riders_keys_show_and_drag_in_its_parents_moving_frame() {
-        let dir = std::env::temp_dir().join(format!("kinema-rider-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("r.ron");
         // The base turns a quarter about y (Fixed) and sits at (1, 0, 0); the rider's key 0 at
         // (0, 0, 1) of its frame is at (2, 0, 0) in the world.
         let text = "(objects: [
             (name: \"base\", orientation: Fixed((0, 0.70710678, 0, 0.70710678)), path: (keys: [(time: 0, position: (1, 0, 0)), (time: 1, position: (1, 0, 0.000001))])),
             (name: \"rider\", parent: \"base\", path: (keys: [(time: 0, position: (0, 0, 1)), (time: 1, position: (0, 1, 1))])),
         ])";
-        std::fs::write(&file, text).unwrap();
-        let mut e = Editing::start(&file).unwrap();
+        let (dir, _, mut e) = edit_file("rider", "r.ron", text);
         let scene = e.build(&dir).unwrap();
         let v = view();
         e.follow(&scene, 0.0);
@@ -498,11 +504,8 @@ mod tests {
 
     #[test]
     fn the_gizmos_handles_drag_along_their_axes() {
-        let dir = std::env::temp_dir().join(format!("kinema-gizmo-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("g.ron");
-        std::fs::write(&file, "(objects: [(name: \"a\", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (2, 0, 0))]))])").unwrap();
-        let mut e = Editing::start(&file).unwrap();
+        let text = "(objects: [(name: \"a\", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (2, 0, 0))]))])";
+        let (dir, _, mut e) = edit_file("gizmo", "g.ron", text);
         let v = view();
         let (x, y) = v.camera.project(Vec3::ZERO, v.width, v.height).unwrap();
         assert!(e.pick(&v, (x, y)).is_some());
@@ -533,12 +536,8 @@ mod tests {
 
     #[test]
     fn picking_dragging_inserting_and_saving_a_scene_file() {
-        let dir = std::env::temp_dir().join(format!("kinema-edit-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("e.ron");
         let text = "// a comment that stays\n(objects: [(name: \"a\", path: (keys: [\n    (time: 0, position: (-2, 0, 0)),\n    (time: 1, position: (0, 1, 0)),\n    (time: 2, position: (2, 0, 0)),\n]))])\n";
-        std::fs::write(&file, text).unwrap();
-        let mut e = Editing::start(&file).unwrap();
+        let (dir, file, mut e) = edit_file("edit", "e.ron", text);
         let v = view();
         // Picks key 1 a few pixels off, nothing far away.
         let (x, y) = v.camera.project(Vec3::new(0.0, 1.0, 0.0), v.width, v.height).unwrap();
