@@ -65,7 +65,7 @@ fn gltf_regressions() {
                 let mut world = vec![glam::Mat4::IDENTITY; poses.len()];
                 skeleton.world_matrices(&poses, &mut world);
                 for s in 0..skeleton.skins.len() {
-                    let mut m = vec![glam::Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+                    let mut m = vec![kinema::gltf::JointMatrix::IDENTITY; skeleton.skins[s].joints.len()];
                     skeleton.skinning_matrices(s, &world, &mut m);
                 }
             }

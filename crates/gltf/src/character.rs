@@ -29,7 +29,8 @@ use smallvec::SmallVec;
 
 use crate::clip::{AnimationSet, NodePose};
 use crate::error::GltfError;
-use crate::lanes::Affine4;
+use crate::joint_matrix::JointMatrix;
+use crate::lanes::{Affine4, LaneBind};
 use crate::load::GltfFile;
 use crate::sampler::ClipSampler;
 use crate::skin::Skeleton;
@@ -49,6 +50,8 @@ pub struct Rig {
     samplers: Vec<ClipSampler>,
     /// World matrices of every node at rest.
     rest_world: Vec<Mat4>,
+    /// Every skin's inverse bind matrices, skin after skin, prepared for the lanes.
+    binds: Vec<LaneBind>,
 }
 
 /// A character's key cursors, one per timeline of its clip: inline for up to four (no
@@ -105,7 +108,7 @@ pub struct CharacterState {
     /// World matrices of every node after the last evaluation.
     pub world: Vec<Mat4>,
     /// Every skin's skinning matrices, skin after skin ([`Rig::skin_range`]).
-    pub skinning: Vec<Mat4>,
+    pub skinning: Vec<JointMatrix>,
 }
 
 impl Rig {
@@ -123,7 +126,8 @@ impl Rig {
             .map(|c| measure_root_motion(&skeleton, &animations, &rest_world, c))
             .collect();
         let samplers = animations.clips.iter().map(ClipSampler::new).collect();
-        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers, rest_world })
+        let binds = skeleton.skins.iter().flat_map(|s| &s.inverse_bind).map(LaneBind::new).collect();
+        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers, rest_world, binds })
     }
 
     /// World matrices of every node in the rest pose.
@@ -180,7 +184,7 @@ impl Rig {
             posed_clip: None,
             local: self.animations.rest.clone(),
             world: vec![Mat4::IDENTITY; n],
-            skinning: vec![Mat4::IDENTITY; self.joint_count()],
+            skinning: vec![JointMatrix::IDENTITY; self.joint_count()],
         }
     }
 
@@ -311,8 +315,8 @@ impl Rig {
         }
         for (s, skin) in skeleton.skins.iter().enumerate() {
             let base = self.skin_offsets[s];
-            for (k, (&j, bind)) in skin.joints.iter().zip(&skin.inverse_bind).enumerate() {
-                lanes[j as usize].mul_mat4(bind, n, |l, m| quad[l].skinning[base + k] = m);
+            for (k, (&j, bind)) in skin.joints.iter().zip(&self.binds[base..]).enumerate() {
+                lanes[j as usize].mul_bind(bind, n, |l, m| quad[l].skinning[base + k] = m);
             }
         }
     }
@@ -430,7 +434,7 @@ mod tests {
             c.clip = clip;
             let mut poses = rig.animations.rest.clone();
             let mut world = vec![Mat4::IDENTITY; poses.len()];
-            let mut skin = vec![Mat4::IDENTITY; rig.joint_count()];
+            let mut skin = vec![JointMatrix::IDENTITY; rig.joint_count()];
             // Forward by 1/60 s, a jump back, and forward again through the loop's wrap.
             let steps = (0..200)
                 .map(|k| k as f64 / 60.0)
@@ -462,7 +466,10 @@ mod tests {
                     assert_eq!(a.weights, b.weights);
                 }
                 for (a, b) in c.skinning.iter().zip(&skin) {
-                    let d = (*a - *b).to_cols_array().iter().fold(0.0f32, |m, x| m.max(x.abs()));
+                    let d = (a.to_mat4() - b.to_mat4())
+                        .to_cols_array()
+                        .iter()
+                        .fold(0.0f32, |m, x| m.max(x.abs()));
                     // A rotation off by 2e-6 rad moves a point as far as the model is big.
                     let size = world.iter().map(|m| m.w_axis.truncate().length()).fold(1.0, f32::max);
                     assert!(d <= 4e-6 * size, "clip {clip} at {t}: {d} (model size {size})");

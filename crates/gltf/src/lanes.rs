@@ -19,11 +19,13 @@
 //! (glTF 2.0 §3.5.3; the quaternion is unit, so no normalization is needed). A node's world
 //! matrix is its parent's times its local one (both affine: the last row `0 0 0 1` is implied
 //! and never computed), and a joint's skinning matrix is `W(j) · B` with the inverse bind
-//! matrix `B` (a full 4×4: its last row is copied, since `W`'s last row is `0 0 0 1`).
+//! matrix `B`, affine too (glTF requires it; the loader checks it), stored as its top three
+//! rows ([`JointMatrix`]).
 
 use glam::{Mat4, Vec4};
 
 use crate::clip::NodePose;
+use crate::joint_matrix::JointMatrix;
 
 /// Four affine transforms entry by entry: `rows[r][c]` is row `r`, column `c` (column 3 the
 /// translation) of each lane's matrix; the last row `0 0 0 1` is implied.
@@ -78,25 +80,43 @@ impl Affine4 {
         Affine4 { rows }
     }
 
-    /// `self · b` for one matrix `b` shared by the lanes: `put(l, matrix)` for each of the
-    /// first `lanes` lanes.
+    /// `self · b` for one affine matrix `b` shared by the lanes (prepared once: [`LaneBind`]):
+    /// `put(l, matrix)` for each of the first `lanes` lanes.
     #[inline]
-    pub(crate) fn mul_mat4(&self, b: &Mat4, lanes: usize, put: impl FnMut(usize, Mat4)) {
-        let cols = b.to_cols_array_2d();
+    pub(crate) fn mul_bind(&self, b: &LaneBind, lanes: usize, mut put: impl FnMut(usize, JointMatrix)) {
         let mut rows = [[Vec4::ZERO; 4]; 3];
         for (out, p) in rows.iter_mut().zip(&self.rows) {
-            for (o, col) in out.iter_mut().zip(&cols) {
-                *o = p[0] * col[0] + p[1] * col[1] + p[2] * col[2] + p[3] * col[3];
+            for (o, col) in out.iter_mut().zip(&b.cols) {
+                *o = p[0] * col[0] + p[1] * col[1] + p[2] * col[2];
             }
+            // `b`'s last row is `0 0 0 1`: only the translation column gains `p[3]`.
+            out[3] += p[3];
         }
-        let last = [cols[0][3], cols[1][3], cols[2][3], cols[3][3]].map(Vec4::splat);
-        store(&rows, last, lanes, put);
+        // Row r of every lane: the transpose of row r's four entries.
+        let by_row: [Mat4; 3] = rows.map(|r| Mat4::from_cols(r[0], r[1], r[2], r[3]).transpose());
+        for l in 0..lanes.min(4) {
+            put(l, JointMatrix { rows: by_row.map(|m| m.col(l)) });
+        }
     }
 
     /// `put(l, matrix)` for each of the first `lanes` lanes.
     #[inline]
     pub(crate) fn store(&self, lanes: usize, put: impl FnMut(usize, Mat4)) {
         store(&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE], lanes, put);
+    }
+}
+
+/// An affine matrix `B` shared by every lane, its entries splatted across the lanes once (not
+/// once per product): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LaneBind {
+    cols: [[Vec4; 3]; 4],
+}
+
+impl LaneBind {
+    /// `b` prepared for [`Affine4::mul_bind`] (its last row taken as `0 0 0 1`).
+    pub(crate) fn new(b: &Mat4) -> LaneBind {
+        LaneBind { cols: b.to_cols_array_2d().map(|col| [col[0], col[1], col[2]].map(Vec4::splat)) }
     }
 }
 
@@ -155,7 +175,7 @@ mod tests {
         }
         // Fewer outputs than lanes: only those are written.
         let mut two = [Mat4::ZERO; 2];
-        a.mul_mat4(&bind, 2, |l, m| two[l] = m);
+        a.mul_bind(&LaneBind::new(&bind), 2, |l, m| two[l] = m.to_mat4());
         for l in 0..2 {
             assert!(near(&two[l], &(trs(&poses[l]) * bind)), "lane {l}: {}", two[l]);
         }

@@ -9,7 +9,8 @@
 //! - [`AnimationSet`] holds every animation in a compact runtime form and samples it
 //!   exactly as the specification's Appendix C defines ([`clip`]);
 //! - [`Skeleton`] holds a file's node hierarchy and skins: world and skinning matrices from
-//!   node-local poses ([`skin`]);
+//!   node-local poses ([`skin`]), skinning matrices as [`JointMatrix`] (the affine 3×4
+//!   the GPU reads, [`joint_matrix`]);
 //! - [`Rig`] and [`CharacterState`] evaluate many characters, each at its own time, without
 //!   allocating ([`character`]);
 //! - [`read_primitive`] reads a mesh primitive's vertex data, for the viewer and the export
@@ -24,6 +25,7 @@ mod check;
 pub mod clip;
 mod error;
 pub mod export;
+pub mod joint_matrix;
 mod lanes;
 pub mod load;
 pub mod mesh;
@@ -38,6 +40,7 @@ pub use export::{
     ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene,
     export_scene_with_progress, shape_glb,
 };
+pub use joint_matrix::JointMatrix;
 pub use load::{GltfFile, external_files, parse_gltf, read_gltf};
 pub use mesh::{MorphTarget, PrimitiveData, read_primitive};
 pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};

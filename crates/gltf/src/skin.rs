@@ -19,10 +19,11 @@
 //! that name a joint beyond the skin with a non-zero weight, are located errors
 //! ([`read_influences`]).
 
-use glam::{Affine3A, Mat4, Vec3};
+use glam::{Affine3A, Mat4, Vec3, Vec4};
 
 use crate::clip::NodePose;
 use crate::error::GltfError;
+use crate::joint_matrix::JointMatrix;
 use crate::load::GltfFile;
 
 /// The most joints one skin may have (the viewer's joint buffer is sized from it).
@@ -134,6 +135,16 @@ impl Skeleton {
                     if let Some(k) = m.iter().position(|m| !m.is_finite()) {
                         return Err(GltfError::invalid(file, at, format!("matrix {k} is not finite")));
                     }
+                    // Skinning is affine (the validator's ACCESSOR_INVALID_IBM): a last row
+                    // other than 0 0 0 1 would skin nothing sensible. Rounding noise passes
+                    // (and is dropped: skinning matrices keep the top three rows).
+                    if let Some(k) = m.iter().position(|m| !m.row(3).abs_diff_eq(Vec4::W, 1e-5)) {
+                        return Err(GltfError::invalid(
+                            file,
+                            at,
+                            format!("matrix {k} has the last row {}; glTF requires 0 0 0 1", m[k].row(3)),
+                        ));
+                    }
                     m
                 }
             };
@@ -172,11 +183,11 @@ impl Skeleton {
     ///
     /// # Panics
     /// If `out` is not one per joint of the skin.
-    pub fn skinning_matrices(&self, skin: usize, world: &[Mat4], out: &mut [Mat4]) {
+    pub fn skinning_matrices(&self, skin: usize, world: &[Mat4], out: &mut [JointMatrix]) {
         let s = &self.skins[skin];
         assert_eq!(out.len(), s.joints.len(), "one matrix per joint");
         for ((o, &j), b) in out.iter_mut().zip(&s.joints).zip(&s.inverse_bind) {
-            *o = world[j as usize] * *b;
+            *o = JointMatrix::from_mat4(&(world[j as usize] * *b));
         }
     }
 }
@@ -194,7 +205,7 @@ pub struct VertexInfluences {
 /// The CPU skinning reference: `Σ w_i M_{J_i} v` with the weights renormalized to sum to
 /// one (a vertex whose weights sum to zero keeps its bind position, transformed by nothing).
 #[must_use]
-pub fn skin_point(v: Vec3, influences: &VertexInfluences, matrices: &[Mat4]) -> Vec3 {
+pub fn skin_point(v: Vec3, influences: &VertexInfluences, matrices: &[JointMatrix]) -> Vec3 {
     let total: f32 = influences.weights.iter().flatten().sum();
     if total <= 0.0 || !total.is_finite() {
         return v;
@@ -271,7 +282,9 @@ mod tests {
     fn doc(nodes: &str, skins: &str) -> Result<Skeleton, String> {
         use base64::Engine as _;
         let mut bytes = Vec::new();
-        for m in [Mat4::IDENTITY, Mat4::IDENTITY, Mat4::from_cols_array(&[f32::NAN; 16])] {
+        // A projective matrix last: its last row is 0.5 0 0 1.
+        let projective = Mat4::from_cols(Vec4::new(1.0, 0.0, 0.0, 0.5), Vec4::Y, Vec4::Z, Vec4::W);
+        for m in [Mat4::IDENTITY, Mat4::IDENTITY, Mat4::from_cols_array(&[f32::NAN; 16]), projective] {
             for f in m.to_cols_array() {
                 bytes.extend_from_slice(&f.to_le_bytes());
             }
@@ -279,10 +292,12 @@ mod tests {
         let b64 = base64::engine::general_purpose::STANDARD.encode(&bytes);
         let json = format!(
             r#"{{"asset":{{"version":"2.0"}},"nodes":{nodes},"skins":{skins},
-            "buffers":[{{"byteLength":192,"uri":"data:application/octet-stream;base64,{b64}"}}],
-            "bufferViews":[{{"buffer":0,"byteLength":128}},{{"buffer":0,"byteOffset":128,"byteLength":64}}],
+            "buffers":[{{"byteLength":256,"uri":"data:application/octet-stream;base64,{b64}"}}],
+            "bufferViews":[{{"buffer":0,"byteLength":128}},{{"buffer":0,"byteOffset":128,"byteLength":64}},
+                           {{"buffer":0,"byteOffset":192,"byteLength":64}}],
             "accessors":[{{"bufferView":0,"componentType":5126,"count":2,"type":"MAT4"}},
-                         {{"bufferView":1,"componentType":5126,"count":1,"type":"MAT4"}}]}}"#
+                         {{"bufferView":1,"componentType":5126,"count":1,"type":"MAT4"}},
+                         {{"bufferView":2,"componentType":5126,"count":1,"type":"MAT4"}}]}}"#
         );
         let g = parse_gltf(json.as_bytes(), "s.gltf", Path::new("")).map_err(|e| e.to_string())?;
         Skeleton::from_gltf(&g).map_err(|e| e.to_string())
@@ -302,7 +317,7 @@ mod tests {
         let mut world = [Mat4::IDENTITY; 3];
         s.world_matrices(&local, &mut world);
         assert_eq!(world[1].transform_point3(Vec3::ZERO), Vec3::new(1.0, 2.0, 0.0));
-        let mut m = [Mat4::IDENTITY; 2];
+        let mut m = [JointMatrix::IDENTITY; 2];
         s.skinning_matrices(0, &world, &mut m);
         // Half on each joint: the midpoint of their translations (weights renormalized).
         let inf = VertexInfluences { joints: vec![[0, 1, 0, 0]], weights: vec![[2.0, 2.0, 0.0, 0.0]] };
@@ -319,6 +334,11 @@ mod tests {
             (r#"[{}]"#, r#"[{"joints":[]}]"#, "skins[0].joints"),
             (r#"[{},{},{}]"#, r#"[{"joints":[0,1,2],"inverseBindMatrices":0}]"#, "2 matrices for 3 joints"),
             (r#"[{}]"#, r#"[{"joints":[0],"inverseBindMatrices":1}]"#, "matrix 0 is not finite"),
+            (
+                r#"[{}]"#,
+                r#"[{"joints":[0],"inverseBindMatrices":2}]"#,
+                "matrix 0 has the last row [0.5, 0, 0, 1]",
+            ),
         ];
         for (nodes, skins, want) in cases {
             let e = doc(nodes, skins).unwrap_err();

@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glam::{Mat4, Vec3};
-use kinema_gltf::{AnimationSet, NodePose, Skeleton, read_gltf, read_influences, read_primitive, skin_point};
+use kinema_gltf::{
+    AnimationSet, JointMatrix, NodePose, Skeleton, read_gltf, read_influences, read_primitive, skin_point,
+};
 
 fn data(rel: &str) -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata").join(rel);
@@ -41,7 +43,7 @@ fn ours(
     let mut world = vec![Mat4::IDENTITY; local.len()];
     skeleton.world_matrices(&local, &mut world);
     let skin = skeleton.node_skin[node].expect("a skinned node") as usize;
-    let mut matrices = vec![Mat4::IDENTITY; skeleton.skins[skin].joints.len()];
+    let mut matrices = vec![JointMatrix::IDENTITY; skeleton.skins[skin].joints.len()];
     skeleton.skinning_matrices(skin, &world, &mut matrices);
     let m = g.document.meshes().nth(mesh).unwrap();
     let p = m.primitives().nth(prim).unwrap();

@@ -209,8 +209,8 @@ fn cpu_reference(
     let mut frame = kinema_viewer::FrameData::default();
     for &node in &model.order {
         let n = &model.nodes[node];
-        let matrices: Option<Vec<Mat4>> = n.skin.map(|s| {
-            let mut m = vec![Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+        let matrices: Option<Vec<kinema_gltf::JointMatrix>> = n.skin.map(|s| {
+            let mut m = vec![kinema_gltf::JointMatrix::IDENTITY; skeleton.skins[s].joints.len()];
             skeleton.skinning_matrices(s, &world, &mut m);
             m
         });

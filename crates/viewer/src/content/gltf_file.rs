@@ -70,7 +70,7 @@ pub(super) fn animated_bounds(model: &Model, rig: &Rig, clips: &[usize]) -> (Vec
         for &node in &model.order {
             let n = &model.nodes[node];
             if let Some(s) = n.skin {
-                joints.resize(skeleton.skins[s].joints.len(), Mat4::IDENTITY);
+                joints.resize(skeleton.skins[s].joints.len(), kinema_gltf::JointMatrix::IDENTITY);
                 skeleton.skinning_matrices(s, &world, &mut joints);
             }
             for &p in &n.primitives {

@@ -17,6 +17,7 @@ use std::path::Path;
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat4, Vec3};
 use kinema_anim::LightSpec;
+use kinema_gltf::JointMatrix;
 
 use crate::camera::{Camera, Orbit};
 use crate::error::ViewerError;
@@ -202,7 +203,7 @@ pub struct FrameData {
     /// Background colour (linear RGB).
     pub background: Vec3,
     /// Joint (skinning) matrices that instances index (`InstanceRaw::deform`).
-    pub joints: Vec<Mat4>,
+    pub joints: Vec<JointMatrix>,
     /// Morph target weights that instances index.
     pub morph_weights: Vec<f32>,
     affines: Vec<Affine3A>,
@@ -503,7 +504,7 @@ impl Content {
                 // Every skin's joint matrices, laid out as the rig's skin ranges.
                 frame.joints.clear();
                 frame.morph_weights.clear();
-                frame.joints.resize(g.rig.joint_count(), Mat4::IDENTITY);
+                frame.joints.resize(g.rig.joint_count(), JointMatrix::IDENTITY);
                 for s in 0..g.rig.skeleton.skins.len() {
                     g.rig.skeleton.skinning_matrices(s, &g.world, &mut frame.joints[g.rig.skin_range(s)]);
                 }

@@ -41,7 +41,9 @@ struct Material {
 @group(1) @binding(9) var emissive_tex: texture_2d<f32>;
 @group(1) @binding(10) var emissive_smp: sampler;
 
-@group(2) @binding(0) var<storage, read> joints: array<mat4x4<f32>>;
+// Joint matrices as affine 3×4s: a `mat3x4`'s columns are the matrix's top three rows, so
+// `vec4(p, 1.0) * m` is the transformed point.
+@group(2) @binding(0) var<storage, read> joints: array<mat3x4<f32>>;
 @group(2) @binding(1) var<storage, read> morph_weights: array<f32>;
 @group(2) @binding(2) var<storage, read> morph_deltas: array<vec4<f32>>;
 
@@ -109,9 +111,9 @@ fn deform(v: VertexIn) -> Deformed {
             + joints[b + v.joints0.z] * v.weights0.z + joints[b + v.joints0.w] * v.weights0.w
             + joints[b + v.joints1.x] * v.weights1.x + joints[b + v.joints1.y] * v.weights1.y
             + joints[b + v.joints1.z] * v.weights1.z + joints[b + v.joints1.w] * v.weights1.w;
-        local = skin * local;
-        normal = (skin * vec4<f32>(normal, 0.0)).xyz;
-        tangent = (skin * vec4<f32>(tangent, 0.0)).xyz;
+        local = vec4<f32>(local * skin, 1.0);
+        normal = vec4<f32>(normal, 0.0) * skin;
+        tangent = vec4<f32>(tangent, 0.0) * skin;
     }
     let m3 = mat3x3<f32>(model[0].xyz, model[1].xyz, model[2].xyz);
     return Deformed(model * local, normal_m * normal, m3 * tangent);
