@@ -59,10 +59,9 @@ const MAX_STEPS: usize = 1 << 20;
 pub struct PhaseTable {
     t0: f64,
     step: f64,
-    /// `φ` at `t0 + k · step`.
-    phase: Vec<f64>,
-    /// The averaged speed ([`Animator::averaged_speed`]) at the same times.
-    speed: Vec<f64>,
+    /// `φ` and the averaged speed ([`Animator::averaged_speed`]) at `t0 + k · step`, side by
+    /// side: a frame's lookup of both reads one cache line.
+    samples: Vec<[f64; 2]>,
     /// The motion's period and the phase gained over one, for periodic motion.
     period: Option<(f64, f64)>,
     /// The rate where the object stands still (outside a non-periodic motion).
@@ -96,14 +95,7 @@ impl PhaseTable {
             _ => (0.0, 0.0, None),
         };
         if !(span.is_finite() && span > 0.0) {
-            return PhaseTable {
-                t0: 0.0,
-                step: 1.0,
-                phase: vec![0.0],
-                speed: vec![0.0],
-                period: None,
-                still,
-            };
+            return PhaseTable { t0: 0.0, step: 1.0, samples: vec![[0.0; 2]], period: None, still };
         }
         let steps = ((span * PHASE_RATE).ceil() as usize).clamp(1, MAX_STEPS);
         let step = span / steps as f64;
@@ -112,39 +104,43 @@ impl PhaseTable {
             .map(|k| animator.distance_travelled(track, t0 + (k as f64 - w as f64) * step))
             .collect();
         let averaged = |k: usize| (s[k + 2 * w] - s[k]) / (2 * w) as f64 / step;
-        let mut phase = Vec::with_capacity(steps + 1);
+        let mut samples = Vec::with_capacity(steps + 1);
         let mut acc = 0.0;
-        phase.push(acc);
+        samples.push([acc, averaged(0)]);
         for k in 0..steps {
             let v = (s[k + w + 1] - s[k + w]) / step;
             let vbar = 0.5 * (averaged(k) + averaged(k + 1));
             let r = rate(vbar, v);
             acc += if r.is_finite() { r * step } else { 0.0 };
-            phase.push(acc);
+            samples.push([acc, averaged(k + 1)]);
         }
         let period = period.map(|p| (p, acc));
-        let speed = (0..steps + 1).map(averaged).collect();
-        PhaseTable { t0, step, phase, speed, period, still: if still.is_finite() { still } else { 0.0 } }
+        PhaseTable { t0, step, samples, period, still: if still.is_finite() { still } else { 0.0 } }
     }
 
     /// Cycles played by wall time `wall` (0 at the table's start: at wall time 0 for a
     /// periodic motion).
     #[must_use]
     pub fn phase(&self, wall: f64) -> f64 {
-        let Some((k, f, base, beyond)) = self.locate(wall) else { return 0.0 };
-        let gained = self.phase[k] + f * (self.phase[(k + 1).min(self.phase.len() - 1)] - self.phase[k]);
-        base + gained + beyond * self.still
+        self.phase_and_speed(wall).0
     }
 
     /// The averaged path speed at wall time `wall` (within the table's step of
     /// [`Animator::averaged_speed`]; 0 outside a motion that stops).
     #[must_use]
     pub fn averaged_speed(&self, wall: f64) -> f64 {
-        let Some((k, f, _, beyond)) = self.locate(wall) else { return 0.0 };
-        if self.period.is_none() && beyond != 0.0 {
-            return 0.0;
-        }
-        self.speed[k] + f * (self.speed[(k + 1).min(self.speed.len() - 1)] - self.speed[k])
+        self.phase_and_speed(wall).1
+    }
+
+    /// [`Self::phase`] and [`Self::averaged_speed`] at once (one lookup).
+    #[must_use]
+    pub fn phase_and_speed(&self, wall: f64) -> (f64, f64) {
+        let Some((k, f, base, beyond)) = self.locate(wall) else { return (0.0, 0.0) };
+        let [p0, v0] = self.samples[k];
+        let [p1, v1] = self.samples[(k + 1).min(self.samples.len() - 1)];
+        let phase = base + (p0 + f * (p1 - p0)) + beyond * self.still;
+        let speed = if self.period.is_none() && beyond != 0.0 { 0.0 } else { v0 + f * (v1 - v0) };
+        (phase, speed)
     }
 
     /// The table interval of `wall`: index, fraction, the phase of the whole periods before
@@ -155,7 +151,7 @@ impl PhaseTable {
             let laps = (t / p).floor();
             (t, base) = (t - laps * p, laps * gain);
         }
-        let last = self.phase.len() - 1;
+        let last = self.samples.len() - 1;
         let x = t / self.step;
         if !x.is_finite() {
             return None;

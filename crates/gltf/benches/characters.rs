@@ -1,6 +1,6 @@
 //! Many characters, each at its own time: 10^4 (and 10^3) Foxes (24 joints; Survey, Walk and
 //! Run in turn), advancing 1/60 s per frame. One frame: sampling, world matrices and
-//! skinning matrices. The plain reference does the same work per character with a binary
+//! skinning matrices (both stored, or the skinning matrices alone). The plain reference does the same work per character with a binary
 //! search per channel and `f64` slerp (`AnimationSet::sample_into`) and 4×4 matrices, in the
 //! same run.
 //!
@@ -29,6 +29,21 @@ fn bench(c: &mut Criterion) {
     for n in [1_000, 10_000] {
         let mut chars = characters(&rig, n);
         g.bench_function(format!("{n} foxes, cursors, one core"), |b| {
+            b.iter(|| {
+                for ch in chars.iter_mut() {
+                    ch.time += 1.0 / 60.0;
+                }
+                rig.evaluate_all(&mut chars);
+                black_box(chars[n / 2].skinning[3]);
+            })
+        });
+        // What a renderer of skinned meshes reads: the skinning matrices (world matrices
+        // composed in the lanes, not stored).
+        let mut chars = characters(&rig, n);
+        for ch in &mut chars {
+            ch.world = Vec::new();
+        }
+        g.bench_function(format!("{n} foxes, cursors, skinning only, one core"), |b| {
             b.iter(|| {
                 for ch in chars.iter_mut() {
                     ch.time += 1.0 / 60.0;

@@ -126,18 +126,26 @@ impl ClipBinding {
     /// integer).
     #[must_use]
     pub fn phase(&self, scene: &Scene, wall: f64) -> f64 {
-        let raw = match &self.phase {
-            Some(table) => table.phase(wall),
+        self.phase_and_speed(scene, wall).0
+    }
+
+    /// [`Self::phase`], and the averaged path speed for a blend (which has a phase table).
+    fn phase_and_speed(&self, scene: &Scene, wall: f64) -> (f64, Option<f64>) {
+        let (raw, speed) = match &self.phase {
+            Some(table) => {
+                let (phase, speed) = table.phase_and_speed(wall);
+                (phase, Some(speed))
+            }
             None => {
                 let c = &self.clips[0];
                 let travelled = match self.rate {
                     ClipRate::MatchSpeed { .. } => scene.animator.distance_travelled(self.track, wall),
                     ClipRate::Fixed(_) => 0.0,
                 };
-                ClipSpec::cycles(self.rate, wall, travelled, c.stride, c.duration)
+                (ClipSpec::cycles(self.rate, wall, travelled, c.stride, c.duration), None)
             }
         };
-        raw * self.phase_scale
+        (raw * self.phase_scale, speed)
     }
 
     /// A character for this binding (in place; with a blend layer for a blend).
@@ -154,20 +162,26 @@ impl ClipBinding {
     /// Sets `c`'s clips, times and blend weight for wall time `wall` (then
     /// [`Rig::evaluate`] poses it).
     pub fn set(&self, scene: &Scene, wall: f64, c: &mut CharacterState) {
-        let phase = self.phase(scene, wall);
+        let (phase, speed) = self.phase_and_speed(scene, wall);
         let frac = if phase.is_finite() { phase - phase.floor() } else { 0.0 };
-        self.set_in_cycle(wall, frac, c);
+        self.set_with_speed(speed, frac, c);
     }
 
     /// [`Self::set`] with the fraction of the cycle given, in `[0, 1]`: 1 is the end of a
     /// cycle, where [`Self::set`] would start the next (an export's left limit at a wrap).
     pub fn set_in_cycle(&self, wall: f64, frac: f64, c: &mut CharacterState) {
+        // A blend (and only a blend) has a phase table, which holds the averaged speed too.
+        self.set_with_speed(self.phase.as_ref().map(|t| t.averaged_speed(wall)), frac, c);
+    }
+
+    /// [`Self::set_in_cycle`] with the blend's averaged path speed given (`None` without a
+    /// blend).
+    fn set_with_speed(&self, averaged_speed: Option<f64>, frac: f64, c: &mut CharacterState) {
         let frac = if frac.is_nan() { 0.0 } else { frac.clamp(0.0, 1.0) };
         // Played once from the clip's start: the character's time is the time into the clip.
         let time_in = |b: &BoundClip| frac * b.duration;
         c.playback = Playback { mode: LoopMode::Once, ..Playback::default() };
-        // A blend (and only a blend) has a phase table, which holds the averaged speed too.
-        let (i, j, w) = self.phase.as_ref().map_or((0, 0, 0.0), |t| self.weights(t.averaged_speed(wall)));
+        let (i, j, w) = averaged_speed.map_or((0, 0, 0.0), |v| self.weights(v));
         let (a, b) = (&self.clips[i], &self.clips[j]);
         c.clip = a.clip;
         c.time = time_in(a);

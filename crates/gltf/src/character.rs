@@ -105,7 +105,9 @@ pub struct CharacterState {
     posed_clip: Option<usize>,
     /// Node-local poses after the last evaluation.
     pub local: Vec<NodePose>,
-    /// World matrices of every node after the last evaluation.
+    /// World matrices of every node after the last evaluation. Left empty, they are not
+    /// stored (only the skinning matrices made from them are): for a consumer that draws
+    /// skinned meshes alone, a sixth less to write per character and frame.
     pub world: Vec<Mat4>,
     /// Every skin's skinning matrices, skin after skin ([`Rig::skin_range`]).
     pub skinning: Vec<JointMatrix>,
@@ -302,6 +304,12 @@ impl Rig {
     fn matrices(&self, quad: &mut [&mut CharacterState], lanes: &mut [Affine4]) {
         let n = quad.len();
         let skeleton = &self.skeleton;
+        let nodes = skeleton.parents.len();
+        assert!(
+            quad.iter().all(|c| c.world.is_empty() || c.world.len() == nodes),
+            "a character's world buffer is empty or one matrix per node"
+        );
+        let keep_world = quad.iter().any(|c| !c.world.is_empty());
         for &i in &skeleton.order {
             let i = i as usize;
             let pose = |l: usize| &quad[l.min(n - 1)].local[i];
@@ -310,7 +318,13 @@ impl Rig {
                 Some(p) => lanes[p as usize].mul(&local),
                 None => local,
             };
-            world.store(n, |l, m| quad[l].world[i] = m);
+            if keep_world {
+                world.store(n, |l, m| {
+                    if let Some(w) = quad[l].world.get_mut(i) {
+                        *w = m;
+                    }
+                });
+            }
             lanes[i] = world;
         }
         for (s, skin) in skeleton.skins.iter().enumerate() {
@@ -481,8 +495,9 @@ mod tests {
     #[test]
     fn each_lane_is_its_own_character() {
         // Seven characters (a full quad and three lanes of the next), each with its own clip,
-        // time and playback, one blending: evaluated together, each gets exactly the bits it
-        // gets evaluated alone.
+        // time and playback, one blending, two not storing world matrices: evaluated
+        // together, each gets exactly the bits it gets evaluated alone, and the two without
+        // world matrices the skinning matrices of those with.
         for m in MODELS {
             let Some(rig) = model(m) else { continue };
             let clips = rig.animations.clips.len();
@@ -498,20 +513,27 @@ mod tests {
                     c
                 })
                 .collect();
+            let mut with_world = together.clone();
+            for k in [2, 6] {
+                together[k].world = Vec::new();
+            }
             let mut alone = together.clone();
             for frame in 0..3 {
-                for (a, b) in together.iter_mut().zip(&mut alone) {
+                for ((a, b), c) in together.iter_mut().zip(&mut alone).zip(&mut with_world) {
                     a.time += 0.05 * frame as f64;
-                    b.time = a.time;
+                    (b.time, c.time) = (a.time, a.time);
                 }
                 rig.evaluate_all(&mut together);
+                rig.evaluate_all(&mut with_world);
                 for b in &mut alone {
                     rig.evaluate(b);
                 }
                 for (k, (a, b)) in together.iter().zip(&alone).enumerate() {
                     assert_eq!(a.local, b.local, "{m}: character {k}");
                     assert_eq!((&a.world, &a.skinning), (&b.world, &b.skinning), "{m}: character {k}");
+                    assert_eq!(a.skinning, with_world[k].skinning, "{m}: character {k}");
                 }
+                assert!(together[2].world.is_empty() && together[6].world.is_empty());
             }
         }
     }

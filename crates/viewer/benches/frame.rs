@@ -96,7 +96,8 @@ fn frames(c: &mut Criterion) {
             black_box(frame.instances.len())
         })
     });
-    if let Some(mut foxes) = foxes(1000) {
+    let mut crowd = foxes(1000);
+    if let Some(foxes) = &mut crowd {
         let mut frame = FrameData::default();
         let mut t = 0.0;
         g.bench_function("build_frame 10^3 Foxes (blend + stride matching, joints, instances)", |b| {
@@ -120,6 +121,24 @@ fn frames(c: &mut Criterion) {
                     })
                 })
             });
+            if let Some(foxes) = &mut crowd {
+                // Timed: the Foxes' frame and its upload (joints, instances, morph weights);
+                // not timed: the submission of the writes (nothing is drawn: lavapipe takes
+                // seconds over a thousand skinned Foxes).
+                h.load(foxes);
+                g.bench_function("CPU frame 10^3 Foxes (blend + stride matching, joints, upload)", |b| {
+                    b.iter_custom(|iters| {
+                        timed_then_drawn(&mut h, iters, |h| {
+                            t += 1.0 / 60.0;
+                            foxes.build_frame(t, NONE, &mut h.frame);
+                            let cam = h.frame.camera;
+                            h.renderer.prepare(&h.ctx, &h.frame, &cam);
+                            None
+                        })
+                    })
+                });
+                h.load(&content);
+            }
             // The parts: upload alone and encoding alone, on a frame already built.
             h.encode_frame(&mut content, t, NONE);
             g.bench_function("upload 10^4 instances (prepare)", |b| {

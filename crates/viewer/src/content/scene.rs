@@ -128,7 +128,11 @@ impl SceneContent {
             let rig = rigs[m].as_ref().expect("just loaded");
             let binding = ClipBinding::bind(rig, spec, &scene, i)
                 .map_err(|e| ViewerError::Settings(format!("{at}: {e}")))?;
-            let state = binding.character(rig);
+            let mut state = binding.character(rig);
+            if models[m].nodes.iter().all(|n| n.primitives.is_empty() || n.skin.is_some()) {
+                // Only skinned meshes, placed by their joints: no world matrix is read.
+                state.world = Vec::new();
+            }
             characters.push(Character { object: i, model: m, binding, state });
         }
         let rest_world = models
