@@ -19,8 +19,16 @@ pub struct Pipelines {
     pub material: wgpu::BindGroupLayout,
     pub deform: wgpu::BindGroupLayout,
     pub lighting: wgpu::BindGroupLayout,
-    pub opaque: wgpu::RenderPipeline,
+    /// Opaque single-sided materials: back faces culled, no discard (early depth test).
+    pub opaque_one_sided: wgpu::RenderPipeline,
+    /// Opaque double-sided materials: no culling, no discard.
+    pub opaque_two_sided: wgpu::RenderPipeline,
+    /// Masked materials: the alpha test discards.
+    pub masked: wgpu::RenderPipeline,
     pub blend: wgpu::RenderPipeline,
+    /// Shadows of opaque materials: depth alone, no fragment shader.
+    pub shadow_opaque: wgpu::RenderPipeline,
+    /// Shadows of masked and blended materials: the alpha test discards.
     pub shadow: wgpu::RenderPipeline,
     pub ground: wgpu::RenderPipeline,
     pub line: wgpu::RenderPipeline,
@@ -75,6 +83,8 @@ struct Variant<'a> {
     entries: (&'a str, Option<&'a str>),
     buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
     topology: wgpu::PrimitiveTopology,
+    /// Faces culled (`None`: both drawn; single-sided materials then discard back faces).
+    cull: Option<wgpu::Face>,
     color: Option<wgpu::BlendState>,
     depth: wgpu::DepthStencilState,
     samples: u32,
@@ -225,7 +235,7 @@ impl Pipelines {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology: v.topology,
-                    cull_mode: None,
+                    cull_mode: v.cull,
                     ..Default::default()
                 },
                 depth_stencil: Some(v.depth),
@@ -245,18 +255,34 @@ impl Pipelines {
             })
         };
         let alpha = wgpu::BlendState::ALPHA_BLENDING;
+        let solid = |label, entry, cull| Variant {
+            label,
+            layout: &mesh_layout,
+            module: &mesh_shader,
+            entries: ("vs_main", Some(entry)),
+            buffers: &mesh_buffers,
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull,
+            color: Some(wgpu::BlendState::REPLACE),
+            depth: depth(true, DEPTH, no_bias),
+            samples,
+        };
+        let shadow = |label, entry| Variant {
+            label,
+            layout: &shadow_layout,
+            module: &mesh_shader,
+            entries: ("vs_shadow", entry),
+            buffers: &mesh_buffers,
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            cull: None,
+            color: None,
+            depth: depth(true, SHADOW, wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 }),
+            samples: 1,
+        };
         Pipelines {
-            opaque: make(Variant {
-                label: "mesh opaque",
-                layout: &mesh_layout,
-                module: &mesh_shader,
-                entries: ("vs_main", Some("fs_main")),
-                buffers: &mesh_buffers,
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                color: Some(wgpu::BlendState::REPLACE),
-                depth: depth(true, DEPTH, no_bias),
-                samples,
-            }),
+            opaque_one_sided: make(solid("mesh opaque, one-sided", "fs_opaque", Some(wgpu::Face::Back))),
+            opaque_two_sided: make(solid("mesh opaque, two-sided", "fs_opaque", None)),
+            masked: make(solid("mesh masked", "fs_main", None)),
             blend: make(Variant {
                 label: "mesh blend",
                 layout: &mesh_layout,
@@ -264,25 +290,13 @@ impl Pipelines {
                 entries: ("vs_main", Some("fs_main")),
                 buffers: &mesh_buffers,
                 topology: wgpu::PrimitiveTopology::TriangleList,
+                cull: None,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
             }),
-            shadow: make(Variant {
-                label: "shadow",
-                layout: &shadow_layout,
-                module: &mesh_shader,
-                entries: ("vs_shadow", Some("fs_shadow")),
-                buffers: &mesh_buffers,
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                color: None,
-                depth: depth(
-                    true,
-                    SHADOW,
-                    wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 },
-                ),
-                samples: 1,
-            }),
+            shadow_opaque: make(shadow("shadow, opaque", None)),
+            shadow: make(shadow("shadow, alpha-tested", Some("fs_shadow"))),
             ground: make(Variant {
                 label: "ground",
                 layout: &ground_layout,
@@ -290,6 +304,7 @@ impl Pipelines {
                 entries: ("vs_ground", Some("fs_ground")),
                 buffers: &[],
                 topology: wgpu::PrimitiveTopology::TriangleList,
+                cull: None,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -301,6 +316,7 @@ impl Pipelines {
                 entries: ("vs_main", Some("fs_main")),
                 buffers: &line_buffers,
                 topology: wgpu::PrimitiveTopology::TriangleList,
+                cull: None,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -312,6 +328,7 @@ impl Pipelines {
                 entries: ("vs_grid", Some("fs_grid")),
                 buffers: &grid_buffers,
                 topology: wgpu::PrimitiveTopology::LineList,
+                cull: None,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,

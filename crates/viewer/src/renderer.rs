@@ -54,11 +54,35 @@ struct GpuPrimitive {
     indices: wgpu::Buffer,
     count: u32,
     material: wgpu::BindGroup,
-    blend: bool,
+    surface: Surface,
     /// Centre of the primitive's bounds (model space), for sorting blended draws.
     center: Vec3,
     /// Radius of its bounds around `center`.
     radius: f32,
+}
+
+/// How a primitive's material is drawn: which pipelines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Surface {
+    /// Opaque, single-sided: back faces culled, no discard.
+    OneSided,
+    /// Opaque, double-sided.
+    TwoSided,
+    /// Alpha-tested (MASK).
+    Masked,
+    /// Alpha-blended, drawn after the rest far to near.
+    Blend,
+}
+
+impl Surface {
+    fn of(m: &crate::material::Material) -> Surface {
+        match m.alpha {
+            AlphaMode::Blend => Surface::Blend,
+            AlphaMode::Mask { .. } => Surface::Masked,
+            AlphaMode::Opaque if m.double_sided => Surface::TwoSided,
+            AlphaMode::Opaque => Surface::OneSided,
+        }
+    }
 }
 
 /// Edge of the environment's specular cube, texels (levels down to 4×4: 5 roughnesses).
@@ -339,7 +363,7 @@ impl Renderer {
                     indices,
                     count: p.indices.len() as u32,
                     material,
-                    blend: p.material.alpha == AlphaMode::Blend,
+                    surface: Surface::of(&p.material),
                     center,
                     radius,
                 });
@@ -404,7 +428,7 @@ impl Renderer {
         self.blend_order.clear();
         for (i, b) in frame.batches.iter().enumerate() {
             let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };
-            if p.blend && b.count > 0 {
+            if p.surface == Surface::Blend && b.count > 0 {
                 let model = Mat4::from_cols_array_2d(&frame.instances[b.start as usize].model);
                 let clip = view_proj * model.transform_point3(p.center).extend(1.0);
                 self.blend_order.push((clip.w, i));
@@ -456,6 +480,11 @@ impl Renderer {
         [lo.x.max(disc[0]), lo.y.max(disc[1]), hi.x.min(disc[2]), hi.y.min(disc[3])]
     }
 
+    /// How batch `b`'s primitive is drawn (`None` for a primitive not uploaded).
+    fn surface(&self, b: &crate::instance::Batch) -> Option<Surface> {
+        self.models.get(b.model).and_then(|m| m.get(b.primitive)).map(|p| p.surface)
+    }
+
     fn draw_batch(&self, pass: &mut wgpu::RenderPass<'_>, frame: &FrameData, i: usize) {
         let b = &frame.batches[i];
         let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { return };
@@ -487,11 +516,18 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipelines.shadow);
             pass.set_bind_group(0, &self.globals_group, &[]);
             pass.set_bind_group(2, &self.deform.group, &[]);
             pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
-            for i in 0..frame.batches.len() {
+            let mut bound = None;
+            for (i, b) in frame.batches.iter().enumerate() {
+                let Some(surface) = self.surface(b) else { continue };
+                let alpha_tested = matches!(surface, Surface::Masked | Surface::Blend);
+                if bound != Some(alpha_tested) {
+                    let p = if alpha_tested { &self.pipelines.shadow } else { &self.pipelines.shadow_opaque };
+                    pass.set_pipeline(p);
+                    bound = Some(alpha_tested);
+                }
                 self.draw_batch(&mut pass, frame, i);
             }
         }
@@ -526,13 +562,22 @@ impl Renderer {
         pass.set_bind_group(1, &self.default_material, &[]);
         pass.set_bind_group(2, &self.deform.group, &[]);
         pass.set_bind_group(3, &self.lighting_group, &[]);
-        pass.set_pipeline(&self.pipelines.opaque);
         pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
+        let mut bound = None;
         for (i, b) in frame.batches.iter().enumerate() {
-            let blend = self.models.get(b.model).and_then(|m| m.get(b.primitive)).is_some_and(|p| p.blend);
-            if !blend {
-                self.draw_batch(&mut pass, frame, i);
+            let surface = match self.surface(b) {
+                Some(Surface::Blend) | None => continue,
+                Some(s) => s,
+            };
+            if bound != Some(surface) {
+                pass.set_pipeline(match surface {
+                    Surface::OneSided => &self.pipelines.opaque_one_sided,
+                    Surface::TwoSided => &self.pipelines.opaque_two_sided,
+                    _ => &self.pipelines.masked,
+                });
+                bound = Some(surface);
             }
+            self.draw_batch(&mut pass, frame, i);
         }
         let rect = self.ground_rect;
         if self.shadows && rect[2] > rect[0] && rect[3] > rect[1] {

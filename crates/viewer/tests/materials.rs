@@ -79,10 +79,15 @@ fn light(from: Vec3, intensity: f32, environment: f32) -> Light {
 
 /// Draws `m` (every primitive once, at the identity) seen from +Z.
 fn draw(h: &mut Headless, m: &Model, light: Light) -> image::RgbaImage {
+    draw_placed(h, m, light, Mat4::IDENTITY)
+}
+
+/// [`draw`] with every primitive placed by `placed`.
+fn draw_placed(h: &mut Headless, m: &Model, light: Light, placed: Mat4) -> image::RgbaImage {
     h.renderer.set_models(&h.ctx, &[m]);
     let mut f = FrameData::default();
     for p in 0..m.primitives.len() {
-        f.instances.push(InstanceRaw::new(Mat4::IDENTITY));
+        f.instances.push(InstanceRaw::new(placed));
         f.batches.push(Batch { model: 0, primitive: p, start: p as u32, count: 1 });
     }
     f.light = light;
@@ -180,6 +185,30 @@ fn blend_shows_the_background_and_mask_cuts_at_the_cutoff() {
     let (left, right) = (at(&img, 0.4, 0.5), at(&img, 0.6, 0.5));
     assert_eq!(left, bg, "alpha under the cutoff is discarded");
     assert!(luma(right) > luma(bg) + 100, "alpha over the cutoff is opaque: {right:?}");
+}
+
+#[test]
+fn single_sided_materials_hide_their_back_faces_in_every_alpha_mode() {
+    let Some(mut h) = headless() else { return };
+    // Opaque single-sided materials are culled by the pipeline, the others discard back
+    // faces in the shader: the same result either way.
+    let dark = light(Vec3::Z, 0.0, 0.0);
+    let turned = Mat4::from_rotation_y(std::f32::consts::PI);
+    for alpha in [AlphaMode::Opaque, AlphaMode::Mask { cutoff: 0.5 }, AlphaMode::Blend] {
+        for double_sided in [false, true] {
+            let mat =
+                Material { emissive: [0.0, 0.8, 0.0], alpha, double_sided, ..Material::plastic(Vec3::ZERO) };
+            let m = model(vec![quad(mat, 0.0)], vec![]);
+            let front = at(&draw(&mut h, &m, dark), 0.5, 0.5);
+            let back = at(&draw_placed(&mut h, &m, dark, turned), 0.5, 0.5);
+            assert!(front[1] > 100, "{alpha:?}, double-sided {double_sided}: front {front:?}");
+            if double_sided {
+                assert!(back[1] > 100, "{alpha:?}: a double-sided back face is drawn: {back:?}");
+            } else {
+                assert!(back[1] < 10, "{alpha:?}: a single-sided back face is not: {back:?}");
+            }
+        }
+    }
 }
 
 #[test]

@@ -6,7 +6,9 @@
 // glTF mesh, whose node transform the specification says to ignore.
 //
 // Shading: base colour = factor × texture (sRGB) × COLOR_0; MASK discards under the cutoff;
-// single-sided materials discard back faces, double-sided ones flip the normal; the normal
+// single-sided materials lose their back faces (culled by the pipeline when opaque, so the
+// opaque shader never discards and depth can be tested early; discarded otherwise),
+// double-sided ones flip the normal; the normal
 // map (tangent space, scaled) perturbs the interpolated normal; metallic (B) and roughness
 // (G), occlusion (R) and emissive textures times their factors; every texture through its
 // own UV set and KHR_texture_transform. Unlit materials output the base colour. The output
@@ -163,6 +165,8 @@ fn base_color(in: VertexOut) -> vec4<f32> {
     return material.base_color * t * in.color;
 }
 
+// Masked and blended materials (and any single-sided one drawn without culling): the alpha
+// test and the back-face test discard.
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     if (!front && material.alpha.z < 0.5) {
@@ -178,6 +182,20 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     } else if (mode < 0.5) {
         base.a = 1.0;
     }
+    return shade(in, front, base);
+}
+
+// Opaque materials: no discard (their back faces are culled by the pipeline when
+// single-sided), so the depth test can run before the shader and skip hidden fragments.
+@fragment
+fn fs_opaque(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    var base = base_color(in);
+    base.a = 1.0;
+    return shade(in, front, base);
+}
+
+// The lit colour of a fragment of base colour `base` (alpha already resolved).
+fn shade(in: VertexOut, front: bool, base: vec4<f32>) -> vec4<f32> {
     if (material.alpha.w > 0.5) {
         return vec4<f32>(tone_map(base.rgb), base.a);
     }
