@@ -25,7 +25,7 @@ fuzz_target!(|data: &[u8]| {
         let mut world = vec![glam::Mat4::IDENTITY; poses.len()];
         skeleton.world_matrices(&poses, &mut world);
         for s in 0..skeleton.skins.len() {
-            let mut m = vec![glam::Mat4::IDENTITY; skeleton.skins[s].joints.len()];
+            let mut m = vec![kinema_gltf::JointMatrix::IDENTITY; skeleton.skins[s].joints.len()];
             skeleton.skinning_matrices(s, &world, &mut m);
         }
     }
