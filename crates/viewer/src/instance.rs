@@ -75,6 +75,15 @@ pub struct Batch {
     pub start: u32,
     /// Number of instances.
     pub count: u32,
+    /// Whether the instances' transforms mirror (a negative determinant): their front faces
+    /// wind clockwise on screen, as glTF 2.0 §3.7.4 says.
+    pub mirrored: bool,
+}
+
+/// Whether `m` mirrors: its upper 3×3 has a negative determinant.
+#[must_use]
+pub fn mirrors(m: &Mat4) -> bool {
+    glam::Mat3::from_mat4(*m).determinant() < 0.0
 }
 
 #[cfg(test)]

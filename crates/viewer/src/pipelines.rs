@@ -20,12 +20,15 @@ pub struct Pipelines {
     pub deform: wgpu::BindGroupLayout,
     pub lighting: wgpu::BindGroupLayout,
     /// Opaque single-sided materials: back faces culled, no discard (early depth test).
-    pub opaque_one_sided: wgpu::RenderPipeline,
+    /// Each mesh pipeline comes twice: `[counter-clockwise, clockwise]` front faces, the second
+    /// for mirroring transforms (glTF 2.0 §3.7.4).
+    pub opaque_one_sided: [wgpu::RenderPipeline; 2],
     /// Opaque double-sided materials: no culling, no discard.
-    pub opaque_two_sided: wgpu::RenderPipeline,
+    pub opaque_two_sided: [wgpu::RenderPipeline; 2],
     /// Masked materials: the alpha test discards.
-    pub masked: wgpu::RenderPipeline,
-    pub blend: wgpu::RenderPipeline,
+    pub masked: [wgpu::RenderPipeline; 2],
+    /// Blended materials.
+    pub blend: [wgpu::RenderPipeline; 2],
     /// Shadows of opaque materials: depth alone, no fragment shader.
     pub shadow_opaque: wgpu::RenderPipeline,
     /// Shadows of masked and blended materials: the alpha test discards.
@@ -76,6 +79,7 @@ fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
 }
 
 /// What a pipeline differs in.
+#[derive(Clone)]
 struct Variant<'a> {
     label: &'a str,
     layout: &'a wgpu::PipelineLayout,
@@ -85,6 +89,8 @@ struct Variant<'a> {
     topology: wgpu::PrimitiveTopology,
     /// Faces culled (`None`: both drawn; single-sided materials then discard back faces).
     cull: Option<wgpu::Face>,
+    /// Which winding faces the viewer.
+    front_face: wgpu::FrontFace,
     color: Option<wgpu::BlendState>,
     depth: wgpu::DepthStencilState,
     samples: u32,
@@ -236,6 +242,7 @@ impl Pipelines {
                 primitive: wgpu::PrimitiveState {
                     topology: v.topology,
                     cull_mode: v.cull,
+                    front_face: v.front_face,
                     ..Default::default()
                 },
                 depth_stencil: Some(v.depth),
@@ -263,9 +270,15 @@ impl Pipelines {
             buffers: &mesh_buffers,
             topology: wgpu::PrimitiveTopology::TriangleList,
             cull,
+            front_face: wgpu::FrontFace::Ccw,
             color: Some(wgpu::BlendState::REPLACE),
             depth: depth(true, DEPTH, no_bias),
             samples,
+        };
+        // A mesh pipeline for both windings.
+        let both = |v: Variant| {
+            let mirrored = Variant { front_face: wgpu::FrontFace::Cw, ..v.clone() };
+            [make(v), make(mirrored)]
         };
         let shadow = |label, entry| Variant {
             label,
@@ -275,15 +288,16 @@ impl Pipelines {
             buffers: &mesh_buffers,
             topology: wgpu::PrimitiveTopology::TriangleList,
             cull: None,
+            front_face: wgpu::FrontFace::Ccw,
             color: None,
             depth: depth(true, SHADOW, wgpu::DepthBiasState { constant: 2, slope_scale: 2.0, clamp: 0.0 }),
             samples: 1,
         };
         Pipelines {
-            opaque_one_sided: make(solid("mesh opaque, one-sided", "fs_opaque", Some(wgpu::Face::Back))),
-            opaque_two_sided: make(solid("mesh opaque, two-sided", "fs_opaque", None)),
-            masked: make(solid("mesh masked", "fs_main", None)),
-            blend: make(Variant {
+            opaque_one_sided: both(solid("mesh opaque, one-sided", "fs_opaque", Some(wgpu::Face::Back))),
+            opaque_two_sided: both(solid("mesh opaque, two-sided", "fs_opaque", None)),
+            masked: both(solid("mesh masked", "fs_main", None)),
+            blend: both(Variant {
                 label: "mesh blend",
                 layout: &mesh_layout,
                 module: &mesh_shader,
@@ -291,6 +305,7 @@ impl Pipelines {
                 buffers: &mesh_buffers,
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 cull: None,
+                front_face: wgpu::FrontFace::Ccw,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -305,6 +320,7 @@ impl Pipelines {
                 buffers: &[],
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 cull: None,
+                front_face: wgpu::FrontFace::Ccw,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -317,6 +333,7 @@ impl Pipelines {
                 buffers: &line_buffers,
                 topology: wgpu::PrimitiveTopology::TriangleList,
                 cull: None,
+                front_face: wgpu::FrontFace::Ccw,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,
@@ -329,6 +346,7 @@ impl Pipelines {
                 buffers: &grid_buffers,
                 topology: wgpu::PrimitiveTopology::LineList,
                 cull: None,
+                front_face: wgpu::FrontFace::Ccw,
                 color: Some(alpha),
                 depth: depth(false, DEPTH, no_bias),
                 samples,

@@ -569,13 +569,14 @@ impl Renderer {
                 Some(Surface::Blend) | None => continue,
                 Some(s) => s,
             };
-            if bound != Some(surface) {
+            if bound != Some((surface, b.mirrored)) {
+                let winding = usize::from(b.mirrored);
                 pass.set_pipeline(match surface {
-                    Surface::OneSided => &self.pipelines.opaque_one_sided,
-                    Surface::TwoSided => &self.pipelines.opaque_two_sided,
-                    _ => &self.pipelines.masked,
+                    Surface::OneSided => &self.pipelines.opaque_one_sided[winding],
+                    Surface::TwoSided => &self.pipelines.opaque_two_sided[winding],
+                    _ => &self.pipelines.masked[winding],
                 });
-                bound = Some(surface);
+                bound = Some((surface, b.mirrored));
             }
             self.draw_batch(&mut pass, frame, i);
         }
@@ -590,9 +591,9 @@ impl Renderer {
             pass.draw(0..self.grid_count, 0..1);
         }
         if !self.blend_order.is_empty() {
-            pass.set_pipeline(&self.pipelines.blend);
             pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
             for &(_, i) in &self.blend_order {
+                pass.set_pipeline(&self.pipelines.blend[usize::from(frame.batches[i].mirrored)]);
                 self.draw_batch(&mut pass, frame, i);
             }
         }

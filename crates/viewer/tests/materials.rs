@@ -88,7 +88,13 @@ fn draw_placed(h: &mut Headless, m: &Model, light: Light, placed: Mat4) -> image
     let mut f = FrameData::default();
     for p in 0..m.primitives.len() {
         f.instances.push(InstanceRaw::new(placed));
-        f.batches.push(Batch { model: 0, primitive: p, start: p as u32, count: 1 });
+        f.batches.push(Batch {
+            model: 0,
+            primitive: p,
+            start: p as u32,
+            count: 1,
+            mirrored: kinema_viewer::instance::mirrors(&placed),
+        });
     }
     f.light = light;
     f.background = Vec3::new(0.0, 0.0, 0.2);
@@ -209,6 +215,26 @@ fn single_sided_materials_hide_their_back_faces_in_every_alpha_mode() {
             }
         }
     }
+}
+
+#[test]
+fn mirrored_nodes_show_their_front_faces() {
+    // Khronos NegativeScaleTest: a board of single-sided quads whose faces show a green check
+    // when the winding is right and a red cross when it is not, for nodes scaled by 1 and -1
+    // (glTF 2.0 §3.7.4: a negative determinant makes the front faces clockwise).
+    let Some(p) = testdata("gltf-skins-materials/NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb") else {
+        return;
+    };
+    let Some(mut h) = common::headless(480, 270) else { return };
+    let mut c = Content::load(&p).unwrap();
+    h.load(&c);
+    let img = h.render(&mut c, 0.0, Overlays::default(), None).unwrap();
+    let count = |f: fn(i32, i32, i32) -> bool| {
+        img.pixels().filter(|p| f(i32::from(p[0]), i32::from(p[1]), i32::from(p[2]))).count()
+    };
+    let red = count(|r, g, b| r > g + 60 && r > b + 60);
+    let green = count(|r, g, b| g > r + 60 && g > b + 60);
+    assert!(red == 0 && green > 200, "{red} red (cross) and {green} green (check) pixels");
 }
 
 #[test]
@@ -451,7 +477,7 @@ fn punctual_lights_light_what_they_reach() {
         h.renderer.set_models(&h.ctx, &[&m]);
         let mut f = FrameData::default();
         f.instances.push(InstanceRaw::new(Mat4::IDENTITY));
-        f.batches.push(Batch { model: 0, primitive: 0, start: 0, count: 1 });
+        f.batches.push(Batch { model: 0, primitive: 0, start: 0, count: 1, mirrored: false });
         f.light = dark;
         f.lights = lights;
         let cam = Camera::look_at(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 45.0, 2.0);

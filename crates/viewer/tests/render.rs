@@ -229,7 +229,13 @@ fn cpu_reference(
             prim.morphs = None;
             let start = frame.instances.len() as u32;
             frame.instances.push(InstanceRaw::new(Mat4::IDENTITY));
-            frame.batches.push(Batch { model: 0, primitive: out.primitives.len(), start, count: 1 });
+            frame.batches.push(Batch {
+                model: 0,
+                primitive: out.primitives.len(),
+                start,
+                count: 1,
+                mirrored: false,
+            });
             out.primitives.push(prim);
         }
     }

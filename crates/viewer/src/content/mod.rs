@@ -466,11 +466,14 @@ impl Content {
                                     *slot = make(o);
                                 }
                             }
+                            // Objects scale by positive factors: the node's rest transform alone
+                            // decides whether the group mirrors.
                             frame.batches.push(Batch {
                                 model: m,
                                 primitive: prim,
                                 start,
                                 count: group.len() as u32,
+                                mirrored: crate::instance::mirrors(&local),
                             });
                         }
                     }

@@ -43,6 +43,7 @@ impl Posed<'_> {
                 // A skinned mesh is placed by its joints alone (its node's transform is ignored).
                 let placed = if skin.is_some() { self.object } else { self.object * self.world[node] };
                 let start = frame.instances.len() as u32;
+                let mirrored = crate::instance::mirrors(&placed);
                 frame.instances.push(InstanceRaw::deformed(placed, skin, morph));
                 // The same primitive of the model posed just before (the next character of a
                 // crowd): one instanced draw. Blended primitives stay apart, sorted by depth.
@@ -50,7 +51,7 @@ impl Posed<'_> {
                 match frame.batches.last_mut() {
                     Some(b)
                         if !blended
-                            && (b.model, b.primitive) == (self.model_index, prim)
+                            && (b.model, b.primitive, b.mirrored) == (self.model_index, prim, mirrored)
                             && b.start + b.count == start =>
                     {
                         b.count += 1;
@@ -60,6 +61,7 @@ impl Posed<'_> {
                         primitive: prim,
                         start,
                         count: 1,
+                        mirrored,
                     }),
                 }
             }
