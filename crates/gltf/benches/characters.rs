@@ -27,41 +27,29 @@ fn bench(c: &mut Criterion) {
     let rig = rig();
     let mut g = c.benchmark_group("characters");
     for n in [1_000, 10_000] {
-        let mut chars = characters(&rig, n);
-        g.bench_function(format!("{n} foxes, cursors, one core"), |b| {
-            b.iter(|| {
-                for ch in chars.iter_mut() {
-                    ch.time += 1.0 / 60.0;
+        // One frame: every character 1/60 s on, then evaluated by `evaluate`.
+        let mut compiled = |name: &str, world: bool, evaluate: fn(&Rig, &mut [CharacterState])| {
+            let mut chars = characters(&rig, n);
+            if !world {
+                for ch in &mut chars {
+                    ch.world = Vec::new();
                 }
-                rig.evaluate_all(&mut chars);
-                black_box(chars[n / 2].skinning[3]);
-            })
-        });
+            }
+            g.bench_function(format!("{n} foxes, cursors, {name}"), |b| {
+                b.iter(|| {
+                    for ch in chars.iter_mut() {
+                        ch.time += 1.0 / 60.0;
+                    }
+                    evaluate(&rig, &mut chars);
+                    black_box(chars[n / 2].skinning[3]);
+                })
+            });
+        };
+        compiled("one core", true, Rig::evaluate_all);
         // What a renderer of skinned meshes reads: the skinning matrices (world matrices
         // composed in the lanes, not stored).
-        let mut chars = characters(&rig, n);
-        for ch in &mut chars {
-            ch.world = Vec::new();
-        }
-        g.bench_function(format!("{n} foxes, cursors, skinning only, one core"), |b| {
-            b.iter(|| {
-                for ch in chars.iter_mut() {
-                    ch.time += 1.0 / 60.0;
-                }
-                rig.evaluate_all(&mut chars);
-                black_box(chars[n / 2].skinning[3]);
-            })
-        });
-        let mut chars = characters(&rig, n);
-        g.bench_function(format!("{n} foxes, cursors, rayon"), |b| {
-            b.iter(|| {
-                for ch in chars.iter_mut() {
-                    ch.time += 1.0 / 60.0;
-                }
-                rig.evaluate_all_par(&mut chars);
-                black_box(chars[n / 2].skinning[3]);
-            })
-        });
+        compiled("skinning only, one core", false, Rig::evaluate_all);
+        compiled("rayon", true, Rig::evaluate_all_par);
         // The plain reference: the same values with a binary search per channel.
         let mut chars = characters(&rig, n);
         let mut poses = rig.animations.rest.clone();
