@@ -280,11 +280,11 @@ impl Pipelines {
             let mirrored = Variant { front_face: wgpu::FrontFace::Cw, ..v.clone() };
             [make(v), make(mirrored)]
         };
-        let shadow = |label, entry| Variant {
+        let shadow = |label, entries| Variant {
             label,
             layout: &shadow_layout,
             module: &mesh_shader,
-            entries: ("vs_shadow", entry),
+            entries,
             buffers: &mesh_buffers,
             topology: wgpu::PrimitiveTopology::TriangleList,
             cull: None,
@@ -310,8 +310,8 @@ impl Pipelines {
                 depth: depth(false, DEPTH, no_bias),
                 samples,
             }),
-            shadow_opaque: make(shadow("shadow, opaque", None)),
-            shadow: make(shadow("shadow, alpha-tested", Some("fs_shadow"))),
+            shadow_opaque: make(shadow("shadow, opaque", ("vs_shadow_depth", None))),
+            shadow: make(shadow("shadow, alpha-tested", ("vs_shadow", Some("fs_shadow")))),
             ground: make(Variant {
                 label: "ground",
                 layout: &ground_layout,

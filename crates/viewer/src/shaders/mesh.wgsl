@@ -257,6 +257,13 @@ fn vs_shadow(v: VertexIn) -> VertexOut {
     return vertex_out(v, globals.shadow_view_proj);
 }
 
+// The shadow of opaque materials: the deformed position alone (no fragment stage reads
+// anything else, and what the position does not need is compiled away).
+@vertex
+fn vs_shadow_depth(v: VertexIn) -> @builtin(position) vec4<f32> {
+    return globals.shadow_view_proj * deform(v).world;
+}
+
 // Masked and blended materials cast the shadow of their opaque parts.
 @fragment
 fn fs_shadow(in: VertexOut) {
