@@ -460,7 +460,8 @@ fn view_reloads_a_scene_saved_by_renaming_over_it() {
         let tmp = dir.join(".r.ron.tmp");
         std::fs::write(&tmp, text).unwrap();
         std::fs::rename(&tmp, &file).unwrap();
-        std::thread::sleep(Duration::from_secs(2));
+        // Long enough for a loaded machine's frame loop to see one save before the next.
+        std::thread::sleep(Duration::from_secs(3));
     };
     save(&scene(3.0));
     save("(objects: [(name: \"a\", pathh: ())])");

@@ -244,6 +244,30 @@ impl Rig {
     /// # Panics
     /// If a character's buffers were not made by this rig ([`Self::character`]).
     pub fn evaluate_each<'a>(&self, characters: impl IntoIterator<Item = &'a mut CharacterState>) {
+        self.evaluate_with(characters, None);
+    }
+
+    /// [`Self::evaluate_each`] with the skinning matrices written into `skinning` instead of
+    /// each character's own buffer (left as it is; it may be empty): the `k`-th character's
+    /// [`Self::joint_count`] matrices from `skinning[k · joint_count]` — straight into a
+    /// renderer's joint buffer, with no copy.
+    ///
+    /// # Panics
+    /// If `skinning` holds fewer than [`Self::joint_count`] matrices per character, or a
+    /// character's buffers were not made by this rig.
+    pub fn evaluate_each_into<'a>(
+        &self,
+        characters: impl IntoIterator<Item = &'a mut CharacterState>,
+        skinning: &mut [JointMatrix],
+    ) {
+        self.evaluate_with(characters, Some(skinning));
+    }
+
+    fn evaluate_with<'a>(
+        &self,
+        characters: impl IntoIterator<Item = &'a mut CharacterState>,
+        mut out: Option<&mut [JointMatrix]>,
+    ) {
         thread_local! {
             static LANES: Cell<Vec<Affine4>> = const { Cell::new(Vec::new()) };
         }
@@ -252,16 +276,27 @@ impl Rig {
         let mut lanes = LANES.take();
         lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
         let mut quad: SmallVec<[&mut CharacterState; 4]> = SmallVec::new();
+        let joints = self.joint_count();
+        let mut done = 0;
+        let mut flush = |quad: &mut SmallVec<[&mut CharacterState; 4]>, lanes: &mut [Affine4]| {
+            let region = out.as_deref_mut().map(|o| {
+                let end = (done + quad.len()) * joints;
+                assert!(end <= o.len(), "{} joint matrices for {} characters", o.len(), done + quad.len());
+                &mut o[done * joints..end]
+            });
+            done += quad.len();
+            self.matrices(quad, lanes, region);
+            quad.clear();
+        };
         for c in characters {
             self.sample_character(c);
             quad.push(c);
             if quad.len() == 4 {
-                self.matrices(&mut quad, &mut lanes);
-                quad.clear();
+                flush(&mut quad, &mut lanes);
             }
         }
         if !quad.is_empty() {
-            self.matrices(&mut quad, &mut lanes);
+            flush(&mut quad, &mut lanes);
         }
         LANES.set(lanes);
     }
@@ -301,7 +336,12 @@ impl Rig {
     /// World and skinning matrices of up to four characters from their local poses, one a
     /// lane (a missing lane repeats the last character), parents first; `lanes` holds one
     /// [`Affine4`] a node.
-    fn matrices(&self, quad: &mut [&mut CharacterState], lanes: &mut [Affine4]) {
+    fn matrices(
+        &self,
+        quad: &mut [&mut CharacterState],
+        lanes: &mut [Affine4],
+        out: Option<&mut [JointMatrix]>,
+    ) {
         let n = quad.len();
         let skeleton = &self.skeleton;
         let nodes = skeleton.parents.len();
@@ -327,10 +367,16 @@ impl Rig {
             }
             lanes[i] = world;
         }
+        let joints = self.joint_count();
+        let mut out = out;
         for (s, skin) in skeleton.skins.iter().enumerate() {
             let base = self.skin_offsets[s];
             for (k, (&j, bind)) in skin.joints.iter().zip(&self.binds[base..]).enumerate() {
-                lanes[j as usize].mul_bind(bind, n, |l, m| quad[l].skinning[base + k] = m);
+                let lane = &lanes[j as usize];
+                match out.as_deref_mut() {
+                    Some(o) => lane.mul_bind(bind, n, |l, m| o[l * joints + base + k] = m),
+                    None => lane.mul_bind(bind, n, |l, m| quad[l].skinning[base + k] = m),
+                }
             }
         }
     }
@@ -518,13 +564,28 @@ mod tests {
                 together[k].world = Vec::new();
             }
             let mut alone = together.clone();
+            // Skinning matrices written into one flat buffer instead of each character's.
+            let mut into = together.clone();
+            for c in &mut into {
+                c.skinning = Vec::new();
+            }
+            let joints = rig.joint_count();
+            let mut flat = vec![JointMatrix::IDENTITY; into.len() * joints];
             for frame in 0..3 {
                 for ((a, b), c) in together.iter_mut().zip(&mut alone).zip(&mut with_world) {
                     a.time += 0.05 * frame as f64;
                     (b.time, c.time) = (a.time, a.time);
                 }
+                for (c, a) in into.iter_mut().zip(&together) {
+                    c.time = a.time;
+                }
                 rig.evaluate_all(&mut together);
                 rig.evaluate_all(&mut with_world);
+                rig.evaluate_each_into(into.iter_mut(), &mut flat);
+                for (k, a) in together.iter().enumerate() {
+                    assert_eq!(&flat[k * joints..(k + 1) * joints], &a.skinning[..], "{m}: character {k}");
+                    assert!(into[k].skinning.is_empty() && into[k].local == a.local);
+                }
                 for b in &mut alone {
                     rig.evaluate(b);
                 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use kinema_anim::{ModelSource, Scene};
-use kinema_gltf::{CharacterState, ClipBinding, Rig, read_gltf};
+use kinema_gltf::{CharacterState, ClipBinding, JointMatrix, Rig, read_gltf};
 
 use super::posed::Posed;
 use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, grid_lines, ramp, seg};
@@ -133,6 +133,8 @@ impl SceneContent {
                 // Only skinned meshes, placed by their joints: no world matrix is read.
                 state.world = Vec::new();
             }
+            // The joint matrices go straight into each frame's buffer.
+            state.skinning = Vec::new();
             characters.push(Character { object: i, model: m, binding, state });
         }
         let rest_world = models
@@ -187,22 +189,32 @@ impl SceneContent {
     /// distance travelled over the stride), its joints appended to the frame's joint buffer,
     /// one instance per node and primitive.
     pub(super) fn draw_characters(&mut self, t: f64, frame: &mut FrameData) {
-        frame.joints.clear();
         frame.morph_weights.clear();
         for ch in &mut self.characters {
             ch.binding.set(&self.scene, t, &mut ch.state);
         }
-        // Each model's characters together: four at a time in SIMD lanes.
+        // Each model's characters together, four at a time in SIMD lanes, their joint
+        // matrices written straight into the frame's buffer (every matrix of the layout is
+        // written: what the buffer held before is never read).
+        let mut first = vec![0; self.rigs.len()];
+        let mut total = 0;
+        for (m, rig) in self.rigs.iter().enumerate() {
+            let count = self.characters.iter().filter(|c| c.model == m).count();
+            first[m] = total;
+            total += count * rig.as_ref().map_or(0, Rig::joint_count);
+        }
+        frame.joints.resize(total, JointMatrix::IDENTITY);
         for (m, rig) in self.rigs.iter().enumerate() {
             if let Some(rig) = rig {
-                rig.evaluate_each(self.characters.iter_mut().filter(|c| c.model == m).map(|c| &mut c.state));
+                let states = self.characters.iter_mut().filter(|c| c.model == m).map(|c| &mut c.state);
+                rig.evaluate_each_into(states, &mut frame.joints[first[m]..]);
             }
         }
         for ch in &self.characters {
             let Some(rig) = &self.rigs[ch.model] else { continue };
             let track = self.scene.objects[ch.object].track.index();
-            let joint_base = frame.joints.len() as u32;
-            frame.joints.extend_from_slice(&ch.state.skinning);
+            let joint_base = first[ch.model] as u32;
+            first[ch.model] += rig.joint_count();
             Posed {
                 model_index: ch.model,
                 model: &self.models[ch.model],
