@@ -340,7 +340,7 @@ impl Rig {
         &self,
         quad: &mut [&mut CharacterState],
         lanes: &mut [Affine4],
-        out: Option<&mut [JointMatrix]>,
+        mut out: Option<&mut [JointMatrix]>,
     ) {
         let n = quad.len();
         let skeleton = &self.skeleton;
@@ -368,7 +368,6 @@ impl Rig {
             lanes[i] = world;
         }
         let joints = self.joint_count();
-        let mut out = out;
         for (s, skin) in skeleton.skins.iter().enumerate() {
             let base = self.skin_offsets[s];
             for (k, (&j, bind)) in skin.joints.iter().zip(&self.binds[base..]).enumerate() {

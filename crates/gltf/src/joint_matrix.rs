@@ -53,12 +53,6 @@ impl JointMatrix {
         let v = v.extend(0.0);
         Vec3::new(self.rows[0].dot(v), self.rows[1].dot(v), self.rows[2].dot(v))
     }
-
-    /// Whether every entry is finite.
-    #[must_use]
-    pub fn is_finite(&self) -> bool {
-        self.rows.iter().all(|r| r.is_finite())
-    }
 }
 
 #[cfg(test)]

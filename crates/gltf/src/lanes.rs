@@ -101,8 +101,14 @@ impl Affine4 {
 
     /// `put(l, matrix)` for each of the first `lanes` lanes.
     #[inline]
-    pub(crate) fn store(&self, lanes: usize, put: impl FnMut(usize, Mat4)) {
-        store(&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE], lanes, put);
+    pub(crate) fn store(&self, lanes: usize, mut put: impl FnMut(usize, Mat4)) {
+        let (rows, last) = (&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE]);
+        // Column c of every lane: the transpose of (row 0, row 1, row 2, last row) at column c.
+        let cols: [Mat4; 4] =
+            std::array::from_fn(|c| Mat4::from_cols(rows[0][c], rows[1][c], rows[2][c], last[c]).transpose());
+        for l in 0..lanes.min(4) {
+            put(l, Mat4::from_cols(cols[0].col(l), cols[1].col(l), cols[2].col(l), cols[3].col(l)));
+        }
     }
 }
 
@@ -125,18 +131,6 @@ impl LaneBind {
 #[inline]
 fn in_lanes(poses: [&NodePose; 4], v: impl Fn(&NodePose) -> Vec4) -> Mat4 {
     Mat4::from_cols(v(poses[0]), v(poses[1]), v(poses[2]), v(poses[3])).transpose()
-}
-
-/// Rows 0–2 of four matrices (entry by entry) and their shared last row: `put(l, matrix)`
-/// for each of the first `lanes` lanes.
-#[inline]
-fn store(rows: &[[Vec4; 4]; 3], last: [Vec4; 4], lanes: usize, mut put: impl FnMut(usize, Mat4)) {
-    // Column c of every lane: the transpose of (row 0, row 1, row 2, last row) at column c.
-    let cols: [Mat4; 4] =
-        std::array::from_fn(|c| Mat4::from_cols(rows[0][c], rows[1][c], rows[2][c], last[c]).transpose());
-    for l in 0..lanes.min(4) {
-        put(l, Mat4::from_cols(cols[0].col(l), cols[1].col(l), cols[2].col(l), cols[3].col(l)));
-    }
 }
 
 #[cfg(test)]

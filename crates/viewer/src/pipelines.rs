@@ -4,6 +4,7 @@
 
 use crate::content::LineVertex;
 use crate::instance::InstanceRaw;
+use crate::material::{AlphaMode, Material};
 use crate::mesh::Vertex;
 
 /// Depth format of the scene pass.
@@ -76,6 +77,53 @@ fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGrou
             min_binding_size: None,
         },
     )
+}
+
+/// How a primitive's material is drawn: which pipelines ([`Pipelines::mesh`],
+/// [`Pipelines::shadow_of`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Surface {
+    /// Opaque, single-sided: back faces culled, no discard.
+    OneSided,
+    /// Opaque, double-sided.
+    TwoSided,
+    /// Alpha-tested (MASK).
+    Masked,
+    /// Alpha-blended, drawn after the rest far to near.
+    Blend,
+}
+
+impl Surface {
+    /// The surface of material `m`.
+    pub fn of(m: &Material) -> Surface {
+        match m.alpha {
+            AlphaMode::Blend => Surface::Blend,
+            AlphaMode::Mask { .. } => Surface::Masked,
+            AlphaMode::Opaque if m.double_sided => Surface::TwoSided,
+            AlphaMode::Opaque => Surface::OneSided,
+        }
+    }
+}
+
+impl Pipelines {
+    /// The pipeline drawing `surface`, for instances that mirror or not.
+    pub fn mesh(&self, surface: Surface, mirrored: bool) -> &wgpu::RenderPipeline {
+        let winding = usize::from(mirrored);
+        match surface {
+            Surface::OneSided => &self.opaque_one_sided[winding],
+            Surface::TwoSided => &self.opaque_two_sided[winding],
+            Surface::Masked => &self.masked[winding],
+            Surface::Blend => &self.blend[winding],
+        }
+    }
+
+    /// The pipeline casting `surface`'s shadow.
+    pub fn shadow_of(&self, surface: Surface) -> &wgpu::RenderPipeline {
+        match surface {
+            Surface::OneSided | Surface::TwoSided => &self.shadow_opaque,
+            Surface::Masked | Surface::Blend => &self.shadow,
+        }
+    }
 }
 
 /// What a pipeline differs in.

@@ -17,8 +17,9 @@ use crate::deform::{Deform, GrowingBuffer};
 use crate::environment::{Ibl, Sky};
 use crate::gpu::GpuContext;
 use crate::gpu_material::MaterialBinder;
-use crate::material::{AlphaMode, Material};
+use crate::material::Material;
 use crate::mesh::{Model, Vertex};
+use crate::pipelines::Surface;
 use crate::pipelines::{DEPTH, Pipelines, SHADOW, SHADOW_SIZE};
 use crate::textures::{SamplerCache, fit_to_limit, solid, upload_ibl};
 
@@ -59,30 +60,6 @@ struct GpuPrimitive {
     center: Vec3,
     /// Radius of its bounds around `center`.
     radius: f32,
-}
-
-/// How a primitive's material is drawn: which pipelines.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Surface {
-    /// Opaque, single-sided: back faces culled, no discard.
-    OneSided,
-    /// Opaque, double-sided.
-    TwoSided,
-    /// Alpha-tested (MASK).
-    Masked,
-    /// Alpha-blended, drawn after the rest far to near.
-    Blend,
-}
-
-impl Surface {
-    fn of(m: &crate::material::Material) -> Surface {
-        match m.alpha {
-            AlphaMode::Blend => Surface::Blend,
-            AlphaMode::Mask { .. } => Surface::Masked,
-            AlphaMode::Opaque if m.double_sided => Surface::TwoSided,
-            AlphaMode::Opaque => Surface::OneSided,
-        }
-    }
 }
 
 /// Edge of the environment's specular cube, texels (levels down to 4×4: 5 roughnesses).
@@ -427,7 +404,7 @@ impl Renderer {
         // Blended draws far to near, by the view depth of each batch's first instance.
         self.blend_order.clear();
         for (i, b) in frame.batches.iter().enumerate() {
-            let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { continue };
+            let Some(p) = self.primitive(b) else { continue };
             if p.surface == Surface::Blend && b.count > 0 {
                 let model = Mat4::from_cols_array_2d(&frame.instances[b.start as usize].model);
                 let clip = view_proj * model.transform_point3(p.center).extend(1.0);
@@ -480,14 +457,19 @@ impl Renderer {
         [lo.x.max(disc[0]), lo.y.max(disc[1]), hi.x.min(disc[2]), hi.y.min(disc[3])]
     }
 
+    /// Batch `b`'s primitive (`None` for one not uploaded).
+    fn primitive(&self, b: &crate::instance::Batch) -> Option<&GpuPrimitive> {
+        self.models.get(b.model).and_then(|m| m.get(b.primitive))
+    }
+
     /// How batch `b`'s primitive is drawn (`None` for a primitive not uploaded).
     fn surface(&self, b: &crate::instance::Batch) -> Option<Surface> {
-        self.models.get(b.model).and_then(|m| m.get(b.primitive)).map(|p| p.surface)
+        self.primitive(b).map(|p| p.surface)
     }
 
     fn draw_batch(&self, pass: &mut wgpu::RenderPass<'_>, frame: &FrameData, i: usize) {
         let b = &frame.batches[i];
-        let Some(p) = self.models.get(b.model).and_then(|m| m.get(b.primitive)) else { return };
+        let Some(p) = self.primitive(b) else { return };
         if p.count == 0 || b.count == 0 {
             return;
         }
@@ -522,11 +504,10 @@ impl Renderer {
             let mut bound = None;
             for (i, b) in frame.batches.iter().enumerate() {
                 let Some(surface) = self.surface(b) else { continue };
-                let alpha_tested = matches!(surface, Surface::Masked | Surface::Blend);
-                if bound != Some(alpha_tested) {
-                    let p = if alpha_tested { &self.pipelines.shadow } else { &self.pipelines.shadow_opaque };
-                    pass.set_pipeline(p);
-                    bound = Some(alpha_tested);
+                let pipeline = self.pipelines.shadow_of(surface);
+                if bound != Some(pipeline) {
+                    pass.set_pipeline(pipeline);
+                    bound = Some(pipeline);
                 }
                 self.draw_batch(&mut pass, frame, i);
             }
@@ -569,14 +550,10 @@ impl Renderer {
                 Some(Surface::Blend) | None => continue,
                 Some(s) => s,
             };
-            if bound != Some((surface, b.mirrored)) {
-                let winding = usize::from(b.mirrored);
-                pass.set_pipeline(match surface {
-                    Surface::OneSided => &self.pipelines.opaque_one_sided[winding],
-                    Surface::TwoSided => &self.pipelines.opaque_two_sided[winding],
-                    _ => &self.pipelines.masked[winding],
-                });
-                bound = Some((surface, b.mirrored));
+            let pipeline = self.pipelines.mesh(surface, b.mirrored);
+            if bound != Some(pipeline) {
+                pass.set_pipeline(pipeline);
+                bound = Some(pipeline);
             }
             self.draw_batch(&mut pass, frame, i);
         }
@@ -593,7 +570,7 @@ impl Renderer {
         if !self.blend_order.is_empty() {
             pass.set_vertex_buffer(1, self.instances.buffer.slice(..));
             for &(_, i) in &self.blend_order {
-                pass.set_pipeline(&self.pipelines.blend[usize::from(frame.batches[i].mirrored)]);
+                pass.set_pipeline(self.pipelines.mesh(Surface::Blend, frame.batches[i].mirrored));
                 self.draw_batch(&mut pass, frame, i);
             }
         }

@@ -39,6 +39,8 @@ pub struct SceneContent {
     pub(super) characters: Vec<Character>,
     /// The rig of each model that a character uses.
     pub(super) rigs: Vec<Option<Rig>>,
+    /// Where the characters' joint matrices lie in the frame's buffer.
+    pub(super) joints: JointLayout,
     /// Where each model's primitives' morph deltas start in the renderer's delta buffer.
     pub(super) morph_offsets: Vec<Vec<u32>>,
 }
@@ -49,6 +51,35 @@ pub(super) struct Character {
     pub(super) model: usize,
     pub(super) binding: ClipBinding,
     pub(super) state: CharacterState,
+    /// Its first joint matrix in the frame's joint buffer ([`JointLayout`]).
+    pub(super) joint_base: u32,
+}
+
+/// Where the characters' joint matrices lie in the frame's joint buffer: each model's
+/// characters side by side, in character order, models one after another. Fixed with the
+/// characters, so a frame only sizes the buffer.
+pub(super) struct JointLayout {
+    /// Where each model's characters' matrices start.
+    pub(super) first: Vec<usize>,
+    /// Matrices in all.
+    pub(super) total: usize,
+}
+
+impl JointLayout {
+    /// The layout of `characters` with `rigs`, setting each character's `joint_base`.
+    fn new(characters: &mut [Character], rigs: &[Option<Rig>]) -> JointLayout {
+        let mut first = vec![0; rigs.len()];
+        let mut total = 0;
+        for (m, rig) in rigs.iter().enumerate() {
+            first[m] = total;
+            let joints = rig.as_ref().map_or(0, Rig::joint_count);
+            for ch in characters.iter_mut().filter(|c| c.model == m) {
+                ch.joint_base = total as u32;
+                total += joints;
+            }
+        }
+        JointLayout { first, total }
+    }
 }
 
 impl SceneContent {
@@ -135,7 +166,7 @@ impl SceneContent {
             }
             // The joint matrices go straight into each frame's buffer.
             state.skinning = Vec::new();
-            characters.push(Character { object: i, model: m, binding, state });
+            characters.push(Character { object: i, model: m, binding, state, joint_base: 0 });
         }
         let rest_world = models
             .iter()
@@ -179,6 +210,7 @@ impl SceneContent {
             reach,
             descriptions,
             morph_offsets: offsets,
+            joints: JointLayout::new(&mut characters, &rigs),
             characters,
             rigs,
         })
@@ -196,25 +228,16 @@ impl SceneContent {
         // Each model's characters together, four at a time in SIMD lanes, their joint
         // matrices written straight into the frame's buffer (every matrix of the layout is
         // written: what the buffer held before is never read).
-        let mut first = vec![0; self.rigs.len()];
-        let mut total = 0;
-        for (m, rig) in self.rigs.iter().enumerate() {
-            let count = self.characters.iter().filter(|c| c.model == m).count();
-            first[m] = total;
-            total += count * rig.as_ref().map_or(0, Rig::joint_count);
-        }
-        frame.joints.resize(total, JointMatrix::IDENTITY);
+        frame.joints.resize(self.joints.total, JointMatrix::IDENTITY);
         for (m, rig) in self.rigs.iter().enumerate() {
             if let Some(rig) = rig {
                 let states = self.characters.iter_mut().filter(|c| c.model == m).map(|c| &mut c.state);
-                rig.evaluate_each_into(states, &mut frame.joints[first[m]..]);
+                rig.evaluate_each_into(states, &mut frame.joints[self.joints.first[m]..]);
             }
         }
         for ch in &self.characters {
             let Some(rig) = &self.rigs[ch.model] else { continue };
             let track = self.scene.objects[ch.object].track.index();
-            let joint_base = first[ch.model] as u32;
-            first[ch.model] += rig.joint_count();
             Posed {
                 model_index: ch.model,
                 model: &self.models[ch.model],
@@ -222,7 +245,7 @@ impl SceneContent {
                 rig,
                 local: &ch.state.local,
                 world: &ch.state.world,
-                joint_base,
+                joint_base: ch.joint_base,
                 object: Mat4::from(frame.affines[track]),
             }
             .push(frame);
