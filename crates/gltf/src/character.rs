@@ -22,7 +22,7 @@
 
 use std::cell::Cell;
 
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 use kinema_anim::{LoopMode, Playback};
 use kinema_curve::rotation::nlerp_f32;
 use smallvec::SmallVec;
@@ -32,6 +32,7 @@ use crate::error::GltfError;
 use crate::joint_matrix::JointMatrix;
 use crate::lanes::{Affine4, LaneBind};
 use crate::load::GltfFile;
+use crate::root_motion::RootMotion;
 use crate::sampler::ClipSampler;
 use crate::skin::Skeleton;
 
@@ -57,18 +58,6 @@ pub struct Rig {
 /// A character's key cursors, one per timeline of its clip: inline for up to four (no
 /// pointer to chase per character), on the heap beyond.
 type Cursors = SmallVec<[u32; 4]>;
-
-/// A clip's root motion: its top-most translated node and that node's horizontal
-/// displacement over one cycle, in the node's parent space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RootMotion {
-    /// The node.
-    pub node: usize,
-    /// Displacement per cycle (parent space; its model-space vertical part is zero).
-    pub per_cycle: Vec3,
-    /// Its length in model space: the clip's stride.
-    pub stride: f32,
-}
 
 /// A second clip mixed into a character's pose.
 #[derive(Clone, Debug)]
@@ -125,7 +114,7 @@ impl Rig {
         let mut rest_world = vec![Mat4::IDENTITY; animations.rest.len()];
         skeleton.world_matrices(&animations.rest, &mut rest_world);
         let root_motion = (0..animations.clips.len())
-            .map(|c| measure_root_motion(&skeleton, &animations, &rest_world, c))
+            .map(|c| RootMotion::measure(&skeleton, &animations, &rest_world, c))
             .collect();
         let samplers = animations.clips.iter().map(ClipSampler::new).collect();
         let binds = skeleton.skins.iter().flat_map(|s| &s.inverse_bind).map(LaneBind::new).collect();
@@ -142,6 +131,13 @@ impl Rig {
     #[must_use]
     pub fn root_motion(&self, clip: usize) -> Option<RootMotion> {
         self.root_motion[clip]
+    }
+
+    /// The horizontal displacement over one cycle of clip `clip`'s top-most translated node,
+    /// in model space: the stride of a clip with root motion (0 for an in-place clip).
+    #[must_use]
+    pub fn root_stride(&self, clip: usize) -> f64 {
+        self.root_motion[clip].map_or(0.0, |r| r.stride as f64)
     }
 
     /// A blend layer for `clip` at `time`, weight 0, with its buffers allocated.
@@ -402,57 +398,10 @@ fn mix_poses(a: &mut [NodePose], b: &[NodePose], w: f32) {
     }
 }
 
-/// The root motion of clip `clip`: its top-most translated node's horizontal displacement
-/// between the clip's first and last time, when it is not negligible.
-fn measure_root_motion(
-    skeleton: &Skeleton,
-    animations: &AnimationSet,
-    world: &[Mat4],
-    clip: usize,
-) -> Option<RootMotion> {
-    let c = &animations.clips[clip];
-    let parents = &skeleton.parents;
-    // The hierarchy is validated acyclic: the walk to the root ends.
-    let depth = |mut n: usize| {
-        let mut d = 0;
-        while let Some(p) = parents[n] {
-            (n, d) = (p as usize, d + 1);
-        }
-        d
-    };
-    let ch = c
-        .channels
-        .iter()
-        .filter(|ch| ch.property == crate::Property::Translation)
-        .min_by_key(|ch| depth(ch.node))?;
-    let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
-    ch.sample(c.start as f64, &mut a);
-    ch.sample(c.end as f64, &mut b);
-    let parent = parents[ch.node].map_or(Mat4::IDENTITY, |p| world[p as usize]);
-    let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
-    let horizontal = Vec3::new(d.x, 0.0, d.z);
-    let stride = horizontal.length();
-    // Negligible next to the node's own offset: an in-place clip's drift.
-    let size = Vec3::from(a).length().max(parent.transform_vector3(Vec3::from(a)).length()).max(1e-6);
-    if !(stride.is_finite() && stride > 1e-4 * size) {
-        return None;
-    }
-    let per_cycle = parent.inverse().transform_vector3(horizontal);
-    per_cycle.is_finite().then_some(RootMotion { node: ch.node, per_cycle, stride })
-}
-
-impl Rig {
-    /// The horizontal displacement over one cycle of clip `clip`'s top-most translated node,
-    /// in model space: the stride of a clip with root motion (0 for an in-place clip).
-    #[must_use]
-    pub fn root_stride(&self, clip: usize) -> f64 {
-        self.root_motion[clip].map_or(0.0, |r| r.stride as f64)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
     use std::path::Path;
 
     /// The rig of a test model, `None` (outside CI) when the test data is missing.

@@ -29,11 +29,12 @@ pub mod joint_matrix;
 mod lanes;
 pub mod load;
 pub mod mesh;
+pub mod root_motion;
 pub mod sampler;
 pub mod skin;
 
 pub use binding::{BoundClip, ClipBinding};
-pub use character::{BlendLayer, CharacterState, Rig, RootMotion};
+pub use character::{BlendLayer, CharacterState, Rig};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 pub use export::{
@@ -43,4 +44,5 @@ pub use export::{
 pub use joint_matrix::JointMatrix;
 pub use load::{GltfFile, external_files, parse_gltf, read_gltf};
 pub use mesh::{MorphTarget, PrimitiveData, read_primitive};
+pub use root_motion::RootMotion;
 pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};
