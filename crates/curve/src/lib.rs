@@ -43,6 +43,7 @@ mod bspline;
 mod error;
 mod frame;
 pub mod hermite;
+mod lanes;
 pub mod quadrature;
 mod rmf;
 pub mod rotation;

@@ -16,6 +16,7 @@
 
 use std::sync::LazyLock;
 
+use crate::lanes::Lanes;
 use crate::vector::{Scalar, Vector};
 
 /// 8-point Gauss–Legendre abscissae on `[0, 1]` (`(1 + x_k) / 2`) and weights (`w_k / 2`).
@@ -51,16 +52,13 @@ impl SpeedQuartic {
     /// `|C'(t)|`.
     #[inline]
     pub fn speed(&self, t: f64) -> f64 {
-        let [q0, q1, q2, q3, q4] = self.0;
-        // Rounding can push a true zero slightly negative: clamp before the root.
-        (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
+        speed(&self.0, t)
     }
 
     /// `d|C'|²/dt`, the derivative of the squared speed.
     #[inline]
     pub fn squared_speed_derivative(&self, t: f64) -> f64 {
-        let [_, q1, q2, q3, q4] = self.0;
-        q1 + t * (2.0 * q2 + t * (3.0 * q3 + t * 4.0 * q4))
+        squared_speed_derivative(&self.0, t)
     }
 
     /// `∫_a^b |C'(t)| dt` by the 8-point Gauss–Legendre rule (exact for polynomial integrands
@@ -95,6 +93,22 @@ impl SpeedQuartic {
         }
         self.integrate_rec(a, m, l, 0.5 * tol, depth + 1) + self.integrate_rec(m, b, r, 0.5 * tol, depth + 1)
     }
+}
+
+/// `|C'(t)|` from the squared-speed coefficients `q0..q4`, lane by lane.
+#[inline]
+pub(crate) fn speed<L: Lanes>(q: &[L; 5], t: L) -> L {
+    let [q0, q1, q2, q3, q4] = *q;
+    // Rounding can push a true zero slightly negative: clamp before the root.
+    (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(L::splat(0.0)).sqrt()
+}
+
+/// `d|C'|²/dt` from the squared-speed coefficients, lane by lane.
+#[inline]
+pub(crate) fn squared_speed_derivative<L: Lanes>(q: &[L; 5], t: L) -> L {
+    let [_, q1, q2, q3, q4] = *q;
+    let c = L::splat;
+    q1 + t * (c(2.0) * q2 + t * (c(3.0) * q3 + t * c(4.0) * q4))
 }
 
 /// Degree `N` of the Chebyshev interpolant behind [`ChebyshevRule`] (`N + 1` nodes).
@@ -133,15 +147,15 @@ pub struct ChebyshevRule {
 }
 
 /// What [`ChebyshevRule::apply`] gives for one set of samples (on `[0, 1]`; scale by a piece's
-/// width).
+/// width); `L` is `f64`, or SIMD lanes inside the crate.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ChebyshevMoments {
+pub struct ChebyshevMoments<L = f64> {
     /// `∫_0^1 p`.
-    pub integral: f64,
+    pub integral: L,
     /// `∫_0^{t_k} p` for `k` in [`CHEB_CHECKS`].
-    pub partial: [f64; 3],
+    pub partial: [L; 3],
     /// The estimate `2 T min(1, 4 r²)` of `‖f - p‖∞` (see [`ChebyshevRule`]).
-    pub error: f64,
+    pub error: L,
 }
 
 /// The interior nodes whose partial integrals [`ChebyshevMoments::partial`] holds.
@@ -208,16 +222,22 @@ impl ChebyshevRule {
     /// `f[j] = f(t_j)`, in one pass (eight independent sums over the mirrored pairs).
     #[inline]
     pub fn apply(&self, f: &[f64; CHEB_N + 1]) -> ChebyshevMoments {
-        let (mut even, mut odd) = ([0.0; 4], [0.0; 4]);
+        self.apply_lanes(f)
+    }
+
+    /// [`apply`](Self::apply) on several sets of samples at once, one per lane.
+    #[inline]
+    pub(crate) fn apply_lanes<L: Lanes>(&self, f: &[L; CHEB_N + 1]) -> ChebyshevMoments<L> {
+        let (mut even, mut odd) = ([L::splat(0.0); 4], [L::splat(0.0); 4]);
         for j in 0..4 {
             let (sum, diff) = (f[j] + f[CHEB_N - j], f[j] - f[CHEB_N - j]);
             for k in 0..4 {
-                even[k] += self.even[j][k] * sum;
-                odd[k] += self.odd[j][k] * diff;
+                even[k] = even[k] + L::splat(self.even[j][k]) * sum;
+                odd[k] = odd[k] + L::splat(self.odd[j][k]) * diff;
             }
         }
         for (e, w) in even.iter_mut().zip(self.even[4]) {
-            *e += w * f[4];
+            *e = *e + L::splat(w) * f[4];
         }
         let [integral, sym3, c6, c8] = even;
         let [anti3, anti4, c5, c7] = odd;
@@ -225,7 +245,7 @@ impl ChebyshevRule {
             integral,
             // ∫_0^{t_5} p = ∫_0^1 p - (∫_0^{t_3} p of the mirrored samples); ∫_0^{1/2} p is half
             // the whole plus the antisymmetric part.
-            partial: [sym3 + anti3, 0.5 * integral + anti4, integral - sym3 + anti3],
+            partial: [sym3 + anti3, L::splat(0.5) * integral + anti4, integral - sym3 + anti3],
             error: tail_estimate(c5.abs() + c6.abs(), c7.abs() + c8.abs()),
         }
     }
@@ -233,9 +253,11 @@ impl ChebyshevRule {
 
 /// `2 T min(1, 4 r²)` with `r² = T / H` (see [`ChebyshevRule`]).
 #[inline]
-fn tail_estimate(h: f64, t: f64) -> f64 {
-    let r2 = if h > 0.0 { t / h } else { 1.0 };
-    2.0 * t * (4.0 * r2).min(1.0)
+fn tail_estimate<L: Lanes>(h: L, t: L) -> L {
+    let (zero, one) = (L::splat(0.0), L::splat(1.0));
+    // Where `h` is 0, `r² = 1`: no credit for decay.
+    let r2 = h.gt(zero).select(t / h, one);
+    L::splat(2.0) * t * (L::splat(4.0) * r2).min(one)
 }
 
 #[cfg(test)]

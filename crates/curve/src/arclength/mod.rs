@@ -3,10 +3,12 @@
 //! [`ArcLengthTable::new`] cuts every segment adaptively into *pieces* `[t0, t1]` on which
 //!
 //! 1. the length is known to within the accuracy: the speed is sampled at the 9
-//!    Chebyshev–Lobatto nodes of the piece, and the error estimate of its interpolant
+//!    Chebyshev–Lobatto nodes of the piece, and the error estimates of the interpolants
 //!    ([`ChebyshevRule`](crate::quadrature::ChebyshevRule): the last two Chebyshev coefficients)
-//!    is below `accuracy / 2` times the piece's share of the parameter domain, so the
-//!    accumulated length has error below `accuracy / 2` (as far as the estimate holds);
+//!    of all pieces sum to at most `accuracy / 2`, so the accumulated length has error below
+//!    `accuracy / 2` (as far as the estimates hold). The budget is shared, not split evenly: a
+//!    segment with a larger error keeps it whole when the others leave room (see
+//!    `build::per_unit_tolerance`);
 //! 2. the inverse `u(s)` is a monotone quintic: the Hermite quintic in `σ = (s - s0) / L`
 //!    through `(0, t0)` and `(1, t1)` with the first and second derivatives of `t(s)` at both
 //!    ends (from `|S'|` and the derivative of `|S'|²`). Its derivative has non-negative
@@ -18,7 +20,8 @@
 //!    error over dense samples of random curves.
 //!
 //! One piece costs 9 speed samples (a quartic and a square root each), and a well-sampled
-//! curve needs one piece per segment at everyday accuracies.
+//! curve needs one piece per segment at everyday accuracies. Whole segments are evaluated four
+//! at a time in SIMD lanes, and only the ones that fail are bisected (`build`).
 //!
 //! Pieces next to a point where the speed vanishes (a cusp, a stop) never meet condition 2;
 //! below `2^-16` of a segment they are kept and inverted exactly instead (bisection guarded
@@ -27,30 +30,32 @@
 //! start: one comparison, no search (a search among the few starts of a crowded bucket
 //! otherwise), then one quintic, evaluated by Estrin's scheme for a short dependency chain.
 
+mod build;
+
 use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
-use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
+use crate::lanes::Lanes;
+use crate::quadrature::SpeedQuartic;
 use crate::vector::Vector;
 
 /// Deepest bisection of a segment into pieces (`2^-16` of a segment).
 const MAX_DEPTH: u32 = 16;
 
+/// One piece: what a query needs, in one 64-byte cache line. Its length and parameter width
+/// are the differences to the next piece's `s0` and `u0` (a sentinel follows the last piece).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
 struct Piece {
     /// Arc length at the start of the piece.
     s0: f64,
-    /// Arc length of the piece.
-    len: f64,
     /// `1 / len` (0 for a piece of zero length).
     inv_len: f64,
     /// Curve parameter at the start of the piece.
     u0: f64,
-    /// Parameter width of the piece.
-    du: f64,
-    /// Inverse quintic `h(σ) = σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))`, `u = u0 + du · h(σ)`.
+    /// Inverse quintic, scaled by the piece's parameter width `du`:
+    /// `u = u0 + σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))` at `σ = (s - s0) / len`.
+    /// NaN on a piece inverted exactly instead.
     h: [f64; 5],
-    /// Inverted exactly instead of by `h`.
-    exact: bool,
 }
 
 /// The arc-length parametrisation of one curve: lengths at any `u` and the parameter at any
@@ -109,55 +114,53 @@ impl ArcLengthTable {
         if !(accuracy > 0.0 && accuracy.is_finite()) {
             return Err(CurveError::InvalidAccuracy { accuracy });
         }
-        let n = curve.segment_count();
         let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
+        let cut = build::cut(&quartics, accuracy);
         let mut table = Self {
             closed: curve.is_closed(),
             accuracy,
-            total: 0.0,
+            total: cut.total,
             quartics,
-            pieces: Vec::with_capacity(n + n / 2),
-            seg_first: Vec::with_capacity(n + 1),
+            pieces: cut.pieces,
+            seg_first: cut.seg_first,
             buckets: Vec::new(),
             bucket_scale: 0.0,
         };
-        let quad_tol = 0.5 * accuracy / n as f64;
-        let inv_tol = 0.25 * accuracy;
-        let rule = ChebyshevRule::get();
-        let mut s = 0.0;
-        for i in 0..n {
-            table.seg_first.push(table.pieces.len() as u32);
-            let q = table.quartics[i];
-            let splitter = Splitter { q: &q, rule, seg: i as f64, quad_tol, inv_tol };
-            s = splitter.split(0.0, 1.0, s, 0, &mut table.pieces);
-        }
-        table.seg_first.push(table.pieces.len() as u32);
-        table.total = s;
         table.build_buckets();
         Ok(table)
     }
 
     fn build_buckets(&mut self) {
-        let n = self.pieces.len();
+        let n = self.piece_count();
         let nb = (2 * n).max(1);
         self.bucket_scale = if self.total > 0.0 { nb as f64 / self.total } else { 0.0 };
-        self.buckets = Vec::with_capacity(nb);
-        // One sweep: the pieces' buckets (as `find_piece` computes them, rounding included)
-        // never decrease, so each piece after the first is met once, in the bucket it starts in.
+        // One sweep over the pieces: their buckets (as `find_piece` computes them, rounding
+        // included) never decrease. A bucket is written when the first piece beyond it is met;
+        // the empty buckets skipped on the way hold the piece before (it spans them).
         let scale = self.bucket_scale;
-        let bucket = |j: usize| self.pieces.get(j).map_or(usize::MAX, |p| bucket_of(p.s0, scale, nb));
-        let (mut next, mut next_bucket) = (1, bucket(1));
-        for b in 0..nb {
-            // `next - 1` is the last piece starting in an earlier bucket.
-            let (first, start) = (next - 1, next);
-            while next_bucket == b {
-                next += 1;
-                next_bucket = bucket(next);
+        let pieces = &self.pieces[..n];
+        let mut buckets = Vec::with_capacity(nb);
+        let mut open = Bucket { split: f64::INFINITY, first: 0, count: 0 };
+        let mut open_index = 0;
+        for (j, p) in pieces.iter().enumerate().skip(1) {
+            let b = bucket_of(p.s0, scale, nb);
+            if b == open_index {
+                if open.count == 0 {
+                    open.split = p.s0;
+                }
+                open.count += 1;
+                continue;
             }
-            let inside = next - start;
-            let split = if inside > 0 { self.pieces[start].s0 } else { f64::INFINITY };
-            self.buckets.push(Bucket { split, first: first as u32, count: inside as u32 });
+            buckets.push(open);
+            // Usually none or one (twice as many buckets as pieces).
+            while buckets.len() < b {
+                buckets.push(Bucket { split: f64::INFINITY, first: j as u32 - 1, count: 0 });
+            }
+            (open, open_index) = (Bucket { split: p.s0, first: j as u32 - 1, count: 1 }, b);
         }
+        buckets.push(open);
+        buckets.resize(nb, Bucket { split: f64::INFINITY, first: n.saturating_sub(1) as u32, count: 0 });
+        self.buckets = buckets;
     }
 
     /// Total length of the curve over `[0, n]`.
@@ -172,7 +175,7 @@ impl ArcLengthTable {
 
     /// Number of pieces the segments were cut into (a measure of the table's size).
     pub fn piece_count(&self) -> usize {
-        self.pieces.len()
+        self.pieces.len() - 1
     }
 
     /// Arc length from `u = 0` to `u` (clamped or wrapped like the curve; a closed curve's
@@ -196,7 +199,7 @@ impl ArcLengthTable {
             return 0.0;
         }
         let s = self.wrap(s);
-        self.invert(&self.pieces[self.find_piece(s)], s)
+        self.invert(self.find_piece(s), s)
     }
 
     /// [`param_at_length`](Self::param_at_length) with a cursor remembered between calls:
@@ -205,15 +208,24 @@ impl ArcLengthTable {
     pub fn param_at_length_cached(&self, s: f64, cursor: &mut LengthCursor) -> f64 {
         let s = self.wrap(s);
         let c = cursor.0 as usize;
-        let k = match self.pieces.get(c) {
-            Some(p) if p.s0 <= s && s <= p.s0 + p.len => c,
-            _ => match self.pieces.get(c + 1) {
-                Some(p) if p.s0 <= s && s <= p.s0 + p.len => c + 1,
-                _ => self.find_piece(s),
-            },
+        let k = if self.holds(c, s) {
+            c
+        } else if self.holds(c + 1, s) {
+            c + 1
+        } else {
+            self.find_piece(s)
         };
         cursor.0 = k as u32;
-        self.invert(&self.pieces[k], s)
+        self.invert(k, s)
+    }
+
+    /// Whether piece `k` (not the sentinel) holds length `s`.
+    #[inline]
+    fn holds(&self, k: usize, s: f64) -> bool {
+        match (self.pieces.get(k), self.pieces.get(k + 1)) {
+            (Some(p), Some(next)) => p.s0 <= s && s <= next.s0,
+            _ => false,
+        }
     }
 
     #[inline]
@@ -241,23 +253,26 @@ impl ArcLengthTable {
         first + inside.partition_point(|p| p.s0 <= s).saturating_sub(1)
     }
 
+    /// The parameter at length `s` in piece `k`.
     #[inline]
-    fn invert(&self, p: &Piece, s: f64) -> f64 {
-        if p.exact {
-            return self.invert_exact(p, s);
-        }
+    fn invert(&self, k: usize, s: f64) -> f64 {
+        let p = &self.pieces[k];
         let sigma = ((s - p.s0) * p.inv_len).clamp(0.0, 1.0);
-        p.u0 + p.du * quintic(&p.h, sigma)
+        let u = p.u0 + quintic(&p.h, sigma);
+        // (σ is finite, so only a piece without a quintic gives NaN.)
+        if u.is_nan() { self.invert_exact(k, s) } else { u }
     }
 
     #[cold]
-    fn invert_exact(&self, p: &Piece, s: f64) -> f64 {
+    fn invert_exact(&self, k: usize, s: f64) -> f64 {
+        let (p, next) = (&self.pieces[k], &self.pieces[k + 1]);
+        let du = next.u0 - p.u0;
         let i = (p.u0 as usize).min(self.quartics.len() - 1);
         let q = &self.quartics[i];
         let t0 = p.u0 - i as f64;
         let target = s - p.s0;
-        let (mut lo, mut hi) = (t0, t0 + p.du);
-        let mut t = t0 + p.du * ((target * p.inv_len).clamp(0.0, 1.0));
+        let (mut lo, mut hi) = (t0, t0 + du);
+        let mut t = t0 + du * ((target * p.inv_len).clamp(0.0, 1.0));
         for _ in 0..100 {
             let f = q.gauss8(t0, t) - target;
             if f.abs() <= 0.25 * self.accuracy {
@@ -279,81 +294,6 @@ impl ArcLengthTable {
     }
 }
 
-/// One segment's arc-length speed and the accuracy its pieces must meet.
-struct Splitter<'a> {
-    q: &'a SpeedQuartic,
-    rule: &'a ChebyshevRule,
-    seg: f64,
-    quad_tol: f64,
-    inv_tol: f64,
-}
-
-impl Splitter<'_> {
-    /// Cuts `[ta, tb]` of the segment into accepted pieces starting at arc length `s0`,
-    /// appended to `out` in order; returns the arc length at `tb`.
-    ///
-    /// One set of 9 speed samples per piece gives everything: the length, its error estimate,
-    /// the end slopes of the inverse quintic, and the true lengths and speeds at the three check
-    /// nodes (see [`ChebyshevRule`]).
-    fn split(&self, ta: f64, tb: f64, s0: f64, depth: u32, out: &mut Vec<Piece>) -> f64 {
-        let Splitter { q, rule, seg, quad_tol, inv_tol } = *self;
-        let dt = tb - ta;
-        let mut f = [0.0; CHEB_N + 1];
-        for (fj, &tj) in f.iter_mut().zip(&rule.nodes) {
-            *fj = q.speed(ta + dt * tj);
-        }
-        let m = rule.apply(&f);
-        let len = dt * m.integral;
-        // Below a few ulps of the length, the estimate measures rounding, not error.
-        let err = dt * m.error;
-        let quad_ok = err <= (quad_tol * dt).max(8.0 * f64::EPSILON * len) || len <= 1e-300;
-        let mut piece = Piece {
-            s0,
-            len,
-            inv_len: if len > 0.0 { 1.0 / len } else { 0.0 },
-            u0: seg + ta,
-            du: dt,
-            h: [1.0, 0.0, 0.0, 0.0, 0.0],
-            exact: false,
-        };
-        // The inverse is only worth building on a piece whose length is accepted (or at the
-        // depth limit, where the piece is kept either way).
-        let inv_ok = len <= 1e-300
-            || (quad_ok || depth >= MAX_DEPTH) && {
-                match inverse_quintic(q, ta, tb, len, [f[0], f[CHEB_N]]) {
-                    Some(h) => {
-                        piece.h = h;
-                        // Check the quintic where the true length is known: at three interior
-                        // nodes (t = 0.31, 0.5, 0.69 of the piece). Where the speed's variation
-                        // changes the remainder's sign inside the piece, the midpoint alone can
-                        // sit near a zero of the error.
-                        // Three independent evaluations, no early exit (they overlap).
-                        let scale = dt * piece.inv_len;
-                        let err = |i: usize| {
-                            let k = CHEB_CHECKS[i];
-                            (quintic(&h, scale * m.partial[i]) - rule.nodes[k]).abs() * f[k]
-                        };
-                        // (A NaN fails the comparison, so it is never accepted.)
-                        [err(0), err(1), err(2)].iter().all(|&e| dt * e <= inv_tol)
-                    }
-                    None => false,
-                }
-            };
-        if quad_ok && inv_ok {
-            out.push(piece);
-            return s0 + len;
-        }
-        if depth >= MAX_DEPTH {
-            piece.exact = !inv_ok;
-            out.push(piece);
-            return s0 + len;
-        }
-        let tm = 0.5 * (ta + tb);
-        let sm = self.split(ta, tm, s0, depth + 1, out);
-        self.split(tm, tb, sm, depth + 1, out)
-    }
-}
-
 /// The bucket of length `s` among `count` buckets of `1 / scale` each, the last one taking
 /// what rounds beyond it.
 #[inline]
@@ -366,54 +306,10 @@ fn bucket_of(s: f64, scale: f64, count: usize) -> usize {
 /// h4 σ) + σ⁴ h5)` has a dependency chain of five operations where Horner's has ten (a query's
 /// latency is mostly this chain).
 #[inline]
-fn quintic(h: &[f64; 5], sigma: f64) -> f64 {
+fn quintic<L: Lanes>(h: &[L; 5], sigma: L) -> L {
     let [h1, h2, h3, h4, h5] = *h;
     let s2 = sigma * sigma;
     sigma * ((h1 + h2 * sigma) + s2 * (h3 + h4 * sigma) + (s2 * s2) * h5)
-}
-
-/// The quintic Hermite inverse of a piece `[ta, tb]` of length `len` with end speeds `f`:
-/// `τ(σ)`, the piece's parameter fraction at its length fraction `σ`, matching `τ`, `dτ/dσ`
-/// and `d²τ/dσ²` at both ends. With `Q = |C'|²`,
-///
-/// ```text
-/// dτ/dσ = (L / Δt) / |C'|        d²τ/dσ² = -(L² / Δt) Q' / (2 Q²)
-/// ```
-///
-/// In the basis `1, σ, …, σ⁵` with end slopes `α, β` and curvatures `γ0, γ1` the coefficients
-/// are `[α, γ0/2, 10 - 6α - 4β - 3γ0/2 + γ1/2, -15 + 8α + 7β + 3γ0/2 - γ1,
-/// 6 - 3α - 3β - γ0/2 + γ1/2]`. `None` when an end speed is zero or the quintic is not
-/// provably monotone: its derivative, a quartic, must have non-negative Bernstein coefficients
-/// (sufficient, by the convex hull property).
-#[inline]
-fn inverse_quintic(q: &SpeedQuartic, ta: f64, tb: f64, len: f64, f: [f64; 2]) -> Option<[f64; 5]> {
-    // Three divisions (independent: they overlap), not five.
-    let k = len / (tb - ta);
-    let (r0, r1) = (1.0 / f[0], 1.0 / f[1]);
-    let (alpha, beta) = (k * r0, k * r1);
-    let curvature = |t: f64, r: f64| {
-        let r2 = r * r;
-        -0.5 * (len * k) * q.squared_speed_derivative(t) * (r2 * r2)
-    };
-    let (g0, g1) = (curvature(ta, r0), curvature(tb, r1));
-    let h = [
-        alpha,
-        0.5 * g0,
-        10.0 - 6.0 * alpha - 4.0 * beta - 1.5 * g0 + 0.5 * g1,
-        -15.0 + 8.0 * alpha + 7.0 * beta + 1.5 * g0 - g1,
-        6.0 - 3.0 * alpha - 3.0 * beta - 0.5 * g0 + 0.5 * g1,
-    ];
-    // h' = a0 + a1 σ + a2 σ² + a3 σ³ + a4 σ⁴ in the Bernstein basis of degree 4.
-    let [a0, a1, a2, a3, a4] = [h[0], 2.0 * h[1], 3.0 * h[2], 4.0 * h[3], 5.0 * h[4]];
-    let bernstein = [
-        a0,
-        a0 + 0.25 * a1,
-        a0 + 0.5 * a1 + a2 / 6.0,
-        a0 + 0.75 * a1 + 0.5 * a2 + 0.25 * a3,
-        a0 + a1 + a2 + a3 + a4,
-    ];
-    let finite = h.iter().all(|c| c.is_finite());
-    (finite && bernstein.iter().all(|&b| b >= 0.0)).then_some(h)
 }
 
 #[cfg(test)]
@@ -510,16 +406,17 @@ mod tests {
         let d = [DVec3::ZERO, DVec3::X, DVec3::X, DVec3::new(2.0, 1.0, 0.0), DVec3::Y, DVec3::Y, DVec3::Y];
         for acc in [1e-3, 1e-10] {
             let t = ArcLengthTable::new(&UniformBSpline::fit(&d).unwrap(), acc).unwrap();
-            let search = |s: f64| t.pieces.partition_point(|p| p.s0 <= s).saturating_sub(1);
+            let pieces = &t.pieces[..t.piece_count()];
+            let search = |s: f64| pieces.partition_point(|p| p.s0 <= s).saturating_sub(1);
             let mut queries: Vec<f64> = (0..=10_000).map(|k| t.length() * k as f64 / 10_000.0).collect();
-            for p in &t.pieces {
+            for p in pieces {
                 // Every boundary and its neighbours in the last bit.
                 queries.extend([p.s0, p.s0.next_down(), p.s0.next_up()].map(|s| s.clamp(0.0, t.length())));
             }
             for s in queries {
                 assert_eq!(t.find_piece(s), search(s), "accuracy {acc}, s = {s:e}");
             }
-            assert!(t.pieces.len() > 6, "{}", t.pieces.len());
+            assert!(pieces.len() > 6, "{}", pieces.len());
         }
     }
 

@@ -1,0 +1,426 @@
+//! Cutting a curve's segments into the pieces of an [`ArcLengthTable`](super::ArcLengthTable).
+//!
+//! Every segment is first tried whole, four segments side by side in SIMD lanes: the 9 speed
+//! samples, the Chebyshev rule's length and error estimate, the inverse quintic and its three
+//! checks are straight-line arithmetic, the same for every segment, so the lanes share every
+//! instruction (two `f64` lanes per SSE2 register on the default target). Only a segment that fails
+//! is bisected, depth first so that the pieces come out in order of `u`; both halves are
+//! evaluated together, in two lanes. The lanes compute the same bits scalar code would (see
+//! [`Lanes`]), so the table does not depend on which lanes evaluated a piece.
+
+use wide::{f64x2, f64x4};
+
+use super::{MAX_DEPTH, Piece, quintic};
+use crate::lanes::Lanes;
+use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
+
+/// What the pieces of a bisected segment must meet (see the module docs of [`super`]).
+#[derive(Clone, Copy, Debug)]
+struct Tolerance {
+    /// The largest length error estimate per unit of parameter (`τ`).
+    quadrature: f64,
+    /// The largest length error of the inverse at a check node: `accuracy / 4`.
+    inverse: f64,
+}
+
+/// The pieces of a table and where each segment's pieces start.
+pub(super) struct Cut {
+    /// The pieces in order of `u`, then a sentinel starting at the total length and `u = n`.
+    pub(super) pieces: Vec<Piece>,
+    /// First piece of each segment; `segments + 1` entries (the last one the sentinel's).
+    pub(super) seg_first: Vec<u32>,
+    /// The total length.
+    pub(super) total: f64,
+}
+
+/// Cuts the segments with squared speeds `quartics` into pieces whose length error estimates
+/// sum to at most `accuracy / 2` and whose inverses meet `accuracy / 4` at their check nodes.
+///
+/// First every segment is evaluated whole, four at a time. When their error estimates fit the
+/// budget and every inverse passes, those are the pieces. Otherwise a per-unit tolerance `τ` is
+/// chosen ([`per_unit_tolerance`]) and the segments whose estimate exceeds it (or whose inverse
+/// fails) are bisected until every piece's estimate is at most `τ` times its width.
+pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Cut {
+    let n = quartics.len();
+    let budget = 0.5 * accuracy;
+    let mut cutter = Cutter {
+        quartics,
+        rule: ChebyshevRule::get(),
+        tolerance: Tolerance { quadrature: budget / n as f64, inverse: 0.25 * accuracy },
+        pieces: Vec::with_capacity(n + 1),
+        s: 0.0,
+    };
+    // Each segment's length and error estimate (+∞ where its inverse fails).
+    let mut whole: Vec<[f64; 2]> = Vec::with_capacity(n);
+    let mut keep = |cutter: &mut Cutter, seg: usize, outcome: &Outcome| {
+        cutter.keep(Span { seg, ta: 0.0, tb: 1.0, depth: 0 }, outcome);
+        whole.push([outcome.len, if outcome.inverse_ok { outcome.err } else { f64::INFINITY }]);
+    };
+    const LANES: usize = <f64x4 as Lanes>::LANES;
+    let mut blocks = quartics.chunks_exact(LANES);
+    for (b, block) in blocks.by_ref().enumerate() {
+        let segments = Candidates::<f64x4> {
+            q: std::array::from_fn(|k| f64x4::from_fn(|l| block[l].0[k])),
+            ta: f64x4::splat(0.0),
+            tb: f64x4::splat(1.0),
+        };
+        for (lane, outcome) in cutter.evaluate(&segments, true).outcomes().iter().take(LANES).enumerate() {
+            keep(&mut cutter, LANES * b + lane, outcome);
+        }
+    }
+    let rest = n - blocks.remainder().len();
+    for (i, q) in blocks.remainder().iter().enumerate() {
+        let [outcome, ..] = cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0 }, true).outcomes();
+        keep(&mut cutter, rest + i, &outcome);
+    }
+    let seg_first = match per_unit_tolerance(&whole, budget, n) {
+        None => (0..=n as u32).collect(),
+        Some(tau) => {
+            cutter.tolerance.quadrature = tau;
+            let first = std::mem::replace(&mut cutter.pieces, Vec::with_capacity(n + n / 2 + 1));
+            cutter.s = 0.0;
+            let mut seg_first = Vec::with_capacity(n + 1);
+            for (seg, (&[len, err], piece)) in whole.iter().zip(&first).enumerate() {
+                seg_first.push(cutter.pieces.len() as u32);
+                if err <= tau {
+                    cutter.pieces.push(Piece { s0: cutter.s, ..*piece });
+                    cutter.s += len;
+                } else {
+                    cutter.bisect(Span { seg, ta: 0.0, tb: 1.0, depth: 0 });
+                }
+            }
+            seg_first.push(cutter.pieces.len() as u32);
+            seg_first
+        }
+    };
+    let total = cutter.s;
+    cutter.pieces.push(Piece { s0: total, inv_len: 0.0, u0: n as f64, h: [0.0; 5] });
+    Cut { pieces: cutter.pieces, seg_first, total }
+}
+
+/// The per-unit tolerance `τ` for bisecting the segments whose `[length, error estimate]` are
+/// `whole` (estimate `+∞` where the inverse failed), or `None` when the whole segments already
+/// fit `budget`.
+///
+/// A segment whose estimate `e` is at most `τ` is kept whole; any other is cut into pieces each
+/// within `τ` times its width, so it contributes at most `τ`: the total is at most
+/// `f(τ) = Σ min(e_i, τ)`, which grows with `τ`. `τ` is the largest power of two with
+/// `f(τ) <= budget` (found from a histogram of the estimates' binary exponents, in one pass),
+/// and never below `budget / n`, where `f <= budget` holds whatever the estimates.
+fn per_unit_tolerance(whole: &[[f64; 2]], budget: f64, n: usize) -> Option<f64> {
+    const BINS: usize = 2047;
+    // Sum and count of the finite estimates per exponent; the failed inverses apart.
+    let (mut sum, mut count) = ([0.0f64; BINS], [0u32; BINS]);
+    let (mut total, mut failed) = (0.0, 0u32);
+    // (`total` only decides whether to cut at all.)
+    for &[_, e] in whole {
+        if e.is_finite() {
+            let bin = (e.to_bits() >> 52) as usize & 0x7ff;
+            sum[bin] += e;
+            count[bin] += 1;
+            total += e;
+        } else {
+            failed += 1;
+        }
+    }
+    if failed == 0 && total <= budget {
+        return None;
+    }
+    // τ = 2^(e - 1023), the lower edge of bin e: bins below e are kept (their sums, added
+    // from the smallest up), bins from e up are cut (τ each). The bound grows with e: scan
+    // upwards and stop at the first that does not fit.
+    let floor = budget / n as f64;
+    let (mut below, mut kept, mut best) = (0.0, 0u32, floor);
+    let finite = whole.len() as u32 - failed;
+    for e in 1..BINS {
+        below += sum[e - 1];
+        kept += count[e - 1];
+        let tau = f64::from_bits((e as u64) << 52);
+        if tau < floor {
+            continue;
+        }
+        if below + tau * f64::from(finite - kept + failed) > budget {
+            break;
+        }
+        best = tau;
+    }
+    Some(best)
+}
+
+/// Pieces side by side, one per lane: the lane's segment's squared-speed coefficients and the
+/// piece `[ta, tb]` of it.
+struct Candidates<L> {
+    q: [L; 5],
+    ta: L,
+    tb: L,
+}
+
+/// What [`Cutter::evaluate`] finds for each lane's piece.
+struct Verdict<L> {
+    len: L,
+    /// The length's error estimate (0 where it is below rounding).
+    err: L,
+    inv_len: L,
+    /// The inverse quintic in the piece's own fractions (`u = u0 + du · h(σ)`).
+    h: [L; 5],
+    /// Bit `lane`: the length meets the tolerance.
+    length_ok: u32,
+    /// Bit `lane`: the inverse is monotone and meets the tolerance at the check nodes.
+    inverse_ok: u32,
+}
+
+impl<L: Lanes> Verdict<L> {
+    /// Lane by lane (the first `L::LANES` entries).
+    #[inline]
+    fn outcomes(&self) -> [Outcome; 4] {
+        let (len, err, inv_len) = (self.len.to_array4(), self.err.to_array4(), self.inv_len.to_array4());
+        let h = self.h.map(Lanes::to_array4);
+        std::array::from_fn(|l| Outcome {
+            len: len[l],
+            err: err[l],
+            inv_len: inv_len[l],
+            h: std::array::from_fn(|k| h[k][l]),
+            length_ok: self.length_ok >> l & 1 == 1,
+            inverse_ok: self.inverse_ok >> l & 1 == 1,
+        })
+    }
+}
+
+/// One lane of a [`Verdict`].
+#[derive(Clone, Copy, Debug, Default)]
+struct Outcome {
+    len: f64,
+    err: f64,
+    inv_len: f64,
+    h: [f64; 5],
+    length_ok: bool,
+    inverse_ok: bool,
+}
+
+/// A piece `[ta, tb]` of segment `seg`, bisected `depth` times.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    seg: usize,
+    ta: f64,
+    tb: f64,
+    depth: u32,
+}
+
+struct Cutter<'a> {
+    quartics: &'a [SpeedQuartic],
+    rule: &'static ChebyshevRule,
+    tolerance: Tolerance,
+    pieces: Vec<Piece>,
+    /// Arc length at the end of the last piece pushed.
+    s: f64,
+}
+
+impl Cutter<'_> {
+    /// Keeps the piece of `span` or bisects it.
+    #[inline]
+    fn settle(&mut self, span: Span, outcome: &Outcome) {
+        if outcome.length_ok && outcome.inverse_ok || span.depth >= MAX_DEPTH {
+            self.keep(span, outcome);
+        } else {
+            self.bisect(span);
+        }
+    }
+
+    /// Appends the piece of `span`.
+    #[inline]
+    fn keep(&mut self, span: Span, outcome: &Outcome) {
+        let Outcome { len, inv_len, h, inverse_ok, .. } = *outcome;
+        let du = span.tb - span.ta;
+        // At the depth limit a piece is kept either way; without a usable quintic it is
+        // inverted exactly (marked by NaN coefficients).
+        let h = if inverse_ok { h.map(|c| c * du) } else { [f64::NAN; 5] };
+        let u0 = span.seg as f64 + span.ta;
+        self.pieces.push(Piece { s0: self.s, inv_len, u0, h });
+        self.s += len;
+    }
+
+    /// Evaluates both halves of `span` (in two lanes) and settles each, left first.
+    fn bisect(&mut self, span: Span) {
+        let Span { seg, ta, tb, depth } = span;
+        let tm = 0.5 * (ta + tb);
+        let halves = Candidates::<f64x2> {
+            q: self.quartics[seg].0.map(f64x2::splat),
+            ta: f64x2::from_array([ta, tm]),
+            tb: f64x2::from_array([tm, tb]),
+        };
+        let [left, right, ..] = self.evaluate(&halves, depth + 1 >= MAX_DEPTH).outcomes();
+        self.settle(Span { seg, ta, tb: tm, depth: depth + 1 }, &left);
+        self.settle(Span { seg, ta: tm, tb, depth: depth + 1 }, &right);
+    }
+
+    /// Decides each lane's piece from one set of 9 speed samples: the length, its error
+    /// estimate, the end slopes and curvatures of the inverse quintic, and the true lengths and
+    /// speeds at the three check nodes (see [`ChebyshevRule`]). The inverse counts only on a
+    /// piece whose length is accepted unless `inverse_regardless` (a whole segment, whose
+    /// length is judged against the budget later, or a piece at the depth limit).
+    #[inline]
+    fn evaluate<L: Lanes>(&self, c: &Candidates<L>, inverse_regardless: bool) -> Verdict<L> {
+        let (rule, s) = (self.rule, L::splat);
+        let (zero, one) = (s(0.0), s(1.0));
+        let dt = c.tb - c.ta;
+        // The samples in mirrored pairs about the midpoint: Q(±y) = E(y²) ± y O(y²).
+        let [p0, p1, p2, p3, p4] = midpoint_quartic(&c.q, c.ta, dt);
+        let root = |x: L| x.max(zero).sqrt();
+        let mut f = [root(p0); CHEB_N + 1];
+        for j in 0..CHEB_N / 2 {
+            let y = rule.nodes[j] - 0.5;
+            let yy = s(y * y);
+            let (even, odd) = (p0 + yy * (p2 + yy * p4), s(y) * (p1 + yy * p3));
+            (f[j], f[CHEB_N - j]) = (root(even + odd), root(even - odd));
+        }
+        let m = rule.apply_lanes(&f);
+        let len = dt * m.integral;
+        // Below a few ulps of the length, the estimate measures rounding, not error.
+        let err = dt * m.error;
+        let tiny = len.le(s(1e-300));
+        let err = err.le(s(8.0 * f64::EPSILON) * len).or(tiny).select(zero, err);
+        let length_ok = err.le(s(self.tolerance.quadrature) * dt);
+        let inv_len = len.gt(zero).select(one / len, zero);
+        // dQ/dy at y = ∓1/2, the piece's ends.
+        let (sym, anti) = (p1 + s(0.75) * p3, p2 + s(0.5) * p4);
+        let (h, monotone) = inverse_quintic(len / dt, [f[0], f[CHEB_N]], [sym - anti, sym + anti]);
+        // Check the quintic where the true length is known: at three interior nodes
+        // (t = 0.31, 0.5, 0.69 of the piece). Where the speed's variation changes the
+        // remainder's sign inside the piece, the midpoint alone can sit near a zero of the
+        // error. (A NaN fails the comparison, so it is never accepted.)
+        let scale = dt * inv_len;
+        let checked = (0..3).fold(monotone, |ok, i| {
+            let k = CHEB_CHECKS[i];
+            let e = (quintic(&h, scale * m.partial[i]) - s(rule.nodes[k])).abs() * f[k];
+            ok.and((dt * e).le(s(self.tolerance.inverse)))
+        });
+        let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
+        // A piece of no length keeps the identity (its σ is always 0).
+        let identity = [1.0, 0.0, 0.0, 0.0, 0.0];
+        let h = std::array::from_fn(|k| tiny.select(s(identity[k]), h[k]));
+        Verdict { len, err, inv_len, h, length_ok: length_ok.bits(), inverse_ok: inverse_ok.bits() }
+    }
+}
+
+/// The squared speed of the piece `[ta, ta + dt]` about its midpoint `m`: the coefficients
+/// `p_k` of `Q(m + dt y) = Σ p_k y^k`, `y` in `[-1/2, 1/2]` (a Taylor shift,
+/// `p_k = dt^k Q⁽ᵏ⁾(m) / k!`). Symmetric sample pairs `±y` then share the even and odd parts.
+#[inline]
+fn midpoint_quartic<L: Lanes>(q: &[L; 5], ta: L, dt: L) -> [L; 5] {
+    let s = L::splat;
+    let [q0, q1, q2, q3, q4] = *q;
+    let m = ta + s(0.5) * dt;
+    let c0 = q0 + m * (q1 + m * (q2 + m * (q3 + m * q4)));
+    let c1 = q1 + m * (s(2.0) * q2 + m * (s(3.0) * q3 + m * (s(4.0) * q4)));
+    let c2 = q2 + m * (s(3.0) * q3 + m * (s(6.0) * q4));
+    let c3 = q3 + m * (s(4.0) * q4);
+    let dt2 = dt * dt;
+    [c0, c1 * dt, c2 * dt2, c3 * (dt2 * dt), q4 * (dt2 * dt2)]
+}
+
+/// The quintic Hermite inverse of a piece of length `len` and parameter width `dt`, with end
+/// speeds `f` and derivatives `dQ/dy` (`y = (t - m) / dt`, see [`midpoint_quartic`]) of the
+/// squared speed `Q = |C'|²` at its ends: `τ(σ)`, the piece's parameter fraction at its length
+/// fraction `σ`, matching `τ`, `dτ/dσ` and `d²τ/dσ²` at both ends. With `k = len / dt`,
+///
+/// ```text
+/// dτ/dσ = k / |C'|        d²τ/dσ² = -k² (dQ/dy) / (2 Q²)
+/// ```
+///
+/// In the basis `1, σ, …, σ⁵` with end slopes `α, β` and curvatures `γ0, γ1` the coefficients
+/// are `[α, γ0/2, 10 - 6α - 4β - 3γ0/2 + γ1/2, -15 + 8α + 7β + 3γ0/2 - γ1,
+/// 6 - 3α - 3β - γ0/2 + γ1/2]`. The mask is set where the quintic is finite and provably
+/// monotone: its derivative, a quartic, has non-negative Bernstein coefficients (sufficient, by
+/// the convex hull property). It is clear where an end speed is zero.
+#[inline]
+fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], slope: [L; 2]) -> ([L; 5], L) {
+    let s = L::splat;
+    let (r0, r1) = (s(1.0) / f[0], s(1.0) / f[1]);
+    let (alpha, beta) = (k * r0, k * r1);
+    let half_k2 = s(-0.5) * (k * k);
+    let curvature = |slope: L, r: L| {
+        let r2 = r * r;
+        half_k2 * slope * (r2 * r2)
+    };
+    let (g0, g1) = (curvature(slope[0], r0), curvature(slope[1], r1));
+    let h = [
+        alpha,
+        s(0.5) * g0,
+        s(10.0) - s(6.0) * alpha - s(4.0) * beta - s(1.5) * g0 + s(0.5) * g1,
+        s(-15.0) + s(8.0) * alpha + s(7.0) * beta + s(1.5) * g0 - g1,
+        s(6.0) - s(3.0) * alpha - s(3.0) * beta - s(0.5) * g0 + s(0.5) * g1,
+    ];
+    // h' = a0 + a1 σ + a2 σ² + a3 σ³ + a4 σ⁴ in the Bernstein basis of degree 4.
+    let [a0, a1, a2, a3, a4] = [h[0], s(2.0) * h[1], s(3.0) * h[2], s(4.0) * h[3], s(5.0) * h[4]];
+    let bernstein = [
+        a0,
+        a0 + s(0.25) * a1,
+        a0 + s(0.5) * a1 + s(1.0 / 6.0) * a2,
+        a0 + s(0.75) * a1 + s(0.5) * a2 + s(0.25) * a3,
+        a0 + a1 + a2 + a3 + a4,
+    ];
+    let finite = h.iter().fold(L::mask(true), |ok, c| ok.and(c.finite()));
+    let monotone = bernstein.iter().fold(finite, |ok, &b| ok.and(s(0.0).le(b)));
+    (h, monotone)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error bound `Σ min(e_i, τ)` of keeping the segments within `τ` and cutting the rest.
+    fn bound(whole: &[[f64; 2]], tau: f64) -> f64 {
+        whole.iter().map(|&[_, e]| e.min(tau)).sum()
+    }
+
+    #[test]
+    fn whole_segments_within_the_budget_are_kept() {
+        let whole = vec![[1.0, 1e-4]; 10];
+        assert_eq!(per_unit_tolerance(&whole, 1.001e-3, 10), None);
+        assert!(per_unit_tolerance(&whole, 0.9e-3, 10).is_some());
+        // A failed inverse is cut whatever the budget.
+        let mut failed = whole.clone();
+        failed[3][1] = f64::INFINITY;
+        assert!(per_unit_tolerance(&failed, 1.0, 10).is_some());
+    }
+
+    #[test]
+    fn the_tolerance_is_the_largest_power_of_two_within_the_budget() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut rnd = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..200 {
+            let n = 1 + case * 7;
+            // Estimates over twenty decades, zeros, and now and then a failed inverse.
+            let whole: Vec<[f64; 2]> = (0..n)
+                .map(|_| {
+                    let r = rnd();
+                    let e = if r < 0.05 {
+                        f64::INFINITY
+                    } else if r < 0.1 {
+                        0.0
+                    } else {
+                        10f64.powf(-20.0 * rnd())
+                    };
+                    [1.0, e]
+                })
+                .collect();
+            let budget = 10f64.powf(-12.0 * rnd());
+            let Some(tau) = per_unit_tolerance(&whole, budget, n) else {
+                assert!(whole.iter().all(|w| w[1].is_finite()) && bound(&whole, f64::INFINITY) <= budget);
+                continue;
+            };
+            let floor = budget / n as f64;
+            assert!(tau >= floor, "case {case}: {tau:e} below {floor:e}");
+            assert!(bound(&whole, tau) <= budget * (1.0 + 1e-12), "case {case}: {tau:e}");
+            if tau > floor {
+                assert_eq!(tau.to_bits() & ((1 << 52) - 1), 0, "a power of two");
+                assert!(bound(&whole, 2.0 * tau) > budget, "case {case}: {tau:e} is not the largest");
+            }
+        }
+    }
+}
