@@ -52,13 +52,16 @@ impl SpeedQuartic {
     /// `|C'(t)|`.
     #[inline]
     pub fn speed(&self, t: f64) -> f64 {
-        speed(&self.0, t)
+        let [q0, q1, q2, q3, q4] = self.0;
+        // Rounding can push a true zero slightly negative: clamp before the root.
+        (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
     }
 
     /// `d|C'|²/dt`, the derivative of the squared speed.
     #[inline]
     pub fn squared_speed_derivative(&self, t: f64) -> f64 {
-        squared_speed_derivative(&self.0, t)
+        let [_, q1, q2, q3, q4] = self.0;
+        q1 + t * (2.0 * q2 + t * (3.0 * q3 + t * 4.0 * q4))
     }
 
     /// `∫_a^b |C'(t)| dt` by the 8-point Gauss–Legendre rule (exact for polynomial integrands
@@ -93,22 +96,6 @@ impl SpeedQuartic {
         }
         self.integrate_rec(a, m, l, 0.5 * tol, depth + 1) + self.integrate_rec(m, b, r, 0.5 * tol, depth + 1)
     }
-}
-
-/// `|C'(t)|` from the squared-speed coefficients `q0..q4`, lane by lane.
-#[inline]
-pub(crate) fn speed<L: Lanes>(q: &[L; 5], t: L) -> L {
-    let [q0, q1, q2, q3, q4] = *q;
-    // Rounding can push a true zero slightly negative: clamp before the root.
-    (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(L::splat(0.0)).sqrt()
-}
-
-/// `d|C'|²/dt` from the squared-speed coefficients, lane by lane.
-#[inline]
-pub(crate) fn squared_speed_derivative<L: Lanes>(q: &[L; 5], t: L) -> L {
-    let [_, q1, q2, q3, q4] = *q;
-    let c = L::splat;
-    q1 + t * (c(2.0) * q2 + t * (c(3.0) * q3 + t * c(4.0) * q4))
 }
 
 /// Degree `N` of the Chebyshev interpolant behind [`ChebyshevRule`] (`N + 1` nodes).

@@ -367,6 +367,75 @@ fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], slope: [L; 2]) -> ([L; 5], L) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::UniformBSpline;
+    use glam::DVec3;
+
+    fn quartics() -> Vec<SpeedQuartic> {
+        let d: Vec<DVec3> = (0..12)
+            .map(|i| {
+                let x = i as f64;
+                DVec3::new((x * 0.9).sin() * 4.0, (x * 0.4).cos() * 3.0, x * x * 0.05)
+            })
+            .collect();
+        UniformBSpline::fit(&d).unwrap().segments().iter().map(SpeedQuartic::new).collect()
+    }
+
+    fn cutter(quartics: &[SpeedQuartic]) -> Cutter<'_> {
+        let tolerance = Tolerance { quadrature: 1e-9, inverse: 1e-7 };
+        Cutter { quartics, rule: ChebyshevRule::get(), tolerance, pieces: Vec::new(), s: 0.0 }
+    }
+
+    #[test]
+    fn the_midpoint_quartic_is_the_squared_speed() {
+        for q in quartics() {
+            for (ta, tb) in [(0.0, 1.0), (0.25, 0.5), (0.75, 0.875)] {
+                let p = midpoint_quartic(&q.0, ta, tb - ta);
+                for k in 0..=10 {
+                    let y = k as f64 / 10.0 - 0.5;
+                    let shifted = p.iter().rev().fold(0.0, |acc, c| acc * y + c);
+                    let t = ta + (tb - ta) * (0.5 + y);
+                    let direct = q.speed(t).powi(2);
+                    assert!((shifted - direct).abs() <= 1e-12 * direct.max(1.0), "{shifted} vs {direct}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_lane_width_decides_the_same_bits() {
+        let quartics = quartics();
+        let cutter = cutter(&quartics);
+        let bits = |o: &Outcome| {
+            let mut v = vec![o.len.to_bits(), o.err.to_bits(), o.inv_len.to_bits()];
+            v.extend(o.h.map(f64::to_bits));
+            v.extend([u64::from(o.length_ok), u64::from(o.inverse_ok)]);
+            v
+        };
+        for block in quartics.chunks_exact(4) {
+            let four = Candidates::<f64x4> {
+                q: std::array::from_fn(|k| f64x4::from_fn(|l| block[l].0[k])),
+                ta: f64x4::splat(0.0),
+                tb: f64x4::splat(1.0),
+            };
+            let wide = cutter.evaluate(&four, true).outcomes();
+            for (l, q) in block.iter().enumerate() {
+                let [one, ..] =
+                    cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0 }, true).outcomes();
+                assert_eq!(bits(&wide[l]), bits(&one), "lane {l}");
+                // And as either half of a pair of lanes, on a piece of the segment.
+                let two = Candidates::<f64x2> {
+                    q: q.0.map(f64x2::splat),
+                    ta: f64x2::from_array([0.25, 0.5]),
+                    tb: f64x2::from_array([0.5, 0.75]),
+                };
+                let pair = cutter.evaluate(&two, false).outcomes();
+                for (i, (ta, tb)) in [(0.25, 0.5), (0.5, 0.75)].into_iter().enumerate() {
+                    let [one, ..] = cutter.evaluate(&Candidates::<f64> { q: q.0, ta, tb }, false).outcomes();
+                    assert_eq!(bits(&pair[i]), bits(&one), "half {i}");
+                }
+            }
+        }
+    }
 
     /// The error bound `Σ min(e_i, τ)` of keeping the segments within `τ` and cutting the rest.
     fn bound(whole: &[[f64; 2]], tau: f64) -> f64 {
