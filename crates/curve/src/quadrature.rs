@@ -107,8 +107,8 @@ pub const CHEB_N: usize = 8;
 ///
 /// - the integral `∫_0^1 p` of the degree-8 interpolant `p` of `f`, `Σ w_j f_j` (exact for
 ///   polynomials of degree 9);
-/// - the partial integrals `∫_0^{t_k} p` at the interior nodes `k = 3, 4, 5`
-///   (`t = 0.309, 0.5, 0.691`), `Σ W_kj f_j` (exact for degree 8);
+/// - the partial integrals `∫_0^{t_k} p` at the interior nodes `k = 2, …, 6`
+///   (`t = 0.146, 0.309, 0.5, 0.691, 0.854`), `Σ W_kj f_j` (exact for degree 8);
 /// - an estimate of `‖f - p‖∞`: for a function analytic around the interval the Chebyshev
 ///   coefficients `c_k` of `f` decay geometrically, `|c_k| ≈ A r^k`, and
 ///   `‖f - p‖∞ <= 2 Σ_{k>8} |c_k|`. With `T = |c_7| + |c_8|` and `H = |c_5| + |c_6|` the decay
@@ -126,11 +126,11 @@ pub struct ChebyshevRule {
     /// The nodes `t_j`.
     pub nodes: [f64; CHEB_N + 1],
     /// The weights of the sums `f_j + f_{8-j}` (`j < 4`) and `f_4`: in the integral, the
-    /// symmetric part of the partial integral to `t_3`, `c_6` and `c_8`.
-    even: [[f64; 4]; 5],
+    /// symmetric parts of the partial integrals to `t_3` and `t_2`, `c_6` and `c_8`.
+    even: [[f64; 5]; 5],
     /// The weights of the differences `f_j - f_{8-j}` (`j < 4`): in the antisymmetric parts
-    /// of the partial integrals to `t_3` and `t_4`, `c_5` and `c_7`.
-    odd: [[f64; 4]; 4],
+    /// of the partial integrals to `t_3`, `t_4` and `t_2`, `c_5` and `c_7`.
+    odd: [[f64; 5]; 4],
 }
 
 /// What [`ChebyshevRule::apply`] gives for one set of samples (on `[0, 1]`; scale by a piece's
@@ -140,13 +140,13 @@ pub struct ChebyshevMoments<L = f64> {
     /// `∫_0^1 p`.
     pub integral: L,
     /// `∫_0^{t_k} p` for `k` in [`CHEB_CHECKS`].
-    pub partial: [L; 3],
+    pub partial: [L; 5],
     /// The estimate `2 T min(1, 4 r²)` of `‖f - p‖∞` (see [`ChebyshevRule`]).
     pub error: L,
 }
 
 /// The interior nodes whose partial integrals [`ChebyshevMoments::partial`] holds.
-pub const CHEB_CHECKS: [usize; 3] = [3, 4, 5];
+pub const CHEB_CHECKS: [usize; 5] = [2, 3, 4, 5, 6];
 
 static CHEBYSHEV: LazyLock<ChebyshevRule> = LazyLock::new(ChebyshevRule::build);
 
@@ -179,16 +179,17 @@ impl ChebyshevRule {
         };
         // The nodes are symmetric (t_{8-j} = 1 - t_j): the integral and the even coefficients
         // weigh f_j and f_{8-j} alike, the odd coefficients oppositely (and f_4 not at all),
-        // and reflection turns the partial integral to t_5 into the whole minus the partial
-        // integral to t_3 of the reflected samples. So every sum runs over the four sums and
+        // and reflection turns the partial integral to t_{8-k} into the whole minus the partial
+        // integral to t_k of the reflected samples. So every sum runs over the four sums and
         // four differences of mirrored samples (and f_4): half the products.
-        let (t3, t4) = (nodes[CHEB_CHECKS[0]], nodes[CHEB_CHECKS[1]]);
+        let (t2, t3, t4) = (nodes[2], nodes[3], nodes[4]);
         let even = std::array::from_fn(|j| {
             let mirror = CHEB_N - j;
             let half = |a: f64, b: f64| if j == 4 { a } else { 0.5 * (a + b) };
             [
                 integral(j, 1.0),
                 half(integral(j, t3), integral(mirror, t3)),
+                half(integral(j, t2), integral(mirror, t2)),
                 coefficient(CHEB_N - 2, j),
                 coefficient(CHEB_N, j),
             ]
@@ -198,6 +199,7 @@ impl ChebyshevRule {
             [
                 0.5 * (integral(j, t3) - integral(mirror, t3)),
                 0.5 * (integral(j, t4) - integral(mirror, t4)),
+                0.5 * (integral(j, t2) - integral(mirror, t2)),
                 coefficient(CHEB_N - 3, j),
                 coefficient(CHEB_N - 1, j),
             ]
@@ -215,10 +217,10 @@ impl ChebyshevRule {
     /// [`apply`](Self::apply) on several sets of samples at once, one per lane.
     #[inline]
     pub(crate) fn apply_lanes<L: Lanes>(&self, f: &[L; CHEB_N + 1]) -> ChebyshevMoments<L> {
-        let (mut even, mut odd) = ([L::splat(0.0); 4], [L::splat(0.0); 4]);
+        let (mut even, mut odd) = ([L::splat(0.0); 5], [L::splat(0.0); 5]);
         for j in 0..4 {
             let (sum, diff) = (f[j] + f[CHEB_N - j], f[j] - f[CHEB_N - j]);
-            for k in 0..4 {
+            for k in 0..5 {
                 even[k] = even[k] + L::splat(self.even[j][k]) * sum;
                 odd[k] = odd[k] + L::splat(self.odd[j][k]) * diff;
             }
@@ -226,13 +228,19 @@ impl ChebyshevRule {
         for (e, w) in even.iter_mut().zip(self.even[4]) {
             *e = *e + L::splat(w) * f[4];
         }
-        let [integral, sym3, c6, c8] = even;
-        let [anti3, anti4, c5, c7] = odd;
+        let [integral, sym3, sym2, c6, c8] = even;
+        let [anti3, anti4, anti2, c5, c7] = odd;
         ChebyshevMoments {
             integral,
-            // ∫_0^{t_5} p = ∫_0^1 p - (∫_0^{t_3} p of the mirrored samples); ∫_0^{1/2} p is half
-            // the whole plus the antisymmetric part.
-            partial: [sym3 + anti3, L::splat(0.5) * integral + anti4, integral - sym3 + anti3],
+            // ∫_0^{t_{8-k}} p = ∫_0^1 p - (∫_0^{t_k} p of the mirrored samples); ∫_0^{1/2} p is
+            // half the whole plus the antisymmetric part.
+            partial: [
+                sym2 + anti2,
+                sym3 + anti3,
+                L::splat(0.5) * integral + anti4,
+                integral - sym3 + anti3,
+                integral - sym2 + anti2,
+            ],
             error: tail_estimate(c5.abs() + c6.abs(), c7.abs() + c8.abs()),
         }
     }

@@ -254,8 +254,8 @@ impl Cutter<'_> {
     }
 
     /// Decides each lane's piece from one set of 9 speed samples: the length, its error
-    /// estimate, the end slopes and curvatures of the inverse quintic, and the true lengths and
-    /// speeds at the three check nodes (see [`ChebyshevRule`]). The inverse counts only on a
+    /// estimate, the end slopes of the inverse quintic, and the true lengths and speeds at the
+    /// five interior nodes (see [`ChebyshevRule`]). The inverse counts only on a
     /// piece whose length is accepted unless `inverse_regardless` (a whole segment, whose
     /// length is judged against the budget later, or a piece at the depth limit).
     #[inline]
@@ -281,17 +281,20 @@ impl Cutter<'_> {
         let err = err.le(s(8.0 * f64::EPSILON) * len).or(tiny).select(zero, err);
         let length_ok = err.le(s(self.tolerance.quadrature) * dt);
         let inv_len = len.gt(zero).select(one / len, zero);
-        // dQ/dy at y = ∓1/2, the piece's ends.
-        let (sym, anti) = (p1 + s(0.75) * p3, p2 + s(0.5) * p4);
-        let (h, monotone) = inverse_quintic(len / dt, [f[0], f[CHEB_N]], [sym - anti, sym + anti]);
-        // Check the quintic where the true length is known: at three interior nodes
-        // (t = 0.31, 0.5, 0.69 of the piece). Where the speed's variation changes the
-        // remainder's sign inside the piece, the midpoint alone can sit near a zero of the
-        // error. (A NaN fails the comparison, so it is never accepted.)
+        // The quintic through the piece's ends with their slopes and through the nodes t_3 and
+        // t_5, whose lengths are known; checked at t_2, t_4 and t_6, where its error's lobes
+        // peak (a NaN fails the comparison, so it is never accepted).
         let scale = dt * inv_len;
-        let checked = (0..3).fold(monotone, |ok, i| {
+        let sigma = m.partial.map(|p| scale * p);
+        let (through, checks) = ([1, 3], [0, 2, 4]);
+        let (h, monotone) = inverse_quintic(
+            len / dt,
+            [f[0], f[CHEB_N]],
+            through.map(|i| (sigma[i], rule.nodes[CHEB_CHECKS[i]])),
+        );
+        let checked = checks.iter().fold(monotone, |ok, &i| {
             let k = CHEB_CHECKS[i];
-            let e = (quintic(&h, scale * m.partial[i]) - s(rule.nodes[k])).abs() * f[k];
+            let e = (quintic(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
             ok.and((dt * e).le(s(self.tolerance.inverse)))
         });
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
@@ -318,38 +321,41 @@ fn midpoint_quartic<L: Lanes>(q: &[L; 5], ta: L, dt: L) -> [L; 5] {
     [c0, c1 * dt, c2 * dt2, c3 * (dt2 * dt), q4 * (dt2 * dt2)]
 }
 
-/// The quintic Hermite inverse of a piece of length `len` and parameter width `dt`, with end
-/// speeds `f` and derivatives `dQ/dy` (`y = (t - m) / dt`, see [`midpoint_quartic`]) of the
-/// squared speed `Q = |C'|²` at its ends: `τ(σ)`, the piece's parameter fraction at its length
-/// fraction `σ`, matching `τ`, `dτ/dσ` and `d²τ/dσ²` at both ends. With `k = len / dt`,
+/// The quintic inverse of a piece with `k = len / dt` and end speeds `f`: `τ(σ)`, the piece's
+/// parameter fraction at its length fraction `σ`, through `(0, 0)` and `(1, 1)` with the slopes
+/// `dτ/dσ = k / |C'|` there, and through the two interior points `through` (`(σ, τ)`).
 ///
-/// ```text
-/// dτ/dσ = k / |C'|        d²τ/dσ² = -k² (dQ/dy) / (2 Q²)
-/// ```
-///
-/// In the basis `1, σ, …, σ⁵` with end slopes `α, β` and curvatures `γ0, γ1` the coefficients
-/// are `[α, γ0/2, 10 - 6α - 4β - 3γ0/2 + γ1/2, -15 + 8α + 7β + 3γ0/2 - γ1,
-/// 6 - 3α - 3β - γ0/2 + γ1/2]`. The mask is set where the quintic is finite and provably
-/// monotone: its derivative, a quartic, has non-negative Bernstein coefficients (sufficient, by
-/// the convex hull property). It is clear where an end speed is zero.
+/// With the cubic Hermite `C(σ) = α σ + (3 - 2α - β) σ² + (α + β - 2) σ³` of the ends, the
+/// quintic is `C + σ² (1 - σ)² (a + b σ)`, `a` and `b` from the two points: in the basis
+/// `σ, …, σ⁵` the coefficients are `[α, 3 - 2α - β + a, α + β - 2 + b - 2a, a - 2b, b]`. Its
+/// error vanishes at five points (twice at each end) besides the interior ones, so it spreads
+/// evenly instead of peaking mid-piece as a Hermite quintic's does. The mask is set where the
+/// quintic is finite and provably monotone: its derivative, a quartic, has non-negative
+/// Bernstein coefficients (sufficient, by the convex hull property). It is clear where an end
+/// speed is zero.
 #[inline]
-fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], slope: [L; 2]) -> ([L; 5], L) {
+fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 2]) -> ([L; 5], L) {
     let s = L::splat;
-    let (r0, r1) = (s(1.0) / f[0], s(1.0) / f[1]);
-    let (alpha, beta) = (k * r0, k * r1);
-    let half_k2 = s(-0.5) * (k * k);
-    let curvature = |slope: L, r: L| {
-        let r2 = r * r;
-        half_k2 * slope * (r2 * r2)
+    let one = s(1.0);
+    // Two divisions, each at the head of its own chain (a query-time table is built from
+    // long dependency chains; the divisions are their slowest links).
+    let k_over = k / (f[0] * f[1]);
+    let (alpha, beta) = (k_over * f[1], k_over * f[0]);
+    let (c2, c3) = (s(3.0) - s(2.0) * alpha - beta, alpha + beta - s(2.0));
+    // At each point, (τ - C(σ)) = W (a + b σ) with W = σ² (1 - σ)²: `r` and `W`.
+    let residual = |(x, tau): (L, f64)| {
+        let cubic = x * (alpha + x * (c2 + x * c3));
+        let w = x * (one - x);
+        (s(tau) - cubic, w * w)
     };
-    let (g0, g1) = (curvature(slope[0], r0), curvature(slope[1], r1));
-    let h = [
-        alpha,
-        s(0.5) * g0,
-        s(10.0) - s(6.0) * alpha - s(4.0) * beta - s(1.5) * g0 + s(0.5) * g1,
-        s(-15.0) + s(8.0) * alpha + s(7.0) * beta + s(1.5) * g0 - g1,
-        s(6.0) - s(3.0) * alpha - s(3.0) * beta - s(0.5) * g0 + s(0.5) * g1,
-    ];
+    let ((r3, w3), (r5, w5)) = (residual(through[0]), residual(through[1]));
+    let (x3, gap) = (through[0].0, through[1].0 - through[0].0);
+    // b = (r5/W5 - r3/W3) / gap and a = r3/W3 - b x3, over the one denominator W3 W5 gap.
+    let inv = one / (w3 * w5 * gap);
+    let cross = r5 * w3 - r3 * w5;
+    let b = cross * inv;
+    let a = (r3 * w5 * gap - cross * x3) * inv;
+    let h = [alpha, c2 + a, c3 + b - s(2.0) * a, a - s(2.0) * b, b];
     // h' = a0 + a1 σ + a2 σ² + a3 σ³ + a4 σ⁴ in the Bernstein basis of degree 4.
     let [a0, a1, a2, a3, a4] = [h[0], s(2.0) * h[1], s(3.0) * h[2], s(4.0) * h[3], s(5.0) * h[4]];
     let bernstein = [
@@ -399,6 +405,25 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_inverse_reproduces_a_monotone_quintic() {
+        // τ(σ) = σ + σ²(1 - σ)²(0.3 - 0.4σ): its slopes at the ends and two interior points
+        // determine it, so the interpolant is exact (and monotone: τ' > 0 on [0, 1]).
+        let tau = |x: f64| x + x * x * (1.0 - x) * (1.0 - x) * (0.3 - 0.4 * x);
+        let slope = |x: f64| (tau(x + 1e-7) - tau(x - 1e-7)) / 2e-7;
+        let (x3, x5) = (0.3, 0.7);
+        let (h, monotone) =
+            inverse_quintic(1.0, [1.0 / slope(0.0), 1.0 / slope(1.0)], [(x3, tau(x3)), (x5, tau(x5))]);
+        assert_eq!(monotone.bits(), 1);
+        for k in 0..=20 {
+            let x = k as f64 / 20.0;
+            assert!((quintic(&h, x) - tau(x)).abs() < 1e-8, "σ = {x}");
+        }
+        // A quintic that doubles back is refused.
+        let (_, monotone) = inverse_quintic(1.0, [1.0, 1.0], [(0.3, 0.6), (0.7, 0.2)]);
+        assert_eq!(monotone.bits(), 0);
     }
 
     #[test]

@@ -9,15 +9,17 @@
 //!    `accuracy / 2` (as far as the estimates hold). The budget is shared, not split evenly: a
 //!    segment with a larger error keeps it whole when the others leave room (see
 //!    `build::per_unit_tolerance`);
-//! 2. the inverse `u(s)` is a monotone quintic: the Hermite quintic in `σ = (s - s0) / L`
-//!    through `(0, t0)` and `(1, t1)` with the first and second derivatives of `t(s)` at both
-//!    ends (from `|S'|` and the derivative of `|S'|²`). Its derivative has non-negative
-//!    Bernstein coefficients, which makes it monotone, and its error at three interior nodes
-//!    around the midpoint (where the Hermite remainder `f⁽⁶⁾(ξ) σ³(1-σ)³/6!` peaks when
-//!    `f⁽⁶⁾` keeps its sign) is below `accuracy / 4` in length,
-//!    i.e. `|S'| · |Δu| <= accuracy / 4`, the true lengths there coming from the same samples.
-//!    This is a check at three points, not a proof for every `s`; the tests measure the worst
-//!    error over dense samples of random curves.
+//! 2. the inverse `u(s)` is a monotone quintic in `σ = (s - s0) / L`: through `(0, t0)` and
+//!    `(1, t1)` with the slopes `dt/ds = 1 / |S'|` there, and through the nodes `t_3` and `t_5`
+//!    of the piece (`t = 0.31, 0.69`), whose lengths come from the same samples (partial
+//!    integrals of the interpolant). Its derivative has non-negative Bernstein coefficients,
+//!    which makes it monotone, and its error at the nodes `t_2`, `t_4` and `t_6` (where the lobes
+//!    of the interpolation remainder `∝ σ²(1-σ)²(σ-σ_3)(σ-σ_5)` peak) is below `accuracy / 4` in
+//!    length, i.e. `|S'| · |Δu| <= accuracy / 4`. This is a check at three points, not a proof
+//!    for every `s`; the tests measure the worst error over dense samples of random curves.
+//!    (Interpolating two interior points spreads the error: the remainder's largest lobe is
+//!    about a seventh of a Hermite quintic's, `σ³(1-σ)³`, which needs the second derivatives at
+//!    the ends instead.)
 //!
 //! One piece costs 9 speed samples (a quartic and a square root each), and a well-sampled
 //! curve needs one piece per segment at everyday accuracies. Whole segments are evaluated four
