@@ -31,6 +31,18 @@ pub enum CurveError {
         /// Its largest absolute coordinate.
         magnitude: f64,
     },
+    /// A segment so large (or fast) that its squared speed overflows, so its length cannot be
+    /// measured.
+    #[error(
+        "segment {segment} is too large to measure its length: its squared speed overflows (coefficient magnitude {magnitude:e})"
+    )]
+    LengthOverflow {
+        /// Index of the first such segment.
+        segment: usize,
+        /// The sum of the magnitudes of its squared-speed coefficients (infinite or NaN when
+        /// they overflowed).
+        magnitude: f64,
+    },
     /// An accuracy argument that is not a positive finite number.
     #[error("accuracy must be positive and finite, got {accuracy}")]
     InvalidAccuracy {

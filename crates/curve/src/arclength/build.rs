@@ -286,6 +286,9 @@ impl Cutter<'_> {
         // peak (a NaN fails the comparison, so it is never accepted).
         let scale = dt * inv_len;
         let sigma = m.partial.map(|p| scale * p);
+        // Below a few ulps of the piece's length, as for the length, the check would measure
+        // rounding (and refine without end for an accuracy too fine for the curve's size).
+        let inverse_tol = s(self.tolerance.inverse).max(s(32.0 * f64::EPSILON) * len);
         let (through, checks) = ([1, 3], [0, 2, 4]);
         let (h, monotone) = inverse_quintic(
             len / dt,
@@ -295,7 +298,7 @@ impl Cutter<'_> {
         let checked = checks.iter().fold(monotone, |ok, &i| {
             let k = CHEB_CHECKS[i];
             let e = (quintic(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
-            ok.and((dt * e).le(s(self.tolerance.inverse)))
+            ok.and((dt * e).le(inverse_tol))
         });
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
         // A piece of no length keeps the identity (its σ is always 0).

@@ -111,12 +111,26 @@ impl ArcLengthTable {
     /// [`length_at`](Self::length_at) is within `accuracy` of the true length and
     /// [`param_at_length`](Self::param_at_length) returns a `u` whose true length is within
     /// `accuracy` of the request. Accuracies below the rounding error of the lengths
-    /// themselves (about `1e-15` of the total) cannot be delivered.
+    /// themselves (about `1e-15` of the total) cannot be delivered: a piece is not refined
+    /// further once its errors are within a few ulps of its own length, so such a request costs
+    /// at most a few hundred pieces per segment (114 on a test curve at 1e-17 of its length),
+    /// where it once cost the depth limit's 2^16.
+    ///
+    /// Fails with [`CurveError::LengthOverflow`] when a segment's squared speed overflows
+    /// (coordinates beyond about `1e150`), and [`CurveError::InvalidAccuracy`] for an accuracy
+    /// that is not positive and finite.
     pub fn new<V: Vector>(curve: &UniformBSpline<V>, accuracy: f64) -> Result<Self, CurveError> {
         if !(accuracy > 0.0 && accuracy.is_finite()) {
             return Err(CurveError::InvalidAccuracy { accuracy });
         }
         let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
+        // The builder's sums and Taylor shifts stay finite with room to spare below this.
+        for (segment, q) in quartics.iter().enumerate() {
+            let magnitude: f64 = q.0.iter().map(|c| c.abs()).sum();
+            if magnitude.is_nan() || magnitude > f64::MAX / 64.0 {
+                return Err(CurveError::LengthOverflow { segment, magnitude });
+            }
+        }
         let cut = build::cut(&quartics, accuracy);
         let mut table = Self {
             closed: curve.is_closed(),
@@ -419,6 +433,42 @@ mod tests {
                 assert_eq!(t.find_piece(s), search(s), "accuracy {acc}, s = {s:e}");
             }
             assert!(pieces.len() > 6, "{}", pieces.len());
+        }
+    }
+
+    #[test]
+    fn huge_curves_fail_clearly_and_unreachable_accuracies_stay_bounded() {
+        let shape = |scale: f64| -> Vec<DVec3> {
+            (0..40).map(|i| DVec3::new((i as f64).sin(), (i as f64 * 0.3).cos(), i as f64) * scale).collect()
+        };
+        // Squared speeds overflow: an error naming the segment, not a silent length of 0.
+        let c = UniformBSpline::fit(&shape(1e200)).unwrap();
+        let e = ArcLengthTable::new(&c, 1e-6).unwrap_err();
+        assert!(matches!(e, CurveError::LengthOverflow { segment: 0, .. }), "{e:?}");
+        assert!(e.to_string().contains("segment 0"), "{e}");
+        // Accuracies far below the rounding of the lengths (1e-6 on a length of 1e151, 1e-12 on
+        // 1e7): at most a few hundred pieces per segment (a quintic within a few ulps), not 2^16,
+        // and the answer as good as rounding allows.
+        for (scale, acc) in [(1e150, 1e-6), (1e6, 1e-12)] {
+            let c = UniformBSpline::fit(&shape(scale)).unwrap();
+            let t = ArcLengthTable::new(&c, acc).unwrap();
+            let n = c.segment_count();
+            assert!(
+                t.piece_count() <= 256 * n,
+                "scale {scale:e}: {} pieces for {n} segments",
+                t.piece_count()
+            );
+            let reference: f64 =
+                c.segments().iter().map(|s| SpeedQuartic::new(s).integrate(0.0, 1.0, 0.0)).sum();
+            assert!((t.length() - reference).abs() <= 1e-13 * reference, "{} vs {reference}", t.length());
+            let mut prev = -1.0;
+            for k in 0..=1000 {
+                let s = t.length() * k as f64 / 1000.0;
+                let u = t.param_at_length(s);
+                assert!(u.is_finite() && u >= prev, "scale {scale:e}, s = {s:e}: {u}");
+                prev = u;
+                assert!((t.length_at(u) - s).abs() <= 1e-12 * t.length(), "scale {scale:e}, s = {s:e}");
+            }
         }
     }
 
