@@ -32,6 +32,9 @@ pub(crate) trait Lanes:
     fn max(self, other: Self) -> Self;
     /// The smaller; `other` where `self` is NaN, as [`f64::min`] (`other` must not be NaN).
     fn min(self, other: Self) -> Self;
+    /// The larger, but NaN where `self` is NaN (`other` must not be NaN): a clamp that lets an
+    /// overflow show.
+    fn max_or_nan(self, other: Self) -> Self;
     /// Mask of `self <= other` (false for NaN).
     fn le(self, other: Self) -> Self;
     /// Mask of `self > other` (false for NaN).
@@ -87,6 +90,10 @@ impl Lanes for f64 {
     #[inline]
     fn min(self, other: Self) -> Self {
         f64::min(self, other)
+    }
+    #[inline]
+    fn max_or_nan(self, other: Self) -> Self {
+        if self < other { other } else { self }
     }
     #[inline]
     fn le(self, other: Self) -> Self {
@@ -154,6 +161,11 @@ macro_rules! wide_lanes {
                 <$t>::fast_min(self, other)
             }
             #[inline]
+            fn max_or_nan(self, other: Self) -> Self {
+                // The second operand where either is NaN.
+                <$t>::fast_max(other, self)
+            }
+            #[inline]
             fn le(self, other: Self) -> Self {
                 self.simd_le(other)
             }
@@ -210,6 +222,8 @@ mod tests {
             assert_eq!((a / b).lane(i).to_bits(), (p / q).to_bits());
             assert_eq!(a.sqrt().lane(i).to_bits(), p.sqrt().to_bits());
             if !q.is_nan() {
+                let kept = if p.is_nan() { p } else { p.max(q) };
+                assert_eq!(a.max_or_nan(b).lane(i).to_bits(), kept.to_bits(), "max_or_nan({p}, {q})");
                 assert_eq!(a.max(b).lane(i).to_bits(), p.max(q).to_bits(), "max({p}, {q})");
                 assert_eq!(a.min(b).lane(i).to_bits(), p.min(q).to_bits(), "min({p}, {q})");
             }

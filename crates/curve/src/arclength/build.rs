@@ -11,6 +11,7 @@
 use wide::{f64x2, f64x4};
 
 use super::{MAX_DEPTH, Piece, quintic};
+use crate::error::CurveError;
 use crate::lanes::Lanes;
 use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
 
@@ -40,7 +41,10 @@ pub(super) struct Cut {
 /// budget and every inverse passes, those are the pieces. Otherwise a per-unit tolerance `τ` is
 /// chosen ([`per_unit_tolerance`]) and the segments whose estimate exceeds it (or whose inverse
 /// fails) are bisected until every piece's estimate is at most `τ` times its width.
-pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Cut {
+///
+/// Fails with [`CurveError::LengthOverflow`] when a segment's length is not finite: its speed
+/// overflowed.
+pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, CurveError> {
     let n = quartics.len();
     let budget = 0.5 * accuracy;
     let mut cutter = Cutter {
@@ -63,6 +67,7 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Cut {
             q: std::array::from_fn(|k| f64x4::from_fn(|l| block[l].0[k])),
             ta: f64x4::splat(0.0),
             tb: f64x4::splat(1.0),
+            inv_dt: f64x4::splat(1.0),
         };
         for (lane, outcome) in cutter.evaluate(&segments, true).outcomes().iter().take(LANES).enumerate() {
             keep(&mut cutter, LANES * b + lane, outcome);
@@ -70,8 +75,14 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Cut {
     }
     let rest = n - blocks.remainder().len();
     for (i, q) in blocks.remainder().iter().enumerate() {
-        let [outcome, ..] = cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0 }, true).outcomes();
+        let [outcome, ..] =
+            cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
         keep(&mut cutter, rest + i, &outcome);
+    }
+    if !cutter.s.is_finite() {
+        let segment = whole.iter().position(|w| !w[0].is_finite()).unwrap_or(0);
+        let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum();
+        return Err(CurveError::LengthOverflow { segment, magnitude });
     }
     let seg_first = match per_unit_tolerance(&whole, budget, n) {
         None => (0..=n as u32).collect(),
@@ -95,7 +106,7 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Cut {
     };
     let total = cutter.s;
     cutter.pieces.push(Piece { s0: total, inv_len: 0.0, u0: n as f64, h: [0.0; 5] });
-    Cut { pieces: cutter.pieces, seg_first, total }
+    Ok(Cut { pieces: cutter.pieces, seg_first, total })
 }
 
 /// The per-unit tolerance `τ` for bisecting the segments whose `[length, error estimate]` are
@@ -148,11 +159,12 @@ fn per_unit_tolerance(whole: &[[f64; 2]], budget: f64, n: usize) -> Option<f64> 
 }
 
 /// Pieces side by side, one per lane: the lane's segment's squared-speed coefficients and the
-/// piece `[ta, tb]` of it.
+/// piece `[ta, tb]` of it, with `1 / (tb - ta)` (exact: the widths are powers of two).
 struct Candidates<L> {
     q: [L; 5],
     ta: L,
     tb: L,
+    inv_dt: L,
 }
 
 /// What [`Cutter::evaluate`] finds for each lane's piece.
@@ -247,6 +259,7 @@ impl Cutter<'_> {
             q: self.quartics[seg].0.map(f64x2::splat),
             ta: f64x2::from_array([ta, tm]),
             tb: f64x2::from_array([tm, tb]),
+            inv_dt: f64x2::splat(1.0 / (tm - ta)),
         };
         let [left, right, ..] = self.evaluate(&halves, depth + 1 >= MAX_DEPTH).outcomes();
         self.settle(Span { seg, ta, tb: tm, depth: depth + 1 }, &left);
@@ -265,7 +278,9 @@ impl Cutter<'_> {
         let dt = c.tb - c.ta;
         // The samples in mirrored pairs about the midpoint: Q(±y) = E(y²) ± y O(y²).
         let [p0, p1, p2, p3, p4] = midpoint_quartic(&c.q, c.ta, dt);
-        let root = |x: L| x.max(zero).sqrt();
+        // Rounding can push a true zero slightly negative: clamp before the root, but let an
+        // overflow (NaN) through, to be reported.
+        let root = |x: L| x.max_or_nan(zero).sqrt();
         let mut f = [root(p0); CHEB_N + 1];
         for j in 0..CHEB_N / 2 {
             let y = rule.nodes[j] - 0.5;
@@ -291,7 +306,7 @@ impl Cutter<'_> {
         let inverse_tol = s(self.tolerance.inverse).max(s(32.0 * f64::EPSILON) * len);
         let (through, checks) = ([1, 3], [0, 2, 4]);
         let (h, monotone) = inverse_quintic(
-            len / dt,
+            len * c.inv_dt,
             [f[0], f[CHEB_N]],
             through.map(|i| (sigma[i], rule.nodes[CHEB_CHECKS[i]])),
         );
@@ -444,21 +459,25 @@ mod tests {
                 q: std::array::from_fn(|k| f64x4::from_fn(|l| block[l].0[k])),
                 ta: f64x4::splat(0.0),
                 tb: f64x4::splat(1.0),
+                inv_dt: f64x4::splat(1.0),
             };
             let wide = cutter.evaluate(&four, true).outcomes();
             for (l, q) in block.iter().enumerate() {
-                let [one, ..] =
-                    cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0 }, true).outcomes();
+                let [one, ..] = cutter
+                    .evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true)
+                    .outcomes();
                 assert_eq!(bits(&wide[l]), bits(&one), "lane {l}");
                 // And as either half of a pair of lanes, on a piece of the segment.
                 let two = Candidates::<f64x2> {
                     q: q.0.map(f64x2::splat),
                     ta: f64x2::from_array([0.25, 0.5]),
                     tb: f64x2::from_array([0.5, 0.75]),
+                    inv_dt: f64x2::splat(4.0),
                 };
                 let pair = cutter.evaluate(&two, false).outcomes();
                 for (i, (ta, tb)) in [(0.25, 0.5), (0.5, 0.75)].into_iter().enumerate() {
-                    let [one, ..] = cutter.evaluate(&Candidates::<f64> { q: q.0, ta, tb }, false).outcomes();
+                    let [one, ..] =
+                        cutter.evaluate(&Candidates::<f64> { q: q.0, ta, tb, inv_dt: 4.0 }, false).outcomes();
                     assert_eq!(bits(&pair[i]), bits(&one), "half {i}");
                 }
             }

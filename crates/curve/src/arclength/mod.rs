@@ -124,14 +124,7 @@ impl ArcLengthTable {
             return Err(CurveError::InvalidAccuracy { accuracy });
         }
         let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
-        // The builder's sums and Taylor shifts stay finite with room to spare below this.
-        for (segment, q) in quartics.iter().enumerate() {
-            let magnitude: f64 = q.0.iter().map(|c| c.abs()).sum();
-            if magnitude.is_nan() || magnitude > f64::MAX / 64.0 {
-                return Err(CurveError::LengthOverflow { segment, magnitude });
-            }
-        }
-        let cut = build::cut(&quartics, accuracy);
+        let cut = build::cut(&quartics, accuracy)?;
         let mut table = Self {
             closed: curve.is_closed(),
             accuracy,
