@@ -40,6 +40,23 @@ impl SpeedQuartic {
     pub fn new<V: Vector>(seg: &[V; 4]) -> Self {
         let d = |a: V, b: V| a.dot(b).to_f64();
         let [_, a1, a2, a3] = *seg;
+        Self::from_products(d, a1, a2, a3)
+    }
+
+    /// The squared speed of the segment scaled by `k` (a power of two, so the scaling is
+    /// exact), `k² |C'(t)|²`, with the products taken in `f64` whatever the curve's scalar: a
+    /// curve far from unit size is measured at a scale where its squared speeds neither
+    /// overflow nor sink into subnormals.
+    pub fn scaled<V: Vector>(seg: &[V; 4], k: f64) -> Self {
+        let d = |a: V, b: V| {
+            (0..V::DIM)
+                .fold(0.0, |acc, i| acc + (a.component(i).to_f64() * k) * (b.component(i).to_f64() * k))
+        };
+        let [_, a1, a2, a3] = *seg;
+        Self::from_products(d, a1, a2, a3)
+    }
+
+    fn from_products<V: Vector>(d: impl Fn(V, V) -> f64, a1: V, a2: V, a3: V) -> Self {
         Self([
             d(a1, a1),
             4.0 * d(a1, a2),

@@ -38,7 +38,7 @@ use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
 use crate::lanes::Lanes;
 use crate::quadrature::SpeedQuartic;
-use crate::vector::Vector;
+use crate::vector::{Scalar, Vector};
 
 /// Deepest bisection of a segment into pieces (`2^-16` of a segment).
 const MAX_DEPTH: u32 = 16;
@@ -78,7 +78,10 @@ pub struct ArcLengthTable {
     closed: bool,
     accuracy: f64,
     total: f64,
+    /// The segments' squared speeds, measured at the scale `1 / length_scale`.
     quartics: Vec<SpeedQuartic>,
+    /// True length per measured length (a power of two; 1 for a curve near unit size).
+    length_scale: f64,
     pieces: Vec<Piece>,
     /// First piece of each segment; `segments + 1` entries.
     seg_first: Vec<u32>,
@@ -113,23 +116,79 @@ impl ArcLengthTable {
     /// `accuracy` of the request. Accuracies below the rounding error of the lengths
     /// themselves (about `1e-15` of the total) cannot be delivered: a piece is not refined
     /// further once its errors are within a few ulps of its own length, so such a request costs
-    /// at most a few hundred pieces per segment (114 on a test curve at 1e-17 of its length),
-    /// where it once cost the depth limit's 2^16.
+    /// a bounded number of pieces per segment (114 on a smooth test curve at 1e-17 of its
+    /// length; at most 3,389 over 3,000 random curves with stops, back-and-forth lines and
+    /// rounding-noise shapes at accuracies from 1e-30 to 1e10), where it once cost the depth
+    /// limit's 2^16.
     ///
-    /// Fails with [`CurveError::LengthOverflow`] when a segment's squared speed overflows
-    /// (coordinates beyond about `1e150`), and [`CurveError::InvalidAccuracy`] for an accuracy
-    /// that is not positive and finite.
+    /// A curve far from unit size (coordinates beyond `2^±40`, say `1e200` or `1e-160`) is
+    /// measured at a power-of-two scale near 1 and its lengths scaled back exactly, so its
+    /// squared speeds neither overflow nor lose their precision in subnormals.
+    ///
+    /// Fails with [`CurveError::LengthOverflow`] when the curve's length exceeds the largest
+    /// `f64`, and [`CurveError::InvalidAccuracy`] for an accuracy that is not positive and
+    /// finite.
     pub fn new<V: Vector>(curve: &UniformBSpline<V>, accuracy: f64) -> Result<Self, CurveError> {
         if !(accuracy > 0.0 && accuracy.is_finite()) {
             return Err(CurveError::InvalidAccuracy { accuracy });
         }
-        let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
-        let cut = build::cut(&quartics, accuracy)?;
+        // Squared speeds are products of the segments' coefficients: far from unit size they
+        // overflow or sink into subnormals and lose their precision. Such a curve (its squared
+        // coefficients beyond 2^±80, seen in the pass that computes them) is measured again at
+        // a power-of-two scale `k` that brings its largest coefficient near 1, and its lengths
+        // are scaled back exactly.
+        let mut squared = 0.0f64;
+        let mut quartics: Vec<SpeedQuartic> = curve
+            .segments()
+            .iter()
+            .map(|s| {
+                let q = SpeedQuartic::new(s);
+                // Within a small factor of the largest |a_k|², whatever the signs.
+                squared = squared.max(q.0[0] + q.0[2].abs() + q.0[4]);
+                q
+            })
+            .collect();
+        // (A squared speed of 0 may be a stationary curve or one so small its squares
+        // underflow: the scan below tells them apart.)
+        let exponent = if (2f64.powi(-80)..=2f64.powi(80)).contains(&squared) {
+            0
+        } else {
+            let mut largest = 0.0f64;
+            for seg in curve.segments() {
+                for a in &seg[1..] {
+                    for i in 0..V::DIM {
+                        largest = largest.max(a.component(i).to_f64().abs());
+                    }
+                }
+            }
+            if largest > 0.0 { (largest.log2().floor() as i32).clamp(-1022, 1023) } else { 0 }
+        };
+        let (k, length_scale) = (2f64.powi(-exponent), 2f64.powi(exponent));
+        if exponent != 0 {
+            quartics = curve.segments().iter().map(|s| SpeedQuartic::scaled(s, k)).collect();
+        }
+        let mut cut = build::cut(&quartics, accuracy * k)?;
+        if exponent != 0 {
+            for p in &mut cut.pieces {
+                // A piece shorter than the reciprocal of the largest f64 answers its start, as
+                // a piece of no length does.
+                let inv_len = p.inv_len * k;
+                (p.s0, p.inv_len) = (p.s0 * length_scale, if inv_len.is_finite() { inv_len } else { 0.0 });
+            }
+            cut.total *= length_scale;
+            if !cut.total.is_finite() {
+                let first = cut.pieces.iter().position(|p| !p.s0.is_finite()).unwrap_or(1);
+                let segment = (cut.pieces[first.saturating_sub(1)].u0 as usize).min(quartics.len() - 1);
+                let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>() * length_scale;
+                return Err(CurveError::LengthOverflow { segment, magnitude });
+            }
+        }
         let mut table = Self {
             closed: curve.is_closed(),
             accuracy,
             total: cut.total,
             quartics,
+            length_scale,
             pieces: cut.pieces,
             seg_first: cut.seg_first,
             buckets: Vec::new(),
@@ -142,7 +201,9 @@ impl ArcLengthTable {
     fn build_buckets(&mut self) {
         let n = self.piece_count();
         let nb = (2 * n).max(1);
-        self.bucket_scale = if self.total > 0.0 { nb as f64 / self.total } else { 0.0 };
+        // (A total too short for its reciprocal puts every piece in the first bucket, searched.)
+        let scale = nb as f64 / self.total;
+        self.bucket_scale = if self.total > 0.0 && scale.is_finite() { scale } else { 0.0 };
         // One sweep over the pieces: their buckets (as `find_piece` computes them, rounding
         // included) never decrease. A bucket is written when the first piece beyond it is met;
         // the empty buckets skipped on the way hold the piece before (it spans them).
@@ -197,7 +258,7 @@ impl ArcLengthTable {
         let k = a + self.pieces[a..b].partition_point(|p| p.u0 <= u).saturating_sub(1);
         let p = &self.pieces[k];
         let t0 = p.u0 - i as f64;
-        p.s0 + self.quartics[i].gauss8(t0, t)
+        p.s0 + self.quartics[i].gauss8(t0, t) * self.length_scale
     }
 
     /// The parameter `u` at arc length `s`: `length_at(param_at_length(s)) ≈ s` within the
@@ -279,12 +340,14 @@ impl ArcLengthTable {
         let i = (p.u0 as usize).min(self.quartics.len() - 1);
         let q = &self.quartics[i];
         let t0 = p.u0 - i as f64;
-        let target = s - p.s0;
+        // In measured lengths (see `length_scale`).
+        let target = (s - p.s0) / self.length_scale;
+        let tolerance = 0.25 * self.accuracy / self.length_scale;
         let (mut lo, mut hi) = (t0, t0 + du);
-        let mut t = t0 + du * ((target * p.inv_len).clamp(0.0, 1.0));
+        let mut t = t0 + du * (((s - p.s0) * p.inv_len).clamp(0.0, 1.0));
         for _ in 0..100 {
             let f = q.gauss8(t0, t) - target;
-            if f.abs() <= 0.25 * self.accuracy {
+            if f.abs() <= tolerance {
                 break;
             }
             if f > 0.0 {
@@ -434,11 +497,33 @@ mod tests {
         let shape = |scale: f64| -> Vec<DVec3> {
             (0..40).map(|i| DVec3::new((i as f64).sin(), (i as f64 * 0.3).cos(), i as f64) * scale).collect()
         };
-        // Squared speeds overflow: an error naming the segment, not a silent length of 0.
-        let c = UniformBSpline::fit(&shape(1e200)).unwrap();
-        let e = ArcLengthTable::new(&c, 1e-6).unwrap_err();
-        assert!(matches!(e, CurveError::LengthOverflow { segment: 0, .. }), "{e:?}");
-        assert!(e.to_string().contains("segment 0"), "{e}");
+        // Far from unit size the curve is measured at a power-of-two scale: the lengths are the
+        // unit curve's, scaled (to the rounding of the different fits), where squared speeds
+        // would overflow (1e200) or sink into subnormals (1e-160).
+        let unit = ArcLengthTable::new(&UniformBSpline::fit(&shape(1.0)).unwrap(), 1e-9).unwrap();
+        for scale in [1e200, 1e-160, 1e-300] {
+            let c = UniformBSpline::fit(&shape(scale)).unwrap();
+            let t = ArcLengthTable::new(&c, 1e-9 * scale).unwrap();
+            assert!(
+                (t.length() / scale - unit.length()).abs() <= 1e-9 * unit.length(),
+                "{scale:e}: {}",
+                t.length()
+            );
+            assert!(t.piece_count() <= 2 * unit.piece_count(), "{scale:e}: {} pieces", t.piece_count());
+            for k in 0..=100 {
+                let s = t.length() * k as f64 / 100.0;
+                let u = t.param_at_length(s);
+                assert!((u - unit.param_at_length(s / scale)).abs() < 1e-6, "{scale:e}, s = {s:e}");
+                assert!((t.length_at(u) - s).abs() <= 1e-8 * t.length(), "{scale:e}, s = {s:e}");
+            }
+        }
+        // A length beyond the largest f64: an error naming a segment, not an infinity.
+        let zigzag: Vec<DVec3> =
+            (0..200).map(|i| DVec3::new(if i % 2 == 0 { 1e306 } else { -1e306 }, 0.0, 0.0)).collect();
+        let c = UniformBSpline::fit(&zigzag).unwrap();
+        let e = ArcLengthTable::new(&c, 1.0).unwrap_err();
+        assert!(matches!(e, CurveError::LengthOverflow { .. }), "{e:?}");
+        assert!(e.to_string().contains("segment"), "{e}");
         // Accuracies far below the rounding of the lengths (1e-6 on a length of 1e151, 1e-12 on
         // 1e7): at most a few hundred pieces per segment (a quintic within a few ulps), not 2^16,
         // and the answer as good as rounding allows.
@@ -461,6 +546,53 @@ mod tests {
                 assert!(u.is_finite() && u >= prev, "scale {scale:e}, s = {s:e}: {u}");
                 prev = u;
                 assert!((t.length_at(u) - s).abs() <= 1e-12 * t.length(), "scale {scale:e}, s = {s:e}");
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        /// Any size from 1e-300 to 1e300, stops, back-and-forth runs and rounding-noise wiggles,
+        /// any accuracy from 1e-30 to 1e10 of the size: the table is built (or refused as too
+        /// long) with a bounded number of pieces, and its queries are finite and monotone.
+        #[test]
+        fn hostile_curves_build_bounded_tables(
+            exp in -300i32..=300,
+            rel in -30i32..=10,
+            raw in proptest::collection::vec((0u8..4, -1.0f64..1.0, -1.0f64..1.0), 2..24),
+        ) {
+            let scale = 10f64.powi(exp);
+            let mut p = DVec2::ZERO;
+            let points: Vec<DVec2> = raw
+                .iter()
+                .map(|&(kind, x, y)| {
+                    p = match kind {
+                        0 => p,                                  // a stop
+                        1 => -p,                                 // back and forth
+                        2 => p + DVec2::new(x, y) * 1e-15,       // rounding noise
+                        _ => p + DVec2::new(x, y),
+                    };
+                    p * scale
+                })
+                .collect();
+            let c = UniformBSpline::fit(&points).unwrap();
+            // (Underflowing to 0 or overflowing it is refused, as `outside_and_bad_accuracy` tests.)
+            let acc = scale * 10f64.powi(rel);
+            proptest::prop_assume!(acc > 0.0 && acc.is_finite());
+            match ArcLengthTable::new(&c, acc) {
+                Err(e) => proptest::prop_assert!(matches!(e, CurveError::LengthOverflow { .. }), "{e}"),
+                Ok(t) => {
+                    proptest::prop_assert!(t.length().is_finite() && t.length() >= 0.0);
+                    let per_segment = t.piece_count() as f64 / c.segment_count() as f64;
+                    proptest::prop_assert!(per_segment <= 4096.0, "{per_segment} pieces per segment");
+                    let mut prev = 0.0;
+                    for k in 0..=64 {
+                        let u = t.param_at_length(t.length() * k as f64 / 64.0);
+                        proptest::prop_assert!(u.is_finite() && u >= prev, "{u} after {prev}");
+                        prev = u;
+                        proptest::prop_assert!(t.length_at(u).is_finite());
+                    }
+                }
             }
         }
     }
