@@ -31,16 +31,15 @@ pub enum CurveError {
         /// Its largest absolute coordinate.
         magnitude: f64,
     },
-    /// A segment so large (or fast) that its squared speed overflows, so its length cannot be
-    /// measured.
+    /// A curve too long to measure: its length passes the largest `f64`.
     #[error(
-        "segment {segment} is too large to measure its length: its squared speed overflows (coefficient magnitude {magnitude:e})"
+        "the curve is too long to measure: its length passes the largest f64 at segment {segment} (speed up to about {magnitude:e})"
     )]
     LengthOverflow {
-        /// Index of the first such segment.
+        /// Index of the segment where the length overflows.
         segment: usize,
-        /// The sum of the magnitudes of its squared-speed coefficients (infinite or NaN when
-        /// they overflowed).
+        /// About the segment's largest speed, `sqrt` of the sum of its squared-speed
+        /// coefficients' magnitudes (infinite when those overflowed).
         magnitude: f64,
     },
     /// An accuracy argument that is not a positive finite number.

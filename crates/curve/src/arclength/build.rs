@@ -42,8 +42,9 @@ pub(super) struct Cut {
 /// chosen ([`per_unit_tolerance`]) and the segments whose estimate exceeds it (or whose inverse
 /// fails) are bisected until every piece's estimate is at most `τ` times its width.
 ///
-/// Fails with [`CurveError::LengthOverflow`] when a segment's length is not finite: its speed
-/// overflowed.
+/// Fails with [`CurveError::LengthOverflow`] when the total length is not finite (a speed or
+/// the sum overflowed; the caller scales a curve far from unit size so this is only a length
+/// beyond the largest `f64`).
 pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, CurveError> {
     let n = quartics.len();
     let budget = 0.5 * accuracy;
@@ -81,7 +82,7 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, Curve
     }
     if !cutter.s.is_finite() {
         let segment = whole.iter().position(|w| !w[0].is_finite()).unwrap_or(0);
-        let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum();
+        let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt();
         return Err(CurveError::LengthOverflow { segment, magnitude });
     }
     let seg_first = match per_unit_tolerance(&whole, budget, n) {

@@ -179,7 +179,8 @@ impl ArcLengthTable {
             if !cut.total.is_finite() {
                 let first = cut.pieces.iter().position(|p| !p.s0.is_finite()).unwrap_or(1);
                 let segment = (cut.pieces[first.saturating_sub(1)].u0 as usize).min(quartics.len() - 1);
-                let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>() * length_scale;
+                let magnitude =
+                    quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt() * length_scale;
                 return Err(CurveError::LengthOverflow { segment, magnitude });
             }
         }
