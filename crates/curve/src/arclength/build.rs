@@ -501,42 +501,34 @@ mod tests {
         assert!(per_unit_tolerance(&failed, 1.0, 10).is_some());
     }
 
-    #[test]
-    fn the_tolerance_is_the_largest_power_of_two_within_the_budget() {
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for case in 0..200 {
-            let n = 1 + case * 7;
-            // Estimates over twenty decades, zeros, and now and then a failed inverse.
-            let whole: Vec<[f64; 2]> = (0..n)
-                .map(|_| {
-                    let r = rnd();
-                    let e = if r < 0.05 {
-                        f64::INFINITY
-                    } else if r < 0.1 {
-                        0.0
-                    } else {
-                        10f64.powf(-20.0 * rnd())
-                    };
-                    [1.0, e]
-                })
-                .collect();
-            let budget = 10f64.powf(-12.0 * rnd());
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// Estimates over twenty decades, zeros, and now and then a failed inverse.
+        #[test]
+        fn the_tolerance_is_the_largest_power_of_two_within_the_budget(
+            estimates in proptest::collection::vec(
+                proptest::prop_oneof![
+                    1 => proptest::strategy::Just(f64::INFINITY),
+                    1 => proptest::strategy::Just(0.0),
+                    18 => proptest::strategy::Strategy::prop_map(0.0f64..1.0, |r| 10f64.powf(-20.0 * r)),
+                ],
+                1..1400,
+            ),
+            decades in 0.0f64..12.0,
+        ) {
+            use proptest::prelude::*;
+            let whole: Vec<[f64; 2]> = estimates.iter().map(|&e| [1.0, e]).collect();
+            let (n, budget) = (whole.len(), 10f64.powf(-decades));
             let Some(tau) = per_unit_tolerance(&whole, budget, n) else {
-                assert!(whole.iter().all(|w| w[1].is_finite()) && bound(&whole, f64::INFINITY) <= budget);
-                continue;
+                prop_assert!(whole.iter().all(|w| w[1].is_finite()) && bound(&whole, f64::INFINITY) <= budget);
+                return Ok(());
             };
             let floor = budget / n as f64;
-            assert!(tau >= floor, "case {case}: {tau:e} below {floor:e}");
-            assert!(bound(&whole, tau) <= budget * (1.0 + 1e-12), "case {case}: {tau:e}");
+            prop_assert!(tau >= floor, "{tau:e} below {floor:e}");
+            prop_assert!(bound(&whole, tau) <= budget * (1.0 + 1e-12), "{tau:e}");
             if tau > floor {
-                assert_eq!(tau.to_bits() & ((1 << 52) - 1), 0, "a power of two");
-                assert!(bound(&whole, 2.0 * tau) > budget, "case {case}: {tau:e} is not the largest");
+                prop_assert_eq!(tau.to_bits() & ((1 << 52) - 1), 0, "a power of two");
+                prop_assert!(bound(&whole, 2.0 * tau) > budget, "{tau:e} is not the largest");
             }
         }
     }
