@@ -13,24 +13,15 @@ use kinema_anim::{Scene, parse_scene};
 use kinema_viewer::content::SceneContent;
 use kinema_viewer::{Content, FrameData, Headless, Overlays};
 
+#[path = "../tests/common/crowds.rs"]
+mod crowds;
+
 const NONE: Overlays =
     Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: true };
 
+/// `count` banking paper planes around a loop, 1.2 ms apart.
 fn swarm(count: u32) -> Content {
-    let text = format!(
-        r#"(objects: [(
-            name: "p", model: Builtin(PaperPlane), scale: 0.5,
-            path: (closed: true, keys: [
-                (time: 0, position: (12, 3, 0)), (time: 2, position: (6, 5, 9)), (time: 4, position: (-6, 3, 9)),
-                (time: 6, position: (-12, 1, 0)), (time: 8, position: (-6, 3, -9)), (time: 10, position: (6, 1, -9)),
-                (time: 12, position: (12, 3, 0))]),
-            timing: ConstantSpeed, orientation: Follow(bank: (max_deg: 35)),
-            copies: (count: {count}, time_step: 0.0012, spread: (2.5, 1.5, 2.5)),
-        )])"#
-    );
-    let spec = parse_scene(&text, "swarm").unwrap();
-    let scene = Scene::build(&spec, "swarm", Path::new(".")).unwrap();
-    Content::Scene(Box::new(SceneContent::new(scene, Path::new("swarm")).unwrap()))
+    crowds::content(&crowds::planes(count, 0.0012))
 }
 
 /// `count` Foxes walking and running along fox.ron's path (Walk and Run cross-faded by path
@@ -38,24 +29,7 @@ fn swarm(count: u32) -> Content {
 fn foxes(count: u32) -> Option<Content> {
     let fox = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
-    if !fox.is_file() {
-        return None;
-    }
-    let text = format!(
-        r#"(objects: [(
-            name: "fox", model: File("{}"), scale: 0.02, timing: Keyed, orientation: Follow(),
-            path: (closed: true, keys: [
-                (time: 0, position: (-4, 0, 1.5)), (time: 2.2, position: (0, 0, 2.5)), (time: 3.6, position: (4, 0, 1.5)),
-                (time: 4.4, position: (4.5, 0, -1.5)), (time: 5.2, position: (0, 0, -2.5)), (time: 6.6, position: (-4.5, 0, -1.5)),
-                (time: 8.4, position: (-4, 0, 1.5))]),
-            clip: (blend: [("Walk", 3.25), ("Run", 5.2)], rate: MatchSpeed()),
-            copies: (count: {count}, time_step: 0.0084, spread: (3, 0, 3)),
-        )])"#,
-        fox.display()
-    );
-    let spec = parse_scene(&text, "foxes").unwrap();
-    let scene = Scene::build(&spec, "foxes", Path::new(".")).unwrap();
-    Some(Content::Scene(Box::new(SceneContent::new(scene, Path::new("foxes")).unwrap())))
+    fox.is_file().then(|| crowds::content(&crowds::foxes(&fox, count)))
 }
 
 /// Times `work` `iters` times; after each, submits what it encoded (or the pending uploads)
