@@ -80,6 +80,24 @@ pub fn nlerp_f32(a: Quat, b: Quat, s: f32) -> Quat {
     if n > 0.0 { q / n } else { a }
 }
 
+/// [`nlerp_f32`] of four pairs at once, structure of arrays: `a` and `b` hold the `x, y, z, w`
+/// components of four quaternions each, `s` the four parameters. Lane by lane the same
+/// formula: `b` flipped onto `a`'s hemisphere, `a (1 − s) + b s` normalized (`a` where that
+/// is zero).
+#[inline]
+#[must_use]
+pub fn nlerp_f32x4(a: &[Vec4; 4], b: &[Vec4; 4], s: Vec4) -> [Vec4; 4] {
+    let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    // `-s` where the dot is negative: `b` taken on the shorter arc.
+    let sb = Vec4::select(dot.cmplt(Vec4::ZERO), -s, s);
+    let sa = Vec4::ONE - s;
+    let q: [Vec4; 4] = std::array::from_fn(|j| a[j] * sa + b[j] * sb);
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    let zero = n.cmpeq(Vec4::ZERO);
+    let n = Vec4::select(zero, Vec4::ONE, n);
+    std::array::from_fn(|j| Vec4::select(zero, a[j], q[j] / n))
+}
+
 /// The angle of the rotation taking `a` to `b`, radians in `[0, π]` (`q` and `-q` are the
 /// same rotation).
 #[inline]
@@ -168,6 +186,23 @@ mod tests {
     /// `q` and `p` are the same rotation, to `f64` rounding (acos near 1 is too coarse).
     fn same(q: DQuat, p: DQuat) -> bool {
         (q - p).length().min((q + p).length()) < 1e-12
+    }
+
+    #[test]
+    fn nlerp_in_lanes_is_nlerp_in_each_lane() {
+        let q = |k: f32| Quat::from_axis_angle(glam::Vec3::new(1.0, k, -0.5).normalize(), 0.4 + 1.7 * k);
+        // Lane 1 across hemispheres, lane 2 toward its own antipode (the same rotation).
+        let a = [q(0.1), q(0.7), Quat::from_xyzw(0.0, 0.0, 0.6, 0.8), q(-0.4)];
+        let b = [q(0.5), -q(1.9), Quat::from_xyzw(0.0, 0.0, -0.6, -0.8), q(-0.4)];
+        let s = Vec4::new(0.25, 0.6, 0.5, 1.0);
+        let lanes =
+            |v: [Quat; 4]| -> [Vec4; 4] { std::array::from_fn(|j| Vec4::from(v.map(|q| q.to_array()[j]))) };
+        let out = nlerp_f32x4(&lanes(a), &lanes(b), s);
+        for l in 0..4 {
+            let got = Quat::from_xyzw(out[0][l], out[1][l], out[2][l], out[3][l]);
+            let want = nlerp_f32(a[l], b[l], s[l]);
+            assert!((got - want).length() < 1e-6, "lane {l}: {got} against {want}");
+        }
     }
 
     #[test]

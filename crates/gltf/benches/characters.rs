@@ -1,6 +1,7 @@
 //! Many characters, each at its own time: 10^4 (and 10^3) Foxes (24 joints; Survey, Walk and
 //! Run in turn), advancing 1/60 s per frame. One frame: sampling, world matrices and
-//! skinning matrices (both stored, or the skinning matrices alone). The plain reference does the same work per character with a binary
+//! skinning matrices (local poses, world and skinning matrices stored, or the skinning
+//! matrices alone). The plain reference does the same work per character with a binary
 //! search per channel and `f64` slerp (`AnimationSet::sample_into`) and 4×4 matrices, in the
 //! same run.
 //!
@@ -11,7 +12,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Mat4;
-use kinema_gltf::{CharacterState, Rig, read_gltf};
+use kinema_gltf::{CharacterState, JointMatrix, Rig, read_gltf};
 
 fn rig() -> Rig {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -32,7 +33,7 @@ fn bench(c: &mut Criterion) {
             let mut chars = characters(&rig, n);
             if !world {
                 for ch in &mut chars {
-                    ch.world = Vec::new();
+                    (ch.world, ch.local) = (Vec::new(), Vec::new());
                 }
             }
             g.bench_function(format!("{n} foxes, cursors, {name}"), |b| {
@@ -46,10 +47,26 @@ fn bench(c: &mut Criterion) {
             });
         };
         compiled("one core", true, Rig::evaluate_all);
-        // What a renderer of skinned meshes reads: the skinning matrices (world matrices
-        // composed in the lanes, not stored).
+        // What a renderer of skinned meshes reads: the skinning matrices (local poses and
+        // world matrices made in the lanes, not stored).
         compiled("skinning only, one core", false, Rig::evaluate_all);
         compiled("rayon", true, Rig::evaluate_all_par);
+        // A renderer's path: the skinning matrices of every character into one buffer (its
+        // joint buffer), nothing stored per character.
+        let mut chars = characters(&rig, n);
+        for ch in &mut chars {
+            (ch.world, ch.local, ch.skinning) = (Vec::new(), Vec::new(), Vec::new());
+        }
+        let mut flat = vec![JointMatrix::IDENTITY; n * rig.joint_count()];
+        g.bench_function(format!("{n} foxes, cursors, skinning into one buffer, one core"), |b| {
+            b.iter(|| {
+                for ch in chars.iter_mut() {
+                    ch.time += 1.0 / 60.0;
+                }
+                rig.evaluate_each_into(chars.iter_mut(), &mut flat);
+                black_box(flat[n / 2]);
+            })
+        });
         // The plain reference: the same values with a binary search per channel.
         let mut chars = characters(&rig, n);
         let mut poses = rig.animations.rest.clone();

@@ -1,14 +1,17 @@
 //! Many characters at once: one [`Rig`] (a file's skeleton and clips, shared) and a
 //! [`CharacterState`] per character (its clip, its time, a key cursor per channel, its pose
 //! buffers), evaluated without allocation — the shape of ozz-animation's sampling job with
-//! its per-instance cache, then its local-to-model job.
+//! its per-instance cache, then its local-to-model job, fused.
 //!
-//! Evaluating a character samples its clip into node-local poses (each channel from the key
-//! found last time: forward playback touches the next key at most) with the clip's compiled
-//! `f32` form ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's slerp,
-//! four tracks a group), then composes world matrices parents first and
-//! writes every skin's skinning matrices into one flat buffer, four characters at a time, one
-//! a SIMD lane (3×4 affine products entry by entry, without shuffles).
+//! Characters are evaluated four at a time, one a SIMD lane, structure of arrays from the
+//! keys to the skinning matrices: each of the four finds its key interval on each timeline
+//! (from the key found last time: forward playback touches the next key at most), then node
+//! by node, parents first, the four poses are sampled straight into lanes with the clip's
+//! compiled `f32` form ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's
+//! slerp), turned into matrices, composed with the parent's (3×4 affine products entry by
+//! entry, without shuffles) and multiplied by the inverse bind matrices. Characters playing
+//! the same clips share a quad; the caller's order does not matter (each character's results
+//! are the same bits whichever quad it lands in).
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
 //! interpolation, one node at a time).
@@ -22,18 +25,17 @@
 
 use std::cell::Cell;
 
-use glam::Mat4;
+use glam::{Mat4, Vec3, Vec4};
 use kinema_anim::{LoopMode, Playback};
-use kinema_curve::rotation::nlerp_f32;
 use smallvec::SmallVec;
 
-use crate::clip::{AnimationSet, NodePose};
+use crate::clip::{AnimationSet, Clip, NodePose, Property};
 use crate::error::GltfError;
 use crate::joint_matrix::JointMatrix;
-use crate::lanes::{Affine4, LaneBind};
+use crate::lanes::{Affine4, LaneBind, TrsLanes, in_lanes};
 use crate::load::GltfFile;
 use crate::root_motion::RootMotion;
-use crate::sampler::ClipSampler;
+use crate::sampler::{ClipSampler, LaneKeys, Source, sample_general};
 use crate::skin::Skeleton;
 
 /// A file's skeleton and clips, shared by every character made from it.
@@ -53,6 +55,8 @@ pub struct Rig {
     rest_world: Vec<Mat4>,
     /// Every skin's inverse bind matrices, skin after skin, prepared for the lanes.
     binds: Vec<LaneBind>,
+    /// Every node's rest pose in all four lanes.
+    rest_lanes: Vec<TrsLanes>,
 }
 
 /// A character's key cursors, one per timeline of its clip: inline for up to four (no
@@ -89,10 +93,12 @@ pub struct CharacterState {
     /// removed (its sway and bob stay).
     pub in_place: bool,
     cursors: Cursors,
-    /// The clip `local` was last posed with: properties that clip does not animate hold the
-    /// rest pose and need no reset while it plays.
+    /// The clip `local`'s morph weights were last sampled from: weights that clip does not
+    /// animate hold the rest weights and need no reset while it plays.
     posed_clip: Option<usize>,
-    /// Node-local poses after the last evaluation.
+    /// Node-local poses (and morph weights) after the last evaluation. Left empty, they are
+    /// not stored and morph weights are not sampled: for a consumer that reads the matrices
+    /// alone, a third less to write per character and frame.
     pub local: Vec<NodePose>,
     /// World matrices of every node after the last evaluation. Left empty, they are not
     /// stored (only the skinning matrices made from them are): for a consumer that draws
@@ -116,9 +122,11 @@ impl Rig {
         let root_motion = (0..animations.clips.len())
             .map(|c| RootMotion::measure(&skeleton, &animations, &rest_world, c))
             .collect();
-        let samplers = animations.clips.iter().map(ClipSampler::new).collect();
+        let nodes = animations.rest.len();
+        let samplers = animations.clips.iter().map(|c| ClipSampler::new(c, nodes)).collect();
         let binds = skeleton.skins.iter().flat_map(|s| &s.inverse_bind).map(LaneBind::new).collect();
-        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers, rest_world, binds })
+        let rest_lanes = animations.rest.iter().map(TrsLanes::splat).collect();
+        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers, rest_world, binds, rest_lanes })
     }
 
     /// World matrices of every node in the rest pose.
@@ -186,47 +194,17 @@ impl Rig {
         }
     }
 
-    /// Samples clip `clip` at character time `time` into `local` (reset to rest when the clip
-    /// changed), searching keys from `cursors`; in place, the root's progression is removed.
-    fn sample_layer(&self, layer: Layer<'_>, time: f64, playback: &Playback, in_place: bool) {
-        let Layer { clip: index, cursors, posed_clip, local } = layer;
-        let clip = &self.animations.clips[index];
-        let sampler = &self.samplers[index];
-        if cursors.len() != sampler.cursor_count() {
-            cursors.clear();
-            cursors.resize(sampler.cursor_count(), 0);
-        }
-        let (start, end) = (clip.start as f64, clip.end as f64);
-        let t = playback.clip_time(time, start, end);
-        if *posed_clip != Some(index) {
-            // Another clip (or the first evaluation): back to rest, then this clip's channels.
-            for (p, r) in local.iter_mut().zip(&self.animations.rest) {
-                p.translation = r.translation;
-                p.rotation = r.rotation;
-                p.scale = r.scale;
-                p.weights.clone_from(&r.weights);
-            }
-            *posed_clip = Some(index);
-        }
-        sampler.sample(clip, t, cursors, local);
-        if in_place
-            && let Some(rm) = self.root_motion[index]
-            && end > start
-        {
-            local[rm.node].translation -= rm.per_cycle * ((t - start) / (end - start)) as f32;
-        }
-    }
-
     /// Evaluates one character at its time. No allocation once its buffers are sized.
     pub fn evaluate(&self, c: &mut CharacterState) {
         self.evaluate_all(std::slice::from_mut(c));
     }
 
-    /// Evaluates every character (each at its own time, with its own clip): each one's clips
-    /// sampled into its local poses, then world and skinning matrices four characters at a
-    /// time, one a SIMD lane (entry by entry, as ozz-animation's SoA local-to-model job). No
-    /// allocation once the buffers are sized (the lanes' scratch, 192 bytes a node, is kept per
-    /// thread).
+    /// Evaluates every character (each at its own time, with its own clip), four characters
+    /// playing the same clips at a time, one a SIMD lane: their poses sampled into lanes, then
+    /// their world and skinning matrices entry by entry (as ozz-animation's SoA sampling and
+    /// local-to-model jobs). Each character gets the same bits whichever characters share its
+    /// quad. No allocation once the buffers are sized (the lanes' scratch, 192 bytes a node
+    /// and 32 a timeline, is kept per thread).
     ///
     /// # Panics
     /// If a character's buffers were not made by this rig ([`Self::character`]).
@@ -265,36 +243,47 @@ impl Rig {
         mut out: Option<&mut [JointMatrix]>,
     ) {
         thread_local! {
-            static LANES: Cell<Vec<Affine4>> = const { Cell::new(Vec::new()) };
+            static SCRATCH: Cell<Scratch> = const { Cell::new(Scratch::EMPTY) };
         }
         // Taken out while in use (an evaluation started from inside `characters` gets a
         // scratch of its own), put back after.
-        let mut lanes = LANES.take();
-        lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
-        let mut quad: SmallVec<[&mut CharacterState; 4]> = SmallVec::new();
-        let joints = self.joint_count();
-        let mut done = 0;
-        let mut flush = |quad: &mut SmallVec<[&mut CharacterState; 4]>, lanes: &mut [Affine4]| {
-            let region = out.as_deref_mut().map(|o| {
-                let end = (done + quad.len()) * joints;
-                assert!(end <= o.len(), "{} joint matrices for {} characters", o.len(), done + quad.len());
-                &mut o[done * joints..end]
-            });
-            done += quad.len();
-            self.matrices(quad, lanes, region);
-            quad.clear();
-        };
-        for c in characters {
-            self.sample_character(c);
-            quad.push(c);
-            if quad.len() == 4 {
-                flush(&mut quad, &mut lanes);
+        let mut scratch = SCRATCH.take();
+        scratch.lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
+        // Room for any clip in either layer: a blend starting later allocates nothing.
+        let timelines = self.samplers.iter().map(ClipSampler::timeline_count).max().unwrap_or(0);
+        let general = self.samplers.iter().map(|s| s.general().len()).max().unwrap_or(0);
+        for (keys, values) in scratch.keys.iter_mut().zip(&mut scratch.general) {
+            keys.clear();
+            keys.reserve(timelines);
+            values.clear();
+            values.reserve(general);
+        }
+        // Up to four quads filling at once, one per pair of clips played: a quad is evaluated
+        // when full, the oldest when a fifth pair comes, the rest at the end.
+        let mut pending: SmallVec<[(QuadKey, Quad<'a>); 4]> = SmallVec::new();
+        for (index, c) in characters.into_iter().enumerate() {
+            let key = (c.clip, c.blend.as_ref().filter(|b| b.weight > 0.0).map(|b| b.clip));
+            let slot = match pending.iter().position(|(k, _)| *k == key) {
+                Some(slot) => slot,
+                None => {
+                    if pending.len() == pending.inline_size() {
+                        let (_, mut quad) = pending.remove(0);
+                        self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
+                    }
+                    pending.push((key, Quad::new()));
+                    pending.len() - 1
+                }
+            };
+            pending[slot].1.push((index, c));
+            if pending[slot].1.len() == 4 {
+                let (_, mut quad) = pending.remove(slot);
+                self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
             }
         }
-        if !quad.is_empty() {
-            flush(&mut quad, &mut lanes);
+        for (_, mut quad) in pending.drain(..) {
+            self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
         }
-        LANES.set(lanes);
+        SCRATCH.set(scratch);
     }
 
     /// [`Self::evaluate_all`] on all cores.
@@ -304,94 +293,309 @@ impl Rig {
         characters.par_chunks_mut(64).for_each(|chunk| self.evaluate_all(chunk));
     }
 
-    /// Samples a character's clip (and blend layer) into its local poses.
-    fn sample_character(&self, c: &mut CharacterState) {
-        let layer = Layer {
-            clip: c.clip,
-            cursors: &mut c.cursors,
-            posed_clip: &mut c.posed_clip,
-            local: &mut c.local,
-        };
-        self.sample_layer(layer, c.time, &c.playback, c.in_place);
-        if let Some(b) = &mut c.blend
-            && b.weight > 0.0
-        {
-            let layer = Layer {
-                clip: b.clip,
-                cursors: &mut b.cursors,
-                posed_clip: &mut b.posed_clip,
-                local: &mut b.local,
-            };
-            self.sample_layer(layer, b.time, &c.playback, c.in_place);
-            mix_poses(&mut c.local, &b.local, b.weight.min(1.0));
-            // `local` now holds a mix: the next evaluation starts again from rest.
-            c.posed_clip = None;
+    /// Up to four characters playing the same clips (a missing lane repeats the last
+    /// character): their keys located, then node by node, parents first, their poses sampled
+    /// into lanes, their world matrices composed and their skinning matrices written.
+    fn evaluate_quad(&self, quad: &mut Quad<'_>, scratch: &mut Scratch, out: Option<&mut [JointMatrix]>) {
+        let nodes = self.skeleton.parents.len();
+        for (_, c) in quad.iter() {
+            assert!(
+                (c.world.is_empty() || c.world.len() == nodes)
+                    && (c.local.is_empty() || c.local.len() == nodes),
+                "a character's world and local buffers are empty or one entry per node"
+            );
         }
-    }
-
-    /// World and skinning matrices of up to four characters from their local poses, one a
-    /// lane (a missing lane repeats the last character), parents first; `lanes` holds one
-    /// [`Affine4`] a node.
-    fn matrices(
-        &self,
-        quad: &mut [&mut CharacterState],
-        lanes: &mut [Affine4],
-        mut out: Option<&mut [JointMatrix]>,
-    ) {
-        let n = quad.len();
+        let Scratch { lanes, keys, general } = scratch;
+        let [own_keys, blend_keys] = keys;
+        let [own_general, blend_general] = general;
+        let own = self.locate_layer(quad, false, own_keys, own_general);
+        let blend = quad[0].1.blend.as_ref().is_some_and(|b| b.weight > 0.0).then(|| {
+            let layer = self.locate_layer(quad, true, blend_keys, blend_general);
+            let w = lanes_of(quad, |c| c.blend.as_ref().map_or(0.0, |b| b.weight.min(1.0)));
+            (layer, w)
+        });
+        let keep_world = quad.iter().any(|(_, c)| !c.world.is_empty());
+        let keep_local = quad.iter().any(|(_, c)| !c.local.is_empty());
         let skeleton = &self.skeleton;
-        let nodes = skeleton.parents.len();
-        assert!(
-            quad.iter().all(|c| c.world.is_empty() || c.world.len() == nodes),
-            "a character's world buffer is empty or one matrix per node"
-        );
-        let keep_world = quad.iter().any(|c| !c.world.is_empty());
         for &i in &skeleton.order {
             let i = i as usize;
-            let pose = |l: usize| &quad[l.min(n - 1)].local[i];
-            let local = Affine4::from_poses([pose(0), pose(1), pose(2), pose(3)]);
+            let mut pose = self.layer_pose(&own, i);
+            if let Some((layer, w)) = &blend {
+                pose.mix(&self.layer_pose(layer, i), *w);
+            }
+            if keep_local {
+                for (l, (_, c)) in quad.iter_mut().enumerate() {
+                    if let Some(p) = c.local.get_mut(i) {
+                        (p.translation, p.rotation, p.scale) = pose.lane(l);
+                    }
+                }
+            }
+            let local = Affine4::from_trs(&pose);
             let world = match skeleton.parents[i] {
                 Some(p) => lanes[p as usize].mul(&local),
                 None => local,
             };
             if keep_world {
-                world.store(n, |l, m| {
-                    if let Some(w) = quad[l].world.get_mut(i) {
+                world.store(quad.len(), |l, m| {
+                    if let Some(w) = quad[l].1.world.get_mut(i) {
                         *w = m;
                     }
                 });
             }
             lanes[i] = world;
         }
+        if blend.is_some() {
+            for (_, c) in quad.iter_mut() {
+                let Some(b) = &c.blend else { continue };
+                mix_weights(&mut c.local, &b.local, b.weight.min(1.0));
+                // `local`'s weights now hold a mix: the next evaluation starts again from rest.
+                c.posed_clip = None;
+            }
+        }
+        // Each character's skinning matrices: its own buffer, or its place in `out`.
         let joints = self.joint_count();
+        let mut dests: SmallVec<[&mut [JointMatrix]; 4]> = SmallVec::new();
+        match out {
+            Some(o) => {
+                // The quad's places increase (characters join quads in the caller's order).
+                let (mut rest, mut offset) = (o, 0);
+                for &(k, _) in quad.iter() {
+                    let len = rest.len();
+                    let start = k * joints - offset;
+                    assert!(
+                        start + joints <= len,
+                        "{} joint matrices for {} characters",
+                        offset + len,
+                        k + 1
+                    );
+                    let (mine, tail) = std::mem::take(&mut rest)[start..].split_at_mut(joints);
+                    dests.push(mine);
+                    (rest, offset) = (tail, (k + 1) * joints);
+                }
+            }
+            None => {
+                for (_, c) in quad.iter_mut() {
+                    assert_eq!(
+                        c.skinning.len(),
+                        joints,
+                        "a character's skinning buffer holds Rig::joint_count matrices"
+                    );
+                    dests.push(&mut c.skinning);
+                }
+            }
+        }
         for (s, skin) in skeleton.skins.iter().enumerate() {
             let base = self.skin_offsets[s];
             for (k, (&j, bind)) in skin.joints.iter().zip(&self.binds[base..]).enumerate() {
-                let lane = &lanes[j as usize];
-                match out.as_deref_mut() {
-                    Some(o) => lane.mul_bind(bind, n, |l, m| o[l * joints + base + k] = m),
-                    None => lane.mul_bind(bind, n, |l, m| quad[l].skinning[base + k] = m),
+                let skinned = lanes[j as usize].mul_bind(bind);
+                for (d, m) in dests.iter_mut().zip(skinned) {
+                    d[base + k] = m;
                 }
             }
         }
     }
+
+    /// Locates the keys of one layer of a quad (the characters' own clip, or with `blend` their
+    /// blend layers'): each timeline's key and fraction per lane, each general channel's value
+    /// per lane (morph weights straight into the layer's `local`), and the lanes' phases for
+    /// taking root motion out.
+    fn locate_layer<'s>(
+        &'s self,
+        quad: &mut Quad<'_>,
+        blend: bool,
+        keys: &'s mut Vec<LaneKeys>,
+        general: &'s mut Vec<[Vec4; 4]>,
+    ) -> LayerLanes<'s> {
+        let first = &quad[0].1;
+        let index = if blend { first.blend.as_ref().map_or(first.clip, |b| b.clip) } else { first.clip };
+        let clip = &self.animations.clips[index];
+        let sampler = &self.samplers[index];
+        keys.clear();
+        keys.resize(sampler.timeline_count(), LaneKeys::default());
+        general.clear();
+        general.resize(sampler.general().len(), [Vec4::ZERO; 4]);
+        let root = self.root_motion[index].filter(|_| clip.end > clip.start);
+        let mut phase = Vec4::ZERO;
+        let n = quad.len();
+        for l in 0..4 {
+            if l >= n {
+                // A missing lane repeats the last character (whose cursors are not moved again).
+                for k in keys.iter_mut() {
+                    k.repeat(l, n - 1);
+                }
+                for g in general.iter_mut() {
+                    g[l] = g[n - 1];
+                }
+                phase[l] = phase[n - 1];
+                continue;
+            }
+            let c = &mut *quad[l].1;
+            let (playback, in_place) = (c.playback, c.in_place);
+            let layer = if blend {
+                let b = c.blend.as_mut().expect("a quad's lanes play the same clips");
+                LayerState {
+                    time: b.time,
+                    cursors: &mut b.cursors,
+                    posed_clip: &mut b.posed_clip,
+                    local: &mut b.local,
+                }
+            } else {
+                LayerState {
+                    time: c.time,
+                    cursors: &mut c.cursors,
+                    posed_clip: &mut c.posed_clip,
+                    local: &mut c.local,
+                }
+            };
+            let t = self.locate_lane(index, clip, layer, &playback, KeyLane { keys, general, lane: l });
+            if in_place && root.is_some() {
+                let (start, end) = (clip.start as f64, clip.end as f64);
+                phase[l] = ((t - start) / (end - start)) as f32;
+            }
+        }
+        let root = root.map(|r| (r.node, r.per_cycle));
+        LayerLanes { sampler, keys, general, root, phase }
+    }
+
+    /// One lane of [`Self::locate_layer`]: the clip time of the layer's character, its keys and
+    /// general channels at that time. Returns the clip time.
+    fn locate_lane(
+        &self,
+        index: usize,
+        clip: &Clip,
+        layer: LayerState<'_>,
+        playback: &Playback,
+        out: KeyLane<'_>,
+    ) -> f64 {
+        let LayerState { time, cursors, posed_clip, local } = layer;
+        let KeyLane { keys, general, lane } = out;
+        let sampler = &self.samplers[index];
+        if cursors.len() != sampler.cursor_count() {
+            cursors.clear();
+            cursors.resize(sampler.cursor_count(), 0);
+        }
+        let t = playback.clip_time(time, clip.start as f64, clip.end as f64);
+        for (slot, k) in keys.iter_mut().enumerate() {
+            k.set(lane, sampler.locate(slot, t, &mut cursors[slot]));
+        }
+        if !local.is_empty() && *posed_clip != Some(index) {
+            // Another clip (or the first evaluation): morph weights back to rest.
+            for (p, r) in local.iter_mut().zip(&self.animations.rest) {
+                p.weights.clone_from(&r.weights);
+            }
+            *posed_clip = Some(index);
+        }
+        for (g, &(ch, slot)) in sampler.general().iter().enumerate() {
+            let ch = &clip.channels[ch as usize];
+            let cursor = &mut cursors[slot as usize];
+            if ch.property == Property::Weights {
+                if let Some(p) = local.get_mut(ch.node) {
+                    p.apply_from(ch, t, cursor);
+                }
+            } else {
+                general[g][lane] = sample_general(ch, t, cursor);
+            }
+        }
+        t
+    }
+
+    /// Node `node`'s pose in one layer of a quad, in lanes.
+    #[inline(always)]
+    fn layer_pose(&self, layer: &LayerLanes<'_>, node: usize) -> TrsLanes {
+        let rest = &self.rest_lanes[node];
+        let [t, r, s] = layer.sampler.sources(node);
+        let general = |g: u32| in_lanes(layer.general[g as usize]);
+        let xyz = |v: [Vec4; 4]| [v[0], v[1], v[2]];
+        let mut pose = TrsLanes {
+            translation: match t {
+                Source::Rest => rest.translation,
+                Source::Track(k) => layer.sampler.translation(k, layer.keys),
+                Source::General(g) => xyz(general(g)),
+            },
+            rotation: match r {
+                Source::Rest => rest.rotation,
+                Source::Track(k) => layer.sampler.rotation(k, layer.keys),
+                Source::General(g) => general(g),
+            },
+            scale: match s {
+                Source::Rest => rest.scale,
+                Source::Track(k) => layer.sampler.scale(k, layer.keys),
+                Source::General(g) => xyz(general(g)),
+            },
+        };
+        if let Some((root, per_cycle)) = layer.root
+            && root == node
+        {
+            for (t, d) in pose.translation.iter_mut().zip(per_cycle.to_array()) {
+                *t -= Vec4::splat(d) * layer.phase;
+            }
+        }
+        pose
+    }
 }
 
-/// One clip's sampling state (borrowed from a character or its blend layer).
-struct Layer<'a> {
-    clip: usize,
+/// The characters of one quad, with their places in the caller's order.
+type Quad<'a> = SmallVec<[(usize, &'a mut CharacterState); 4]>;
+
+/// What a quad's characters share: their clip, and their blend layer's clip when it weighs.
+type QuadKey = (usize, Option<usize>);
+
+/// Per-thread scratch of an evaluation.
+struct Scratch {
+    /// One [`Affine4`] a node: the world matrices of the quad.
+    lanes: Vec<Affine4>,
+    /// Per layer (own clip, blend): each timeline's keys.
+    keys: [Vec<LaneKeys>; 2],
+    /// Per layer: each general channel's value in each lane.
+    general: [Vec<[Vec4; 4]>; 2],
+}
+
+impl Scratch {
+    const EMPTY: Scratch =
+        Scratch { lanes: Vec::new(), keys: [Vec::new(), Vec::new()], general: [Vec::new(), Vec::new()] };
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Scratch::EMPTY
+    }
+}
+
+/// One layer of a quad, located: what [`Rig::layer_pose`] samples from.
+struct LayerLanes<'s> {
+    sampler: &'s ClipSampler,
+    keys: &'s [LaneKeys],
+    general: &'s [[Vec4; 4]],
+    /// The node whose progression is taken out and its displacement per cycle.
+    root: Option<(usize, Vec3)>,
+    /// Each lane's phase in the cycle (0 for a lane not in place).
+    phase: Vec4,
+}
+
+/// One character's sampling state for one layer (its own clip or its blend layer).
+struct LayerState<'a> {
+    time: f64,
     cursors: &'a mut Cursors,
     posed_clip: &'a mut Option<usize>,
     local: &'a mut [NodePose],
 }
 
-/// `a ← mix(a, b, w)`: translations and scales lerped, rotations nlerped on the shorter arc,
-/// morph weights lerped.
-fn mix_poses(a: &mut [NodePose], b: &[NodePose], w: f32) {
+/// Where one lane's keys and general values go.
+struct KeyLane<'a> {
+    keys: &'a mut [LaneKeys],
+    general: &'a mut [[Vec4; 4]],
+    lane: usize,
+}
+
+/// `f` of each character of a quad, in lanes (a missing lane repeats the last).
+fn lanes_of(quad: &Quad<'_>, f: impl Fn(&CharacterState) -> f32) -> Vec4 {
+    let n = quad.len();
+    Vec4::from(std::array::from_fn::<f32, 4, _>(|l| f(quad[l.min(n - 1)].1)))
+}
+
+/// `a ← mix(a, b, w)` of the morph weights.
+fn mix_weights(a: &mut [NodePose], b: &[NodePose], w: f32) {
     for (p, q) in a.iter_mut().zip(b) {
-        p.translation = p.translation.lerp(q.translation, w);
-        p.scale = p.scale.lerp(q.scale, w);
-        p.rotation = nlerp_f32(p.rotation, q.rotation, w);
         for (x, y) in p.weights.iter_mut().zip(&q.weights) {
             *x += (y - *x) * w;
         }
@@ -488,10 +692,10 @@ mod tests {
 
     #[test]
     fn each_lane_is_its_own_character() {
-        // Seven characters (a full quad and three lanes of the next), each with its own clip,
-        // time and playback, one blending, two not storing world matrices: evaluated
-        // together, each gets exactly the bits it gets evaluated alone, and the two without
-        // world matrices the skinning matrices of those with.
+        // Seven characters, each with its own clip, time and playback, one blending, two not
+        // storing world matrices and one not storing local poses: evaluated together (in
+        // quads by clip), each gets exactly the bits it gets evaluated alone, and those
+        // without world matrices or local poses the skinning matrices of those with.
         for m in MODELS {
             let Some(rig) = model(m) else { continue };
             let clips = rig.animations.clips.len();
@@ -511,6 +715,7 @@ mod tests {
             for k in [2, 6] {
                 together[k].world = Vec::new();
             }
+            together[3].local = Vec::new();
             let mut alone = together.clone();
             // Skinning matrices written into one flat buffer instead of each character's.
             let mut into = together.clone();
@@ -537,13 +742,41 @@ mod tests {
                 for b in &mut alone {
                     rig.evaluate(b);
                 }
+                assert!(together[3].local.is_empty());
                 for (k, (a, b)) in together.iter().zip(&alone).enumerate() {
                     assert_eq!(a.local, b.local, "{m}: character {k}");
+                    if k != 3 {
+                        assert_eq!(a.local, with_world[k].local, "{m}: character {k}");
+                    }
                     assert_eq!((&a.world, &a.skinning), (&b.world, &b.skinning), "{m}: character {k}");
                     assert_eq!(a.skinning, with_world[k].skinning, "{m}: character {k}");
                 }
                 assert!(together[2].world.is_empty() && together[6].world.is_empty());
             }
+        }
+    }
+
+    #[test]
+    fn more_clip_pairs_than_open_quads() {
+        // Fox's three clips, alone and each blended with each: twelve pairs, more than the
+        // four quads filling at once, interleaved; evaluated together, every character as alone.
+        let Some(rig) = model(MODELS[0]) else { return };
+        let mut together: Vec<CharacterState> = (0..40)
+            .map(|k| {
+                let mut c = rig.character(k % 3, 0.1 * k as f64);
+                if k % 4 != 0 {
+                    let mut layer = rig.blend_layer((k / 3) % 3, 0.05 * k as f64);
+                    layer.weight = 0.3;
+                    c.blend = Some(layer);
+                }
+                c
+            })
+            .collect();
+        let mut alone = together.clone();
+        rig.evaluate_all(&mut together);
+        for (k, (a, b)) in together.iter().zip(&mut alone).enumerate() {
+            rig.evaluate(b);
+            assert_eq!((&a.local, &a.skinning), (&b.local, &b.skinning), "character {k}");
         }
     }
 

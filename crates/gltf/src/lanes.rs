@@ -22,7 +22,8 @@
 //! matrix `B`, affine too (glTF requires it; the loader checks it), stored as its top three
 //! rows ([`JointMatrix`]).
 
-use glam::{Mat4, Vec4};
+use glam::{Mat4, Quat, Vec3, Vec4};
+use kinema_curve::rotation::nlerp_f32x4;
 
 use crate::clip::NodePose;
 use crate::joint_matrix::JointMatrix;
@@ -45,23 +46,27 @@ impl Affine4 {
     };
 
     /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
-    #[inline]
+    #[cfg(test)]
     pub(crate) fn from_poses(poses: [&NodePose; 4]) -> Affine4 {
-        let q = in_lanes(poses, |p| p.rotation.into());
-        let t = in_lanes(poses, |p| p.translation.extend(0.0));
-        let s = in_lanes(poses, |p| p.scale.extend(0.0));
-        let (x, y, z, w) = (q.x_axis, q.y_axis, q.z_axis, q.w_axis);
+        Affine4::from_trs(&TrsLanes::from_poses(poses))
+    }
+
+    /// The local matrices `T · R(q) · S` of four poses in lanes.
+    #[inline]
+    pub(crate) fn from_trs(p: &TrsLanes) -> Affine4 {
+        let [x, y, z, w] = p.rotation;
         let (x2, y2, z2) = (x + x, y + y, z + z);
         let (xx, xy, xz) = (x * x2, x * y2, x * z2);
         let (yy, yz, zz) = (y * y2, y * z2, z * z2);
         let (wx, wy, wz) = (w * x2, w * y2, w * z2);
-        let (sx, sy, sz) = (s.x_axis, s.y_axis, s.z_axis);
+        let [sx, sy, sz] = p.scale;
+        let t = p.translation;
         let one = Vec4::ONE;
         Affine4 {
             rows: [
-                [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, t.x_axis],
-                [(xy + wz) * sx, (one - (xx + zz)) * sy, (yz - wx) * sz, t.y_axis],
-                [(xz - wy) * sx, (yz + wx) * sy, (one - (xx + yy)) * sz, t.z_axis],
+                [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, t[0]],
+                [(xy + wz) * sx, (one - (xx + zz)) * sy, (yz - wx) * sz, t[1]],
+                [(xz - wy) * sx, (yz + wx) * sy, (one - (xx + yy)) * sz, t[2]],
             ],
         }
     }
@@ -80,10 +85,10 @@ impl Affine4 {
         Affine4 { rows }
     }
 
-    /// `self · b` for one affine matrix `b` shared by the lanes (prepared once: [`LaneBind`]):
-    /// `put(l, matrix)` for each of the first `lanes` lanes.
+    /// `self · b` for one affine matrix `b` shared by the lanes (prepared once: [`LaneBind`]),
+    /// lane by lane.
     #[inline]
-    pub(crate) fn mul_bind(&self, b: &LaneBind, lanes: usize, mut put: impl FnMut(usize, JointMatrix)) {
+    pub(crate) fn mul_bind(&self, b: &LaneBind) -> [JointMatrix; 4] {
         let mut rows = [[Vec4::ZERO; 4]; 3];
         for (out, p) in rows.iter_mut().zip(&self.rows) {
             for (o, col) in out.iter_mut().zip(&b.cols) {
@@ -93,10 +98,8 @@ impl Affine4 {
             out[3] += p[3];
         }
         // Row r of every lane: the transpose of row r's four entries.
-        let by_row: [Mat4; 3] = rows.map(|r| Mat4::from_cols(r[0], r[1], r[2], r[3]).transpose());
-        for l in 0..lanes.min(4) {
-            put(l, JointMatrix { rows: by_row.map(|m| m.col(l)) });
-        }
+        let [r0, r1, r2] = rows.map(in_lanes);
+        [0, 1, 2, 3].map(|l| JointMatrix { rows: [r0[l], r1[l], r2[l]] })
     }
 
     /// `put(l, matrix)` for each of the first `lanes` lanes.
@@ -112,6 +115,65 @@ impl Affine4 {
     }
 }
 
+/// Four node poses component by component: `translation[0]` holds the four `x`s, and so on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct TrsLanes {
+    /// Translation `x, y, z`.
+    pub(crate) translation: [Vec4; 3],
+    /// Rotation `x, y, z, w` (unit quaternions).
+    pub(crate) rotation: [Vec4; 4],
+    /// Scale `x, y, z`.
+    pub(crate) scale: [Vec4; 3],
+}
+
+impl TrsLanes {
+    /// One pose in every lane.
+    pub(crate) fn splat(p: &NodePose) -> TrsLanes {
+        TrsLanes {
+            translation: p.translation.to_array().map(Vec4::splat),
+            rotation: p.rotation.to_array().map(Vec4::splat),
+            scale: p.scale.to_array().map(Vec4::splat),
+        }
+    }
+
+    /// Lane `l` from `poses[l]`.
+    #[cfg(test)]
+    pub(crate) fn from_poses(poses: [&NodePose; 4]) -> TrsLanes {
+        let t = in_lanes(poses.map(|p| p.translation.extend(0.0)));
+        let q = in_lanes(poses.map(|p| p.rotation.into()));
+        let s = in_lanes(poses.map(|p| p.scale.extend(0.0)));
+        TrsLanes { translation: [t[0], t[1], t[2]], rotation: q, scale: [s[0], s[1], s[2]] }
+    }
+
+    /// Lane `l`'s translation, rotation and scale.
+    #[inline]
+    pub(crate) fn lane(&self, l: usize) -> (Vec3, Quat, Vec3) {
+        let v3 = |v: &[Vec4; 3]| Vec3::new(v[0][l], v[1][l], v[2][l]);
+        let [x, y, z, w] = self.rotation;
+        (v3(&self.translation), Quat::from_xyzw(x[l], y[l], z[l], w[l]), v3(&self.scale))
+    }
+
+    /// `self ← mix(self, other, w)` lane by lane: translations and scales lerped, rotations
+    /// nlerped on the shorter arc ([`nlerp_f32x4`]).
+    #[inline]
+    pub(crate) fn mix(&mut self, other: &TrsLanes, w: Vec4) {
+        for (a, b) in self.translation.iter_mut().zip(&other.translation) {
+            *a += (*b - *a) * w;
+        }
+        for (a, b) in self.scale.iter_mut().zip(&other.scale) {
+            *a += (*b - *a) * w;
+        }
+        self.rotation = nlerp_f32x4(&self.rotation, &other.rotation, w);
+    }
+}
+
+/// Four vectors side by side, transposed: `[x0 x1 x2 x3], [y0 …], [z0 …], [w0 …]`.
+#[inline]
+pub(crate) fn in_lanes(v: [Vec4; 4]) -> [Vec4; 4] {
+    let m = Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
+    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
+}
+
 /// An affine matrix `B` shared by every lane, its entries splatted across the lanes once (not
 /// once per product): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
 #[derive(Clone, Copy, Debug)]
@@ -124,13 +186,6 @@ impl LaneBind {
     pub(crate) fn new(b: &Mat4) -> LaneBind {
         LaneBind { cols: b.to_cols_array_2d().map(|col| [col[0], col[1], col[2]].map(Vec4::splat)) }
     }
-}
-
-/// One vector of each of four poses, components in lanes: the transpose of the four side by
-/// side (`x_axis` holds the four `x`s).
-#[inline]
-fn in_lanes(poses: [&NodePose; 4], v: impl Fn(&NodePose) -> Vec4) -> Mat4 {
-    Mat4::from_cols(v(poses[0]), v(poses[1]), v(poses[2]), v(poses[3])).transpose()
 }
 
 #[cfg(test)]
@@ -167,11 +222,10 @@ mod tests {
         for l in 0..4 {
             assert!(near(&out[l], &(trs(&poses[l]) * trs(&poses[l + 4]))), "lane {l}: {}", out[l]);
         }
-        // Fewer outputs than lanes: only those are written.
-        let mut two = [Mat4::ZERO; 2];
-        a.mul_bind(&LaneBind::new(&bind), 2, |l, m| two[l] = m.to_mat4());
-        for l in 0..2 {
-            assert!(near(&two[l], &(trs(&poses[l]) * bind)), "lane {l}: {}", two[l]);
+        let skinned = a.mul_bind(&LaneBind::new(&bind));
+        for l in 0..4 {
+            let m = skinned[l].to_mat4();
+            assert!(near(&m, &(trs(&poses[l]) * bind)), "lane {l}: {m}");
         }
         let mut one = Mat4::ZERO;
         Affine4::IDENTITY.store(1, |_, m| one = m);

@@ -1,11 +1,15 @@
 //! The runtime form of a clip for sampling many characters: its `LINEAR` translation,
 //! rotation and scale channels as flat `f32` tracks of typed keys (ozz-animation keeps
-//! compiled tracks apart from the offline data the same way), sampled in single precision.
-//! Rotation tracks sharing key times are stored four to a group, key by key in SIMD lanes,
-//! each key interval's slerp arc prepared ([`SlerpArc`]): sampling four rotations is one fixed
-//! polynomial per lane ([`slerp_arcs_f32x4`], within 5e-7 rad of the specification's slerp),
-//! with no search, square root or branch per track.
-//! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler.
+//! compiled tracks apart from the offline data the same way), sampled in single precision
+//! four characters at a time, one a SIMD lane.
+//!
+//! Each key holds what its interval needs, side by side: a translation or scale key its value
+//! and the next one (32 bytes), a rotation key its interval's slerp arc ([`SlerpArc`], 48
+//! bytes). Four characters at their own key intervals are four loads and one transpose into
+//! lanes; four rotations are then one fixed polynomial per lane ([`slerp_arcs_f32x4`], within
+//! 5e-7 rad of the specification's slerp), with no search, square root or branch per track.
+//! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler, one
+//! character at a time.
 //!
 //! The interpolation parameter `s = (t - t_k) / (t_{k+1} - t_k)` is computed in `f64` from
 //! the clip time, so long clips lose nothing to `f32` time; only the blend is `f32`.
@@ -20,29 +24,52 @@
 //! stored as zero, so no product of two of them is a denormal (Fox's Run holds 100 components
 //! near 1e-20; denormal arithmetic is many times slower on x86).
 
-use glam::{DQuat, Mat4, Vec3, Vec4};
+use glam::{DQuat, Vec3, Vec4};
 use kinema_curve::rotation::{SlerpArc, slerp_arcs_f32x4};
 
-use crate::clip::{Clip, Interpolation, NodePose, Property};
+use crate::clip::{Channel, Clip, Interpolation, Property};
+use crate::lanes::in_lanes;
+
+/// Where a node's translation, rotation or scale comes from while a clip plays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Source {
+    /// Not animated: the rest pose.
+    Rest,
+    /// A typed `LINEAR` track (index into the sampler's tracks of that property).
+    Track(u32),
+    /// A general channel (index into [`ClipSampler::general`]), sampled per character.
+    General(u32),
+}
 
 /// One `LINEAR` channel's keys, typed.
 #[derive(Clone, Debug, PartialEq)]
-struct Track<T> {
+struct Track<K> {
     /// Its key times: the index of the clip's timeline ([`ClipSampler::timelines`]), which
     /// is also the character's cursor for them.
     slot: u32,
-    /// The node it animates.
-    node: u32,
-    values: Box<[T]>,
+    keys: Box<[K]>,
 }
 
-/// A clip compiled for sampling: typed `LINEAR` tracks, and the channels the general sampler
-/// handles.
+/// A translation or scale key: its value and the next key's (the last key's twice), `w` 0.
+type PairKey = [Vec4; 2];
+
+/// A rotation key: the slerp arc from it to the next key (the last key's stays there).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ArcKey {
+    from: Vec4,
+    toward: Vec4,
+    angle: f32,
+}
+
+/// A clip compiled for sampling: typed `LINEAR` tracks, the channels the general sampler
+/// handles, and where each node's properties come from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClipSampler {
-    translations: Vec<Track<Vec3>>,
-    scales: Vec<Track<Vec3>>,
-    rotations: Vec<RotationLanes>,
+    translations: Vec<Track<PairKey>>,
+    rotations: Vec<Track<ArcKey>>,
+    scales: Vec<Track<PairKey>>,
+    /// Per node: the sources of its translation, rotation and scale.
+    sources: Vec<[Source; 3]>,
     /// The distinct key times of the typed tracks, indexed by their slot.
     timelines: Vec<Box<[f32]>>,
     /// General channels: (channel index in the clip, cursor slot).
@@ -51,116 +78,70 @@ pub struct ClipSampler {
     cursors: usize,
 }
 
-/// Up to four `LINEAR` rotation tracks with the same key times, key by key in lanes (a lane
-/// past the last track repeats it).
-#[derive(Clone, Debug, PartialEq)]
-struct RotationLanes {
-    /// The key times (as [`Track::slot`]).
-    slot: u32,
-    /// The nodes of the lanes in use (one to four).
-    nodes: Box<[u32]>,
-    /// Per key `k`, the arc from key `k` to key `k + 1` (the last key's stays there).
-    arcs: Box<[ArcLanes]>,
-}
-
-/// Four slerp arcs ([`SlerpArc`]), components in lanes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct ArcLanes {
-    from: [Vec4; 4],
-    toward: [Vec4; 4],
-    angle: Vec4,
-}
-
-impl RotationLanes {
-    /// The lanes of `tracks` (one to four, sharing key times): each key normalized in `f64`
-    /// and every interval's arc prepared.
-    fn new(tracks: &[Track<DQuat>]) -> RotationLanes {
-        let first = &tracks[0];
-        let n = first.values.len();
-        let arcs = (0..n)
-            .map(|k| {
-                let arc = |l: usize| {
-                    let v = &tracks[l.min(tracks.len() - 1)].values;
-                    SlerpArc::new(v[k], v[(k + 1).min(n - 1)])
-                };
-                let arcs: [SlerpArc; 4] = std::array::from_fn(arc);
-                let lanes = |f: &dyn Fn(&SlerpArc) -> DQuat| -> [Vec4; 4] {
-                    let q = arcs.map(|a| Vec4::from(flush(f(&a).as_quat().to_array(), 1.0)));
-                    let m = Mat4::from_cols(q[0], q[1], q[2], q[3]).transpose();
-                    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
-                };
-                ArcLanes {
-                    from: lanes(&|a| a.from),
-                    toward: lanes(&|a| a.toward),
-                    angle: Vec4::from(arcs.map(|a| a.angle as f32)),
-                }
-            })
-            .collect();
-        RotationLanes { slot: first.slot, nodes: tracks.iter().map(|t| t.node).collect(), arcs }
-    }
+/// Where four characters are on one timeline: each one's key and fraction `s` (0 on a
+/// clamped key).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct LaneKeys {
+    keys: [u32; 4],
+    s: Vec4,
 }
 
 impl ClipSampler {
-    /// Compiles `clip`.
+    /// Compiles `clip` for a file of `nodes` nodes.
     #[must_use]
-    pub fn new(clip: &Clip) -> ClipSampler {
+    pub fn new(clip: &Clip, nodes: usize) -> ClipSampler {
         let mut out = ClipSampler {
             translations: Vec::new(),
-            scales: Vec::new(),
             rotations: Vec::new(),
+            scales: Vec::new(),
+            sources: vec![[Source::Rest; 3]; nodes],
             timelines: Vec::new(),
             general: Vec::new(),
             cursors: 0,
         };
-        let mut rotations = Vec::new();
         // One cursor per distinct timeline of the typed tracks, then one per general channel.
         let mut timelines: Vec<&[f32]> = Vec::new();
         let mut general = Vec::new();
+        // The last channel of a node's property wins, as in the plain sampler.
         for (i, ch) in clip.channels.iter().enumerate() {
-            let linear = ch.interpolation == Interpolation::Linear;
-            if !linear || ch.property == Property::Weights {
+            let prop = match ch.property {
+                Property::Translation => 0,
+                Property::Rotation => 1,
+                Property::Scale => 2,
+                Property::Weights => {
+                    general.push(i as u32);
+                    continue;
+                }
+            };
+            let source = &mut out.sources[ch.node][prop];
+            if ch.interpolation != Interpolation::Linear {
+                *source = Source::General(general.len() as u32);
                 general.push(i as u32);
                 continue;
             }
             let slot = timelines.iter().position(|&t| t == ch.times()).unwrap_or_else(|| {
                 timelines.push(ch.times());
                 timelines.len() - 1
-            });
-            let (slot, node) = (slot as u32, ch.node as u32);
-            if ch.property == Property::Rotation {
-                let unit = |q: &[f32]| {
-                    let q = DQuat::from_xyzw(q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
-                    let len = q.length();
-                    if len > 0.0 { q / len } else { DQuat::IDENTITY }
-                };
-                let values = ch.values().chunks_exact(4).map(unit).collect();
-                rotations.push(Track { slot, node, values });
-                continue;
-            }
-            let big = ch.values().iter().fold(0.0f32, |m, v| m.max(v.abs()));
-            let values =
-                ch.values().chunks_exact(3).map(|v| flush(Vec3::from_slice(v).into(), big).into()).collect();
-            let track = Track { slot, node, values };
-            match ch.property {
-                Property::Translation => out.translations.push(track),
-                _ => out.scales.push(track),
-            }
-        }
-        // Tracks sharing a cursor next to each other: each timeline is searched once a sample.
-        for v in [&mut out.translations, &mut out.scales] {
-            v.sort_by_key(|t| t.slot);
+            }) as u32;
+            *source = match ch.property {
+                Property::Rotation => {
+                    out.rotations.push(Track { slot, keys: arc_keys(ch) });
+                    Source::Track(out.rotations.len() as u32 - 1)
+                }
+                Property::Translation => {
+                    out.translations.push(Track { slot, keys: pair_keys(ch) });
+                    Source::Track(out.translations.len() as u32 - 1)
+                }
+                _ => {
+                    out.scales.push(Track { slot, keys: pair_keys(ch) });
+                    Source::Track(out.scales.len() as u32 - 1)
+                }
+            };
         }
         let first = timelines.len() as u32;
         out.timelines = timelines.into_iter().map(Into::into).collect();
         out.general = general.into_iter().zip(first..).collect();
         out.cursors = first as usize + out.general.len();
-        // Rotations with the same key times four to a group.
-        rotations.sort_by_key(|t| t.slot);
-        for same in rotations.chunk_by(|a, b| a.slot == b.slot) {
-            for group in same.chunks(4) {
-                out.rotations.push(RotationLanes::new(group));
-            }
-        }
         out
     }
 
@@ -171,34 +152,119 @@ impl ClipSampler {
         self.cursors
     }
 
-    /// Samples every channel of `clip` (the clip this sampler was compiled from) at clip time
-    /// `t` into `local`, searching keys from `cursors` ([`Self::cursor_count`] of them).
-    pub fn sample(&self, clip: &Clip, t: f64, cursors: &mut [u32], local: &mut [NodePose]) {
-        let mut keys = Timeline { cursor: u32::MAX, key: Key::At(0) };
-        for tr in &self.translations {
-            local[tr.node as usize].translation = lerp_track(tr, keys.locate(self, tr.slot, t, cursors));
-        }
-        for tr in &self.scales {
-            local[tr.node as usize].scale = lerp_track(tr, keys.locate(self, tr.slot, t, cursors));
-        }
-        // Four rotations a group; a clamped key is its arc at 0.
-        for g in &self.rotations {
-            let (k, s) = match keys.locate(self, g.slot, t, cursors) {
-                Key::At(k) => (k, 0.0),
-                Key::Between(k, s) => (k, s),
-            };
-            let arc = &g.arcs[k];
-            let q = slerp_arcs_f32x4(&arc.from, &arc.toward, arc.angle, Vec4::splat(s));
-            let q = Mat4::from_cols(q[0], q[1], q[2], q[3]).transpose();
-            for (l, &node) in g.nodes.iter().enumerate() {
-                local[node as usize].rotation = glam::Quat::from_vec4(q.col(l));
-            }
-        }
-        for &(c, slot) in &self.general {
-            let ch = &clip.channels[c as usize];
-            local[ch.node].apply_from(ch, t, &mut cursors[slot as usize]);
+    /// How many timelines the typed tracks have (the first cursors).
+    pub(crate) fn timeline_count(&self) -> usize {
+        self.timelines.len()
+    }
+
+    /// The general channels: (channel index in the clip, cursor slot).
+    pub(crate) fn general(&self) -> &[(u32, u32)] {
+        &self.general
+    }
+
+    /// The sources of node `node`'s translation, rotation and scale.
+    #[inline]
+    pub(crate) fn sources(&self, node: usize) -> [Source; 3] {
+        self.sources[node]
+    }
+
+    /// Where clip time `t` falls on timeline `slot`, searched from `cursor`: the key and
+    /// fraction.
+    #[inline]
+    pub(crate) fn locate(&self, slot: usize, t: f64, cursor: &mut u32) -> (u32, f32) {
+        match locate(&self.timelines[slot], t, cursor) {
+            Key::At(k) => (k as u32, 0.0),
+            Key::Between(k, s) => (k as u32, s),
         }
     }
+
+    /// Translation track `track` of four characters at `keys` (its timeline's), in lanes.
+    #[inline]
+    pub(crate) fn translation(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 3] {
+        lerp_lanes(&self.translations[track as usize], keys)
+    }
+
+    /// Scale track `track` of four characters, in lanes.
+    #[inline]
+    pub(crate) fn scale(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 3] {
+        lerp_lanes(&self.scales[track as usize], keys)
+    }
+
+    /// Rotation track `track` of four characters, in lanes.
+    #[inline]
+    pub(crate) fn rotation(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 4] {
+        let tr = &self.rotations[track as usize];
+        let LaneKeys { keys: k, s } = keys[tr.slot as usize];
+        let arcs = k.map(|k| &tr.keys[k as usize]);
+        let from = in_lanes(arcs.map(|a| a.from));
+        let toward = in_lanes(arcs.map(|a| a.toward));
+        let angle = Vec4::new(arcs[0].angle, arcs[1].angle, arcs[2].angle, arcs[3].angle);
+        slerp_arcs_f32x4(&from, &toward, angle, s)
+    }
+}
+
+impl LaneKeys {
+    /// Lane `l` on key `key` at fraction `s`.
+    #[inline]
+    pub(crate) fn set(&mut self, l: usize, (key, s): (u32, f32)) {
+        self.keys[l] = key;
+        self.s[l] = s;
+    }
+
+    /// Lane `l` as lane `from`.
+    #[inline]
+    pub(crate) fn repeat(&mut self, l: usize, from: usize) {
+        self.keys[l] = self.keys[from];
+        self.s[l] = self.s[from];
+    }
+}
+
+/// A general channel's value at `t` from `cursor`, as four floats (`w` 0 for a translation or
+/// scale).
+#[inline]
+pub(crate) fn sample_general(ch: &Channel, t: f64, cursor: &mut u32) -> Vec4 {
+    let mut v = [0.0f32; 4];
+    ch.sample_from(t, cursor, &mut v[..ch.width().min(4)]);
+    Vec4::from(v)
+}
+
+/// A translation or scale track's values at four characters' keys, lerped, in lanes.
+#[inline]
+fn lerp_lanes(tr: &Track<PairKey>, keys: &[LaneKeys]) -> [Vec4; 3] {
+    let LaneKeys { keys: k, s } = keys[tr.slot as usize];
+    let pairs = k.map(|k| &tr.keys[k as usize]);
+    let a = in_lanes(pairs.map(|p| p[0]));
+    let b = in_lanes(pairs.map(|p| p[1]));
+    std::array::from_fn(|c| a[c] + (b[c] - a[c]) * s)
+}
+
+/// A translation or scale channel's keys, each with the next.
+fn pair_keys(ch: &Channel) -> Box<[PairKey]> {
+    let big = ch.values().iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let values: Vec<Vec4> = ch
+        .values()
+        .chunks_exact(3)
+        .map(|v| Vec3::from(flush(Vec3::from_slice(v).into(), big)).extend(0.0))
+        .collect();
+    (0..values.len()).map(|k| [values[k], values[(k + 1).min(values.len() - 1)]]).collect()
+}
+
+/// A rotation channel's keys, each normalized in `f64`, with each interval's arc prepared.
+fn arc_keys(ch: &Channel) -> Box<[ArcKey]> {
+    let unit = |q: &[f32]| {
+        let q = DQuat::from_xyzw(q[0] as f64, q[1] as f64, q[2] as f64, q[3] as f64);
+        let len = q.length();
+        if len > 0.0 { q / len } else { DQuat::IDENTITY }
+    };
+    let values: Vec<DQuat> = ch.values().chunks_exact(4).map(unit).collect();
+    let n = values.len();
+    (0..n)
+        .map(|k| {
+            let arc = SlerpArc::new(values[k], values[(k + 1).min(n - 1)]);
+            let lane = |q: DQuat| Vec4::from(flush(q.as_quat().to_array(), 1.0));
+            ArcKey { from: lane(arc.from), toward: lane(arc.toward), angle: arc.angle as f32 }
+        })
+        .collect()
 }
 
 /// `v` with the components under `1e-12 · scale` set to zero (they only make denormals).
@@ -209,25 +275,6 @@ fn flush<const N: usize>(mut v: [f32; N], scale: f32) -> [f32; N] {
         }
     }
     v
-}
-
-/// The key interval found last, for the tracks that share its cursor.
-struct Timeline {
-    cursor: u32,
-    key: Key,
-}
-
-impl Timeline {
-    /// Where `t` falls among timeline `slot`'s keys: the last answer when the previous track
-    /// had the same timeline, else searched from its cursor `cursors[slot]`.
-    #[inline]
-    fn locate(&mut self, sampler: &ClipSampler, slot: u32, t: f64, cursors: &mut [u32]) -> Key {
-        if slot != self.cursor {
-            self.cursor = slot;
-            self.key = locate(&sampler.timelines[slot as usize], t, &mut cursors[slot as usize]);
-        }
-        self.key
-    }
 }
 
 /// Where a time falls among a track's keys.
@@ -263,12 +310,4 @@ fn locate(times: &[f32], t: f64, cursor: &mut u32) -> Key {
     *cursor = k as u32;
     let (t0, t1) = (times[k] as f64, times[k + 1] as f64);
     Key::Between(k, ((t - t0) / (t1 - t0)) as f32)
-}
-
-#[inline]
-fn lerp_track(tr: &Track<Vec3>, key: Key) -> Vec3 {
-    match key {
-        Key::At(k) => tr.values[k],
-        Key::Between(k, s) => tr.values[k].lerp(tr.values[k + 1], s),
-    }
 }

@@ -32,12 +32,14 @@ impl Posed<'_> {
                 continue;
             }
             let weights = frame.morph_weights.len() as u32;
-            frame.morph_weights.extend_from_slice(&self.local[node].weights);
+            // A character that stores no local poses has no morph targets to weigh.
+            let node_weights = self.local.get(node).map_or(&[][..], |p| &p.weights);
+            frame.morph_weights.extend_from_slice(node_weights);
             for &prim in &n.primitives {
                 let morph = self.model.primitives[prim].morphs.as_ref().map(|m| Morph {
                     deltas: self.morph_offsets[prim],
                     weights,
-                    targets: m.targets.min(self.local[node].weights.len() as u32),
+                    targets: m.targets.min(node_weights.len() as u32),
                 });
                 let skin = n.skin.map(|k| self.joint_base + self.rig.skin_range(k).start as u32);
                 // A skinned mesh is placed by its joints alone (its node's transform is ignored).

@@ -164,6 +164,10 @@ impl SceneContent {
                 // Only skinned meshes, placed by their joints: no world matrix is read.
                 state.world = Vec::new();
             }
+            if models[m].primitives.iter().all(|p| p.morphs.is_none()) {
+                // No morph targets: no local pose (the weights' home) is read either.
+                state.local = Vec::new();
+            }
             // The joint matrices go straight into each frame's buffer.
             state.skinning = Vec::new();
             characters.push(Character { object: i, model: m, binding, state, joint_base: 0 });
