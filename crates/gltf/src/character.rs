@@ -305,7 +305,8 @@ impl Rig {
                 "a character's world and local buffers are empty or one entry per node"
             );
         }
-        let Scratch { lanes, keys, general } = scratch;
+        let Scratch { lanes, keys, general, poses } = scratch;
+        let [pose, other] = poses;
         let [own_keys, blend_keys] = keys;
         let [own_general, blend_general] = general;
         let own = self.locate_layer(quad, false, own_keys, own_general);
@@ -319,9 +320,10 @@ impl Rig {
         let skeleton = &self.skeleton;
         for &i in &skeleton.order {
             let i = i as usize;
-            let mut pose = self.layer_pose(&own, i);
+            self.layer_pose(&own, i, pose);
             if let Some((layer, w)) = &blend {
-                pose.mix(&self.layer_pose(layer, i), *w);
+                self.layer_pose(layer, i, other);
+                pose.mix(other, *w);
             }
             if keep_local {
                 for (l, (_, c)) in quad.iter_mut().enumerate() {
@@ -330,7 +332,7 @@ impl Rig {
                     }
                 }
             }
-            let local = Affine4::from_trs(&pose);
+            let local = Affine4::from_trs(pose);
             let world = match skeleton.parents[i] {
                 Some(p) => lanes[p as usize].mul(&local),
                 None => local,
@@ -499,30 +501,28 @@ impl Rig {
         t
     }
 
-    /// Node `node`'s pose in one layer of a quad, in lanes.
+    /// Node `node`'s pose in one layer of a quad, in lanes, into `pose` (each property
+    /// written once, where it lies: no copies of the lanes on the way).
     #[inline(always)]
-    fn layer_pose(&self, layer: &LayerLanes<'_>, node: usize) -> TrsLanes {
+    fn layer_pose(&self, layer: &LayerLanes<'_>, node: usize, pose: &mut TrsLanes) {
         let rest = &self.rest_lanes[node];
         let [t, r, s] = layer.sampler.sources(node);
         let general = |g: u32| in_lanes(layer.general[g as usize]);
-        let xyz = |v: [Vec4; 4]| [v[0], v[1], v[2]];
-        let mut pose = TrsLanes {
-            translation: match t {
-                Source::Rest => rest.translation,
-                Source::Track(k) => layer.sampler.translation(k, layer.keys),
-                Source::General(g) => xyz(general(g)),
-            },
-            rotation: match r {
-                Source::Rest => rest.rotation,
-                Source::Track(k) => layer.sampler.rotation(k, layer.keys),
-                Source::General(g) => general(g),
-            },
-            scale: match s {
-                Source::Rest => rest.scale,
-                Source::Track(k) => layer.sampler.scale(k, layer.keys),
-                Source::General(g) => xyz(general(g)),
-            },
-        };
+        match t {
+            Source::Rest => pose.translation = rest.translation,
+            Source::Track(k) => layer.sampler.translation(k, layer.keys, &mut pose.translation),
+            Source::General(g) => pose.translation.copy_from_slice(&general(g)[..3]),
+        }
+        match r {
+            Source::Rest => pose.rotation = rest.rotation,
+            Source::Track(k) => layer.sampler.rotation(k, layer.keys, &mut pose.rotation),
+            Source::General(g) => pose.rotation = general(g),
+        }
+        match s {
+            Source::Rest => pose.scale = rest.scale,
+            Source::Track(k) => layer.sampler.scale(k, layer.keys, &mut pose.scale),
+            Source::General(g) => pose.scale.copy_from_slice(&general(g)[..3]),
+        }
         if let Some((root, per_cycle)) = layer.root
             && root == node
         {
@@ -530,7 +530,6 @@ impl Rig {
                 *t -= Vec4::splat(d) * layer.phase;
             }
         }
-        pose
     }
 }
 
@@ -548,11 +547,17 @@ struct Scratch {
     keys: [Vec<LaneKeys>; 2],
     /// Per layer: each general channel's value in each lane.
     general: [Vec<[Vec4; 4]>; 2],
+    /// Per layer: the node pose being made.
+    poses: [TrsLanes; 2],
 }
 
 impl Scratch {
-    const EMPTY: Scratch =
-        Scratch { lanes: Vec::new(), keys: [Vec::new(), Vec::new()], general: [Vec::new(), Vec::new()] };
+    const EMPTY: Scratch = Scratch {
+        lanes: Vec::new(),
+        keys: [Vec::new(), Vec::new()],
+        general: [Vec::new(), Vec::new()],
+        poses: [TrsLanes::ZERO; 2],
+    };
 }
 
 impl Default for Scratch {

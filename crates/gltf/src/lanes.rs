@@ -127,6 +127,10 @@ pub(crate) struct TrsLanes {
 }
 
 impl TrsLanes {
+    /// Zero everywhere (a placeholder to write into).
+    pub(crate) const ZERO: TrsLanes =
+        TrsLanes { translation: [Vec4::ZERO; 3], rotation: [Vec4::ZERO; 4], scale: [Vec4::ZERO; 3] };
+
     /// One pose in every lane.
     pub(crate) fn splat(p: &NodePose) -> TrsLanes {
         TrsLanes {

@@ -178,28 +178,29 @@ impl ClipSampler {
         }
     }
 
-    /// Translation track `track` of four characters at `keys` (its timeline's), in lanes.
+    /// Translation track `track` of four characters at `keys` (its timeline's), in lanes,
+    /// into `out`.
     #[inline]
-    pub(crate) fn translation(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 3] {
-        lerp_lanes(&self.translations[track as usize], keys)
+    pub(crate) fn translation(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
+        lerp_lanes(&self.translations[track as usize], keys, out);
     }
 
-    /// Scale track `track` of four characters, in lanes.
+    /// Scale track `track` of four characters, in lanes, into `out`.
     #[inline]
-    pub(crate) fn scale(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 3] {
-        lerp_lanes(&self.scales[track as usize], keys)
+    pub(crate) fn scale(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
+        lerp_lanes(&self.scales[track as usize], keys, out);
     }
 
-    /// Rotation track `track` of four characters, in lanes.
+    /// Rotation track `track` of four characters, in lanes, into `out`.
     #[inline]
-    pub(crate) fn rotation(&self, track: u32, keys: &[LaneKeys]) -> [Vec4; 4] {
+    pub(crate) fn rotation(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 4]) {
         let tr = &self.rotations[track as usize];
         let LaneKeys { keys: k, s } = keys[tr.slot as usize];
         let arcs = k.map(|k| &tr.keys[k as usize]);
         let from = in_lanes(arcs.map(|a| a.from));
         let toward = in_lanes(arcs.map(|a| a.toward));
         let angle = Vec4::new(arcs[0].angle, arcs[1].angle, arcs[2].angle, arcs[3].angle);
-        slerp_arcs_f32x4(&from, &toward, angle, s)
+        *out = slerp_arcs_f32x4(&from, &toward, angle, s);
     }
 }
 
@@ -230,12 +231,14 @@ pub(crate) fn sample_general(ch: &Channel, t: f64, cursor: &mut u32) -> Vec4 {
 
 /// A translation or scale track's values at four characters' keys, lerped, in lanes.
 #[inline]
-fn lerp_lanes(tr: &Track<PairKey>, keys: &[LaneKeys]) -> [Vec4; 3] {
+fn lerp_lanes(tr: &Track<PairKey>, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
     let LaneKeys { keys: k, s } = keys[tr.slot as usize];
     let pairs = k.map(|k| &tr.keys[k as usize]);
     let a = in_lanes(pairs.map(|p| p[0]));
     let b = in_lanes(pairs.map(|p| p[1]));
-    std::array::from_fn(|c| a[c] + (b[c] - a[c]) * s)
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = a[c] + (b[c] - a[c]) * s;
+    }
 }
 
 /// A translation or scale channel's keys, each with the next.
