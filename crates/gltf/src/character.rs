@@ -326,9 +326,9 @@ impl Rig {
                 pose.mix(other, *w);
             }
             if keep_local {
-                for (l, (_, c)) in quad.iter_mut().enumerate() {
+                for ((_, c), (t, r, s)) in quad.iter_mut().zip(pose.lanes()) {
                     if let Some(p) = c.local.get_mut(i) {
-                        (p.translation, p.rotation, p.scale) = pose.lane(l);
+                        (p.translation, p.rotation, p.scale) = (t, r, s);
                     }
                 }
             }

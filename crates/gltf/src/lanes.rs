@@ -149,12 +149,12 @@ impl TrsLanes {
         TrsLanes { translation: [t[0], t[1], t[2]], rotation: q, scale: [s[0], s[1], s[2]] }
     }
 
-    /// Lane `l`'s translation, rotation and scale.
+    /// Each lane's translation, rotation and scale (three transposes).
     #[inline]
-    pub(crate) fn lane(&self, l: usize) -> (Vec3, Quat, Vec3) {
-        let v3 = |v: &[Vec4; 3]| Vec3::new(v[0][l], v[1][l], v[2][l]);
-        let [x, y, z, w] = self.rotation;
-        (v3(&self.translation), Quat::from_xyzw(x[l], y[l], z[l], w[l]), v3(&self.scale))
+    pub(crate) fn lanes(&self) -> [(Vec3, Quat, Vec3); 4] {
+        let xyz = |v: &[Vec4; 3]| in_lanes([v[0], v[1], v[2], Vec4::ZERO]);
+        let (t, q, s) = (xyz(&self.translation), in_lanes(self.rotation), xyz(&self.scale));
+        [0, 1, 2, 3].map(|l| (t[l].truncate(), Quat::from_vec4(q[l]), s[l].truncate()))
     }
 
     /// `self ← mix(self, other, w)` lane by lane: translations and scales lerped, rotations
