@@ -387,11 +387,24 @@ impl Rig {
             }
         }
         for (s, skin) in skeleton.skins.iter().enumerate() {
-            let base = self.skin_offsets[s];
-            for (k, (&j, bind)) in skin.joints.iter().zip(&self.binds[base..]).enumerate() {
+            let range = self.skin_range(s);
+            let binds = &self.binds[range.clone()];
+            if let [a, b, c, d] = &mut dests[..] {
+                // A full quad: four runs of matrices written side by side, no index checks.
+                let outs = a[range.clone()]
+                    .iter_mut()
+                    .zip(&mut b[range.clone()])
+                    .zip(&mut c[range.clone()])
+                    .zip(&mut d[range.clone()]);
+                for ((&j, bind), (((a, b), c), d)) in skin.joints.iter().zip(binds).zip(outs) {
+                    [*a, *b, *c, *d] = lanes[j as usize].mul_bind(bind);
+                }
+                continue;
+            }
+            for (k, (&j, bind)) in skin.joints.iter().zip(binds).enumerate() {
                 let skinned = lanes[j as usize].mul_bind(bind);
                 for (d, m) in dests.iter_mut().zip(skinned) {
-                    d[base + k] = m;
+                    d[range.start + k] = m;
                 }
             }
         }

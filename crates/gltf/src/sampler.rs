@@ -192,7 +192,7 @@ impl ClipSampler {
     }
 
     /// Rotation track `track` of four characters, in lanes, into `out`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn rotation(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 4]) {
         let tr = &self.rotations[track as usize];
         let LaneKeys { keys: k, s } = keys[tr.slot as usize];
