@@ -69,6 +69,26 @@ fn gltf_regressions() {
                     skeleton.skinning_matrices(s, &world, &mut m);
                 }
             }
+            // Characters, as the fuzz target evaluates them.
+            if let Ok(rig) = kinema::gltf::Rig::from_gltf(&file) {
+                let n = rig.animations.clips.len();
+                let mut chars: Vec<_> = (0..n.min(8))
+                    .map(|c| {
+                        let mut ch = rig.character(c, 0.0);
+                        ch.in_place = c % 2 == 1;
+                        let mut layer = rig.blend_layer((c + 1) % n, 0.3);
+                        layer.weight = 0.5;
+                        ch.blend = Some(layer);
+                        ch
+                    })
+                    .collect();
+                for t in [0.0, 0.4, 0.2, 5.0] {
+                    for ch in &mut chars {
+                        ch.time = t;
+                    }
+                    rig.evaluate_all(&mut chars);
+                }
+            }
         });
         assert!(r.is_ok(), "{} panics", f.display());
     }

@@ -1,5 +1,6 @@
-//! glTF files (JSON or GLB): load, read every animation, sample it, build the skeleton. Must never panic or
-//! allocate far beyond the input's size; sampled values must be finite.
+//! glTF files (JSON or GLB): load, read every animation, sample it, build the skeleton, evaluate
+//! characters playing its clips. Must never panic or allocate far beyond the input's size;
+//! sampled values must be finite.
 #![no_main]
 
 use kinema_gltf::{AnimationSet, NodePose, Skeleton, parse_gltf};
@@ -27,6 +28,27 @@ fuzz_target!(|data: &[u8]| {
         for s in 0..skeleton.skins.len() {
             let mut m = vec![kinema_gltf::JointMatrix::IDENTITY; skeleton.skins[s].joints.len()];
             skeleton.skinning_matrices(s, &world, &mut m);
+        }
+    }
+    // Characters four to a quad: every clip (up to eight), each blended with the next, every
+    // other one in place, forward, back and past the end.
+    if let Ok(rig) = kinema_gltf::Rig::from_gltf(&file) {
+        let n = rig.animations.clips.len();
+        let mut chars: Vec<_> = (0..n.min(8))
+            .map(|c| {
+                let mut ch = rig.character(c, 0.0);
+                ch.in_place = c % 2 == 1;
+                let mut layer = rig.blend_layer((c + 1) % n, 0.3);
+                layer.weight = 0.5;
+                ch.blend = Some(layer);
+                ch
+            })
+            .collect();
+        for t in [0.0, 0.4, 0.2, 5.0] {
+            for ch in &mut chars {
+                ch.time = t;
+            }
+            rig.evaluate_all(&mut chars);
         }
     }
 });
