@@ -305,8 +305,7 @@ impl Rig {
                 "a character's world and local buffers are empty or one entry per node"
             );
         }
-        let Scratch { lanes, keys, general, poses } = scratch;
-        let [pose, other] = poses;
+        let Scratch { lanes, keys, general, node_poses, other } = scratch;
         let [own_keys, blend_keys] = keys;
         let [own_general, blend_general] = general;
         let own = self.locate_layer(quad, false, own_keys, own_general);
@@ -318,8 +317,10 @@ impl Rig {
         let keep_world = quad.iter().any(|(_, c)| !c.world.is_empty());
         let keep_local = quad.iter().any(|(_, c)| !c.local.is_empty());
         let skeleton = &self.skeleton;
-        for &i in &skeleton.order {
-            let i = i as usize;
+        // Every node's poses first (independent of one another), then the matrices parents
+        // first: two long streams of work rather than one chain through the hierarchy.
+        node_poses.resize(skeleton.parents.len(), TrsLanes::ZERO);
+        for (i, pose) in node_poses.iter_mut().enumerate() {
             self.layer_pose(&own, i, pose);
             if let Some((layer, w)) = &blend {
                 self.layer_pose(layer, i, other);
@@ -332,6 +333,10 @@ impl Rig {
                     }
                 }
             }
+        }
+        for &i in &skeleton.order {
+            let i = i as usize;
+            let pose = &node_poses[i];
             let local = Affine4::from_trs(pose);
             let world = match skeleton.parents[i] {
                 Some(p) => lanes[p as usize].mul(&local),
@@ -560,8 +565,10 @@ struct Scratch {
     keys: [Vec<LaneKeys>; 2],
     /// Per layer: each general channel's value in each lane.
     general: [Vec<[Vec4; 4]>; 2],
-    /// Per layer: the node pose being made.
-    poses: [TrsLanes; 2],
+    /// Every node's pose in the quad's lanes.
+    node_poses: Vec<TrsLanes>,
+    /// A blend layer's pose of one node.
+    other: TrsLanes,
 }
 
 impl Scratch {
@@ -569,7 +576,8 @@ impl Scratch {
         lanes: Vec::new(),
         keys: [Vec::new(), Vec::new()],
         general: [Vec::new(), Vec::new()],
-        poses: [TrsLanes::ZERO; 2],
+        node_poses: Vec::new(),
+        other: TrsLanes::ZERO,
     };
 }
 
