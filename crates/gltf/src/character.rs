@@ -1,17 +1,19 @@
 //! Many characters at once: one [`Rig`] (a file's skeleton and clips, shared) and a
 //! [`CharacterState`] per character (its clip, its time, a key cursor per channel, its pose
 //! buffers), evaluated without allocation — the shape of ozz-animation's sampling job with
-//! its per-instance cache, then its local-to-model job, fused.
+//! its per-instance cache, then its local-to-model job.
 //!
 //! Characters are evaluated four at a time, one a SIMD lane, structure of arrays from the
 //! keys to the skinning matrices: each of the four finds its key interval on each timeline
-//! (from the key found last time: forward playback touches the next key at most), then node
-//! by node, parents first, the four poses are sampled straight into lanes with the clip's
-//! compiled `f32` form ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's
-//! slerp), turned into matrices, composed with the parent's (3×4 affine products entry by
-//! entry, without shuffles) and multiplied by the inverse bind matrices. Characters playing
-//! the same clips share a quad; the caller's order does not matter (each character's results
-//! are the same bits whichever quad it lands in).
+//! (from the key found last time: forward playback touches the next key at most); then every
+//! node's four poses are sampled straight into lanes with the clip's compiled `f32` form
+//! ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's slerp); then, parents
+//! first, the poses become matrices composed with the parent's (3×4 affine products entry by
+//! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
+//! passes rather than one loop over the nodes: each is a long run of independent work, where a
+//! single loop would tie the sampling to the chain of products through the hierarchy (measured
+//! 20% slower). Characters playing the same clips share a quad; the caller's order does not
+//! matter (each character's results are the same bits whichever quad it lands in).
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
 //! interpolation, one node at a time).
