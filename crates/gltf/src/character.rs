@@ -11,8 +11,8 @@
 //! first, the poses become matrices composed with the parent's (3×4 affine products entry by
 //! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
 //! passes rather than one loop over the nodes: each is a long run of independent work, where a
-//! single loop would tie the sampling to the chain of products through the hierarchy (measured
-//! 20% slower). Characters playing the same clips share a quad; the caller's order does not
+//! single loop would tie the sampling to the chain of products through the hierarchy (it
+//! measured 20–25% slower). Characters playing the same clips share a quad; the caller's order does not
 //! matter (each character's results are the same bits whichever quad it lands in).
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
