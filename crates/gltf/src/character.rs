@@ -12,8 +12,10 @@
 //! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
 //! passes rather than one loop over the nodes: each is a long run of independent work, where a
 //! single loop would tie the sampling to the chain of products through the hierarchy (it
-//! measured 20–25% slower). Characters playing the same clips share a quad; the caller's order does not
-//! matter (each character's results are the same bits whichever quad it lands in).
+//! measured 20–25% slower). Characters playing the same clips share a quad; the caller's
+//! order does not matter (each character's results are the same bits whichever quad it lands
+//! in).
+//!
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
 //! interpolation, one node at a time).
