@@ -294,7 +294,7 @@ impl Rig {
     #[cfg(feature = "rayon")]
     pub fn evaluate_all_par(&self, characters: &mut [CharacterState]) {
         use rayon::prelude::*;
-        characters.par_chunks_mut(64).for_each(|chunk| self.evaluate_all(chunk));
+        characters.par_chunks_mut(256).for_each(|chunk| self.evaluate_all(chunk));
     }
 
     /// Up to four characters playing the same clips (a missing lane repeats the last
