@@ -298,8 +298,8 @@ impl Rig {
     }
 
     /// Up to four characters playing the same clips (a missing lane repeats the last
-    /// character): their keys located, then node by node, parents first, their poses sampled
-    /// into lanes, their world matrices composed and their skinning matrices written.
+    /// character): their keys located; every node's poses sampled into lanes (and blended);
+    /// then, parents first, the world matrices composed; then the skinning matrices written.
     fn evaluate_quad(&self, quad: &mut Quad<'_>, scratch: &mut Scratch, out: Option<&mut [JointMatrix]>) {
         let nodes = self.skeleton.parents.len();
         for (_, c) in quad.iter() {
