@@ -810,6 +810,62 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// Any crowd (clips, blends of any weight, in place or not, any times, buffers kept or
+        /// not, in any order), evaluated together over a few frames: every character gets the
+        /// bits it gets evaluated alone.
+        #[test]
+        fn any_crowd_evaluates_as_each_character_alone(
+            crowd in proptest::collection::vec(
+                (0usize..3, proptest::option::of((0usize..3, -0.5f32..1.5)), proptest::bool::ANY,
+                 -2.0f64..10.0, proptest::bool::ANY, proptest::bool::ANY),
+                1..24,
+            ),
+            step in -0.3f64..0.3,
+        ) {
+            let Some(rig) = model(MODELS[0]) else { return Ok(()) };
+            let mut together: Vec<CharacterState> = crowd
+                .iter()
+                .map(|&(clip, blend, in_place, time, world, local)| {
+                    let mut c = rig.character(clip, time);
+                    c.in_place = in_place;
+                    c.blend = blend.map(|(b, w)| {
+                        let mut layer = rig.blend_layer(b, time * 0.7);
+                        layer.weight = w;
+                        layer
+                    });
+                    if !world {
+                        c.world = Vec::new();
+                    }
+                    if !local {
+                        c.local = Vec::new();
+                    }
+                    c
+                })
+                .collect();
+            let mut alone = together.clone();
+            for _ in 0..3 {
+                for c in together.iter_mut().chain(&mut alone) {
+                    c.time += step;
+                    if let Some(b) = &mut c.blend {
+                        b.time += step;
+                    }
+                }
+                rig.evaluate_all(&mut together);
+                for c in &mut alone {
+                    rig.evaluate(c);
+                }
+                for (k, (a, b)) in together.iter().zip(&alone).enumerate() {
+                    proptest::prop_assert_eq!(&a.skinning, &b.skinning, "character {}", k);
+                    proptest::prop_assert_eq!(&a.world, &b.world, "character {}", k);
+                    proptest::prop_assert_eq!(&a.local, &b.local, "character {}", k);
+                    proptest::prop_assert!(a.skinning.iter().all(|m| m.rows.iter().all(|r| r.is_finite())));
+                }
+            }
+        }
+    }
+
     #[test]
     fn an_evaluation_inside_the_characters_iterator_gets_its_own_scratch() {
         let Some(rig) = model(MODELS[0]) else { return };
