@@ -112,6 +112,14 @@ pub struct CharacterState {
     pub skinning: Vec<JointMatrix>,
 }
 
+impl CharacterState {
+    /// The blend layer and its weight (at most 1), when one is mixed in: a weight of 0 or
+    /// less (or NaN) leaves the character's own clip alone.
+    fn weighing_blend(&self) -> Option<(&BlendLayer, f32)> {
+        self.blend.as_ref().filter(|b| b.weight > 0.0).map(|b| (b, b.weight.min(1.0)))
+    }
+}
+
 impl Rig {
     /// The rig of a loaded file.
     pub fn from_gltf(g: &GltfFile) -> Result<Rig, GltfError> {
@@ -266,7 +274,7 @@ impl Rig {
         // when full, the oldest when a fifth pair comes, the rest at the end.
         let mut pending: SmallVec<[(QuadKey, Quad<'a>); 4]> = SmallVec::new();
         for (index, c) in characters.into_iter().enumerate() {
-            let key = (c.clip, c.blend.as_ref().filter(|b| b.weight > 0.0).map(|b| b.clip));
+            let key = (c.clip, c.weighing_blend().map(|(b, _)| b.clip));
             let slot = match pending.iter().position(|(k, _)| *k == key) {
                 Some(slot) => slot,
                 None => {
@@ -313,9 +321,9 @@ impl Rig {
         let [own_keys, blend_keys] = keys;
         let [own_general, blend_general] = general;
         let own = self.locate_layer(quad, false, own_keys, own_general);
-        let blend = quad[0].1.blend.as_ref().is_some_and(|b| b.weight > 0.0).then(|| {
+        let blend = quad[0].1.weighing_blend().is_some().then(|| {
             let layer = self.locate_layer(quad, true, blend_keys, blend_general);
-            let w = lanes_of(quad, |c| c.blend.as_ref().map_or(0.0, |b| b.weight.min(1.0)));
+            let w = lanes_of(quad, |c| c.weighing_blend().map_or(0.0, |(_, w)| w));
             (layer, w)
         });
         let keep_world = quad.iter().any(|(_, c)| !c.world.is_empty());
@@ -355,10 +363,11 @@ impl Rig {
             }
             lanes[i] = world;
         }
-        if blend.is_some() {
-            for (_, c) in quad.iter_mut() {
-                let Some(b) = &c.blend else { continue };
-                mix_weights(&mut c.local, &b.local, b.weight.min(1.0));
+        if let Some((_, w)) = &blend {
+            for (l, (_, c)) in quad.iter_mut().enumerate() {
+                let CharacterState { local, blend, .. } = &mut **c;
+                let Some(b) = blend.as_ref() else { continue };
+                mix_weights(local, &b.local, w[l]);
                 // `local`'s weights now hold a mix: the next evaluation starts again from rest.
                 c.posed_clip = None;
             }
