@@ -1,0 +1,403 @@
+//! The four-lane evaluation behind [`Rig::evaluate_all`]: characters gathered into quads by
+//! the clips they play, each quad's keys located lane by lane, then three passes over its
+//! nodes (poses, world matrices parents first, skinning matrices), with a per-thread scratch.
+
+use std::cell::Cell;
+
+use glam::{Vec3, Vec4};
+use kinema_anim::Playback;
+use smallvec::SmallVec;
+
+use super::{CharacterState, Cursors, Rig};
+use crate::clip::{Clip, NodePose, Property};
+use crate::joint_matrix::JointMatrix;
+use crate::lanes::{Affine4, TrsLanes, in_lanes};
+use crate::sampler::{ClipSampler, LaneKeys, Source, sample_general};
+
+impl Rig {
+    /// Evaluates `characters` four to a quad, the skinning matrices into `out` (the `k`-th
+    /// character's from `out[k · joint_count]`) or each character's own buffer.
+    pub(super) fn evaluate_with<'a>(
+        &self,
+        characters: impl IntoIterator<Item = &'a mut CharacterState>,
+        mut out: Option<&mut [JointMatrix]>,
+    ) {
+        thread_local! {
+            static SCRATCH: Cell<Scratch> = const { Cell::new(Scratch::EMPTY) };
+        }
+        // Taken out while in use (an evaluation started from inside `characters` gets a
+        // scratch of its own), put back after.
+        let mut scratch = SCRATCH.take();
+        scratch.lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
+        // Room for any clip in either layer: a blend starting later allocates nothing.
+        let timelines = self.samplers.iter().map(ClipSampler::timeline_count).max().unwrap_or(0);
+        let general = self.samplers.iter().map(|s| s.general().len()).max().unwrap_or(0);
+        for (keys, values) in scratch.keys.iter_mut().zip(&mut scratch.general) {
+            keys.clear();
+            keys.reserve(timelines);
+            values.clear();
+            values.reserve(general);
+        }
+        // Up to four quads filling at once, one per pair of clips played: a quad is evaluated
+        // when full, the oldest when a fifth pair comes, the rest at the end.
+        let mut pending: SmallVec<[(QuadKey, Quad<'a>); 4]> = SmallVec::new();
+        for (index, c) in characters.into_iter().enumerate() {
+            let key = (c.clip, c.weighing_blend().map(|(b, _)| b.clip));
+            let slot = match pending.iter().position(|(k, _)| *k == key) {
+                Some(slot) => slot,
+                None => {
+                    if pending.len() == pending.inline_size() {
+                        let (_, mut quad) = pending.remove(0);
+                        self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
+                    }
+                    pending.push((key, Quad::new()));
+                    pending.len() - 1
+                }
+            };
+            pending[slot].1.push((index, c));
+            if pending[slot].1.len() == 4 {
+                let (_, mut quad) = pending.remove(slot);
+                self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
+            }
+        }
+        for (_, mut quad) in pending.drain(..) {
+            self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
+        }
+        SCRATCH.set(scratch);
+    }
+
+    /// Up to four characters playing the same clips (a missing lane repeats the last
+    /// character): their keys located; every node's poses sampled into lanes (and blended);
+    /// then, parents first, the world matrices composed; then the skinning matrices written.
+    fn evaluate_quad(&self, quad: &mut Quad<'_>, scratch: &mut Scratch, out: Option<&mut [JointMatrix]>) {
+        let nodes = self.skeleton.parents.len();
+        for (_, c) in quad.iter() {
+            assert!(
+                (c.world.is_empty() || c.world.len() == nodes)
+                    && (c.local.is_empty() || c.local.len() == nodes),
+                "a character's world and local buffers are empty or one entry per node"
+            );
+        }
+        let Scratch { lanes, keys, general, node_poses, other } = scratch;
+        let [own_keys, blend_keys] = keys;
+        let [own_general, blend_general] = general;
+        let own = self.locate_layer(quad, false, own_keys, own_general);
+        let blend = quad[0].1.weighing_blend().is_some().then(|| {
+            let layer = self.locate_layer(quad, true, blend_keys, blend_general);
+            let w = lanes_of(quad, |c| c.weighing_blend().map_or(0.0, |(_, w)| w));
+            (layer, w)
+        });
+        let keep_world = quad.iter().any(|(_, c)| !c.world.is_empty());
+        let keep_local = quad.iter().any(|(_, c)| !c.local.is_empty());
+        let skeleton = &self.skeleton;
+        // Every node's poses first (independent of one another), then the matrices parents
+        // first: two long streams of work rather than one chain through the hierarchy.
+        node_poses.resize(skeleton.parents.len(), TrsLanes::ZERO);
+        for (i, pose) in node_poses.iter_mut().enumerate() {
+            self.layer_pose(&own, i, pose);
+            if let Some((layer, w)) = &blend {
+                self.layer_pose(layer, i, other);
+                pose.mix(other, *w);
+            }
+            if keep_local {
+                for ((_, c), (t, r, s)) in quad.iter_mut().zip(pose.lanes()) {
+                    if let Some(p) = c.local.get_mut(i) {
+                        (p.translation, p.rotation, p.scale) = (t, r, s);
+                    }
+                }
+            }
+        }
+        for &i in &skeleton.order {
+            let i = i as usize;
+            let pose = &node_poses[i];
+            let local = Affine4::from_trs(pose);
+            let world = match skeleton.parents[i] {
+                Some(p) => lanes[p as usize].mul(&local),
+                None => local,
+            };
+            if keep_world {
+                world.store(quad.len(), |l, m| {
+                    if let Some(w) = quad[l].1.world.get_mut(i) {
+                        *w = m;
+                    }
+                });
+            }
+            lanes[i] = world;
+        }
+        if let Some((_, w)) = &blend {
+            for (l, (_, c)) in quad.iter_mut().enumerate() {
+                let CharacterState { local, blend, .. } = &mut **c;
+                let Some(b) = blend.as_ref() else { continue };
+                mix_weights(local, &b.local, w[l]);
+                // `local`'s weights now hold a mix: the next evaluation starts again from rest.
+                c.posed_clip = None;
+            }
+        }
+        // Each character's skinning matrices: its own buffer, or its place in `out`.
+        let joints = self.joint_count();
+        let mut dests: SmallVec<[&mut [JointMatrix]; 4]> = SmallVec::new();
+        match out {
+            Some(o) => {
+                // The quad's places increase (characters join quads in the caller's order).
+                let (mut rest, mut offset) = (o, 0);
+                for &(k, _) in quad.iter() {
+                    let len = rest.len();
+                    let start = k * joints - offset;
+                    assert!(
+                        start + joints <= len,
+                        "{} joint matrices for {} characters",
+                        offset + len,
+                        k + 1
+                    );
+                    let (mine, tail) = std::mem::take(&mut rest)[start..].split_at_mut(joints);
+                    dests.push(mine);
+                    (rest, offset) = (tail, (k + 1) * joints);
+                }
+            }
+            None => {
+                for (_, c) in quad.iter_mut() {
+                    assert_eq!(
+                        c.skinning.len(),
+                        joints,
+                        "a character's skinning buffer holds Rig::joint_count matrices"
+                    );
+                    dests.push(&mut c.skinning);
+                }
+            }
+        }
+        for (s, skin) in skeleton.skins.iter().enumerate() {
+            let range = self.skin_range(s);
+            let binds = &self.binds[range.clone()];
+            if let [a, b, c, d] = &mut dests[..] {
+                // A full quad: four runs of matrices written side by side, no index checks.
+                let outs = a[range.clone()]
+                    .iter_mut()
+                    .zip(&mut b[range.clone()])
+                    .zip(&mut c[range.clone()])
+                    .zip(&mut d[range.clone()]);
+                for ((&j, bind), (((a, b), c), d)) in skin.joints.iter().zip(binds).zip(outs) {
+                    [*a, *b, *c, *d] = lanes[j as usize].mul_bind(bind);
+                }
+                continue;
+            }
+            for (k, (&j, bind)) in skin.joints.iter().zip(binds).enumerate() {
+                let skinned = lanes[j as usize].mul_bind(bind);
+                for (d, m) in dests.iter_mut().zip(skinned) {
+                    d[range.start + k] = m;
+                }
+            }
+        }
+    }
+
+    /// Locates the keys of one layer of a quad (the characters' own clip, or with `blend` their
+    /// blend layers'): each timeline's key and fraction per lane, each general channel's value
+    /// per lane (morph weights straight into the layer's `local`), and the lanes' phases for
+    /// taking root motion out.
+    fn locate_layer<'s>(
+        &'s self,
+        quad: &mut Quad<'_>,
+        blend: bool,
+        keys: &'s mut Vec<LaneKeys>,
+        general: &'s mut Vec<[Vec4; 4]>,
+    ) -> LayerLanes<'s> {
+        let first = &quad[0].1;
+        let index = if blend { first.blend.as_ref().map_or(first.clip, |b| b.clip) } else { first.clip };
+        let clip = &self.animations.clips[index];
+        let sampler = &self.samplers[index];
+        keys.clear();
+        keys.resize(sampler.timeline_count(), LaneKeys::default());
+        general.clear();
+        general.resize(sampler.general().len(), [Vec4::ZERO; 4]);
+        let root = self.root_motion[index].filter(|_| clip.end > clip.start);
+        let mut phase = Vec4::ZERO;
+        let n = quad.len();
+        for l in 0..4 {
+            if l >= n {
+                // A missing lane repeats the last character (whose cursors are not moved again).
+                for k in keys.iter_mut() {
+                    k.repeat(l, n - 1);
+                }
+                for g in general.iter_mut() {
+                    g[l] = g[n - 1];
+                }
+                phase[l] = phase[n - 1];
+                continue;
+            }
+            let c = &mut *quad[l].1;
+            let (playback, in_place) = (c.playback, c.in_place);
+            let layer = if blend {
+                let b = c.blend.as_mut().expect("a quad's lanes play the same clips");
+                LayerState {
+                    time: b.time,
+                    cursors: &mut b.cursors,
+                    posed_clip: &mut b.posed_clip,
+                    local: &mut b.local,
+                }
+            } else {
+                LayerState {
+                    time: c.time,
+                    cursors: &mut c.cursors,
+                    posed_clip: &mut c.posed_clip,
+                    local: &mut c.local,
+                }
+            };
+            let t = self.locate_lane(index, clip, layer, &playback, KeyLane { keys, general, lane: l });
+            if in_place && root.is_some() {
+                let (start, end) = (clip.start as f64, clip.end as f64);
+                phase[l] = ((t - start) / (end - start)) as f32;
+            }
+        }
+        let root = root.map(|r| (r.node, r.per_cycle));
+        LayerLanes { sampler, keys, general, root, phase }
+    }
+
+    /// One lane of [`Self::locate_layer`]: the clip time of the layer's character, its keys and
+    /// general channels at that time. Returns the clip time.
+    fn locate_lane(
+        &self,
+        index: usize,
+        clip: &Clip,
+        layer: LayerState<'_>,
+        playback: &Playback,
+        out: KeyLane<'_>,
+    ) -> f64 {
+        let LayerState { time, cursors, posed_clip, local } = layer;
+        let KeyLane { keys, general, lane } = out;
+        let sampler = &self.samplers[index];
+        if cursors.len() != sampler.cursor_count() {
+            cursors.clear();
+            cursors.resize(sampler.cursor_count(), 0);
+        }
+        let t = playback.clip_time(time, clip.start as f64, clip.end as f64);
+        for (slot, k) in keys.iter_mut().enumerate() {
+            k.set(lane, sampler.locate(slot, t, &mut cursors[slot]));
+        }
+        if !local.is_empty() && *posed_clip != Some(index) {
+            // Another clip (or the first evaluation): morph weights back to rest.
+            for (p, r) in local.iter_mut().zip(&self.animations.rest) {
+                p.weights.clone_from(&r.weights);
+            }
+            *posed_clip = Some(index);
+        }
+        for (g, &(ch, slot)) in sampler.general().iter().enumerate() {
+            let ch = &clip.channels[ch as usize];
+            let cursor = &mut cursors[slot as usize];
+            if ch.property == Property::Weights {
+                if let Some(p) = local.get_mut(ch.node) {
+                    p.apply_from(ch, t, cursor);
+                }
+            } else {
+                general[g][lane] = sample_general(ch, t, cursor);
+            }
+        }
+        t
+    }
+
+    /// Node `node`'s pose in one layer of a quad, in lanes, into `pose` (each property
+    /// written once, where it lies: no copies of the lanes on the way).
+    #[inline(always)]
+    fn layer_pose(&self, layer: &LayerLanes<'_>, node: usize, pose: &mut TrsLanes) {
+        let rest = &self.rest_lanes[node];
+        let [t, r, s] = layer.sampler.sources(node);
+        let general = |g: u32| in_lanes(layer.general[g as usize]);
+        match t {
+            Source::Rest => pose.translation = rest.translation,
+            Source::Track(k) => layer.sampler.translation(k, layer.keys, &mut pose.translation),
+            Source::General(g) => pose.translation.copy_from_slice(&general(g)[..3]),
+        }
+        match r {
+            Source::Rest => pose.rotation = rest.rotation,
+            Source::Track(k) => layer.sampler.rotation(k, layer.keys, &mut pose.rotation),
+            Source::General(g) => pose.rotation = general(g),
+        }
+        match s {
+            Source::Rest => pose.scale = rest.scale,
+            Source::Track(k) => layer.sampler.scale(k, layer.keys, &mut pose.scale),
+            Source::General(g) => pose.scale.copy_from_slice(&general(g)[..3]),
+        }
+        if let Some((root, per_cycle)) = layer.root
+            && root == node
+        {
+            for (t, d) in pose.translation.iter_mut().zip(per_cycle.to_array()) {
+                *t -= Vec4::splat(d) * layer.phase;
+            }
+        }
+    }
+}
+
+/// The characters of one quad, with their places in the caller's order.
+type Quad<'a> = SmallVec<[(usize, &'a mut CharacterState); 4]>;
+
+/// What a quad's characters share: their clip, and their blend layer's clip when it weighs.
+type QuadKey = (usize, Option<usize>);
+
+/// Per-thread scratch of an evaluation.
+struct Scratch {
+    /// One [`Affine4`] a node: the world matrices of the quad.
+    lanes: Vec<Affine4>,
+    /// Per layer (own clip, blend): each timeline's keys.
+    keys: [Vec<LaneKeys>; 2],
+    /// Per layer: each general channel's value in each lane.
+    general: [Vec<[Vec4; 4]>; 2],
+    /// Every node's pose in the quad's lanes.
+    node_poses: Vec<TrsLanes>,
+    /// A blend layer's pose of one node.
+    other: TrsLanes,
+}
+
+impl Scratch {
+    const EMPTY: Scratch = Scratch {
+        lanes: Vec::new(),
+        keys: [Vec::new(), Vec::new()],
+        general: [Vec::new(), Vec::new()],
+        node_poses: Vec::new(),
+        other: TrsLanes::ZERO,
+    };
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Scratch::EMPTY
+    }
+}
+
+/// One layer of a quad, located: what [`Rig::layer_pose`] samples from.
+struct LayerLanes<'s> {
+    sampler: &'s ClipSampler,
+    keys: &'s [LaneKeys],
+    general: &'s [[Vec4; 4]],
+    /// The node whose progression is taken out and its displacement per cycle.
+    root: Option<(usize, Vec3)>,
+    /// Each lane's phase in the cycle (0 for a lane not in place).
+    phase: Vec4,
+}
+
+/// One character's sampling state for one layer (its own clip or its blend layer).
+struct LayerState<'a> {
+    time: f64,
+    cursors: &'a mut Cursors,
+    posed_clip: &'a mut Option<usize>,
+    local: &'a mut [NodePose],
+}
+
+/// Where one lane's keys and general values go.
+struct KeyLane<'a> {
+    keys: &'a mut [LaneKeys],
+    general: &'a mut [[Vec4; 4]],
+    lane: usize,
+}
+
+/// `f` of each character of a quad, in lanes (a missing lane repeats the last).
+fn lanes_of(quad: &Quad<'_>, f: impl Fn(&CharacterState) -> f32) -> Vec4 {
+    let n = quad.len();
+    Vec4::from(std::array::from_fn::<f32, 4, _>(|l| f(quad[l.min(n - 1)].1)))
+}
+
+/// `a ← mix(a, b, w)` of the morph weights.
+fn mix_weights(a: &mut [NodePose], b: &[NodePose], w: f32) {
+    for (p, q) in a.iter_mut().zip(b) {
+        for (x, y) in p.weights.iter_mut().zip(&q.weights) {
+            *x += (y - *x) * w;
+        }
+    }
+}
