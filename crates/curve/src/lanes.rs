@@ -1,7 +1,7 @@
 //! `f64` arithmetic written once for one value or several SIMD lanes.
 //!
 //! The arc-length builder evaluates the same formulas (speed samples, the Chebyshev rule, the
-//! inverse quintic) on one piece or on several pieces side by side; [`Lanes`] lets each
+//! inverse sextic) on one piece or on several pieces side by side; [`Lanes`] lets each
 //! formula have one definition, run on `f64` for a single value and on `wide`'s `f64x2` /
 //! `f64x4` (SSE2 registers on the default x86-64 target) for two or four. Every operation is
 //! the IEEE one, lane by lane, so a lane computes exactly the bits the scalar code computes.

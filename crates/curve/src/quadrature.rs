@@ -232,7 +232,7 @@ impl ChebyshevRule {
     }
 
     /// [`apply`](Self::apply) on several sets of samples at once, one per lane.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn apply_lanes<L: Lanes>(&self, f: &[L; CHEB_N + 1]) -> ChebyshevMoments<L> {
         let (mut even, mut odd) = ([L::splat(0.0); 5], [L::splat(0.0); 5]);
         for j in 0..4 {
@@ -264,7 +264,7 @@ impl ChebyshevRule {
 }
 
 /// `2 T min(1, 4 r²)` with `r² = T / H` (see [`ChebyshevRule`]).
-#[inline]
+#[inline(always)]
 fn tail_estimate<L: Lanes>(h: L, t: L) -> L {
     let (zero, one) = (L::splat(0.0), L::splat(1.0));
     // Where `h` is 0, `r² = 1`: no credit for decay.

@@ -1,7 +1,7 @@
 //! Cutting a curve's segments into the pieces of an [`ArcLengthTable`](super::ArcLengthTable).
 //!
 //! Every segment is first tried whole, four segments side by side in SIMD lanes: the 9 speed
-//! samples, the Chebyshev rule's length and error estimate, the inverse quintic and its three
+//! samples, the Chebyshev rule's length and error estimate, the inverse sextic and its two
 //! checks are straight-line arithmetic, the same for every segment, so the lanes share every
 //! instruction (two `f64` lanes per SSE2 register on the default target). Only a segment that fails
 //! is bisected, depth first so that the pieces come out in order of `u`; both halves are
@@ -10,7 +10,7 @@
 
 use wide::{f64x2, f64x4};
 
-use super::{MAX_DEPTH, Piece, quintic};
+use super::{MAX_DEPTH, Piece};
 use crate::error::CurveError;
 use crate::lanes::Lanes;
 use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
@@ -106,7 +106,7 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, Curve
         }
     };
     let total = cutter.s;
-    cutter.pieces.push(Piece { s0: total, inv_len: 0.0, u0: n as f64, h: [0.0; 5] });
+    cutter.pieces.push(Piece { s0: total, u0: n as f64, h: [0.0; 6] });
     Ok(Cut { pieces: cutter.pieces, seg_first, total })
 }
 
@@ -174,8 +174,8 @@ struct Verdict<L> {
     /// The length's error estimate (0 where it is below rounding).
     err: L,
     inv_len: L,
-    /// The inverse quintic in the piece's own fractions (`u = u0 + du · h(σ)`).
-    h: [L; 5],
+    /// The inverse sextic in the piece's own fractions (`u = u0 + du · h(σ)`).
+    h: [L; 6],
     /// Bit `lane`: the length meets the tolerance.
     length_ok: u32,
     /// Bit `lane`: the inverse is monotone and meets the tolerance at the check nodes.
@@ -205,7 +205,7 @@ struct Outcome {
     len: f64,
     err: f64,
     inv_len: f64,
-    h: [f64; 5],
+    h: [f64; 6],
     length_ok: bool,
     inverse_ok: bool,
 }
@@ -244,11 +244,19 @@ impl Cutter<'_> {
     fn keep(&mut self, span: Span, outcome: &Outcome) {
         let Outcome { len, inv_len, h, inverse_ok, .. } = *outcome;
         let du = span.tb - span.ta;
-        // At the depth limit a piece is kept either way; without a usable quintic it is
-        // inverted exactly (marked by NaN coefficients).
-        let h = if inverse_ok { h.map(|c| c * du) } else { [f64::NAN; 5] };
+        // The sextic in the length from the piece's start, `x = σ len`: coefficient `k`
+        // times `du / len^k`. At the depth limit a piece is kept either way; without a usable
+        // sextic (or where those powers overflow, on a piece shorter than about 1e-51) it is
+        // inverted exactly, marked by NaN coefficients.
+        let mut scale = du;
+        let scaled = h.map(|c| {
+            scale *= inv_len;
+            c * scale
+        });
+        let usable = inverse_ok && scaled.iter().all(|c| c.is_finite());
+        let h = if usable { scaled } else { [f64::NAN; 6] };
         let u0 = span.seg as f64 + span.ta;
-        self.pieces.push(Piece { s0: self.s, inv_len, u0, h });
+        self.pieces.push(Piece { s0: self.s, u0, h });
         self.s += len;
     }
 
@@ -268,7 +276,7 @@ impl Cutter<'_> {
     }
 
     /// Decides each lane's piece from one set of 9 speed samples: the length, its error
-    /// estimate, the end slopes of the inverse quintic, and the true lengths and speeds at the
+    /// estimate, the end slopes of the inverse sextic, and the true lengths and speeds at the
     /// five interior nodes (see [`ChebyshevRule`]). The inverse counts only on a
     /// piece whose length is accepted unless `inverse_regardless` (a whole segment, whose
     /// length is judged against the budget later, or a piece at the depth limit).
@@ -297,28 +305,31 @@ impl Cutter<'_> {
         let err = err.le(s(8.0 * f64::EPSILON) * len).or(tiny).select(zero, err);
         let length_ok = err.le(s(self.tolerance.quadrature) * dt);
         let inv_len = len.gt(zero).select(one / len, zero);
-        // The quintic through the piece's ends with their slopes and through the nodes t_3 and
-        // t_5, whose lengths are known; checked at t_2, t_4 and t_6, where its error's lobes
-        // peak (a NaN fails the comparison, so it is never accepted).
+        // The sextic through the piece's ends with their slopes and through the nodes t_2, t_4
+        // and t_6, whose lengths are known; checked at t_3 and t_5, near the peaks of its
+        // error's two large lobes (the two outer lobes are a seventh of their size). A NaN
+        // fails the comparison, so it is never accepted.
         let scale = dt * inv_len;
         let sigma = m.partial.map(|p| scale * p);
         // Below a few ulps of the piece's length, as for the length, the check would measure
         // rounding (and refine without end for an accuracy too fine for the curve's size).
         let inverse_tol = s(self.tolerance.inverse).max(s(32.0 * f64::EPSILON) * len);
-        let (through, checks) = ([1, 3], [0, 2, 4]);
-        let (h, monotone) = inverse_quintic(
+        let (through, checks) = ([0, 2, 4], [1, 3]);
+        let (h, monotone) = inverse_sextic(
             len * c.inv_dt,
             [f[0], f[CHEB_N]],
             through.map(|i| (sigma[i], rule.nodes[CHEB_CHECKS[i]])),
         );
         let checked = checks.iter().fold(monotone, |ok, &i| {
             let k = CHEB_CHECKS[i];
-            let e = (quintic(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
+            let x = sigma[i];
+            let tau = x * (h[0] + x * (h[1] + x * (h[2] + x * (h[3] + x * (h[4] + x * h[5])))));
+            let e = (tau - s(rule.nodes[k])).abs() * f[k];
             ok.and((dt * e).le(inverse_tol))
         });
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
         // A piece of no length keeps the identity (its σ is always 0).
-        let identity = [1.0, 0.0, 0.0, 0.0, 0.0];
+        let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let h = std::array::from_fn(|k| tiny.select(s(identity[k]), h[k]));
         Verdict { len, err, inv_len, h, length_ok: length_ok.bits(), inverse_ok: inverse_ok.bits() }
     }
@@ -327,7 +338,7 @@ impl Cutter<'_> {
 /// The squared speed of the piece `[ta, ta + dt]` about its midpoint `m`: the coefficients
 /// `p_k` of `Q(m + dt y) = Σ p_k y^k`, `y` in `[-1/2, 1/2]` (a Taylor shift,
 /// `p_k = dt^k Q⁽ᵏ⁾(m) / k!`). Symmetric sample pairs `±y` then share the even and odd parts.
-#[inline]
+#[inline(always)]
 fn midpoint_quartic<L: Lanes>(q: &[L; 5], ta: L, dt: L) -> [L; 5] {
     let s = L::splat;
     let [q0, q1, q2, q3, q4] = *q;
@@ -340,20 +351,20 @@ fn midpoint_quartic<L: Lanes>(q: &[L; 5], ta: L, dt: L) -> [L; 5] {
     [c0, c1 * dt, c2 * dt2, c3 * (dt2 * dt), q4 * (dt2 * dt2)]
 }
 
-/// The quintic inverse of a piece with `k = len / dt` and end speeds `f`: `τ(σ)`, the piece's
+/// The inverse of a piece with `k = len / dt` and end speeds `f`, a sextic `τ(σ)`: the piece's
 /// parameter fraction at its length fraction `σ`, through `(0, 0)` and `(1, 1)` with the slopes
-/// `dτ/dσ = k / |C'|` there, and through the two interior points `through` (`(σ, τ)`).
+/// `dτ/dσ = k / |C'|` there, and through the three interior points `through` (`(σ, τ)`).
 ///
 /// With the cubic Hermite `C(σ) = α σ + (3 - 2α - β) σ² + (α + β - 2) σ³` of the ends, the
-/// quintic is `C + σ² (1 - σ)² (a + b σ)`, `a` and `b` from the two points: in the basis
-/// `σ, …, σ⁵` the coefficients are `[α, 3 - 2α - β + a, α + β - 2 + b - 2a, a - 2b, b]`. Its
-/// error vanishes at five points (twice at each end) besides the interior ones, so it spreads
-/// evenly instead of peaking mid-piece as a Hermite quintic's does. The mask is set where the
-/// quintic is finite and provably monotone: its derivative, a quartic, has non-negative
-/// Bernstein coefficients (sufficient, by the convex hull property). It is clear where an end
-/// speed is zero.
-#[inline]
-fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 2]) -> ([L; 5], L) {
+/// sextic is `C + σ² (1 - σ)² g(σ)`, `g = a + b σ + c σ²` the quadratic through the three
+/// points' `(τ - C) / (σ² (1 - σ)²)` (Newton's divided differences): in the basis `σ, …, σ⁶`
+/// the coefficients are `[α, 3 - 2α - β + a, α + β - 2 + b - 2a, a - 2b + c, b - 2c, c]`. Its
+/// error vanishes twice at each end and once at each interior point, so it is spread in four
+/// lobes. The mask is set where the sextic is finite and provably monotone: its derivative, a
+/// quintic, has non-negative Bernstein coefficients (sufficient, by the convex hull property).
+/// It is clear where an end speed is zero.
+#[inline(always)]
+fn inverse_sextic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 3]) -> ([L; 6], L) {
     let s = L::splat;
     let one = s(1.0);
     // Two divisions, each at the head of its own chain (a query-time table is built from
@@ -361,32 +372,49 @@ fn inverse_quintic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 2]) -> ([L; 5]
     let k_over = k / (f[0] * f[1]);
     let (alpha, beta) = (k_over * f[1], k_over * f[0]);
     let (c2, c3) = (s(3.0) - s(2.0) * alpha - beta, alpha + beta - s(2.0));
-    // At each point, (τ - C(σ)) = W (a + b σ) with W = σ² (1 - σ)²: `r` and `W`.
+    // At each point, τ - C(σ) = W g(σ) with W = σ² (1 - σ)²: `r` and `W`.
     let residual = |(x, tau): (L, f64)| {
         let cubic = x * (alpha + x * (c2 + x * c3));
         let w = x * (one - x);
         (s(tau) - cubic, w * w)
     };
-    let ((r3, w3), (r5, w5)) = (residual(through[0]), residual(through[1]));
-    let (x3, gap) = (through[0].0, through[1].0 - through[0].0);
-    // b = (r5/W5 - r3/W3) / gap and a = r3/W3 - b x3, over the one denominator W3 W5 gap.
-    let inv = one / (w3 * w5 * gap);
-    let cross = r5 * w3 - r3 * w5;
-    let b = cross * inv;
-    let a = (r3 * w5 * gap - cross * x3) * inv;
-    let h = [alpha, c2 + a, c3 + b - s(2.0) * a, a - s(2.0) * b, b];
-    // h' = a0 + a1 σ + a2 σ² + a3 σ³ + a4 σ⁴ in the Bernstein basis of degree 4.
-    let [a0, a1, a2, a3, a4] = [h[0], s(2.0) * h[1], s(3.0) * h[2], s(4.0) * h[3], s(5.0) * h[4]];
+    let [(x0, _), (x1, _), (x2, _)] = through;
+    let [(r0, w0), (r1, w1), (r2, w2)] = through.map(residual);
+    // g_i = r_i / W_i and the divided differences over the gaps, from one division:
+    // g_i = r_i W_j W_k / P with P = W0 W1 W2, and the gaps over G = d01 d12 d02.
+    let (w01, w12) = (w0 * w1, w1 * w2);
+    let (d01, d12, d02) = (x1 - x0, x2 - x1, x2 - x0);
+    let (p, g) = (w01 * w2, d01 * d12 * d02);
+    let inv = one / (p * g);
+    let (inv_p, inv_gaps) = (inv * g, inv * p);
+    let (g0, g1, g2) = (r0 * w12 * inv_p, r1 * (w0 * w2) * inv_p, r2 * w01 * inv_p);
+    let f01 = (g1 - g0) * (d12 * d02) * inv_gaps;
+    let f12 = (g2 - g1) * (d01 * d02) * inv_gaps;
+    let c = (f12 - f01) * (d01 * d12) * inv_gaps;
+    let b = f01 - c * (x0 + x1);
+    let a = g0 - x0 * (f01 - c * x1);
+    let h = [alpha, c2 + a, c3 + b - s(2.0) * a, a - s(2.0) * b + c, b - s(2.0) * c, c];
+    // h' = Σ d_j σ^j (j = 0..5) in the Bernstein basis of degree 5: the i-th coefficient is
+    // Σ_{j<=i} C(i, j) / C(5, j) d_j.
+    let d = [h[0], s(2.0) * h[1], s(3.0) * h[2], s(4.0) * h[3], s(5.0) * h[4], s(6.0) * h[5]];
     let bernstein = [
-        a0,
-        a0 + s(0.25) * a1,
-        a0 + s(0.5) * a1 + s(1.0 / 6.0) * a2,
-        a0 + s(0.75) * a1 + s(0.5) * a2 + s(0.25) * a3,
-        a0 + a1 + a2 + a3 + a4,
+        d[0],
+        d[0] + s(0.2) * d[1],
+        d[0] + s(0.4) * d[1] + s(0.1) * d[2],
+        d[0] + s(0.6) * d[1] + s(0.3) * d[2] + s(0.1) * d[3],
+        d[0] + s(0.8) * d[1] + s(0.6) * d[2] + s(0.4) * d[3] + s(0.2) * d[4],
+        d[0] + d[1] + d[2] + d[3] + d[4] + d[5],
     ];
     let finite = h.iter().fold(L::mask(true), |ok, c| ok.and(c.finite()));
     let monotone = bernstein.iter().fold(finite, |ok, &b| ok.and(s(0.0).le(b)));
     (h, monotone)
+}
+
+/// `σ (h1 + h2 σ + … + h6 σ⁵)`, the sextic of [`inverse_sextic`] at `σ` (Horner; the table's
+/// queries use the scaled form, `super::sextic`).
+#[cfg(test)]
+fn sextic_sigma(h: &[f64; 6], sigma: f64) -> f64 {
+    sigma * h.iter().rev().fold(0.0, |acc, c| acc * sigma + c)
 }
 
 #[cfg(test)]
@@ -427,21 +455,21 @@ mod tests {
     }
 
     #[test]
-    fn the_inverse_reproduces_a_monotone_quintic() {
-        // τ(σ) = σ + σ²(1 - σ)²(0.3 - 0.4σ): its slopes at the ends and two interior points
-        // determine it, so the interpolant is exact (and monotone: τ' > 0 on [0, 1]).
-        let tau = |x: f64| x + x * x * (1.0 - x) * (1.0 - x) * (0.3 - 0.4 * x);
+    fn the_inverse_reproduces_a_monotone_sextic() {
+        // τ(σ) = σ + σ²(1 - σ)²(0.3 - 0.4σ + 0.2σ²): its slopes at the ends and three interior
+        // points determine it, so the interpolant is exact (and monotone: τ' > 0 on [0, 1]).
+        let tau = |x: f64| x + x * x * (1.0 - x) * (1.0 - x) * (0.3 - 0.4 * x + 0.2 * x * x);
         let slope = |x: f64| (tau(x + 1e-7) - tau(x - 1e-7)) / 2e-7;
-        let (x3, x5) = (0.3, 0.7);
+        let xs = [0.15, 0.5, 0.85];
         let (h, monotone) =
-            inverse_quintic(1.0, [1.0 / slope(0.0), 1.0 / slope(1.0)], [(x3, tau(x3)), (x5, tau(x5))]);
+            inverse_sextic(1.0, [1.0 / slope(0.0), 1.0 / slope(1.0)], xs.map(|x| (x, tau(x))));
         assert_eq!(monotone.bits(), 1);
         for k in 0..=20 {
             let x = k as f64 / 20.0;
-            assert!((quintic(&h, x) - tau(x)).abs() < 1e-8, "σ = {x}");
+            assert!((sextic_sigma(&h, x) - tau(x)).abs() < 1e-8, "σ = {x}");
         }
-        // A quintic that doubles back is refused.
-        let (_, monotone) = inverse_quintic(1.0, [1.0, 1.0], [(0.3, 0.6), (0.7, 0.2)]);
+        // A sextic that doubles back is refused.
+        let (_, monotone) = inverse_sextic(1.0, [1.0, 1.0], [(0.2, 0.3), (0.5, 0.7), (0.8, 0.4)]);
         assert_eq!(monotone.bits(), 0);
     }
 

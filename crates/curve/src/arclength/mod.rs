@@ -9,17 +9,21 @@
 //!    `accuracy / 2` (as far as the estimates hold). The budget is shared, not split evenly: a
 //!    segment with a larger error keeps it whole when the others leave room (see
 //!    `build::per_unit_tolerance`);
-//! 2. the inverse `u(s)` is a monotone quintic in `σ = (s - s0) / L`: through `(0, t0)` and
-//!    `(1, t1)` with the slopes `dt/ds = 1 / |S'|` there, and through the nodes `t_3` and `t_5`
-//!    of the piece (`t = 0.31, 0.69`), whose lengths come from the same samples (partial
-//!    integrals of the interpolant). Its derivative has non-negative Bernstein coefficients,
-//!    which makes it monotone, and its error at the nodes `t_2`, `t_4` and `t_6` (where the lobes
-//!    of the interpolation remainder `∝ σ²(1-σ)²(σ-σ_3)(σ-σ_5)` peak) is below `accuracy / 4` in
-//!    length, i.e. `|S'| · |Δu| <= accuracy / 4`. This is a check at three points, not a proof
-//!    for every `s`; the tests measure the worst error over dense samples of random curves.
-//!    (Interpolating two interior points spreads the error: the remainder's largest lobe is
-//!    about a seventh of a Hermite quintic's, `σ³(1-σ)³`, which needs the second derivatives at
-//!    the ends instead.)
+//! 2. the inverse `u(s)` is a monotone sextic in `σ = (s - s0) / L`: through `(0, t0)` and
+//!    `(1, t1)` with the slopes `dt/ds = 1 / |S'|` there, and through the nodes `t_2`, `t_4`
+//!    and `t_6` of the piece (`t = 0.15, 0.5, 0.85`), whose lengths come from the same samples
+//!    (partial integrals of the interpolant). Its derivative has non-negative Bernstein
+//!    coefficients, which makes it monotone, and its error at the nodes `t_3` and `t_5` (near
+//!    the peaks of the two large lobes of the interpolation remainder
+//!    `∝ σ²(1-σ)²(σ-σ_2)(σ-σ_4)(σ-σ_6)`; its two outer lobes are a seventh of their height) is
+//!    below `accuracy / 4` in length, i.e. `|S'| · |Δu| <= accuracy / 4`. This is a check at
+//!    two points, not a proof for every `s`; the tests measure the worst error over dense
+//!    samples of random curves (up to 3% above `accuracy / 4`, so within the accuracy with
+//!    room to spare). The remainder's largest lobe is a twentieth of that of a quintic through
+//!    two interior nodes, the inverse this table used before: at accuracy 1e-6 on the
+//!    benchmark's curve, 8% of the segments fail it where 22% failed the quintic. The piece
+//!    stores the sextic in the length from its start, its coefficients scaled by the powers of
+//!    `1 / L`, so a query needs no division and no clamp.
 //!
 //! One piece costs 9 speed samples (a quartic and a square root each), and a well-sampled
 //! curve needs one piece per segment at everyday accuracies. Whole segments are evaluated four
@@ -30,13 +34,12 @@
 //! Newton on the quadrature). A query finds its piece through a uniform index over length
 //! with twice as many buckets as pieces, where all but a few buckets hold at most one piece
 //! start: one comparison, no search (a search among the few starts of a crowded bucket
-//! otherwise), then one quintic, evaluated by Estrin's scheme for a short dependency chain.
+//! otherwise), then one sextic, evaluated by Estrin's scheme for a short dependency chain.
 
 mod build;
 
 use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
-use crate::lanes::Lanes;
 use crate::quadrature::SpeedQuartic;
 use crate::vector::{Scalar, Vector};
 
@@ -50,14 +53,13 @@ const MAX_DEPTH: u32 = 16;
 struct Piece {
     /// Arc length at the start of the piece.
     s0: f64,
-    /// `1 / len` (0 for a piece of zero length).
-    inv_len: f64,
     /// Curve parameter at the start of the piece.
     u0: f64,
-    /// Inverse quintic, scaled by the piece's parameter width `du`:
-    /// `u = u0 + σ (h1 + σ (h2 + σ (h3 + σ (h4 + σ h5))))` at `σ = (s - s0) / len`.
-    /// NaN on a piece inverted exactly instead.
-    h: [f64; 5],
+    /// Inverse sextic in the measured length from the piece's start, `x = (s - s0) / scale`
+    /// (the table's `length_scale`): `u = u0 + x (h1 + x (h2 + … + x h6))`, the sextic in the
+    /// length fraction `σ = x / len` with coefficient `k` scaled by `du / len^k`. NaN on a
+    /// piece inverted exactly instead.
+    h: [f64; 6],
 }
 
 /// The arc-length parametrisation of one curve: lengths at any `u` and the parameter at any
@@ -82,6 +84,8 @@ pub struct ArcLengthTable {
     quartics: Vec<SpeedQuartic>,
     /// True length per measured length (a power of two; 1 for a curve near unit size).
     length_scale: f64,
+    /// `1 / length_scale` (exact).
+    measure: f64,
     pieces: Vec<Piece>,
     /// First piece of each segment; `segments + 1` entries.
     seg_first: Vec<u32>,
@@ -169,11 +173,9 @@ impl ArcLengthTable {
         }
         let mut cut = build::cut(&quartics, accuracy * k)?;
         if exponent != 0 {
+            // The sextics stay in measured lengths (`invert` measures `s - s0` again).
             for p in &mut cut.pieces {
-                // A piece shorter than the reciprocal of the largest f64 answers its start, as
-                // a piece of no length does.
-                let inv_len = p.inv_len * k;
-                (p.s0, p.inv_len) = (p.s0 * length_scale, if inv_len.is_finite() { inv_len } else { 0.0 });
+                p.s0 *= length_scale;
             }
             cut.total *= length_scale;
             if !cut.total.is_finite() {
@@ -190,6 +192,7 @@ impl ArcLengthTable {
             total: cut.total,
             quartics,
             length_scale,
+            measure: k,
             pieces: cut.pieces,
             seg_first: cut.seg_first,
             buckets: Vec::new(),
@@ -328,9 +331,10 @@ impl ArcLengthTable {
     #[inline]
     fn invert(&self, k: usize, s: f64) -> f64 {
         let p = &self.pieces[k];
-        let sigma = ((s - p.s0) * p.inv_len).clamp(0.0, 1.0);
-        let u = p.u0 + quintic(&p.h, sigma);
-        // (σ is finite, so only a piece without a quintic gives NaN.)
+        // `s >= s0` (the piece starts at or before `s`); `measure` is a power of two, exact.
+        let x = (s - p.s0) * self.measure;
+        let u = p.u0 + sextic(&p.h, x);
+        // (x is finite, so only a piece without a sextic gives NaN.)
         if u.is_nan() { self.invert_exact(k, s) } else { u }
     }
 
@@ -345,7 +349,9 @@ impl ArcLengthTable {
         let target = (s - p.s0) / self.length_scale;
         let tolerance = 0.25 * self.accuracy / self.length_scale;
         let (mut lo, mut hi) = (t0, t0 + du);
-        let mut t = t0 + du * (((s - p.s0) * p.inv_len).clamp(0.0, 1.0));
+        let len = next.s0 - p.s0;
+        let sigma = if len > 0.0 { ((s - p.s0) / len).clamp(0.0, 1.0) } else { 0.0 };
+        let mut t = t0 + du * sigma;
         for _ in 0..100 {
             let f = q.gauss8(t0, t) - target;
             if f.abs() <= tolerance {
@@ -375,14 +381,14 @@ fn bucket_of(s: f64, scale: f64, count: usize) -> usize {
     ((s * scale) as i64).clamp(0, count as i64 - 1) as usize
 }
 
-/// `σ (h1 + h2 σ + h3 σ² + h4 σ³ + h5 σ⁴)`, by Estrin's scheme: `σ ((h1 + h2 σ) + σ² (h3 +
-/// h4 σ) + σ⁴ h5)` has a dependency chain of five operations where Horner's has ten (a query's
-/// latency is mostly this chain).
+/// `x (h1 + h2 x + h3 x² + h4 x³ + h5 x⁴ + h6 x⁵)`, by Estrin's scheme:
+/// `x ((h1 + h2 x) + x² (h3 + h4 x) + x⁴ (h5 + h6 x))` has a dependency chain of five
+/// operations where Horner's has twelve (a query's latency is mostly this chain).
 #[inline]
-fn quintic<L: Lanes>(h: &[L; 5], sigma: L) -> L {
-    let [h1, h2, h3, h4, h5] = *h;
-    let s2 = sigma * sigma;
-    sigma * ((h1 + h2 * sigma) + s2 * (h3 + h4 * sigma) + (s2 * s2) * h5)
+fn sextic(h: &[f64; 6], x: f64) -> f64 {
+    let [h1, h2, h3, h4, h5, h6] = *h;
+    let x2 = x * x;
+    x * ((h1 + h2 * x) + x2 * (h3 + h4 * x) + (x2 * x2) * (h5 + h6 * x))
 }
 
 #[cfg(test)]
@@ -526,7 +532,7 @@ mod tests {
         assert!(matches!(e, CurveError::LengthOverflow { .. }), "{e:?}");
         assert!(e.to_string().contains("segment"), "{e}");
         // Accuracies far below the rounding of the lengths (1e-6 on a length of 1e151, 1e-12 on
-        // 1e7): at most a few hundred pieces per segment (a quintic within a few ulps), not 2^16,
+        // 1e7): at most a few hundred pieces per segment (a sextic within a few ulps), not 2^16,
         // and the answer as good as rounding allows.
         for (scale, acc) in [(1e150, 1e-6), (1e6, 1e-12)] {
             let c = UniformBSpline::fit(&shape(scale)).unwrap();
