@@ -173,28 +173,29 @@ struct Verdict<L> {
     len: L,
     /// The length's error estimate (0 where it is below rounding).
     err: L,
-    inv_len: L,
-    /// The inverse sextic in the piece's own fractions (`u = u0 + du · h(σ)`).
+    /// The inverse sextic in the length from the piece's start (see `Piece`'s `h`).
     h: [L; 6],
     /// Bit `lane`: the length meets the tolerance.
     length_ok: u32,
     /// Bit `lane`: the inverse is monotone and meets the tolerance at the check nodes.
     inverse_ok: u32,
+    /// Bit `lane`: the sextic's scaled coefficients are finite.
+    scaled_ok: u32,
 }
 
 impl<L: Lanes> Verdict<L> {
     /// Lane by lane (the first `L::LANES` entries).
     #[inline]
     fn outcomes(&self) -> [Outcome; 4] {
-        let (len, err, inv_len) = (self.len.to_array4(), self.err.to_array4(), self.inv_len.to_array4());
+        let (len, err) = (self.len.to_array4(), self.err.to_array4());
         let h = self.h.map(Lanes::to_array4);
         std::array::from_fn(|l| Outcome {
             len: len[l],
             err: err[l],
-            inv_len: inv_len[l],
             h: std::array::from_fn(|k| h[k][l]),
             length_ok: self.length_ok >> l & 1 == 1,
             inverse_ok: self.inverse_ok >> l & 1 == 1,
+            scaled_ok: self.scaled_ok >> l & 1 == 1,
         })
     }
 }
@@ -204,10 +205,10 @@ impl<L: Lanes> Verdict<L> {
 struct Outcome {
     len: f64,
     err: f64,
-    inv_len: f64,
     h: [f64; 6],
     length_ok: bool,
     inverse_ok: bool,
+    scaled_ok: bool,
 }
 
 /// A piece `[ta, tb]` of segment `seg`, bisected `depth` times.
@@ -242,19 +243,10 @@ impl Cutter<'_> {
     /// Appends the piece of `span`.
     #[inline]
     fn keep(&mut self, span: Span, outcome: &Outcome) {
-        let Outcome { len, inv_len, h, inverse_ok, .. } = *outcome;
-        let du = span.tb - span.ta;
-        // The sextic in the length from the piece's start, `x = σ len`: coefficient `k`
-        // times `du / len^k`. At the depth limit a piece is kept either way; without a usable
-        // sextic (or where those powers overflow, on a piece shorter than about 1e-51) it is
+        let Outcome { len, h, inverse_ok, scaled_ok, .. } = *outcome;
+        // At the depth limit a piece is kept either way; without a usable sextic it is
         // inverted exactly, marked by NaN coefficients.
-        let mut scale = du;
-        let scaled = h.map(|c| {
-            scale *= inv_len;
-            c * scale
-        });
-        let usable = inverse_ok && scaled.iter().all(|c| c.is_finite());
-        let h = if usable { scaled } else { [f64::NAN; 6] };
+        let h = if inverse_ok && scaled_ok { h } else { [f64::NAN; 6] };
         let u0 = span.seg as f64 + span.ta;
         self.pieces.push(Piece { s0: self.s, u0, h });
         self.s += len;
@@ -330,8 +322,23 @@ impl Cutter<'_> {
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
         // A piece of no length keeps the identity (its σ is always 0).
         let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        let h = std::array::from_fn(|k| tiny.select(s(identity[k]), h[k]));
-        Verdict { len, err, inv_len, h, length_ok: length_ok.bits(), inverse_ok: inverse_ok.bits() }
+        // The sextic in the length from the piece's start, `x = σ len`: coefficient `k` times
+        // `dt / len^k`. Those powers overflow on a piece shorter than about 1e-51, which is
+        // then inverted exactly, as a piece without a usable sextic is.
+        let mut scale = dt;
+        let h: [L; 6] = std::array::from_fn(|k| {
+            scale = scale * inv_len;
+            tiny.select(s(identity[k]), h[k]) * scale
+        });
+        let scaled_ok = h.iter().fold(L::mask(true), |ok, c| ok.and(c.finite()));
+        Verdict {
+            len,
+            err,
+            h,
+            length_ok: length_ok.bits(),
+            inverse_ok: inverse_ok.bits(),
+            scaled_ok: scaled_ok.bits(),
+        }
     }
 }
 
@@ -478,9 +485,9 @@ mod tests {
         let quartics = quartics();
         let cutter = cutter(&quartics);
         let bits = |o: &Outcome| {
-            let mut v = vec![o.len.to_bits(), o.err.to_bits(), o.inv_len.to_bits()];
+            let mut v = vec![o.len.to_bits(), o.err.to_bits()];
             v.extend(o.h.map(f64::to_bits));
-            v.extend([u64::from(o.length_ok), u64::from(o.inverse_ok)]);
+            v.extend([u64::from(o.length_ok), u64::from(o.inverse_ok), u64::from(o.scaled_ok)]);
             v
         };
         for block in quartics.chunks_exact(4) {
