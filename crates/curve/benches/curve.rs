@@ -52,6 +52,15 @@ fn fit(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("solve_closed_vec3a", n), &n, |b, _| {
             b.iter(|| solve::fit_closed_into(black_box(&d32), &mut out32).unwrap())
         });
+        // What a caller keeping only the control points pays (`kinema fit` does): a fresh
+        // vector and the solve, no per-segment coefficients.
+        g.bench_with_input(BenchmarkId::new("control_points_only_open_dvec3", n), &n, |b, _| {
+            b.iter(|| {
+                let mut cps = vec![DVec3::ZERO; solve::open_control_count(n)];
+                solve::fit_open_into(black_box(&d64), &mut cps).unwrap();
+                cps
+            })
+        });
         g.bench_with_input(BenchmarkId::new("curve_open_dvec3", n), &n, |b, _| {
             b.iter(|| UniformBSpline::fit(black_box(&d64)).unwrap())
         });
