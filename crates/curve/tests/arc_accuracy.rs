@@ -77,3 +77,43 @@ fn inverse_and_length_are_within_the_stated_accuracy() {
         assert!(worst_len <= acc, "length error {worst_len:e} exceeds the accuracy {acc:e}");
     }
 }
+
+/// Near-stops: two consecutive points 1e-4 to 1e-1 apart on a curve of size 10, so the speed
+/// dips sharply inside a segment, between the rule's nodes (where an interpolant's error
+/// estimate can miss a kink). The table still meets its accuracy, from 1e-1 to 1e-6.
+#[test]
+fn near_stops_are_within_the_stated_accuracy() {
+    let mut x = 777u64;
+    let mut rnd = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for acc in [1e-1, 1e-3, 1e-6] {
+        let mut worst = 0.0f64;
+        for _ in 0..40 {
+            let n = 4 + (rnd() * 8.0) as usize;
+            let mut d: Vec<DVec3> = (0..n).map(|_| DVec3::new(rnd(), rnd(), rnd()) * 10.0).collect();
+            let k = 1 + (rnd() * (n - 3) as f64) as usize;
+            let gap = 10f64.powf(-1.0 - 3.0 * rnd());
+            d[k + 1] = d[k] + DVec3::new(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5).normalize() * gap;
+            let c = UniformBSpline::fit(&d).unwrap();
+            let t = ArcLengthTable::new(&c, acc).unwrap();
+            let quartics: Vec<SpeedQuartic> = c.segments().iter().map(SpeedQuartic::new).collect();
+            let mut prefix = vec![0.0];
+            for q in &quartics {
+                prefix.push(prefix.last().unwrap() + reference(q, 1.0));
+            }
+            worst = worst.max((t.length() - prefix.last().unwrap()).abs());
+            for j in 0..50 {
+                let s = t.length() * j as f64 / 49.0;
+                let u = t.param_at_length(s);
+                let i = (u as usize).min(c.segment_count() - 1);
+                worst = worst.max((prefix[i] + reference(&quartics[i], u - i as f64) - s).abs());
+            }
+        }
+        println!("near-stops, accuracy {acc:e}: worst error {worst:e}");
+        assert!(worst <= acc, "error {worst:e} exceeds the accuracy {acc:e}");
+    }
+}
