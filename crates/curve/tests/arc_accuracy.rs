@@ -33,15 +33,21 @@ fn reference(q: &SpeedQuartic, t: f64) -> f64 {
     if dip > 0.0 && dip < t { parts(0.0, dip) + parts(dip, t) } else { parts(0.0, t) }
 }
 
-#[test]
-fn inverse_and_length_are_within_the_stated_accuracy() {
-    let mut x = 12345u64;
-    let mut rnd = || {
+/// A deterministic xorshift sequence in `[0, 1)` from `seed`.
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut x = seed;
+    move || {
         x ^= x << 13;
         x ^= x >> 7;
         x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0
-    };
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[test]
+fn inverse_and_length_are_within_the_stated_accuracy() {
+    let mut unit = uniform(12345);
+    let mut rnd = || unit() * 200.0 - 100.0;
     for acc in [1e-3, 1e-6, 1e-9] {
         let (mut worst_inv, mut worst_len) = (0.0f64, 0.0f64);
         for curve in 0..100 {
@@ -83,13 +89,7 @@ fn inverse_and_length_are_within_the_stated_accuracy() {
 /// estimate can miss a kink). The table still meets its accuracy, from 1e-1 to 1e-6.
 #[test]
 fn near_stops_are_within_the_stated_accuracy() {
-    let mut x = 777u64;
-    let mut rnd = || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        (x >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rnd = uniform(777);
     for acc in [1e-1, 1e-3, 1e-6] {
         let mut worst = 0.0f64;
         for _ in 0..40 {

@@ -314,9 +314,7 @@ impl Cutter<'_> {
         );
         let checked = checks.iter().fold(monotone, |ok, &i| {
             let k = CHEB_CHECKS[i];
-            let x = sigma[i];
-            let tau = x * (h[0] + x * (h[1] + x * (h[2] + x * (h[3] + x * (h[4] + x * h[5])))));
-            let e = (tau - s(rule.nodes[k])).abs() * f[k];
+            let e = (sextic_sigma(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
             ok.and((dt * e).le(inverse_tol))
         });
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
@@ -417,11 +415,11 @@ fn inverse_sextic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 3]) -> ([L; 6],
     (h, monotone)
 }
 
-/// `σ (h1 + h2 σ + … + h6 σ⁵)`, the sextic of [`inverse_sextic`] at `σ` (Horner; the table's
-/// queries use the scaled form, `super::sextic`).
-#[cfg(test)]
-fn sextic_sigma(h: &[f64; 6], sigma: f64) -> f64 {
-    sigma * h.iter().rev().fold(0.0, |acc, c| acc * sigma + c)
+/// `σ (h1 + h2 σ + … + h6 σ⁵)`, the sextic of [`inverse_sextic`] at `σ`, by Horner (the
+/// table's queries evaluate the scaled form, `super::sextic`).
+#[inline(always)]
+fn sextic_sigma<L: Lanes>(h: &[L; 6], sigma: L) -> L {
+    sigma * h.iter().rev().fold(L::splat(0.0), |acc, &c| acc * sigma + c)
 }
 
 #[cfg(test)]
