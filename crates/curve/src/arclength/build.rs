@@ -110,48 +110,68 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, Curve
     Ok(Cut { pieces: cutter.pieces, seg_first, total })
 }
 
+/// Steps per octave of the per-unit tolerance `τ` (as bits: `2^3 = 8` steps).
+const TOLERANCE_STEP_BITS: u32 = 3;
+
 /// The per-unit tolerance `τ` for bisecting the segments whose `[length, error estimate]` are
 /// `whole` (estimate `+∞` where the inverse failed), or `None` when the whole segments already
 /// fit `budget`.
 ///
 /// A segment whose estimate `e` is at most `τ` is kept whole; any other is cut into pieces each
 /// within `τ` times its width, so it contributes at most `τ`: the total is at most
-/// `f(τ) = Σ min(e_i, τ)`, which grows with `τ`. `τ` is the largest power of two with
-/// `f(τ) <= budget` (found from a histogram of the estimates' binary exponents, in one pass),
-/// and never below `budget / n`, where `f <= budget` holds whatever the estimates.
+/// `f(τ) = Σ min(e_i, τ)`, which grows with `τ`. `τ` is the largest value on a grid of eight
+/// steps per octave (a float with only three mantissa bits) with `f(τ) <= budget`, found from a
+/// histogram of the estimates on that grid (their exponents and top mantissa bits) in one
+/// pass, and never below `budget / n`, where `f <= budget` holds whatever the estimates. (A
+/// grid of octaves alone can leave `τ` almost half of what the budget allows, and every cut
+/// piece then twice as fine as it needs to be.)
 fn per_unit_tolerance(whole: &[[f64; 2]], budget: f64, n: usize) -> Option<f64> {
-    const BINS: usize = 2047;
-    // Sum and count of the finite estimates per exponent; the failed inverses apart.
+    const OCTAVES: usize = 64;
+    const BINS: usize = OCTAVES << TOLERANCE_STEP_BITS;
+    const SHIFT: u32 = 52 - TOLERANCE_STEP_BITS;
+    let floor = budget / n as f64;
+    // Bin 0 starts at the grid value at or below the floor; 64 octaves above it every estimate
+    // exceeds the budget (n < 2^64), so it is cut whatever `τ`.
+    let origin = (floor.to_bits() >> SHIFT) as i64;
     let (mut sum, mut count) = ([0.0f64; BINS], [0u32; BINS]);
-    let (mut total, mut failed) = (0.0, 0u32);
+    // The estimates below bin 0 (always kept; those beyond the bins and the failed inverses
+    // are always cut).
+    let (mut below, mut below_count) = (0.0, 0u32);
     // (`total` only decides whether to cut at all.)
+    let (mut total, mut failed) = (0.0, false);
     for &[_, e] in whole {
         if e.is_finite() {
-            let bin = (e.to_bits() >> 52) as usize & 0x7ff;
-            sum[bin] += e;
-            count[bin] += 1;
             total += e;
+            match usize::try_from((e.to_bits() >> SHIFT) as i64 - origin) {
+                Ok(bin) if bin < BINS => {
+                    sum[bin] += e;
+                    count[bin] += 1;
+                }
+                Ok(_) => {}
+                Err(_) => {
+                    below += e;
+                    below_count += 1;
+                }
+            }
         } else {
-            failed += 1;
+            failed = true;
         }
     }
-    if failed == 0 && total <= budget {
+    if !failed && total <= budget {
         return None;
     }
-    // τ = 2^(e - 1023), the lower edge of bin e: bins below e are kept (their sums, added
-    // from the smallest up), bins from e up are cut (τ each). The bound grows with e: scan
-    // upwards and stop at the first that does not fit.
-    let floor = budget / n as f64;
-    let (mut below, mut kept, mut best) = (0.0, 0u32, floor);
-    let finite = whole.len() as u32 - failed;
-    for e in 1..BINS {
-        below += sum[e - 1];
-        kept += count[e - 1];
-        let tau = f64::from_bits((e as u64) << 52);
+    // τ = the lower edge of bin b: bins below b are kept (their sums, added from the smallest
+    // up), bins from b up are cut (τ each). The bound grows with b: scan upwards and stop at
+    // the first that does not fit.
+    let (mut kept_sum, mut kept, mut best) = (below, below_count, floor);
+    for b in 1..BINS {
+        kept_sum += sum[b - 1];
+        kept += count[b - 1];
+        let tau = f64::from_bits(((origin + b as i64) as u64) << SHIFT);
         if tau < floor {
             continue;
         }
-        if below + tau * f64::from(finite - kept + failed) > budget {
+        if kept_sum + tau * f64::from(whole.len() as u32 - kept) > budget {
             break;
         }
         best = tau;
@@ -538,7 +558,7 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
         /// Estimates over twenty decades, zeros, and now and then a failed inverse.
         #[test]
-        fn the_tolerance_is_the_largest_power_of_two_within_the_budget(
+        fn the_tolerance_is_the_largest_grid_value_within_the_budget(
             estimates in proptest::collection::vec(
                 proptest::prop_oneof![
                     1 => proptest::strategy::Just(f64::INFINITY),
@@ -560,8 +580,10 @@ mod tests {
             prop_assert!(tau >= floor, "{tau:e} below {floor:e}");
             prop_assert!(bound(&whole, tau) <= budget * (1.0 + 1e-12), "{tau:e}");
             if tau > floor {
-                prop_assert_eq!(tau.to_bits() & ((1 << 52) - 1), 0, "a power of two");
-                prop_assert!(bound(&whole, 2.0 * tau) > budget, "{tau:e} is not the largest");
+                let step = 1u64 << (52 - TOLERANCE_STEP_BITS);
+                prop_assert_eq!(tau.to_bits() % step, 0, "{:e} is on the grid", tau);
+                let next = f64::from_bits(tau.to_bits() + step);
+                prop_assert!(bound(&whole, next) > budget, "{tau:e} is not the largest");
             }
         }
     }
