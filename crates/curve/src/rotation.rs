@@ -154,24 +154,28 @@ impl SlerpArc {
 
 /// Four [`SlerpArc`]s at `s`, lane by lane in `f32`, structure of arrays: `from` and `toward`
 /// hold the `x, y, z, w` components of four arcs, `angle` their angles (at most `π/2`).
-/// `sin` and `cos` of `x = sθ ∈ [0, π/2]` are their Taylor polynomials to `x¹¹` and `x¹²`
-/// (truncation below `(π/2)¹³/13! < 6e-8`), so the result is within 2e-7 of unit length and
-/// 5e-7 rad of [`slerp`] (tested: 2.9e-7 at worst), with no square root, division or branch.
+/// `sin` and `cos` of `x = sθ ∈ [0, π/2]` are polynomials fitted for the least largest error
+/// on that interval (minimax, by linear programming on 40,001 points; `sin` in `x, x³, …, x⁹`
+/// with the `x` coefficient 1, `cos` in `1, x², …, x⁸` with the constant 1, so a key is met
+/// exactly at `s = 0`): their errors are below 8e-8 and 7e-8 with the `f32` coefficients,
+/// about `f32` rounding. Taylor polynomials need two more terms for the same error at `π/2`
+/// (to `x¹¹` and `x¹²`: three multiply-adds more per lane). The result is within 2e-7 of unit
+/// length and 5e-7 rad of [`slerp`] (tested: 4.0e-7 at worst), with no square root, division
+/// or branch.
 #[inline]
 #[must_use]
 pub fn slerp_arcs_f32x4(from: &[Vec4; 4], toward: &[Vec4; 4], angle: Vec4, s: Vec4) -> [Vec4; 4] {
-    const SIN: [f32; 5] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0, -1.0 / 39_916_800.0];
-    const COS: [f32; 6] =
-        [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40320.0, -1.0 / 3_628_800.0, 1.0 / 479_001_600.0];
+    const SIN: [f32; 4] = [-0.166_666_67, 0.008_333_249, -0.000_198_235_97, 2.638_426_6e-6];
+    const COS: [f32; 4] = [-0.499_999_23, 0.041_663_848, -0.001_385_510_3, 2.317_849_2e-5];
     let x = s * angle;
     let x2 = x * x;
-    let mut sin = Vec4::splat(SIN[4]);
-    for &k in SIN[..4].iter().rev() {
+    let mut sin = Vec4::splat(SIN[3]);
+    for &k in SIN[..3].iter().rev() {
         sin = sin * x2 + Vec4::splat(k);
     }
     let sin = x + x * x2 * sin;
-    let mut cos = Vec4::splat(COS[5]);
-    for &k in COS[..5].iter().rev() {
+    let mut cos = Vec4::splat(COS[3]);
+    for &k in COS[..3].iter().rev() {
         cos = cos * x2 + Vec4::splat(k);
     }
     let cos = Vec4::ONE + x2 * cos;
@@ -245,6 +249,7 @@ mod tests {
                 worst.1 = worst.1.max(angle_between(q.normalize(), want));
             }
         }
+        println!("slerp arcs: worst {worst:?}");
         assert!(worst.0 < 1e-12 && worst.1 < 5e-7, "{worst:?}");
         // Equal and opposite keys: the arc stays put.
         let a = DQuat::from_rotation_y(0.4);

@@ -48,20 +48,30 @@ impl Affine4 {
     /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
     #[cfg(test)]
     pub(crate) fn from_poses(poses: [&NodePose; 4]) -> Affine4 {
-        Affine4::from_trs(&TrsLanes::from_poses(poses))
+        Affine4::from_trs::<false>(&TrsLanes::from_poses(poses))
     }
 
-    /// The local matrices `T · R(q) · S` of four poses in lanes.
+    /// The local matrices `T · R(q) · S` of four poses in lanes; with `UNIT_SCALE` the scale
+    /// is known to be 1 and not read (`T · R(q)`).
     #[inline]
-    pub(crate) fn from_trs(p: &TrsLanes) -> Affine4 {
+    pub(crate) fn from_trs<const UNIT_SCALE: bool>(p: &TrsLanes) -> Affine4 {
         let [x, y, z, w] = p.rotation;
         let (x2, y2, z2) = (x + x, y + y, z + z);
         let (xx, xy, xz) = (x * x2, x * y2, x * z2);
         let (yy, yz, zz) = (y * y2, y * z2, z * z2);
         let (wx, wy, wz) = (w * x2, w * y2, w * z2);
-        let [sx, sy, sz] = p.scale;
         let t = p.translation;
         let one = Vec4::ONE;
+        if UNIT_SCALE {
+            return Affine4 {
+                rows: [
+                    [one - (yy + zz), xy - wz, xz + wy, t[0]],
+                    [xy + wz, one - (xx + zz), yz - wx, t[1]],
+                    [xz - wy, yz + wx, one - (xx + yy), t[2]],
+                ],
+            };
+        }
+        let [sx, sy, sz] = p.scale;
         Affine4 {
             rows: [
                 [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, t[0]],

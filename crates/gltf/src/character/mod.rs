@@ -7,7 +7,7 @@
 //! keys to the skinning matrices: each of the four finds its key interval on each timeline
 //! (from the key found last time: forward playback touches the next key at most); then every
 //! node's four poses are sampled straight into lanes with the clip's compiled `f32` form
-//! ([`ClipSampler`]: rotations within 2.9e-7 rad of the specification's slerp); then, parents
+//! ([`ClipSampler`]: rotations within 4e-7 rad of the specification's slerp); then, parents
 //! first, the poses become matrices composed with the parent's (3×4 affine products entry by
 //! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
 //! passes rather than one loop over the nodes: each is a long run of independent work, where a
@@ -29,7 +29,7 @@
 
 mod quad;
 
-use glam::Mat4;
+use glam::{Mat4, Vec3};
 use kinema_anim::{LoopMode, Playback};
 use smallvec::SmallVec;
 
@@ -39,7 +39,7 @@ use crate::joint_matrix::JointMatrix;
 use crate::lanes::{LaneBind, TrsLanes};
 use crate::load::GltfFile;
 use crate::root_motion::RootMotion;
-use crate::sampler::ClipSampler;
+use crate::sampler::{ClipSampler, Source};
 use crate::skin::Skeleton;
 
 /// A file's skeleton and clips, shared by every character made from it.
@@ -61,6 +61,9 @@ pub struct Rig {
     binds: Vec<LaneBind>,
     /// Every node's rest pose in all four lanes.
     rest_lanes: Vec<TrsLanes>,
+    /// No node is ever scaled: every rest scale is exactly 1 and no clip animates a scale, so
+    /// the quads skip the scale (its copies and the nine products of each local matrix).
+    unit_scale: bool,
 }
 
 /// A character's key cursors, one per timeline of its clip: inline for up to four (no
@@ -135,10 +138,23 @@ impl Rig {
             .map(|c| RootMotion::measure(&skeleton, &animations, &rest_world, c))
             .collect();
         let nodes = animations.rest.len();
-        let samplers = animations.clips.iter().map(|c| ClipSampler::new(c, nodes)).collect();
+        let samplers: Vec<ClipSampler> =
+            animations.clips.iter().map(|c| ClipSampler::new(c, nodes)).collect();
         let binds = skeleton.skins.iter().flat_map(|s| &s.inverse_bind).map(LaneBind::new).collect();
         let rest_lanes = animations.rest.iter().map(TrsLanes::splat).collect();
-        Ok(Rig { skeleton, animations, skin_offsets, root_motion, samplers, rest_world, binds, rest_lanes })
+        let unit_scale = animations.rest.iter().all(|p| p.scale == Vec3::ONE)
+            && samplers.iter().all(|s| (0..nodes).all(|n| s.sources(n)[2] == Source::Rest));
+        Ok(Rig {
+            skeleton,
+            animations,
+            skin_offsets,
+            root_motion,
+            samplers,
+            rest_world,
+            binds,
+            rest_lanes,
+            unit_scale,
+        })
     }
 
     /// World matrices of every node in the rest pose.
@@ -291,6 +307,11 @@ mod tests {
             if let Some(rig) = model(m) {
                 compiled_matches_plain(&rig);
             }
+        }
+        // Both copies of the quad passes are among them: the Fox never scales, one of
+        // InterpolationTest's cubes animates its scale.
+        if let (Some(fox), Some(scaled)) = (model(MODELS[0]), model(MODELS[4])) {
+            assert!(fox.unit_scale && !scaled.unit_scale);
         }
     }
 

@@ -70,6 +70,22 @@ impl Rig {
     /// character): their keys located; every node's poses sampled into lanes (and blended);
     /// then, parents first, the world matrices composed; then the skinning matrices written.
     fn evaluate_quad(&self, quad: &mut Quad<'_>, scratch: &mut Scratch, out: Option<&mut [JointMatrix]>) {
+        // A rig that never scales runs a copy of the passes without the scale.
+        if self.unit_scale {
+            self.evaluate_quad_as::<true>(quad, scratch, out);
+        } else {
+            self.evaluate_quad_as::<false>(quad, scratch, out);
+        }
+    }
+
+    /// [`Self::evaluate_quad`], with `UNIT_SCALE` when the rig never scales (the poses' scale
+    /// is then neither written nor read).
+    fn evaluate_quad_as<const UNIT_SCALE: bool>(
+        &self,
+        quad: &mut Quad<'_>,
+        scratch: &mut Scratch,
+        out: Option<&mut [JointMatrix]>,
+    ) {
         let nodes = self.skeleton.parents.len();
         for (_, c) in quad.iter() {
             assert!(
@@ -94,15 +110,15 @@ impl Rig {
         // first: two long streams of work rather than one chain through the hierarchy.
         node_poses.resize(skeleton.parents.len(), TrsLanes::ZERO);
         for (i, pose) in node_poses.iter_mut().enumerate() {
-            self.layer_pose(&own, i, pose);
+            self.layer_pose::<UNIT_SCALE>(&own, i, pose);
             if let Some((layer, w)) = &blend {
-                self.layer_pose(layer, i, other);
+                self.layer_pose::<UNIT_SCALE>(layer, i, other);
                 pose.mix(other, *w);
             }
             if keep_local {
                 for ((_, c), (t, r, s)) in quad.iter_mut().zip(pose.lanes()) {
                     if let Some(p) = c.local.get_mut(i) {
-                        (p.translation, p.rotation, p.scale) = (t, r, s);
+                        (p.translation, p.rotation, p.scale) = (t, r, if UNIT_SCALE { Vec3::ONE } else { s });
                     }
                 }
             }
@@ -110,7 +126,7 @@ impl Rig {
         for &i in &skeleton.order {
             let i = i as usize;
             let pose = &node_poses[i];
-            let local = Affine4::from_trs(pose);
+            let local = Affine4::from_trs::<UNIT_SCALE>(pose);
             let world = match skeleton.parents[i] {
                 Some(p) => lanes[p as usize].mul(&local),
                 None => local,
@@ -294,9 +310,10 @@ impl Rig {
     }
 
     /// Node `node`'s pose in one layer of a quad, in lanes, into `pose` (each property
-    /// written once, where it lies: no copies of the lanes on the way).
+    /// written once, where it lies: no copies of the lanes on the way; with `UNIT_SCALE` the
+    /// scale is not written).
     #[inline(always)]
-    fn layer_pose(&self, layer: &LayerLanes<'_>, node: usize, pose: &mut TrsLanes) {
+    fn layer_pose<const UNIT_SCALE: bool>(&self, layer: &LayerLanes<'_>, node: usize, pose: &mut TrsLanes) {
         let rest = &self.rest_lanes[node];
         let [t, r, s] = layer.sampler.sources(node);
         let general = |g: u32| in_lanes(layer.general[g as usize]);
@@ -311,6 +328,7 @@ impl Rig {
             Source::General(g) => pose.rotation = general(g),
         }
         match s {
+            Source::Rest if UNIT_SCALE => {}
             Source::Rest => pose.scale = rest.scale,
             Source::Track(k) => layer.sampler.scale(k, layer.keys, &mut pose.scale),
             Source::General(g) => pose.scale.copy_from_slice(&general(g)[..3]),
