@@ -62,23 +62,20 @@ impl Affine4 {
         let (wx, wy, wz) = (w * x2, w * y2, w * z2);
         let t = p.translation;
         let one = Vec4::ONE;
-        if UNIT_SCALE {
-            return Affine4 {
-                rows: [
-                    [one - (yy + zz), xy - wz, xz + wy, t[0]],
-                    [xy + wz, one - (xx + zz), yz - wx, t[1]],
-                    [xz - wy, yz + wx, one - (xx + yy), t[2]],
-                ],
-            };
+        let mut rows = [
+            [one - (yy + zz), xy - wz, xz + wy, t[0]],
+            [xy + wz, one - (xx + zz), yz - wx, t[1]],
+            [xz - wy, yz + wx, one - (xx + yy), t[2]],
+        ];
+        if !UNIT_SCALE {
+            // Column c of R(q) times the scale's c-th component.
+            for row in &mut rows {
+                for (e, &s) in row.iter_mut().zip(&p.scale) {
+                    *e *= s;
+                }
+            }
         }
-        let [sx, sy, sz] = p.scale;
-        Affine4 {
-            rows: [
-                [(one - (yy + zz)) * sx, (xy - wz) * sy, (xz + wy) * sz, t[0]],
-                [(xy + wz) * sx, (one - (xx + zz)) * sy, (yz - wx) * sz, t[1]],
-                [(xz - wy) * sx, (yz + wx) * sy, (one - (xx + yy)) * sz, t[2]],
-            ],
-        }
+        Affine4 { rows }
     }
 
     /// `self · m`, lane by lane.

@@ -10,7 +10,7 @@
 
 use wide::{f64x2, f64x4};
 
-use super::{MAX_DEPTH, Piece};
+use super::{MAX_DEPTH, Piece, sextic};
 use crate::error::CurveError;
 use crate::lanes::Lanes;
 use crate::quadrature::{CHEB_CHECKS, CHEB_N, ChebyshevRule, SpeedQuartic};
@@ -334,7 +334,7 @@ impl Cutter<'_> {
         );
         let checked = checks.iter().fold(monotone, |ok, &i| {
             let k = CHEB_CHECKS[i];
-            let e = (sextic_sigma(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
+            let e = (sextic(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
             ok.and((dt * e).le(inverse_tol))
         });
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
@@ -435,13 +435,6 @@ fn inverse_sextic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 3]) -> ([L; 6],
     (h, monotone)
 }
 
-/// `σ (h1 + h2 σ + … + h6 σ⁵)`, the sextic of [`inverse_sextic`] at `σ`, by Horner (the
-/// table's queries evaluate the scaled form, `super::sextic`).
-#[inline(always)]
-fn sextic_sigma<L: Lanes>(h: &[L; 6], sigma: L) -> L {
-    sigma * h.iter().rev().fold(L::splat(0.0), |acc, &c| acc * sigma + c)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -491,7 +484,7 @@ mod tests {
         assert_eq!(monotone.bits(), 1);
         for k in 0..=20 {
             let x = k as f64 / 20.0;
-            assert!((sextic_sigma(&h, x) - tau(x)).abs() < 1e-8, "σ = {x}");
+            assert!((sextic(&h, x) - tau(x)).abs() < 1e-8, "σ = {x}");
         }
         // A sextic that doubles back is refused.
         let (_, monotone) = inverse_sextic(1.0, [1.0, 1.0], [(0.2, 0.3), (0.5, 0.7), (0.8, 0.4)]);

@@ -40,6 +40,7 @@ mod build;
 
 use crate::bspline::{UniformBSpline, locate};
 use crate::error::CurveError;
+use crate::lanes::Lanes;
 use crate::quadrature::SpeedQuartic;
 use crate::vector::{Scalar, Vector};
 
@@ -384,8 +385,9 @@ fn bucket_of(s: f64, scale: f64, count: usize) -> usize {
 /// `x (h1 + h2 x + h3 x² + h4 x³ + h5 x⁴ + h6 x⁵)`, by Estrin's scheme:
 /// `x ((h1 + h2 x) + x² (h3 + h4 x) + x⁴ (h5 + h6 x))` has a dependency chain of five
 /// operations where Horner's has twelve (a query's latency is mostly this chain).
-#[inline]
-fn sextic(h: &[f64; 6], x: f64) -> f64 {
+/// The builder's checks evaluate the same form, in the length fraction, in SIMD lanes.
+#[inline(always)]
+fn sextic<L: Lanes>(h: &[L; 6], x: L) -> L {
     let [h1, h2, h3, h4, h5, h6] = *h;
     let x2 = x * x;
     x * ((h1 + h2 * x) + x2 * (h3 + h4 * x) + (x2 * x2) * (h5 + h6 * x))
