@@ -16,7 +16,8 @@
 //! - Geometry: [`tangent`](UniformBSpline::tangent), [`curvature`](UniformBSpline::curvature),
 //!   [`frenet_frame`](UniformBSpline::frenet_frame), [`RotationMinimizingFrames`].
 //! - Shared interpolation math, one home each: [`hermite`] (the cubic Hermite basis) and
-//!   [`rotation`] (slerp, nlerp, the angle between rotations).
+//!   [`rotation`] (slerp, nlerp, the angle between rotations), with [`f32_lanes`] for the
+//!   batch forms that run on several SIMD lanes.
 //!
 //! The curve is generic over [`Vector`]: `f32`, `f64`, and glam's `Vec2`, `Vec3`, `Vec3A`,
 //! `Vec4`, `DVec2`, `DVec3`. Naming: `u` is the curve parameter (domain `[0, n]`), `t` only
@@ -41,6 +42,7 @@
 mod arclength;
 mod bspline;
 mod error;
+pub mod f32_lanes;
 mod frame;
 pub mod hermite;
 mod lanes;

@@ -6,7 +6,9 @@
 //! quaternion keys component by component (Blender) play, so an exporter writing for them
 //! checks its keys against both.
 
-use glam::{DQuat, Quat, Vec4};
+use glam::{DQuat, Quat};
+
+use crate::f32_lanes::F32Lanes;
 
 /// Below this angle between the inputs (radians) slerp is taken as a normalized lerp: the two
 /// agree to far below `f64` rounding of the sine ratio there.
@@ -80,22 +82,24 @@ pub fn nlerp_f32(a: Quat, b: Quat, s: f32) -> Quat {
     if n > 0.0 { q / n } else { a }
 }
 
-/// [`nlerp_f32`] of four pairs at once, structure of arrays: `a` and `b` hold the `x, y, z, w`
-/// components of four quaternions each, `s` the four parameters. Lane by lane the same
-/// formula: `b` flipped onto `a`'s hemisphere, `a (1 − s) + b s` normalized (`a` where that
-/// is zero).
-#[inline]
+/// [`nlerp_f32`] of several pairs at once (four, eight: any [`F32Lanes`]), structure of
+/// arrays: `a` and `b` hold the `x, y, z, w` components of one quaternion per lane, `s` the
+/// parameters. Lane by lane the same formula: `b` flipped onto `a`'s hemisphere,
+/// `a (1 − s) + b s` normalized (`a` where that is zero).
+#[inline(always)]
 #[must_use]
-pub fn nlerp_f32x4(a: &[Vec4; 4], b: &[Vec4; 4], s: Vec4) -> [Vec4; 4] {
+pub fn nlerp_lanes<L: F32Lanes>(a: &[L; 4], b: &[L; 4], s: L) -> [L; 4] {
     let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
     // `-s` where the dot is negative: `b` taken on the shorter arc.
-    let sb = Vec4::select(dot.cmplt(Vec4::ZERO), -s, s);
-    let sa = Vec4::ONE - s;
-    let q: [Vec4; 4] = std::array::from_fn(|j| a[j] * sa + b[j] * sb);
+    let sb = dot.select_negative(-s, s);
+    let sa = L::splat(1.0) - s;
+    // Written out component by component, here and below: a batch kernel compiled for
+    // wider registers at run time must inline everything (no closures left as calls).
+    let q = [a[0] * sa + b[0] * sb, a[1] * sa + b[1] * sb, a[2] * sa + b[2] * sb, a[3] * sa + b[3] * sb];
     let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
-    let zero = n.cmpeq(Vec4::ZERO);
-    let n = Vec4::select(zero, Vec4::ONE, n);
-    std::array::from_fn(|j| Vec4::select(zero, a[j], q[j] / n))
+    let safe = n.select_zero(L::splat(1.0), n);
+    let unit = |j: usize| n.select_zero(a[j], q[j] / safe);
+    [unit(0), unit(1), unit(2), unit(3)]
 }
 
 /// The angle of the rotation taking `a` to `b`, radians in `[0, π]` (`q` and `-q` are the
@@ -152,8 +156,9 @@ impl SlerpArc {
     }
 }
 
-/// Four [`SlerpArc`]s at `s`, lane by lane in `f32`, structure of arrays: `from` and `toward`
-/// hold the `x, y, z, w` components of four arcs, `angle` their angles (at most `π/2`).
+/// Several [`SlerpArc`]s at `s` (four, eight: any [`F32Lanes`]), lane by lane in `f32`,
+/// structure of arrays: `from` and `toward` hold the `x, y, z, w` components of one arc per
+/// lane, `angle` their angles (at most `π/2`).
 /// `sin` and `cos` of `x = sθ ∈ [0, π/2]` are polynomials fitted for the least largest error
 /// on that interval (minimax, by linear programming on 40,001 points; `sin` in `x, x³, …, x⁹`
 /// with the `x` coefficient 1, `cos` in `1, x², …, x⁸` with the constant 1, so a key is met
@@ -162,30 +167,31 @@ impl SlerpArc {
 /// (to `x¹¹` and `x¹²`: three multiply-adds more per lane). The result is within 2e-7 of unit
 /// length and 5e-7 rad of [`slerp`] (tested: 4.0e-7 at worst), with no square root, division
 /// or branch.
-#[inline]
+#[inline(always)]
 #[must_use]
-pub fn slerp_arcs_f32x4(from: &[Vec4; 4], toward: &[Vec4; 4], angle: Vec4, s: Vec4) -> [Vec4; 4] {
+pub fn slerp_arcs_lanes<L: F32Lanes>(from: &[L; 4], toward: &[L; 4], angle: L, s: L) -> [L; 4] {
     const SIN: [f32; 4] = [-0.166_666_67, 0.008_333_249, -0.000_198_235_97, 2.638_426_6e-6];
     const COS: [f32; 4] = [-0.499_999_23, 0.041_663_848, -0.001_385_510_3, 2.317_849_2e-5];
     let x = s * angle;
     let x2 = x * x;
-    let mut sin = Vec4::splat(SIN[3]);
+    let mut sin = L::splat(SIN[3]);
     for &k in SIN[..3].iter().rev() {
-        sin = sin * x2 + Vec4::splat(k);
+        sin = sin * x2 + L::splat(k);
     }
     let sin = x + x * x2 * sin;
-    let mut cos = Vec4::splat(COS[3]);
+    let mut cos = L::splat(COS[3]);
     for &k in COS[..3].iter().rev() {
-        cos = cos * x2 + Vec4::splat(k);
+        cos = cos * x2 + L::splat(k);
     }
-    let cos = Vec4::ONE + x2 * cos;
-    std::array::from_fn(|j| from[j] * cos + toward[j] * sin)
+    let cos = L::splat(1.0) + x2 * cos;
+    let at = |j: usize| from[j] * cos + toward[j] * sin;
+    [at(0), at(1), at(2), at(3)]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
+    use glam::{DVec3, Vec4};
 
     /// `q` and `p` are the same rotation, to `f64` rounding (acos near 1 is too coarse).
     fn same(q: DQuat, p: DQuat) -> bool {
@@ -201,7 +207,7 @@ mod tests {
         let s = Vec4::new(0.25, 0.6, 0.5, 1.0);
         let lanes =
             |v: [Quat; 4]| -> [Vec4; 4] { std::array::from_fn(|j| Vec4::from(v.map(|q| q.to_array()[j]))) };
-        let out = nlerp_f32x4(&lanes(a), &lanes(b), s);
+        let out = nlerp_lanes(&lanes(a), &lanes(b), s);
         for l in 0..4 {
             let got = Quat::from_xyzw(out[0][l], out[1][l], out[2][l], out[3][l]);
             let want = nlerp_f32(a[l], b[l], s[l]);
@@ -238,7 +244,7 @@ mod tests {
                 let want = slerp(a, b, s);
                 let exact = arc.at(s);
                 worst.0 = worst.0.max(2.0 * (exact - want).length().min((exact + want).length()));
-                let q = slerp_arcs_f32x4(
+                let q = slerp_arcs_lanes(
                     &lanes(arc.from),
                     &lanes(arc.toward),
                     Vec4::splat(arc.angle as f32),

@@ -1,7 +1,8 @@
-//! World and skinning matrices of four characters at once, one character per SIMD lane.
+//! World and skinning matrices of several characters at once (four or eight), one character
+//! per SIMD lane of an [`F32Lanes`] type.
 //!
 //! Structure of arrays, as ozz-animation's local-to-model job keeps its SoA transforms: every
-//! entry of a matrix is one `Vec4` holding that entry for four characters, so a TRS → matrix
+//! entry of a matrix is one lane vector holding that entry for each character, so a TRS → matrix
 //! conversion and a matrix product are straight multiply-adds, with no shuffles inside them
 //! (the array-of-structures form spends most of its time moving quaternion components between
 //! lanes). The characters' poses are transposed into lanes once per node and their matrices
@@ -20,48 +21,41 @@
 //! matrix is its parent's times its local one (both affine: the last row `0 0 0 1` is implied
 //! and never computed), and a joint's skinning matrix is `W(j) · B` with the inverse bind
 //! matrix `B`, affine too (glTF requires it; the loader checks it), stored as its top three
-//! rows ([`JointMatrix`]).
+//! rows ([`JointMatrix`](crate::joint_matrix::JointMatrix)).
 
 use glam::{Mat4, Quat, Vec3, Vec4};
-use kinema_curve::rotation::nlerp_f32x4;
+use kinema_curve::f32_lanes::F32Lanes;
+use kinema_curve::rotation::nlerp_lanes;
 
 use crate::clip::NodePose;
-use crate::joint_matrix::JointMatrix;
 
-/// Four affine transforms entry by entry: `rows[r][c]` is row `r`, column `c` (column 3 the
-/// translation) of each lane's matrix; the last row `0 0 0 1` is implied.
+/// Several affine transforms (four, eight: one per lane of `L`) entry by entry: `rows[r][c]`
+/// is row `r`, column `c` (column 3 the translation) of each lane's matrix; the last row
+/// `0 0 0 1` is implied.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Affine4 {
-    rows: [[Vec4; 4]; 3],
+pub(crate) struct AffineLanes<L = Vec4> {
+    rows: [[L; 4]; 3],
 }
 
-impl Affine4 {
-    /// Four identities.
-    pub(crate) const IDENTITY: Affine4 = Affine4 {
-        rows: [
-            [Vec4::ONE, Vec4::ZERO, Vec4::ZERO, Vec4::ZERO],
-            [Vec4::ZERO, Vec4::ONE, Vec4::ZERO, Vec4::ZERO],
-            [Vec4::ZERO, Vec4::ZERO, Vec4::ONE, Vec4::ZERO],
-        ],
-    };
-
-    /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
-    #[cfg(test)]
-    pub(crate) fn from_poses(poses: [&NodePose; 4]) -> Affine4 {
-        Affine4::from_trs::<false>(&TrsLanes::from_poses(poses))
+impl<L: F32Lanes> AffineLanes<L> {
+    /// Identities.
+    #[inline(always)]
+    pub(crate) fn identity() -> AffineLanes<L> {
+        let (one, zero) = (L::splat(1.0), L::splat(0.0));
+        AffineLanes { rows: [[one, zero, zero, zero], [zero, one, zero, zero], [zero, zero, one, zero]] }
     }
 
-    /// The local matrices `T · R(q) · S` of four poses in lanes; with `UNIT_SCALE` the scale
+    /// The local matrices `T · R(q) · S` of the poses in lanes; with `UNIT_SCALE` the scale
     /// is known to be 1 and not read (`T · R(q)`).
-    #[inline]
-    pub(crate) fn from_trs<const UNIT_SCALE: bool>(p: &TrsLanes) -> Affine4 {
+    #[inline(always)]
+    pub(crate) fn from_trs<const UNIT_SCALE: bool>(p: &TrsLanes<L>) -> AffineLanes<L> {
         let [x, y, z, w] = p.rotation;
         let (x2, y2, z2) = (x + x, y + y, z + z);
         let (xx, xy, xz) = (x * x2, x * y2, x * z2);
         let (yy, yz, zz) = (y * y2, y * z2, z * z2);
         let (wx, wy, wz) = (w * x2, w * y2, w * z2);
         let t = p.translation;
-        let one = Vec4::ONE;
+        let one = L::splat(1.0);
         let mut rows = [
             [one - (yy + zz), xy - wz, xz + wy, t[0]],
             [xy + wz, one - (xx + zz), yz - wx, t[1]],
@@ -75,69 +69,77 @@ impl Affine4 {
                 }
             }
         }
-        Affine4 { rows }
+        AffineLanes { rows }
     }
 
     /// `self · m`, lane by lane.
-    #[inline]
-    pub(crate) fn mul(&self, m: &Affine4) -> Affine4 {
+    #[inline(always)]
+    pub(crate) fn mul(&self, m: &AffineLanes<L>) -> AffineLanes<L> {
         let (p, m) = (&self.rows, &m.rows);
-        let mut rows = [[Vec4::ZERO; 4]; 3];
+        // Loops rather than closures over arrays, here and below: inside the AVX pass nothing
+        // may stay a call.
+        let mut rows = [[L::splat(0.0); 4]; 3];
         for (out, p) in rows.iter_mut().zip(p) {
             for c in 0..4 {
                 out[c] = p[0] * m[0][c] + p[1] * m[1][c] + p[2] * m[2][c];
             }
             out[3] += p[3];
         }
-        Affine4 { rows }
+        AffineLanes { rows }
     }
 
     /// `self · b` for one affine matrix `b` shared by the lanes (prepared once: [`LaneBind`]),
-    /// lane by lane.
-    #[inline]
-    pub(crate) fn mul_bind(&self, b: &LaneBind) -> [JointMatrix; 4] {
-        let mut rows = [[Vec4::ZERO; 4]; 3];
+    /// lane by lane: row `r` of lane `l`'s product is `[r].as_ref()[l]`.
+    #[inline(always)]
+    pub(crate) fn mul_bind(&self, b: &LaneBind) -> [L::Vec4s; 3] {
+        let mut rows = [[L::splat(0.0); 4]; 3];
         for (out, p) in rows.iter_mut().zip(&self.rows) {
             for (o, col) in out.iter_mut().zip(&b.cols) {
-                *o = p[0] * col[0] + p[1] * col[1] + p[2] * col[2];
+                *o = p[0] * L::widen(col[0]) + p[1] * L::widen(col[1]) + p[2] * L::widen(col[2]);
             }
             // `b`'s last row is `0 0 0 1`: only the translation column gains `p[3]`.
             out[3] += p[3];
         }
         // Row r of every lane: the transpose of row r's four entries.
-        let [r0, r1, r2] = rows.map(in_lanes);
-        [0, 1, 2, 3].map(|l| JointMatrix { rows: [r0[l], r1[l], r2[l]] })
+        [L::scatter4(rows[0]), L::scatter4(rows[1]), L::scatter4(rows[2])]
     }
 
     /// `put(l, matrix)` for each of the first `lanes` lanes.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn store(&self, lanes: usize, mut put: impl FnMut(usize, Mat4)) {
-        let (rows, last) = (&self.rows, [Vec4::ZERO, Vec4::ZERO, Vec4::ZERO, Vec4::ONE]);
+        let rows = &self.rows;
+        let (zero, one) = (L::splat(0.0), L::splat(1.0));
         // Column c of every lane: the transpose of (row 0, row 1, row 2, last row) at column c.
-        let cols: [Mat4; 4] =
-            std::array::from_fn(|c| Mat4::from_cols(rows[0][c], rows[1][c], rows[2][c], last[c]).transpose());
-        for l in 0..lanes.min(4) {
-            put(l, Mat4::from_cols(cols[0].col(l), cols[1].col(l), cols[2].col(l), cols[3].col(l)));
+        let col = |c: usize, last: L| L::scatter4([rows[0][c], rows[1][c], rows[2][c], last]);
+        let cols: [L::Vec4s; 4] = [col(0, zero), col(1, zero), col(2, zero), col(3, one)];
+        for l in 0..lanes.min(L::LANES) {
+            let col = |c: usize| cols[c].as_ref()[l];
+            put(l, Mat4::from_cols(col(0), col(1), col(2), col(3)));
         }
     }
 }
 
-/// Four node poses component by component: `translation[0]` holds the four `x`s, and so on.
+#[cfg(test)]
+impl AffineLanes {
+    /// The local matrices `T · R(q) · S` of four node poses (lane `l` from `poses[l]`).
+    pub(crate) fn from_poses(poses: [&NodePose; 4]) -> AffineLanes {
+        AffineLanes::from_trs::<false>(&TrsLanes::from_poses(poses))
+    }
+}
+
+/// Node poses component by component, one per lane of `L`: `translation[0]` holds the lanes'
+/// `x`s, and so on.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct TrsLanes {
+pub(crate) struct TrsLanes<L = Vec4> {
     /// Translation `x, y, z`.
-    pub(crate) translation: [Vec4; 3],
+    pub(crate) translation: [L; 3],
     /// Rotation `x, y, z, w` (unit quaternions).
-    pub(crate) rotation: [Vec4; 4],
+    pub(crate) rotation: [L; 4],
     /// Scale `x, y, z`.
-    pub(crate) scale: [Vec4; 3],
+    pub(crate) scale: [L; 3],
 }
 
 impl TrsLanes {
-    /// Zero everywhere (a placeholder to write into).
-    pub(crate) const ZERO: TrsLanes =
-        TrsLanes { translation: [Vec4::ZERO; 3], rotation: [Vec4::ZERO; 4], scale: [Vec4::ZERO; 3] };
-
     /// One pose in every lane.
     pub(crate) fn splat(p: &NodePose) -> TrsLanes {
         TrsLanes {
@@ -150,42 +152,48 @@ impl TrsLanes {
     /// Lane `l` from `poses[l]`.
     #[cfg(test)]
     pub(crate) fn from_poses(poses: [&NodePose; 4]) -> TrsLanes {
-        let t = in_lanes(poses.map(|p| p.translation.extend(0.0)));
-        let q = in_lanes(poses.map(|p| p.rotation.into()));
-        let s = in_lanes(poses.map(|p| p.scale.extend(0.0)));
+        use kinema_curve::f32_lanes::transpose4;
+        let t = transpose4(poses.map(|p| p.translation.extend(0.0)));
+        let q = transpose4(poses.map(|p| p.rotation.into()));
+        let s = transpose4(poses.map(|p| p.scale.extend(0.0)));
         TrsLanes { translation: [t[0], t[1], t[2]], rotation: q, scale: [s[0], s[1], s[2]] }
     }
+}
 
-    /// Each lane's translation, rotation and scale (three transposes).
-    #[inline]
-    pub(crate) fn lanes(&self) -> [(Vec3, Quat, Vec3); 4] {
-        let xyz = |v: &[Vec4; 3]| in_lanes([v[0], v[1], v[2], Vec4::ZERO]);
-        let (t, q, s) = (xyz(&self.translation), in_lanes(self.rotation), xyz(&self.scale));
-        [0, 1, 2, 3].map(|l| (t[l].truncate(), Quat::from_vec4(q[l]), s[l].truncate()))
+impl<L: F32Lanes> TrsLanes<L> {
+    /// Zero everywhere (a placeholder to write into).
+    #[inline(always)]
+    pub(crate) fn zero() -> TrsLanes<L> {
+        let z = L::splat(0.0);
+        TrsLanes { translation: [z; 3], rotation: [z; 4], scale: [z; 3] }
+    }
+
+    /// Each lane's translation, rotation and scale (three transposes), in lane order.
+    #[inline(always)]
+    pub(crate) fn lanes(&self) -> impl Iterator<Item = (Vec3, Quat, Vec3)> {
+        let zero = L::splat(0.0);
+        let xyz = |v: &[L; 3]| L::scatter4([v[0], v[1], v[2], zero]);
+        let (t, q, s) = (xyz(&self.translation), L::scatter4(self.rotation), xyz(&self.scale));
+        (0..L::LANES).map(move |l| {
+            (t.as_ref()[l].truncate(), Quat::from_vec4(q.as_ref()[l]), s.as_ref()[l].truncate())
+        })
     }
 
     /// `self ← mix(self, other, w)` lane by lane: translations and scales lerped, rotations
-    /// nlerped on the shorter arc ([`nlerp_f32x4`]).
-    #[inline]
-    pub(crate) fn mix(&mut self, other: &TrsLanes, w: Vec4) {
+    /// nlerped on the shorter arc ([`nlerp_lanes`]).
+    #[inline(always)]
+    pub(crate) fn mix(&mut self, other: &TrsLanes<L>, w: L) {
         for (a, b) in self.translation.iter_mut().zip(&other.translation) {
             *a += (*b - *a) * w;
         }
         for (a, b) in self.scale.iter_mut().zip(&other.scale) {
             *a += (*b - *a) * w;
         }
-        self.rotation = nlerp_f32x4(&self.rotation, &other.rotation, w);
+        self.rotation = nlerp_lanes(&self.rotation, &other.rotation, w);
     }
 }
 
-/// Four vectors side by side, transposed: `[x0 x1 x2 x3], [y0 …], [z0 …], [w0 …]`.
-#[inline]
-pub(crate) fn in_lanes(v: [Vec4; 4]) -> [Vec4; 4] {
-    let m = Mat4::from_cols(v[0], v[1], v[2], v[3]).transpose();
-    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
-}
-
-/// An affine matrix `B` shared by every lane, its entries splatted across the lanes once (not
+/// An affine matrix `B` shared by every lane, its entries splatted across four lanes once (not
 /// once per product): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LaneBind {
@@ -193,7 +201,7 @@ pub(crate) struct LaneBind {
 }
 
 impl LaneBind {
-    /// `b` prepared for [`Affine4::mul_bind`] (its last row taken as `0 0 0 1`).
+    /// `b` prepared for [`AffineLanes::mul_bind`] (its last row taken as `0 0 0 1`).
     pub(crate) fn new(b: &Mat4) -> LaneBind {
         LaneBind { cols: b.to_cols_array_2d().map(|col| [col[0], col[1], col[2]].map(Vec4::splat)) }
     }
@@ -202,6 +210,7 @@ impl LaneBind {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::joint_matrix::JointMatrix;
     use glam::{Affine3A, Quat, Vec3};
 
     fn pose(k: f32) -> NodePose {
@@ -223,8 +232,8 @@ mod tests {
         let trs = |p: &NodePose| {
             Mat4::from(Affine3A::from_scale_rotation_translation(p.scale, p.rotation, p.translation))
         };
-        let a = Affine4::from_poses([&poses[0], &poses[1], &poses[2], &poses[3]]);
-        let b = Affine4::from_poses([&poses[4], &poses[5], &poses[6], &poses[7]]);
+        let a = AffineLanes::from_poses([&poses[0], &poses[1], &poses[2], &poses[3]]);
+        let b = AffineLanes::from_poses([&poses[4], &poses[5], &poses[6], &poses[7]]);
         let bind = Mat4::from_cols_array(&[
             0.9, 0.1, 0.0, 0.0, -0.1, 0.9, 0.2, 0.0, 0.0, -0.2, 1.1, 0.0, 0.3, -0.4, 0.5, 1.0,
         ]);
@@ -235,11 +244,11 @@ mod tests {
         }
         let skinned = a.mul_bind(&LaneBind::new(&bind));
         for l in 0..4 {
-            let m = skinned[l].to_mat4();
+            let m = JointMatrix { rows: skinned.map(|r| r[l]) }.to_mat4();
             assert!(near(&m, &(trs(&poses[l]) * bind)), "lane {l}: {m}");
         }
         let mut one = Mat4::ZERO;
-        Affine4::IDENTITY.store(1, |_, m| one = m);
+        AffineLanes::<Vec4>::identity().store(1, |_, m| one = m);
         assert_eq!(one, Mat4::IDENTITY);
     }
 }

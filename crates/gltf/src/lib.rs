@@ -19,6 +19,8 @@
 //!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
 
 mod assets;
+#[cfg(target_arch = "x86_64")]
+mod avx;
 pub mod binding;
 pub mod character;
 mod check;

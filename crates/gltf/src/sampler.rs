@@ -1,12 +1,12 @@
 //! The runtime form of a clip for sampling many characters: its `LINEAR` translation,
 //! rotation and scale channels as flat `f32` tracks of typed keys (ozz-animation keeps
 //! compiled tracks apart from the offline data the same way), sampled in single precision
-//! four characters at a time, one a SIMD lane.
+//! several characters at a time (four, or eight with AVX), one a SIMD lane.
 //!
 //! Each key holds what its interval needs, side by side: a translation or scale key its value
 //! and the next one (32 bytes), a rotation key its interval's slerp arc ([`SlerpArc`], 48
 //! bytes). Four characters at their own key intervals are four loads and one transpose into
-//! lanes; four rotations are then one fixed polynomial per lane ([`slerp_arcs_f32x4`], within
+//! lanes (eight: two); their rotations are then one fixed polynomial per lane ([`slerp_arcs_lanes`], within
 //! 5e-7 rad of the specification's slerp), with no search, square root or branch per track.
 //! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler, one
 //! character at a time.
@@ -25,10 +25,10 @@
 //! near 1e-20; denormal arithmetic is many times slower on x86).
 
 use glam::{DQuat, Vec3, Vec4};
-use kinema_curve::rotation::{SlerpArc, slerp_arcs_f32x4};
+use kinema_curve::f32_lanes::F32Lanes;
+use kinema_curve::rotation::{SlerpArc, slerp_arcs_lanes};
 
 use crate::clip::{Channel, Clip, Interpolation, Property};
-use crate::lanes::in_lanes;
 
 /// Where a node's translation, rotation or scale comes from while a clip plays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,12 +78,12 @@ pub struct ClipSampler {
     cursors: usize,
 }
 
-/// Where four characters are on one timeline: each one's key and fraction `s` (0 on a
-/// clamped key).
+/// Where a group of characters (up to eight) are on one timeline: each one's key and fraction
+/// `s` (0 on a clamped key).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct LaneKeys {
-    keys: [u32; 4],
-    s: Vec4,
+    keys: [u32; 8],
+    s: [f32; 8],
 }
 
 impl ClipSampler {
@@ -178,29 +178,29 @@ impl ClipSampler {
         }
     }
 
-    /// Translation track `track` of four characters at `keys` (its timeline's), in lanes,
-    /// into `out`.
-    #[inline]
-    pub(crate) fn translation(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
+    /// Translation track `track` of a group of characters (one a lane of `L`) at `keys` (its
+    /// timeline's), in lanes, into `out`.
+    #[inline(always)]
+    pub(crate) fn translation<L: F32Lanes>(&self, track: u32, keys: &[LaneKeys], out: &mut [L; 3]) {
         lerp_lanes(&self.translations[track as usize], keys, out);
     }
 
-    /// Scale track `track` of four characters, in lanes, into `out`.
-    #[inline]
-    pub(crate) fn scale(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
+    /// Scale track `track` of a group of characters, in lanes, into `out`.
+    #[inline(always)]
+    pub(crate) fn scale<L: F32Lanes>(&self, track: u32, keys: &[LaneKeys], out: &mut [L; 3]) {
         lerp_lanes(&self.scales[track as usize], keys, out);
     }
 
-    /// Rotation track `track` of four characters, in lanes, into `out`.
+    /// Rotation track `track` of a group of characters, in lanes, into `out`.
     #[inline(always)]
-    pub(crate) fn rotation(&self, track: u32, keys: &[LaneKeys], out: &mut [Vec4; 4]) {
+    pub(crate) fn rotation<L: F32Lanes>(&self, track: u32, keys: &[LaneKeys], out: &mut [L; 4]) {
         let tr = &self.rotations[track as usize];
-        let LaneKeys { keys: k, s } = keys[tr.slot as usize];
-        let arcs = k.map(|k| &tr.keys[k as usize]);
-        let from = in_lanes(arcs.map(|a| a.from));
-        let toward = in_lanes(arcs.map(|a| a.toward));
-        let angle = Vec4::new(arcs[0].angle, arcs[1].angle, arcs[2].angle, arcs[3].angle);
-        *out = slerp_arcs_f32x4(&from, &toward, angle, s);
+        let k = &keys[tr.slot as usize];
+        let arc = |l: usize| &tr.keys[k.keys[l] as usize];
+        let from = L::gather4(|l| arc(l).from);
+        let toward = L::gather4(|l| arc(l).toward);
+        let angle = L::from_fn(|l| arc(l).angle);
+        *out = slerp_arcs_lanes(&from, &toward, angle, L::load(&k.s));
     }
 }
 
@@ -229,13 +229,14 @@ pub(crate) fn sample_general(ch: &Channel, t: f64, cursor: &mut u32) -> Vec4 {
     Vec4::from(v)
 }
 
-/// A translation or scale track's values at four characters' keys, lerped, in lanes.
-#[inline]
-fn lerp_lanes(tr: &Track<PairKey>, keys: &[LaneKeys], out: &mut [Vec4; 3]) {
-    let LaneKeys { keys: k, s } = keys[tr.slot as usize];
-    let pairs = k.map(|k| &tr.keys[k as usize]);
-    let a = in_lanes(pairs.map(|p| p[0]));
-    let b = in_lanes(pairs.map(|p| p[1]));
+/// A translation or scale track's values at a group of characters' keys, lerped, in lanes.
+#[inline(always)]
+fn lerp_lanes<L: F32Lanes>(tr: &Track<PairKey>, keys: &[LaneKeys], out: &mut [L; 3]) {
+    let k = &keys[tr.slot as usize];
+    let pair = |l: usize| &tr.keys[k.keys[l] as usize];
+    let a = L::gather4(|l| pair(l)[0]);
+    let b = L::gather4(|l| pair(l)[1]);
+    let s = L::load(&k.s);
     for (c, o) in out.iter_mut().enumerate() {
         *o = a[c] + (b[c] - a[c]) * s;
     }

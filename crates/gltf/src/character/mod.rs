@@ -3,18 +3,19 @@
 //! buffers), evaluated without allocation — the shape of ozz-animation's sampling job with
 //! its per-instance cache, then its local-to-model job.
 //!
-//! Characters are evaluated four at a time, one a SIMD lane, structure of arrays from the
-//! keys to the skinning matrices: each of the four finds its key interval on each timeline
-//! (from the key found last time: forward playback touches the next key at most); then every
-//! node's four poses are sampled straight into lanes with the clip's compiled `f32` form
+//! Characters are evaluated in groups, one a SIMD lane, structure of arrays from the keys to
+//! the skinning matrices: eight to a group in AVX registers where the processor has AVX
+//! (chosen at run time, with the same bits as four), else four in SSE registers. Each of a
+//! group finds its key interval on each timeline (from the key found last time: forward
+//! playback touches the next key at most); then every node's poses are sampled straight into lanes with the clip's compiled `f32` form
 //! ([`ClipSampler`]: rotations within 4e-7 rad of the specification's slerp); then, parents
 //! first, the poses become matrices composed with the parent's (3×4 affine products entry by
 //! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
 //! passes rather than one loop over the nodes: each is a long run of independent work, where a
 //! single loop would tie the sampling to the chain of products through the hierarchy (it
-//! measured 20–25% slower). Characters playing the same clips share a quad; the caller's
-//! order does not matter (each character's results are the same bits whichever quad it lands
-//! in).
+//! measured 20–25% slower). Characters playing the same clips share a group; the caller's
+//! order does not matter (each character's results are the same bits whichever group it lands
+//! in, and whichever width runs).
 //!
 //! [`AnimationSet::sample_into`], [`Skeleton::world_matrices`] and
 //! [`Skeleton::skinning_matrices`] are the plain reference it is tested against (`f64`
@@ -428,6 +429,60 @@ mod tests {
                     assert_eq!(a.skinning, with_world[k].skinning, "{m}: character {k}");
                 }
                 assert!(together[2].world.is_empty() && together[6].world.is_empty());
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn eight_lanes_give_the_bits_of_four() {
+        // The AVX passes (eight characters a group) against the SSE ones (four): the same
+        // crowd over a few frames, with blends, in place or not, buffers kept or not, and
+        // groups left partly empty (19 characters).
+        for m in MODELS {
+            let Some(rig) = model(m) else { continue };
+            let clips = rig.animations.clips.len();
+            let mut four: Vec<CharacterState> = (0..19)
+                .map(|k| {
+                    let mut c = rig.character(k % clips, 0.29 * k as f64);
+                    c.in_place = k % 3 == 1;
+                    if k % 5 == 2 {
+                        let mut layer = rig.blend_layer((k + 1) % clips, 0.1 * k as f64);
+                        layer.weight = 0.15 * (k % 7) as f32;
+                        c.blend = Some(layer);
+                    }
+                    if k % 4 == 3 {
+                        c.world = Vec::new();
+                    }
+                    if k % 6 == 5 {
+                        c.local = Vec::new();
+                    }
+                    c
+                })
+                .collect();
+            let mut eight = four.clone();
+            let joints = rig.joint_count();
+            let (mut flat4, mut flat8) =
+                (vec![JointMatrix::IDENTITY; 19 * joints], vec![JointMatrix::IDENTITY; 19 * joints]);
+            for frame in 0..4 {
+                for c in four.iter_mut().chain(&mut eight) {
+                    c.time += 0.07 * frame as f64;
+                }
+                assert!(rig.evaluate_as::<glam::Vec4>(four.iter_mut(), None));
+                if !rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), None) {
+                    eprintln!("no AVX on this processor: the four-lane passes alone run");
+                    return;
+                }
+                rig.evaluate_as::<glam::Vec4>(four.iter_mut(), Some(&mut flat4));
+                rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), Some(&mut flat8));
+                assert_eq!(flat4, flat8, "{m}: frame {frame}");
+                for (k, (a, b)) in four.iter().zip(&eight).enumerate() {
+                    assert_eq!(
+                        (&a.local, &a.world, &a.skinning),
+                        (&b.local, &b.world, &b.skinning),
+                        "{m}: character {k}"
+                    );
+                }
             }
         }
     }

@@ -6,29 +6,80 @@ use std::cell::Cell;
 
 use glam::{Vec3, Vec4};
 use kinema_anim::Playback;
+use kinema_curve::f32_lanes::F32Lanes;
 use smallvec::SmallVec;
 
 use super::{CharacterState, Cursors, Rig};
+#[cfg(target_arch = "x86_64")]
+use crate::avx::{F32x8, dispatch};
 use crate::clip::{Clip, NodePose, Property};
 use crate::joint_matrix::JointMatrix;
-use crate::lanes::{Affine4, TrsLanes, in_lanes};
+use crate::lanes::{AffineLanes, TrsLanes};
 use crate::sampler::{ClipSampler, LaneKeys, Source, sample_general};
 
 impl Rig {
-    /// Evaluates `characters` four to a quad, the skinning matrices into `out` (the `k`-th
-    /// character's from `out[k · joint_count]`) or each character's own buffer.
+    /// Evaluates `characters` a group to the lanes (eight where the processor has AVX, else
+    /// four), the skinning matrices into `out` (the `k`-th character's from
+    /// `out[k · joint_count]`) or each character's own buffer.
     pub(super) fn evaluate_with<'a>(
         &self,
         characters: impl IntoIterator<Item = &'a mut CharacterState>,
-        mut out: Option<&mut [JointMatrix]>,
+        out: Option<&mut [JointMatrix]>,
     ) {
         thread_local! {
-            static SCRATCH: Cell<Scratch> = const { Cell::new(Scratch::EMPTY) };
+            static SCRATCH: Cell<Scratches> = const { Cell::new(Scratches::EMPTY) };
         }
         // Taken out while in use (an evaluation started from inside `characters` gets a
         // scratch of its own), put back after.
         let mut scratch = SCRATCH.take();
-        scratch.lanes.resize(self.skeleton.parents.len(), Affine4::IDENTITY);
+        #[cfg(target_arch = "x86_64")]
+        dispatch(
+            (characters, out, &mut scratch),
+            #[inline(always)]
+            |(c, o, s)| self.evaluate_lanes::<F32x8>(c, o, &mut s.eight),
+            |(c, o, s)| self.evaluate_lanes::<Vec4>(c, o, &mut s.four),
+        );
+        #[cfg(not(target_arch = "x86_64"))]
+        self.evaluate_lanes::<Vec4>(characters, out, &mut scratch.four);
+        SCRATCH.set(scratch);
+    }
+
+    /// [`Self::evaluate_with`] on `L`'s lanes, with `L`'s scratch.
+    #[cfg(test)]
+    pub(super) fn evaluate_as<'a, L: F32Lanes>(
+        &self,
+        characters: impl IntoIterator<Item = &'a mut CharacterState>,
+        out: Option<&mut [JointMatrix]>,
+    ) -> bool {
+        let mut scratch = Scratches::EMPTY;
+        match L::LANES {
+            4 => {
+                self.evaluate_lanes::<Vec4>(characters, out, &mut scratch.four);
+                true
+            }
+            #[cfg(target_arch = "x86_64")]
+            8 => dispatch(
+                (characters, out, &mut scratch),
+                |(c, o, s)| {
+                    self.evaluate_lanes::<F32x8>(c, o, &mut s.eight);
+                    true
+                },
+                |_| false,
+            ),
+            _ => false,
+        }
+    }
+
+    /// Groups `characters` by the clips they play, `L::LANES` to a group, and evaluates each
+    /// group when full (the rest at the end).
+    #[inline(always)]
+    fn evaluate_lanes<'a, L: F32Lanes>(
+        &self,
+        characters: impl IntoIterator<Item = &'a mut CharacterState>,
+        mut out: Option<&mut [JointMatrix]>,
+        scratch: &mut Scratch<L>,
+    ) {
+        scratch.lanes.resize(self.skeleton.parents.len(), AffineLanes::identity());
         // Room for any clip in either layer: a blend starting later allocates nothing.
         let timelines = self.samplers.iter().map(ClipSampler::timeline_count).max().unwrap_or(0);
         let general = self.samplers.iter().map(|s| s.general().len()).max().unwrap_or(0);
@@ -38,52 +89,64 @@ impl Rig {
             values.clear();
             values.reserve(general);
         }
-        // Up to four quads filling at once, one per pair of clips played: a quad is evaluated
-        // when full, the oldest when a fifth pair comes, the rest at the end.
+        // Up to four groups filling at once, one per pair of clips played: a group is
+        // evaluated when full, the oldest when a fifth pair comes, the rest at the end (one
+        // call site: the passes are inlined once per width).
         let mut pending: SmallVec<[(QuadKey, Quad<'a>); 4]> = SmallVec::new();
-        for (index, c) in characters.into_iter().enumerate() {
-            let key = (c.clip, c.weighing_blend().map(|(b, _)| b.clip));
-            let slot = match pending.iter().position(|(k, _)| *k == key) {
-                Some(slot) => slot,
-                None => {
-                    if pending.len() == pending.inline_size() {
-                        let (_, mut quad) = pending.remove(0);
-                        self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
-                    }
-                    pending.push((key, Quad::new()));
-                    pending.len() - 1
+        let mut characters = characters.into_iter().enumerate();
+        loop {
+            let ready = match characters.next() {
+                Some((index, c)) => {
+                    let key = (c.clip, c.weighing_blend().map(|(b, _)| b.clip));
+                    let mut evicted = None;
+                    let slot = match pending.iter().position(|(k, _)| *k == key) {
+                        Some(slot) => slot,
+                        None => {
+                            if pending.len() == pending.inline_size() {
+                                evicted = Some(pending.remove(0).1);
+                            }
+                            pending.push((key, Quad::new()));
+                            pending.len() - 1
+                        }
+                    };
+                    pending[slot].1.push((index, c));
+                    // A fresh group holds one character: a push fills a group or evicts one.
+                    if pending[slot].1.len() == L::LANES { Some(pending.remove(slot).1) } else { evicted }
                 }
+                None if pending.is_empty() => break,
+                None => Some(pending.remove(0).1),
             };
-            pending[slot].1.push((index, c));
-            if pending[slot].1.len() == 4 {
-                let (_, mut quad) = pending.remove(slot);
-                self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
+            if let Some(mut quad) = ready {
+                self.evaluate_quad(&mut quad, scratch, out.as_deref_mut());
             }
         }
-        for (_, mut quad) in pending.drain(..) {
-            self.evaluate_quad(&mut quad, &mut scratch, out.as_deref_mut());
-        }
-        SCRATCH.set(scratch);
     }
 
-    /// Up to four characters playing the same clips (a missing lane repeats the last
+    /// Up to `L::LANES` characters playing the same clips (a missing lane repeats the last
     /// character): their keys located; every node's poses sampled into lanes (and blended);
     /// then, parents first, the world matrices composed; then the skinning matrices written.
-    fn evaluate_quad(&self, quad: &mut Quad<'_>, scratch: &mut Scratch, out: Option<&mut [JointMatrix]>) {
+    #[inline(always)]
+    fn evaluate_quad<L: F32Lanes>(
+        &self,
+        quad: &mut Quad<'_>,
+        scratch: &mut Scratch<L>,
+        out: Option<&mut [JointMatrix]>,
+    ) {
         // A rig that never scales runs a copy of the passes without the scale.
         if self.unit_scale {
-            self.evaluate_quad_as::<true>(quad, scratch, out);
+            self.evaluate_quad_as::<L, true>(quad, scratch, out);
         } else {
-            self.evaluate_quad_as::<false>(quad, scratch, out);
+            self.evaluate_quad_as::<L, false>(quad, scratch, out);
         }
     }
 
     /// [`Self::evaluate_quad`], with `UNIT_SCALE` when the rig never scales (the poses' scale
     /// is then neither written nor read).
-    fn evaluate_quad_as<const UNIT_SCALE: bool>(
+    #[inline(always)]
+    fn evaluate_quad_as<L: F32Lanes, const UNIT_SCALE: bool>(
         &self,
         quad: &mut Quad<'_>,
-        scratch: &mut Scratch,
+        scratch: &mut Scratch<L>,
         out: Option<&mut [JointMatrix]>,
     ) {
         let nodes = self.skeleton.parents.len();
@@ -94,7 +157,7 @@ impl Rig {
                 "a character's world and local buffers are empty or one entry per node"
             );
         }
-        let Scratch { lanes, keys, general, node_poses, other } = scratch;
+        let Scratch { lanes, keys, general, node_poses } = scratch;
         let [own_keys, blend_keys] = keys;
         let [own_general, blend_general] = general;
         let own = self.locate_layer(quad, false, own_keys, own_general);
@@ -108,12 +171,13 @@ impl Rig {
         let skeleton = &self.skeleton;
         // Every node's poses first (independent of one another), then the matrices parents
         // first: two long streams of work rather than one chain through the hierarchy.
-        node_poses.resize(skeleton.parents.len(), TrsLanes::ZERO);
+        node_poses.resize(skeleton.parents.len(), TrsLanes::zero());
         for (i, pose) in node_poses.iter_mut().enumerate() {
-            self.layer_pose::<UNIT_SCALE>(&own, i, pose);
+            self.layer_pose::<L, UNIT_SCALE>(&own, i, pose);
             if let Some((layer, w)) = &blend {
-                self.layer_pose::<UNIT_SCALE>(layer, i, other);
-                pose.mix(other, *w);
+                let mut other = TrsLanes::zero();
+                self.layer_pose::<L, UNIT_SCALE>(layer, i, &mut other);
+                pose.mix(&other, *w);
             }
             if keep_local {
                 for ((_, c), (t, r, s)) in quad.iter_mut().zip(pose.lanes()) {
@@ -126,7 +190,7 @@ impl Rig {
         for &i in &skeleton.order {
             let i = i as usize;
             let pose = &node_poses[i];
-            let local = Affine4::from_trs::<UNIT_SCALE>(pose);
+            let local = AffineLanes::<L>::from_trs::<UNIT_SCALE>(pose);
             let world = match skeleton.parents[i] {
                 Some(p) => lanes[p as usize].mul(&local),
                 None => local,
@@ -144,14 +208,14 @@ impl Rig {
             for (l, (_, c)) in quad.iter_mut().enumerate() {
                 let CharacterState { local, blend, .. } = &mut **c;
                 let Some(b) = blend.as_ref() else { continue };
-                mix_weights(local, &b.local, w[l]);
+                mix_weights(local, &b.local, w.to_array8()[l]);
                 // `local`'s weights now hold a mix: the next evaluation starts again from rest.
                 c.posed_clip = None;
             }
         }
         // Each character's skinning matrices: its own buffer, or its place in `out`.
         let joints = self.joint_count();
-        let mut dests: SmallVec<[&mut [JointMatrix]; 4]> = SmallVec::new();
+        let mut dests: SmallVec<[&mut [JointMatrix]; 8]> = SmallVec::new();
         match out {
             Some(o) => {
                 // The quad's places increase (characters join quads in the caller's order).
@@ -181,25 +245,48 @@ impl Rig {
                 }
             }
         }
-        for (s, skin) in skeleton.skins.iter().enumerate() {
+        // A full group's runs of matrices written side by side with no index checks.
+        match &mut dests[..] {
+            d if d.len() == 8 && L::LANES == 8 => self.write_skins::<L, 8>(lanes, d),
+            d if d.len() == 4 && L::LANES >= 4 => self.write_skins::<L, 4>(lanes, d),
+            d => {
+                for (s, skin) in skeleton.skins.iter().enumerate() {
+                    let range = self.skin_range(s);
+                    let binds = &self.binds[range.clone()];
+                    for (k, (&j, bind)) in skin.joints.iter().zip(binds).enumerate() {
+                        let [r0, r1, r2] = lanes[j as usize].mul_bind(bind);
+                        let (r0, r1, r2) = (r0.as_ref(), r1.as_ref(), r2.as_ref());
+                        for (l, d) in d.iter_mut().enumerate() {
+                            d[range.start + k] = JointMatrix { rows: [r0[l], r1[l], r2[l]] };
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The skinning matrices of the first `N` lanes of a group (`N ≤ L::LANES`) into
+    /// `dests`, one buffer of [`Self::joint_count`] matrices a lane.
+    #[inline(always)]
+    fn write_skins<L: F32Lanes, const N: usize>(
+        &self,
+        lanes: &[AffineLanes<L>],
+        dests: &mut [&mut [JointMatrix]],
+    ) {
+        let dests: &mut [&mut [JointMatrix]; N] = dests.try_into().expect("one buffer a lane");
+        for (s, skin) in self.skeleton.skins.iter().enumerate() {
             let range = self.skin_range(s);
             let binds = &self.binds[range.clone()];
-            if let [a, b, c, d] = &mut dests[..] {
-                // A full quad: four runs of matrices written side by side, no index checks.
-                let outs = a[range.clone()]
-                    .iter_mut()
-                    .zip(&mut b[range.clone()])
-                    .zip(&mut c[range.clone()])
-                    .zip(&mut d[range.clone()]);
-                for ((&j, bind), (((a, b), c), d)) in skin.joints.iter().zip(binds).zip(outs) {
-                    [*a, *b, *c, *d] = lanes[j as usize].mul_bind(bind);
-                }
-                continue;
-            }
+            let n = binds.len().min(skin.joints.len());
+            let mut outs: [&mut [JointMatrix]; N] =
+                dests.each_mut().map(|d| &mut d[range.start..range.start + n]);
             for (k, (&j, bind)) in skin.joints.iter().zip(binds).enumerate() {
-                let skinned = lanes[j as usize].mul_bind(bind);
-                for (d, m) in dests.iter_mut().zip(skinned) {
-                    d[range.start + k] = m;
+                let [r0, r1, r2] = lanes[j as usize].mul_bind(bind);
+                let (r0, r1, r2) = (r0.as_ref(), r1.as_ref(), r2.as_ref());
+                // Unrolled over the lanes: each run is `n` long and `k < n`, checks the compiler
+                // drops.
+                for (l, o) in outs.iter_mut().enumerate() {
+                    o[k] = JointMatrix { rows: [r0[l], r1[l], r2[l]] };
                 }
             }
         }
@@ -209,13 +296,13 @@ impl Rig {
     /// blend layers'): each timeline's key and fraction per lane, each general channel's value
     /// per lane (morph weights straight into the layer's `local`), and the lanes' phases for
     /// taking root motion out.
-    fn locate_layer<'s>(
+    fn locate_layer<'s, L: F32Lanes>(
         &'s self,
         quad: &mut Quad<'_>,
         blend: bool,
         keys: &'s mut Vec<LaneKeys>,
-        general: &'s mut Vec<[Vec4; 4]>,
-    ) -> LayerLanes<'s> {
+        general: &'s mut Vec<[Vec4; 8]>,
+    ) -> LayerLanes<'s, L> {
         let first = &quad[0].1;
         let index = if blend { first.blend.as_ref().map_or(first.clip, |b| b.clip) } else { first.clip };
         let clip = &self.animations.clips[index];
@@ -223,11 +310,11 @@ impl Rig {
         keys.clear();
         keys.resize(sampler.timeline_count(), LaneKeys::default());
         general.clear();
-        general.resize(sampler.general().len(), [Vec4::ZERO; 4]);
+        general.resize(sampler.general().len(), [Vec4::ZERO; 8]);
         let root = self.root_motion[index].filter(|_| clip.end > clip.start);
-        let mut phase = Vec4::ZERO;
+        let mut phase = [0.0; 8];
         let n = quad.len();
-        for l in 0..4 {
+        for l in 0..L::LANES {
             if l >= n {
                 // A missing lane repeats the last character (whose cursors are not moved again).
                 for k in keys.iter_mut() {
@@ -264,7 +351,7 @@ impl Rig {
             }
         }
         let root = root.map(|r| (r.node, r.per_cycle));
-        LayerLanes { sampler, keys, general, root, phase }
+        LayerLanes { sampler, keys, general, root, phase: L::load(&phase) }
     }
 
     /// One lane of [`Self::locate_layer`]: the clip time of the layer's character, its keys and
@@ -313,23 +400,28 @@ impl Rig {
     /// written once, where it lies: no copies of the lanes on the way; with `UNIT_SCALE` the
     /// scale is not written).
     #[inline(always)]
-    fn layer_pose<const UNIT_SCALE: bool>(&self, layer: &LayerLanes<'_>, node: usize, pose: &mut TrsLanes) {
+    fn layer_pose<L: F32Lanes, const UNIT_SCALE: bool>(
+        &self,
+        layer: &LayerLanes<'_, L>,
+        node: usize,
+        pose: &mut TrsLanes<L>,
+    ) {
         let rest = &self.rest_lanes[node];
         let [t, r, s] = layer.sampler.sources(node);
-        let general = |g: u32| in_lanes(layer.general[g as usize]);
+        let general = |g: u32| L::gather4(|l| layer.general[g as usize][l]);
         match t {
-            Source::Rest => pose.translation = rest.translation,
+            Source::Rest => pose.translation = widen(&rest.translation),
             Source::Track(k) => layer.sampler.translation(k, layer.keys, &mut pose.translation),
             Source::General(g) => pose.translation.copy_from_slice(&general(g)[..3]),
         }
         match r {
-            Source::Rest => pose.rotation = rest.rotation,
+            Source::Rest => pose.rotation = widen(&rest.rotation),
             Source::Track(k) => layer.sampler.rotation(k, layer.keys, &mut pose.rotation),
             Source::General(g) => pose.rotation = general(g),
         }
         match s {
             Source::Rest if UNIT_SCALE => {}
-            Source::Rest => pose.scale = rest.scale,
+            Source::Rest => pose.scale = widen(&rest.scale),
             Source::Track(k) => layer.sampler.scale(k, layer.keys, &mut pose.scale),
             Source::General(g) => pose.scale.copy_from_slice(&general(g)[..3]),
         }
@@ -337,57 +429,69 @@ impl Rig {
             && root == node
         {
             for (t, d) in pose.translation.iter_mut().zip(per_cycle.to_array()) {
-                *t -= Vec4::splat(d) * layer.phase;
+                *t -= L::splat(d) * layer.phase;
             }
         }
     }
 }
 
-/// The characters of one quad, with their places in the caller's order.
-type Quad<'a> = SmallVec<[(usize, &'a mut CharacterState); 4]>;
+/// The characters of one group (up to eight), with their places in the caller's order.
+type Quad<'a> = SmallVec<[(usize, &'a mut CharacterState); 8]>;
 
 /// What a quad's characters share: their clip, and their blend layer's clip when it weighs.
 type QuadKey = (usize, Option<usize>);
 
-/// Per-thread scratch of an evaluation.
-struct Scratch {
-    /// One [`Affine4`] a node: the world matrices of the quad.
-    lanes: Vec<Affine4>,
+/// Per-thread scratch of an evaluation, for either width.
+struct Scratches {
+    four: Scratch<Vec4>,
+    #[cfg(target_arch = "x86_64")]
+    eight: Scratch<F32x8>,
+}
+
+impl Scratches {
+    const EMPTY: Scratches = Scratches {
+        four: Scratch::EMPTY,
+        #[cfg(target_arch = "x86_64")]
+        eight: Scratch::EMPTY,
+    };
+}
+
+impl Default for Scratches {
+    fn default() -> Self {
+        Scratches::EMPTY
+    }
+}
+
+/// The scratch of an evaluation on `L`'s lanes.
+struct Scratch<L> {
+    /// One [`AffineLanes`] a node: the world matrices of the group.
+    lanes: Vec<AffineLanes<L>>,
     /// Per layer (own clip, blend): each timeline's keys.
     keys: [Vec<LaneKeys>; 2],
     /// Per layer: each general channel's value in each lane.
-    general: [Vec<[Vec4; 4]>; 2],
-    /// Every node's pose in the quad's lanes.
-    node_poses: Vec<TrsLanes>,
-    /// A blend layer's pose of one node.
-    other: TrsLanes,
+    general: [Vec<[Vec4; 8]>; 2],
+    /// Every node's pose in the group's lanes.
+    node_poses: Vec<TrsLanes<L>>,
 }
 
-impl Scratch {
-    const EMPTY: Scratch = Scratch {
+impl<L> Scratch<L> {
+    const EMPTY: Scratch<L> = Scratch {
         lanes: Vec::new(),
         keys: [Vec::new(), Vec::new()],
         general: [Vec::new(), Vec::new()],
         node_poses: Vec::new(),
-        other: TrsLanes::ZERO,
     };
 }
 
-impl Default for Scratch {
-    fn default() -> Self {
-        Scratch::EMPTY
-    }
-}
-
 /// One layer of a quad, located: what [`Rig::layer_pose`] samples from.
-struct LayerLanes<'s> {
+struct LayerLanes<'s, L> {
     sampler: &'s ClipSampler,
     keys: &'s [LaneKeys],
-    general: &'s [[Vec4; 4]],
+    general: &'s [[Vec4; 8]],
     /// The node whose progression is taken out and its displacement per cycle.
     root: Option<(usize, Vec3)>,
     /// Each lane's phase in the cycle (0 for a lane not in place).
-    phase: Vec4,
+    phase: L,
 }
 
 /// One character's sampling state for one layer (its own clip or its blend layer).
@@ -401,14 +505,25 @@ struct LayerState<'a> {
 /// Where one lane's keys and general values go.
 struct KeyLane<'a> {
     keys: &'a mut [LaneKeys],
-    general: &'a mut [[Vec4; 4]],
+    general: &'a mut [[Vec4; 8]],
     lane: usize,
 }
 
-/// `f` of each character of a quad, in lanes (a missing lane repeats the last).
-fn lanes_of(quad: &Quad<'_>, f: impl Fn(&CharacterState) -> f32) -> Vec4 {
+/// Values splatted across four lanes across all of `L`'s ([`F32Lanes::widen`]).
+#[inline(always)]
+fn widen<L: F32Lanes, const N: usize>(v: &[Vec4; N]) -> [L; N] {
+    let mut out = [L::splat(0.0); N];
+    for (o, v) in out.iter_mut().zip(v) {
+        *o = L::widen(*v);
+    }
+    out
+}
+
+/// `f` of each character of a group, in lanes (a missing lane repeats the last).
+#[inline(always)]
+fn lanes_of<L: F32Lanes>(quad: &Quad<'_>, f: impl Fn(&CharacterState) -> f32) -> L {
     let n = quad.len();
-    Vec4::from(std::array::from_fn::<f32, 4, _>(|l| f(quad[l.min(n - 1)].1)))
+    L::from_fn(|l| f(quad[l.min(n - 1)].1))
 }
 
 /// `a ← mix(a, b, w)` of the morph weights.
