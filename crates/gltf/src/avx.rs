@@ -19,11 +19,11 @@ use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 use std::arch::x86_64::{
     __m256, _CMP_EQ_OQ, _CMP_LT_OQ, _mm256_add_ps, _mm256_blendv_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
     _mm256_div_ps, _mm256_extractf128_ps, _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_setzero_ps,
-    _mm256_sqrt_ps, _mm256_sub_ps, _mm256_xor_ps,
+    _mm256_shuffle_ps, _mm256_sqrt_ps, _mm256_sub_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps, _mm256_xor_ps,
 };
 
 use glam::Vec4;
-use kinema_curve::f32_lanes::{F32Lanes, transpose4};
+use kinema_curve::f32_lanes::F32Lanes;
 
 /// Eight `f32` lanes, an AVX register's worth: plain lane-by-lane arithmetic that the
 /// compiler turns into AVX instructions inside [`dispatch`]'s AVX pass.
@@ -64,6 +64,25 @@ impl F32x8 {
     fn halves(lo: Vec4, hi: Vec4) -> F32x8 {
         // SAFETY: see the module's documentation.
         F32x8(unsafe { _mm256_set_m128(hi.into(), lo.into()) })
+    }
+
+    /// The 4 × 4 transpose of `rows` within each 128-bit half (the same shuffles as
+    /// a 4 × 4 transpose of `Vec4`s, both halves at once; no array `map`s here or in the
+    /// passes: the closures they make were left as calls inside the AVX pass).
+    #[inline(always)]
+    fn transpose_halves(rows: [F32x8; 4]) -> [F32x8; 4] {
+        let [F32x8(a), F32x8(b), F32x8(c), F32x8(d)] = rows;
+        // SAFETY: see the module's documentation.
+        unsafe {
+            let (ab_lo, ab_hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+            let (cd_lo, cd_hi) = (_mm256_unpacklo_ps(c, d), _mm256_unpackhi_ps(c, d));
+            [
+                F32x8(_mm256_shuffle_ps::<0x44>(ab_lo, cd_lo)),
+                F32x8(_mm256_shuffle_ps::<0xEE>(ab_lo, cd_lo)),
+                F32x8(_mm256_shuffle_ps::<0x44>(ab_hi, cd_hi)),
+                F32x8(_mm256_shuffle_ps::<0xEE>(ab_hi, cd_hi)),
+            ]
+        }
     }
 
     /// Lanes 0–3 and 4–7.
@@ -143,22 +162,22 @@ impl F32Lanes for F32x8 {
 
     #[inline(always)]
     fn gather4(mut v: impl FnMut(usize) -> Vec4) -> [Self; 4] {
-        let lo = transpose4([v(0), v(1), v(2), v(3)]);
-        let hi = transpose4([v(4), v(5), v(6), v(7)]);
-        [
-            F32x8::halves(lo[0], hi[0]),
-            F32x8::halves(lo[1], hi[1]),
-            F32x8::halves(lo[2], hi[2]),
-            F32x8::halves(lo[3], hi[3]),
-        ]
+        // Lane l's vector in the low half of row l, lane l + 4's in the high half: then one
+        // 4 × 4 transpose in each half at once.
+        let (v0, v1, v2, v3, v4, v5, v6, v7) = (v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7));
+        F32x8::transpose_halves([
+            F32x8::halves(v0, v4),
+            F32x8::halves(v1, v5),
+            F32x8::halves(v2, v6),
+            F32x8::halves(v3, v7),
+        ])
     }
 
     #[inline(always)]
     fn scatter4(v: [Self; 4]) -> [Vec4; 8] {
-        let [a, b, c, d] = v;
-        let ((a0, a1), (b0, b1), (c0, c1), (d0, d1)) = (a.split(), b.split(), c.split(), d.split());
-        let [l0, l1, l2, l3] = transpose4([a0, b0, c0, d0]);
-        let [l4, l5, l6, l7] = transpose4([a1, b1, c1, d1]);
+        // Row l: lane l's vector in the low half, lane l + 4's in the high half.
+        let [r0, r1, r2, r3] = F32x8::transpose_halves(v);
+        let ((l0, l4), (l1, l5), (l2, l6), (l3, l7)) = (r0.split(), r1.split(), r2.split(), r3.split());
         [l0, l1, l2, l3, l4, l5, l6, l7]
     }
 
