@@ -60,10 +60,10 @@ pub struct Rig {
     rest_world: Vec<Mat4>,
     /// Every skin's inverse bind matrices, skin after skin, prepared for the lanes.
     binds: Vec<LaneBind>,
-    /// Every node's rest pose in all four lanes.
+    /// Every node's rest pose in four lanes (widened to eight where eight run).
     rest_lanes: Vec<TrsLanes>,
     /// No node is ever scaled: every rest scale is exactly 1 and no clip animates a scale, so
-    /// the quads skip the scale (its copies and the nine products of each local matrix).
+    /// the groups skip the scale (its copies and the nine products of each local matrix).
     unit_scale: bool,
 }
 
@@ -228,12 +228,13 @@ impl Rig {
         self.evaluate_all(std::slice::from_mut(c));
     }
 
-    /// Evaluates every character (each at its own time, with its own clip), four characters
-    /// playing the same clips at a time, one a SIMD lane: their poses sampled into lanes, then
-    /// their world and skinning matrices entry by entry (as ozz-animation's SoA sampling and
-    /// local-to-model jobs). Each character gets the same bits whichever characters share its
-    /// quad. No allocation once the buffers are sized (the lanes' scratch, 192 bytes a node
-    /// and 32 a timeline, is kept per thread).
+    /// Evaluates every character (each at its own time, with its own clip), the characters
+    /// playing the same clips a group at a time (eight where the processor has AVX, else
+    /// four), one a SIMD lane: their poses sampled into lanes, then their world and skinning
+    /// matrices entry by entry (as ozz-animation's SoA sampling and local-to-model jobs). Each
+    /// character gets the same bits whichever characters share its group and whichever width
+    /// runs. No allocation once the buffers are sized (the lanes' scratch, at most 704 bytes a
+    /// node and 64 a timeline, is kept per thread).
     ///
     /// # Panics
     /// If a character's buffers were not made by this rig ([`Self::character`]).

@@ -1,6 +1,7 @@
-//! The four-lane evaluation behind [`Rig::evaluate_all`]: characters gathered into quads by
-//! the clips they play, each quad's keys located lane by lane, then three passes over its
-//! nodes (poses, world matrices parents first, skinning matrices), with a per-thread scratch.
+//! The lane evaluation behind [`Rig::evaluate_all`]: characters gathered into groups of four
+//! or eight (a "quad" below, whatever its width) by the clips they play, each group's keys
+//! located lane by lane, then three passes over its nodes (poses, world matrices parents
+//! first, skinning matrices), with a per-thread scratch.
 
 use std::cell::Cell;
 
