@@ -248,6 +248,9 @@ mod tests {
             same::<f64x2>(x, y);
             same::<f64x4>(x, y);
             same::<f64x2>([x[2], x[3], 0.0, 0.0], [y[2], y[3], 0.0, 0.0]);
+            // One AVX register, where the processor has AVX.
+            #[cfg(target_arch = "x86_64")]
+            crate::avx::dispatch((x, y), |(x, y)| same::<crate::avx::F64x4>(x, y), |_| ());
         }
     }
 }

@@ -40,6 +40,8 @@
 //! ```
 
 mod arclength;
+#[cfg(target_arch = "x86_64")]
+pub mod avx;
 mod bspline;
 mod error;
 pub mod f32_lanes;

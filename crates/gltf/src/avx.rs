@@ -2,8 +2,9 @@
 //!
 //! The character passes are written once over [`F32Lanes`]; on the default x86-64 target
 //! they run on glam's `Vec4` (four lanes, SSE). [`F32x8`] is the same arithmetic in a 256-bit
-//! AVX register, and [`dispatch`] runs a pass compiled for AVX when the processor has it
-//! (checked once per call; the check is a cached load). Each operation is the IEEE one, lane
+//! AVX register, and [`dispatch`] (kinema-curve's, the one home of the choice) runs a pass
+//! compiled for AVX when the processor has it (checked once per call; the check is a cached
+//! load). Each operation is the IEEE one, lane
 //! by lane, and no multiply-add is fused, so eight lanes give exactly the bits four give: the
 //! results do not depend on the machine (tested).
 //!
@@ -14,37 +15,21 @@
 //! the invariant every `unsafe` block below relies on.
 #![allow(unsafe_code)]
 
-use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
-
 use std::arch::x86_64::{
     __m256, _CMP_EQ_OQ, _CMP_LT_OQ, _mm256_add_ps, _mm256_blendv_ps, _mm256_castps256_ps128, _mm256_cmp_ps,
     _mm256_div_ps, _mm256_extractf128_ps, _mm256_mul_ps, _mm256_set_m128, _mm256_set1_ps, _mm256_setzero_ps,
     _mm256_shuffle_ps, _mm256_sqrt_ps, _mm256_sub_ps, _mm256_unpackhi_ps, _mm256_unpacklo_ps, _mm256_xor_ps,
 };
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use glam::Vec4;
+pub(crate) use kinema_curve::avx::dispatch;
 use kinema_curve::f32_lanes::F32Lanes;
 
-/// Eight `f32` lanes, an AVX register's worth: plain lane-by-lane arithmetic that the
-/// compiler turns into AVX instructions inside [`dispatch`]'s AVX pass.
+/// Eight `f32` lanes in an AVX register (only inside [`dispatch`]'s AVX pass).
 #[derive(Clone, Copy, Debug)]
 #[repr(transparent)]
 pub(crate) struct F32x8(__m256);
-
-/// `eight(args)` compiled for AVX where the processor has it, else `four(args)`.
-#[inline(always)]
-pub(crate) fn dispatch<A, R>(args: A, eight: impl FnOnce(A) -> R, four: impl FnOnce(A) -> R) -> R {
-    #[target_feature(enable = "avx")]
-    fn run<A, R>(args: A, f: impl FnOnce(A) -> R) -> R {
-        f(args)
-    }
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the processor has AVX (just checked), the one feature `run` is compiled for.
-        unsafe { run(args, eight) }
-    } else {
-        four(args)
-    }
-}
 
 impl F32x8 {
     /// The lanes as values.

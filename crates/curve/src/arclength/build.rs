@@ -55,31 +55,19 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, Curve
         pieces: Vec::with_capacity(n + 1),
         s: 0.0,
     };
-    // Each segment's length and error estimate (+∞ where its inverse fails).
+    // Each segment's length and error estimate (+∞ where its inverse fails): in one AVX
+    // register a block of four where the processor has AVX, else in two SSE2 registers (the
+    // same bits).
     let mut whole: Vec<[f64; 2]> = Vec::with_capacity(n);
-    let mut keep = |cutter: &mut Cutter, seg: usize, outcome: &Outcome| {
-        cutter.keep(Span { seg, ta: 0.0, tb: 1.0, depth: 0 }, outcome);
-        whole.push([outcome.len, if outcome.inverse_ok { outcome.err } else { f64::INFINITY }]);
-    };
-    const LANES: usize = <f64x4 as Lanes>::LANES;
-    let mut blocks = quartics.chunks_exact(LANES);
-    for (b, block) in blocks.by_ref().enumerate() {
-        let segments = Candidates::<f64x4> {
-            q: std::array::from_fn(|k| f64x4::from_fn(|l| block[l].0[k])),
-            ta: f64x4::splat(0.0),
-            tb: f64x4::splat(1.0),
-            inv_dt: f64x4::splat(1.0),
-        };
-        for (lane, outcome) in cutter.evaluate(&segments, true).outcomes().iter().take(LANES).enumerate() {
-            keep(&mut cutter, LANES * b + lane, outcome);
-        }
-    }
-    let rest = n - blocks.remainder().len();
-    for (i, q) in blocks.remainder().iter().enumerate() {
-        let [outcome, ..] =
-            cutter.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
-        keep(&mut cutter, rest + i, &outcome);
-    }
+    #[cfg(target_arch = "x86_64")]
+    crate::avx::dispatch(
+        (&mut cutter, &mut whole),
+        #[inline(always)]
+        |(c, w)| c.whole_segments::<crate::avx::F64x4>(w),
+        |(c, w)| c.whole_segments::<f64x4>(w),
+    );
+    #[cfg(not(target_arch = "x86_64"))]
+    cutter.whole_segments::<f64x4>(&mut whole);
     if !cutter.s.is_finite() {
         let segment = whole.iter().position(|w| !w[0].is_finite()).unwrap_or(0);
         let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt();
@@ -205,7 +193,7 @@ struct Verdict<L> {
 
 impl<L: Lanes> Verdict<L> {
     /// Lane by lane (the first `L::LANES` entries).
-    #[inline]
+    #[inline(always)]
     fn outcomes(&self) -> [Outcome; 4] {
         let (len, err) = (self.len.to_array4(), self.err.to_array4());
         let h = self.h.map(Lanes::to_array4);
@@ -250,6 +238,38 @@ struct Cutter<'a> {
 }
 
 impl Cutter<'_> {
+    /// Every segment evaluated whole, four at a time in `L`'s lanes (the rest one at a time),
+    /// kept as a piece, its `[length, error estimate]` (+∞ where its inverse fails) pushed to
+    /// `whole`.
+    #[inline(always)]
+    fn whole_segments<L: Lanes>(&mut self, whole: &mut Vec<[f64; 2]>) {
+        let quartics = self.quartics;
+        let mut keep = |cutter: &mut Cutter, seg: usize, outcome: &Outcome| {
+            cutter.keep(Span { seg, ta: 0.0, tb: 1.0, depth: 0 }, outcome);
+            whole.push([outcome.len, if outcome.inverse_ok { outcome.err } else { f64::INFINITY }]);
+        };
+        let mut blocks = quartics.chunks_exact(4);
+        for (b, block) in blocks.by_ref().enumerate() {
+            let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
+            let segments = Candidates::<L> {
+                q: [coefficient(0), coefficient(1), coefficient(2), coefficient(3), coefficient(4)],
+                ta: L::splat(0.0),
+                tb: L::splat(1.0),
+                inv_dt: L::splat(1.0),
+            };
+            let outcomes = self.evaluate(&segments, true).outcomes();
+            for (lane, outcome) in outcomes.iter().take(L::LANES).enumerate() {
+                keep(self, 4 * b + lane, outcome);
+            }
+        }
+        let rest = quartics.len() - blocks.remainder().len();
+        for (i, q) in blocks.remainder().iter().enumerate() {
+            let [outcome, ..] =
+                self.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
+            keep(self, rest + i, &outcome);
+        }
+    }
+
     /// Keeps the piece of `span` or bisects it.
     #[inline]
     fn settle(&mut self, span: Span, outcome: &Outcome) {
@@ -292,7 +312,7 @@ impl Cutter<'_> {
     /// five interior nodes (see [`ChebyshevRule`]). The inverse counts only on a
     /// piece whose length is accepted unless `inverse_regardless` (a whole segment, whose
     /// length is judged against the budget later, or a piece at the depth limit).
-    #[inline]
+    #[inline(always)]
     fn evaluate<L: Lanes>(&self, c: &Candidates<L>, inverse_regardless: bool) -> Verdict<L> {
         let (rule, s) = (self.rule, L::splat);
         let (zero, one) = (s(0.0), s(1.0));
@@ -398,13 +418,18 @@ fn inverse_sextic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 3]) -> ([L; 6],
     let (alpha, beta) = (k_over * f[1], k_over * f[0]);
     let (c2, c3) = (s(3.0) - s(2.0) * alpha - beta, alpha + beta - s(2.0));
     // At each point, τ - C(σ) = W g(σ) with W = σ² (1 - σ)²: `r` and `W`.
-    let residual = |(x, tau): (L, f64)| {
+    // A function forced inline, not a closure over an array `map`: inside the AVX pass a
+    // closure kept as a call would leave its arithmetic as calls too.
+    #[inline(always)]
+    fn residual<L: Lanes>((x, tau): (L, f64), [alpha, c2, c3]: [L; 3]) -> (L, L) {
         let cubic = x * (alpha + x * (c2 + x * c3));
-        let w = x * (one - x);
-        (s(tau) - cubic, w * w)
-    };
+        let w = x * (L::splat(1.0) - x);
+        (L::splat(tau) - cubic, w * w)
+    }
     let [(x0, _), (x1, _), (x2, _)] = through;
-    let [(r0, w0), (r1, w1), (r2, w2)] = through.map(residual);
+    let cubic = [alpha, c2, c3];
+    let ((r0, w0), (r1, w1), (r2, w2)) =
+        (residual(through[0], cubic), residual(through[1], cubic), residual(through[2], cubic));
     // g_i = r_i / W_i and the divided differences over the gaps, from one division:
     // g_i = r_i W_j W_k / P with P = W0 W1 W2, and the gaps over G = d01 d12 d02.
     let (w01, w12) = (w0 * w1, w1 * w2);
@@ -529,6 +554,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx_pass_gives_the_bits_of_the_sse2_pass() {
+        // 4k + 3 segments: whole blocks and a remainder.
+        let quartics: Vec<SpeedQuartic> = quartics().into_iter().cycle().take(4 * 37 + 3).collect();
+        let bits = |c: &Cutter, w: &[[f64; 2]]| {
+            let mut v: Vec<u64> = w.iter().flat_map(|e| e.map(f64::to_bits)).collect();
+            for p in &c.pieces {
+                v.extend([p.s0.to_bits(), p.u0.to_bits()]);
+                v.extend(p.h.map(f64::to_bits));
+            }
+            v.push(c.s.to_bits());
+            v
+        };
+        let (mut sse, mut avx) = (cutter(&quartics), cutter(&quartics));
+        let (mut sse_whole, mut avx_whole) = (Vec::new(), Vec::new());
+        sse.whole_segments::<f64x4>(&mut sse_whole);
+        let ran = crate::avx::dispatch(
+            (&mut avx, &mut avx_whole),
+            |(c, w)| {
+                c.whole_segments::<crate::avx::F64x4>(w);
+                true
+            },
+            |_| false,
+        );
+        if !ran {
+            eprintln!("no AVX on this processor: the SSE2 pass alone runs");
+            return;
+        }
+        assert_eq!(sse.pieces.len(), quartics.len());
+        assert_eq!(bits(&sse, &sse_whole), bits(&avx, &avx_whole));
     }
 
     /// The error bound `Σ min(e_i, τ)` of keeping the segments within `τ` and cutting the rest.
