@@ -17,7 +17,8 @@
 //!   [`frenet_frame`](UniformBSpline::frenet_frame), [`RotationMinimizingFrames`].
 //! - Shared interpolation math, one home each: [`hermite`] (the cubic Hermite basis) and
 //!   [`rotation`] (slerp, nlerp, the angle between rotations), with [`f32_lanes`] for the
-//!   batch forms that run on several SIMD lanes.
+//!   batch forms that run on several SIMD lanes, and (x86-64) `avx::dispatch`, the run-time
+//!   choice of AVX for batch passes.
 //!
 //! The curve is generic over [`Vector`]: `f32`, `f64`, and glam's `Vec2`, `Vec3`, `Vec3A`,
 //! `Vec4`, `DVec2`, `DVec3`. Naming: `u` is the curve parameter (domain `[0, n]`), `t` only
