@@ -296,7 +296,9 @@ impl Rig {
     /// Locates the keys of one layer of a quad (the characters' own clip, or with `blend` their
     /// blend layers'): each timeline's key and fraction per lane, each general channel's value
     /// per lane (morph weights straight into the layer's `local`), and the lanes' phases for
-    /// taking root motion out.
+    /// taking root motion out. Inlined (with [`Self::locate_lane`]) into the AVX pass, where the
+    /// clip time's `floor` is one instruction instead of a call.
+    #[inline(always)]
     fn locate_layer<'s, L: F32Lanes>(
         &'s self,
         quad: &mut Quad<'_>,
@@ -357,6 +359,7 @@ impl Rig {
 
     /// One lane of [`Self::locate_layer`]: the clip time of the layer's character, its keys and
     /// general channels at that time. Returns the clip time.
+    #[inline(always)]
     fn locate_lane(
         &self,
         index: usize,
