@@ -248,7 +248,7 @@ impl Cutter<'_> {
             cutter.keep(Span { seg, ta: 0.0, tb: 1.0, depth: 0 }, outcome);
             whole.push([outcome.len, if outcome.inverse_ok { outcome.err } else { f64::INFINITY }]);
         };
-        let mut blocks = quartics.chunks_exact(4);
+        let mut blocks = quartics.chunks_exact(L::LANES);
         for (b, block) in blocks.by_ref().enumerate() {
             let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
             let segments = Candidates::<L> {
@@ -259,7 +259,7 @@ impl Cutter<'_> {
             };
             let outcomes = self.evaluate(&segments, true).outcomes();
             for (lane, outcome) in outcomes.iter().take(L::LANES).enumerate() {
-                keep(self, 4 * b + lane, outcome);
+                keep(self, L::LANES * b + lane, outcome);
             }
         }
         let rest = quartics.len() - blocks.remainder().len();

@@ -7,13 +7,13 @@
 //! the skinning matrices: eight to a group in AVX registers where the processor has AVX
 //! (chosen at run time, with the same bits as four), else four in SSE registers. Each of a
 //! group finds its key interval on each timeline (from the key found last time: forward
-//! playback touches the next key at most); then every node's poses are sampled straight into lanes with the clip's compiled `f32` form
-//! ([`ClipSampler`]: rotations within 4e-7 rad of the specification's slerp); then, parents
-//! first, the poses become matrices composed with the parent's (3×4 affine products entry by
-//! entry, without shuffles); then the skinning products with the inverse bind matrices. Three
-//! passes rather than one loop over the nodes: each is a long run of independent work, where a
-//! single loop would tie the sampling to the chain of products through the hierarchy (it
-//! measured 20–25% slower). Characters playing the same clips share a group; the caller's
+//! playback touches the next key at most); then every node's poses are sampled straight into
+//! lanes with the clip's compiled `f32` form ([`ClipSampler`]: rotations within 4e-7 rad of
+//! the specification's slerp); then, parents first, the poses become matrices composed with
+//! the parent's (3×4 affine products entry by entry, without shuffles); then the skinning
+//! products with the inverse bind matrices. Three passes rather than one loop over the nodes:
+//! each is a long run of independent work, where a single loop would tie the sampling to the
+//! chain of products through the hierarchy (it measured 20–25% slower). Characters playing the same clips share a group; the caller's
 //! order does not matter (each character's results are the same bits whichever group it lands
 //! in, and whichever width runs).
 //!
@@ -469,13 +469,18 @@ mod tests {
                 for c in four.iter_mut().chain(&mut eight) {
                     c.time += 0.07 * frame as f64;
                 }
-                assert!(rig.evaluate_as::<glam::Vec4>(four.iter_mut(), None));
-                if !rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), None) {
+                rig.evaluate_as::<glam::Vec4>(four.iter_mut(), None);
+                rig.evaluate_as::<glam::Vec4>(four.iter_mut(), Some(&mut flat4));
+                let eights =
+                    |(rig, eight, flat8): (&Rig, &mut Vec<CharacterState>, &mut Vec<JointMatrix>)| {
+                        rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), None);
+                        rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), Some(flat8));
+                        true
+                    };
+                if !crate::avx::dispatch((&rig, &mut eight, &mut flat8), eights, |_| false) {
                     eprintln!("no AVX on this processor: the four-lane passes alone run");
                     return;
                 }
-                rig.evaluate_as::<glam::Vec4>(four.iter_mut(), Some(&mut flat4));
-                rig.evaluate_as::<crate::avx::F32x8>(eight.iter_mut(), Some(&mut flat8));
                 assert_eq!(flat4, flat8, "{m}: frame {frame}");
                 for (k, (a, b)) in four.iter().zip(&eight).enumerate() {
                     assert_eq!(

@@ -45,30 +45,16 @@ impl Rig {
         SCRATCH.set(scratch);
     }
 
-    /// [`Self::evaluate_with`] on `L`'s lanes, with `L`'s scratch.
+    /// [`Self::evaluate_with`] on `L`'s lanes, with a scratch of its own (eight lanes only
+    /// inside [`dispatch`]'s AVX pass).
     #[cfg(test)]
     pub(super) fn evaluate_as<'a, L: F32Lanes>(
         &self,
         characters: impl IntoIterator<Item = &'a mut CharacterState>,
         out: Option<&mut [JointMatrix]>,
-    ) -> bool {
-        let mut scratch = Scratches::EMPTY;
-        match L::LANES {
-            4 => {
-                self.evaluate_lanes::<Vec4>(characters, out, &mut scratch.four);
-                true
-            }
-            #[cfg(target_arch = "x86_64")]
-            8 => dispatch(
-                (characters, out, &mut scratch),
-                |(c, o, s)| {
-                    self.evaluate_lanes::<F32x8>(c, o, &mut s.eight);
-                    true
-                },
-                |_| false,
-            ),
-            _ => false,
-        }
+    ) {
+        let mut scratch = Scratch::EMPTY;
+        self.evaluate_lanes::<L>(characters, out, &mut scratch);
     }
 
     /// Groups `characters` by the clips they play, `L::LANES` to a group, and evaluates each
@@ -206,10 +192,11 @@ impl Rig {
             lanes[i] = world;
         }
         if let Some((_, w)) = &blend {
+            let w = w.to_array8();
             for (l, (_, c)) in quad.iter_mut().enumerate() {
                 let CharacterState { local, blend, .. } = &mut **c;
                 let Some(b) = blend.as_ref() else { continue };
-                mix_weights(local, &b.local, w.to_array8()[l]);
+                mix_weights(local, &b.local, w[l]);
                 // `local`'s weights now hold a mix: the next evaluation starts again from rest.
                 c.posed_clip = None;
             }
@@ -296,8 +283,8 @@ impl Rig {
     /// Locates the keys of one layer of a quad (the characters' own clip, or with `blend` their
     /// blend layers'): each timeline's key and fraction per lane, each general channel's value
     /// per lane (morph weights straight into the layer's `local`), and the lanes' phases for
-    /// taking root motion out. Inlined (with [`Self::locate_lane`]) into the AVX pass, where the
-    /// clip time's `floor` is one instruction instead of a call.
+    /// taking root motion out. Inlined, with [`Self::locate_lane`], into the passes (2% fewer
+    /// instructions in a frame of Foxes).
     #[inline(always)]
     fn locate_layer<'s, L: F32Lanes>(
         &'s self,

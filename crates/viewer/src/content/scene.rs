@@ -229,9 +229,9 @@ impl SceneContent {
         for ch in &mut self.characters {
             ch.binding.set(&self.scene, t, &mut ch.state);
         }
-        // Each model's characters together, eight (AVX) or four at a time in SIMD lanes, their joint
-        // matrices written straight into the frame's buffer (every matrix of the layout is
-        // written: what the buffer held before is never read).
+        // Each model's characters together, eight (AVX) or four at a time in SIMD lanes, their
+        // joint matrices written straight into the frame's buffer (every matrix of the layout
+        // is written: what the buffer held before is never read).
         frame.joints.resize(self.joints.total, JointMatrix::IDENTITY);
         for (m, rig) in self.rigs.iter().enumerate() {
             if let Some(rig) = rig {
