@@ -76,7 +76,7 @@ impl Default for Playback {
 
 impl Playback {
     /// Clip time in `[start, end]` at wall time `wall`.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn clip_time(&self, wall: f64, start: f64, end: f64) -> f64 {
         let d = end - start;
@@ -178,7 +178,7 @@ impl Playback {
 pub const MAX_LAPS: usize = 100_000;
 
 /// `x mod d` in `[0, d)` for any finite `x` (an endless loop before its offset has `x < 0`).
-#[inline]
+#[inline(always)]
 fn wrap(x: f64, d: f64) -> f64 {
     if x >= 0.0 {
         rem(x, d)
@@ -197,7 +197,7 @@ fn wrap(x: f64, d: f64) -> f64 {
 /// `ulp(d)` below `d` in magnitude, hence representable, so the last subtraction is exact too.
 /// A one-off `q` is corrected by adding or subtracting `d`, again exactly. Quotients beyond
 /// `2^52` (where `q` itself may not be the integer intended) take `rem_euclid`.
-#[inline]
+#[inline(always)]
 pub(crate) fn rem(x: f64, d: f64) -> f64 {
     if x < d {
         return x;
