@@ -92,16 +92,22 @@ impl<L: F32Lanes> AffineLanes<L> {
     /// lane by lane: row `r` of lane `l`'s product is `[r].as_ref()[l]`.
     #[inline(always)]
     pub(crate) fn mul_bind(&self, b: &LaneBind) -> [L::Vec4s; 3] {
-        let mut rows = [[L::splat(0.0); 4]; 3];
-        for (out, p) in rows.iter_mut().zip(&self.rows) {
-            for (o, col) in out.iter_mut().zip(&b.cols) {
-                *o = p[0] * L::widen(col[0]) + p[1] * L::widen(col[1]) + p[2] * L::widen(col[2]);
-            }
-            // `b`'s last row is `0 0 0 1`: only the translation column gains `p[3]`.
-            out[3] += p[3];
+        [self.bind_row(b, 0), self.bind_row(b, 1), self.bind_row(b, 2)]
+    }
+
+    /// Row `r` of [`Self::mul_bind`] alone: lane `l`'s is `.as_ref()[l]` (a row at a time, the
+    /// four products and their transpose fit in registers).
+    #[inline(always)]
+    pub(crate) fn bind_row(&self, b: &LaneBind, r: usize) -> L::Vec4s {
+        let p = &self.rows[r];
+        let mut out = [L::splat(0.0); 4];
+        for (o, col) in out.iter_mut().zip(&b.cols) {
+            *o = p[0] * L::load(&col[0]) + p[1] * L::load(&col[1]) + p[2] * L::load(&col[2]);
         }
-        // Row r of every lane: the transpose of row r's four entries.
-        [L::scatter4(rows[0]), L::scatter4(rows[1]), L::scatter4(rows[2])]
+        // `b`'s last row is `0 0 0 1`: only the translation column gains `p[3]`.
+        out[3] += p[3];
+        // Row r of every lane: the transpose of its four entries.
+        L::scatter4(out)
     }
 
     /// `put(l, matrix)` for each of the first `lanes` lanes.
@@ -197,13 +203,13 @@ impl<L: F32Lanes> TrsLanes<L> {
 /// once per product): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LaneBind {
-    cols: [[Vec4; 3]; 4],
+    cols: [[[f32; 8]; 3]; 4],
 }
 
 impl LaneBind {
     /// `b` prepared for [`AffineLanes::mul_bind`] (its last row taken as `0 0 0 1`).
     pub(crate) fn new(b: &Mat4) -> LaneBind {
-        LaneBind { cols: b.to_cols_array_2d().map(|col| [col[0], col[1], col[2]].map(Vec4::splat)) }
+        LaneBind { cols: b.to_cols_array_2d().map(|col| [col[0], col[1], col[2]].map(|x| [x; 8])) }
     }
 }
 

@@ -269,12 +269,14 @@ impl Rig {
             let mut outs: [&mut [JointMatrix]; N] =
                 dests.each_mut().map(|d| &mut d[range.start..range.start + n]);
             for (k, (&j, bind)) in skin.joints.iter().zip(binds).enumerate() {
-                let [r0, r1, r2] = lanes[j as usize].mul_bind(bind);
-                let (r0, r1, r2) = (r0.as_ref(), r1.as_ref(), r2.as_ref());
-                // Unrolled over the lanes: each run is `n` long and `k < n`, checks the compiler
-                // drops.
-                for (l, o) in outs.iter_mut().enumerate() {
-                    o[k] = JointMatrix { rows: [r0[l], r1[l], r2[l]] };
+                let world = &lanes[j as usize];
+                for r in 0..3 {
+                    let row = world.bind_row(bind, r);
+                    let row = row.as_ref();
+                    // Unrolled over the lanes: each run is `n` long and `k < n`.
+                    for (l, o) in outs.iter_mut().enumerate() {
+                        o[k].rows[r] = row[l];
+                    }
                 }
             }
         }
