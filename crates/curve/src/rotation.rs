@@ -148,6 +148,13 @@ impl SlerpArc {
         SlerpArc { from: a, toward: c / len, angle: len.atan2(d) }
     }
 
+    /// The direction times the angle, `c θ`: what [`slerp_arcs_lanes`] takes (its length is
+    /// the angle).
+    #[must_use]
+    pub fn scaled_toward(&self) -> DQuat {
+        self.toward * self.angle
+    }
+
     /// The point at `s` (0 at `a`, 1 at `b`).
     #[must_use]
     pub fn at(&self, s: f64) -> DQuat {
@@ -157,34 +164,40 @@ impl SlerpArc {
 }
 
 /// Several [`SlerpArc`]s at `s` (four, eight: any [`F32Lanes`]), lane by lane in `f32`,
-/// structure of arrays: `from` and `toward` hold the `x, y, z, w` components of one arc per
-/// lane, `angle` their angles (at most `π/2`).
-/// `sin` and `cos` of `x = sθ ∈ [0, π/2]` are polynomials fitted for the least largest error
-/// on that interval (minimax, by linear programming on 40,001 points; `sin` in `x, x³, …, x⁹`
-/// with the `x` coefficient 1, `cos` in `1, x², …, x⁸` with the constant 1, so a key is met
-/// exactly at `s = 0`): their errors are below 8e-8 and 7e-8 with the `f32` coefficients,
-/// about `f32` rounding. Taylor polynomials need two more terms for the same error at `π/2`
-/// (to `x¹¹` and `x¹²`: three multiply-adds more per lane). The result is within 2e-7 of unit
-/// length and 5e-7 rad of [`slerp`] (tested: 4.0e-7 at worst), with no square root, division
-/// or branch.
+/// structure of arrays: `from` holds the `x, y, z, w` components of one arc's start per lane,
+/// `scaled` its direction times its angle, `c θ` ([`SlerpArc::scaled_toward`]; at most `π/2`
+/// long), so an arc is two quaternions (32 bytes) and `θ² = |c θ|²` needs no square root:
+///
+/// `a cos(sθ) + c sin(sθ) = a cos(x) + (c θ) s sin(x)/x`, `x = sθ`, `x² = s² |c θ|²`.
+///
+/// `sin(x)/x` and `cos x` for `x ∈ [0, π/2]` are polynomials in `x²` fitted for the least
+/// largest error on that interval (minimax, by linear programming on 40,001 points; `sin` in
+/// `x, x³, …, x⁹` with the `x` coefficient 1, `cos` in `1, x², …, x⁸` with the constant 1, so
+/// a key is met exactly at `s = 0`): their errors are below 8e-8 and 7e-8 with the `f32`
+/// coefficients, about `f32` rounding. Taylor polynomials need two more terms for the same
+/// error at `π/2` (to `x¹¹` and `x¹²`: three multiply-adds more per lane). The result is within
+/// 2e-7 of unit length and 5e-7 rad of [`slerp`] (tested: 4.1e-7 at worst), with no square
+/// root, division or branch.
 #[inline(always)]
 #[must_use]
-pub fn slerp_arcs_lanes<L: F32Lanes>(from: &[L; 4], toward: &[L; 4], angle: L, s: L) -> [L; 4] {
+pub fn slerp_arcs_lanes<L: F32Lanes>(from: &[L; 4], scaled: &[L; 4], s: L) -> [L; 4] {
     const SIN: [f32; 4] = [-0.166_666_67, 0.008_333_249, -0.000_198_235_97, 2.638_426_6e-6];
     const COS: [f32; 4] = [-0.499_999_23, 0.041_663_848, -0.001_385_510_3, 2.317_849_2e-5];
-    let x = s * angle;
-    let x2 = x * x;
+    let angle2 =
+        scaled[0] * scaled[0] + scaled[1] * scaled[1] + scaled[2] * scaled[2] + scaled[3] * scaled[3];
+    let x2 = s * s * angle2;
     let mut sin = L::splat(SIN[3]);
     for &k in SIN[..3].iter().rev() {
         sin = sin * x2 + L::splat(k);
     }
-    let sin = x + x * x2 * sin;
+    // `s sin(x)/x`: the factor of `c θ`.
+    let sin = s + s * x2 * sin;
     let mut cos = L::splat(COS[3]);
     for &k in COS[..3].iter().rev() {
         cos = cos * x2 + L::splat(k);
     }
     let cos = L::splat(1.0) + x2 * cos;
-    let at = |j: usize| from[j] * cos + toward[j] * sin;
+    let at = |j: usize| from[j] * cos + scaled[j] * sin;
     [at(0), at(1), at(2), at(3)]
 }
 
@@ -244,12 +257,8 @@ mod tests {
                 let want = slerp(a, b, s);
                 let exact = arc.at(s);
                 worst.0 = worst.0.max(2.0 * (exact - want).length().min((exact + want).length()));
-                let q = slerp_arcs_lanes(
-                    &lanes(arc.from),
-                    &lanes(arc.toward),
-                    Vec4::splat(arc.angle as f32),
-                    Vec4::splat(s as f32),
-                );
+                let q =
+                    slerp_arcs_lanes(&lanes(arc.from), &lanes(arc.scaled_toward()), Vec4::splat(s as f32));
                 let q = DQuat::from_xyzw(q[0].x as f64, q[1].y as f64, q[2].z as f64, q[3].w as f64);
                 assert!((q.length() - 1.0).abs() < 2e-7, "{}", q.length());
                 worst.1 = worst.1.max(angle_between(q.normalize(), want));

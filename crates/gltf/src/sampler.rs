@@ -4,8 +4,8 @@
 //! several characters at a time (four, or eight with AVX), one a SIMD lane.
 //!
 //! Each key holds what its interval needs, side by side: a translation or scale key its value
-//! and the next one (32 bytes), a rotation key its interval's slerp arc ([`SlerpArc`], 48
-//! bytes). Four characters at their own key intervals are four loads and one transpose into
+//! and the next one (32 bytes), a rotation key its interval's slerp arc ([`SlerpArc`]: its
+//! start and its direction scaled by its angle, 32 bytes). Four characters at their own key intervals are four loads and one transpose into
 //! lanes (eight: two); their rotations are then one fixed polynomial per lane
 //! ([`slerp_arcs_lanes`], within 5e-7 rad of the specification's slerp), with no search, square
 //! root or branch per track.
@@ -58,8 +58,7 @@ type PairKey = [Vec4; 2];
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ArcKey {
     from: Vec4,
-    toward: Vec4,
-    angle: f32,
+    scaled: Vec4,
 }
 
 /// A clip compiled for sampling: typed `LINEAR` tracks, the channels the general sampler
@@ -199,9 +198,8 @@ impl ClipSampler {
         let k = &keys[tr.slot as usize];
         let arc = |l: usize| &tr.keys[k.keys[l] as usize];
         let from = L::gather4(|l| arc(l).from);
-        let toward = L::gather4(|l| arc(l).toward);
-        let angle = L::from_fn(|l| arc(l).angle);
-        *out = slerp_arcs_lanes(&from, &toward, angle, L::load(&k.s));
+        let scaled = L::gather4(|l| arc(l).scaled);
+        *out = slerp_arcs_lanes(&from, &scaled, L::load(&k.s));
     }
 }
 
@@ -267,7 +265,7 @@ fn arc_keys(ch: &Channel) -> Box<[ArcKey]> {
         .map(|k| {
             let arc = SlerpArc::new(values[k], values[(k + 1).min(n - 1)]);
             let lane = |q: DQuat| Vec4::from(flush(q.as_quat().to_array(), 1.0));
-            ArcKey { from: lane(arc.from), toward: lane(arc.toward), angle: arc.angle as f32 }
+            ArcKey { from: lane(arc.from), scaled: lane(arc.scaled_toward()) }
         })
         .collect()
 }
