@@ -174,22 +174,11 @@ impl Rig {
                 }
             }
         }
-        for &i in &skeleton.order {
-            let i = i as usize;
-            let pose = &node_poses[i];
-            let local = AffineLanes::<L>::from_trs::<UNIT_SCALE>(pose);
-            let world = match skeleton.parents[i] {
-                Some(p) => lanes[p as usize].mul(&local),
-                None => local,
-            };
-            if keep_world {
-                world.store(quad.len(), |l, m| {
-                    if let Some(w) = quad[l].1.world.get_mut(i) {
-                        *w = m;
-                    }
-                });
-            }
-            lanes[i] = world;
+        // Two copies of the loop: the stores' branch inside it made the matrices spill.
+        if keep_world {
+            self.world_pass::<L, UNIT_SCALE, true>(node_poses, lanes, quad);
+        } else {
+            self.world_pass::<L, UNIT_SCALE, false>(node_poses, lanes, quad);
         }
         if let Some((_, w)) = &blend {
             let w = w.to_array8();
@@ -250,6 +239,34 @@ impl Rig {
                     }
                 }
             }
+        }
+    }
+
+    /// The world matrices of a group, parents first, from its node poses into `lanes` (and
+    /// with `KEEP_WORLD` into its characters' `world` buffers).
+    #[inline(always)]
+    fn world_pass<L: F32Lanes, const UNIT_SCALE: bool, const KEEP_WORLD: bool>(
+        &self,
+        node_poses: &[TrsLanes<L>],
+        lanes: &mut [AffineLanes<L>],
+        quad: &mut Quad<'_>,
+    ) {
+        let skeleton = &self.skeleton;
+        for &i in &skeleton.order {
+            let i = i as usize;
+            let local = AffineLanes::<L>::from_trs::<UNIT_SCALE>(&node_poses[i]);
+            let world = match skeleton.parents[i] {
+                Some(p) => lanes[p as usize].mul(&local),
+                None => local,
+            };
+            if KEEP_WORLD {
+                world.store(quad.len(), |l, m| {
+                    if let Some(w) = quad[l].1.world.get_mut(i) {
+                        *w = m;
+                    }
+                });
+            }
+            lanes[i] = world;
         }
     }
 
