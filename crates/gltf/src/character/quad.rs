@@ -76,35 +76,42 @@ impl Rig {
             values.clear();
             values.reserve(general);
         }
-        // Up to four groups filling at once, one per pair of clips played: a group is
-        // evaluated when full, the oldest when a fifth pair comes, the rest at the end (one
-        // call site: the passes are inlined once per width).
-        let mut pending: SmallVec<[(QuadKey, Quad<'a>); 4]> = SmallVec::new();
+        // Up to four groups filling at once in fixed slots, one per pair of clips played: a
+        // group is evaluated in place when full, the oldest when a fifth pair comes (the
+        // character that came waits for the next turn), the rest at the end (one call site:
+        // the passes are inlined once per width).
+        let mut slots: [Slot<'a>; 4] = Default::default();
         let mut characters = characters.into_iter().enumerate();
+        let mut waiting = None;
         loop {
-            let ready = match characters.next() {
+            let ready = match waiting.take().or_else(|| characters.next()) {
                 Some((index, c)) => {
                     let key = (c.clip, c.weighing_blend().map(|(b, _)| b.clip));
-                    let mut evicted = None;
-                    let slot = match pending.iter().position(|(k, _)| *k == key) {
-                        Some(slot) => slot,
-                        None => {
-                            if pending.len() == pending.inline_size() {
-                                evicted = Some(pending.remove(0).1);
+                    let open = slots.iter().position(|s| !s.quad.is_empty() && s.key == key);
+                    match open.or_else(|| slots.iter().position(|s| s.quad.is_empty())) {
+                        Some(i) => {
+                            let slot = &mut slots[i];
+                            if slot.quad.is_empty() {
+                                (slot.key, slot.since) = (key, index);
                             }
-                            pending.push((key, Quad::new()));
-                            pending.len() - 1
+                            slot.quad.push((index, c));
+                            (slot.quad.len() == L::LANES).then_some(i)
                         }
-                    };
-                    pending[slot].1.push((index, c));
-                    // A fresh group holds one character: a push fills a group or evicts one.
-                    if pending[slot].1.len() == L::LANES { Some(pending.remove(slot).1) } else { evicted }
+                        None => {
+                            waiting = Some((index, c));
+                            slots.iter().enumerate().min_by_key(|(_, s)| s.since).map(|(i, _)| i)
+                        }
+                    }
                 }
-                None if pending.is_empty() => break,
-                None => Some(pending.remove(0).1),
+                None => match slots.iter().position(|s| !s.quad.is_empty()) {
+                    Some(i) => Some(i),
+                    None => break,
+                },
             };
-            if let Some(mut quad) = ready {
-                self.evaluate_quad(&mut quad, scratch, out.as_deref_mut());
+            if let Some(i) = ready {
+                let quad = &mut slots[i].quad;
+                self.evaluate_quad(quad, scratch, out.as_deref_mut());
+                quad.clear();
             }
         }
     }
@@ -115,7 +122,7 @@ impl Rig {
     #[inline(always)]
     fn evaluate_quad<L: F32Lanes>(
         &self,
-        quad: &mut Quad<'_>,
+        quad: &mut [Member<'_>],
         scratch: &mut Scratch<L>,
         out: Option<&mut [JointMatrix]>,
     ) {
@@ -132,7 +139,7 @@ impl Rig {
     #[inline(always)]
     fn evaluate_quad_as<L: F32Lanes, const UNIT_SCALE: bool>(
         &self,
-        quad: &mut Quad<'_>,
+        quad: &mut [Member<'_>],
         scratch: &mut Scratch<L>,
         out: Option<&mut [JointMatrix]>,
     ) {
@@ -249,7 +256,7 @@ impl Rig {
         &self,
         node_poses: &[TrsLanes<L>],
         lanes: &mut [AffineLanes<L>],
-        quad: &mut Quad<'_>,
+        quad: &mut [Member<'_>],
     ) {
         let skeleton = &self.skeleton;
         for &i in &skeleton.order {
@@ -307,7 +314,7 @@ impl Rig {
     #[inline(always)]
     fn locate_layer<'s, L: F32Lanes>(
         &'s self,
-        quad: &mut Quad<'_>,
+        quad: &mut [Member<'_>],
         blend: bool,
         keys: &'s mut Vec<LaneKeys>,
         general: &'s mut Vec<[Vec4; 8]>,
@@ -445,11 +452,22 @@ impl Rig {
     }
 }
 
-/// The characters of one group (up to eight), with their places in the caller's order.
-type Quad<'a> = SmallVec<[(usize, &'a mut CharacterState); 8]>;
+/// A character of a group, with its place in the caller's order.
+type Member<'a> = (usize, &'a mut CharacterState);
+
+/// The characters of one group (up to eight), in the caller's order.
+type Quad<'a> = SmallVec<[Member<'a>; 8]>;
 
 /// What a quad's characters share: their clip, and their blend layer's clip when it weighs.
 type QuadKey = (usize, Option<usize>);
+
+/// A group filling up: the clips its characters share, and the place of its first character.
+#[derive(Default)]
+struct Slot<'a> {
+    key: QuadKey,
+    quad: Quad<'a>,
+    since: usize,
+}
 
 /// Per-thread scratch of an evaluation, for either width.
 struct Scratches {
@@ -531,7 +549,7 @@ fn widen<L: F32Lanes, const N: usize>(v: &[Vec4; N]) -> [L; N] {
 
 /// `f` of each character of a group, in lanes (a missing lane repeats the last).
 #[inline(always)]
-fn lanes_of<L: F32Lanes>(quad: &Quad<'_>, f: impl Fn(&CharacterState) -> f32) -> L {
+fn lanes_of<L: F32Lanes>(quad: &[Member<'_>], f: impl Fn(&CharacterState) -> f32) -> L {
     let n = quad.len();
     L::from_fn(|l| f(quad[l.min(n - 1)].1))
 }
