@@ -199,8 +199,9 @@ impl<L: F32Lanes> TrsLanes<L> {
     }
 }
 
-/// An affine matrix `B` shared by every lane, its entries splatted across four lanes once (not
-/// once per product): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
+/// An affine matrix `B` shared by every lane, its entries splatted across eight lanes once (not
+/// once per product; the AVX pass reads them as memory operands, the four-lane pass the first
+/// four): `cols[c][r]` is entry `(r, c)`, `r < 3` (the last row `0 0 0 1` implied).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LaneBind {
     cols: [[[f32; 8]; 3]; 4],

@@ -5,10 +5,10 @@
 //!
 //! Each key holds what its interval needs, side by side: a translation or scale key its value
 //! and the next one (32 bytes), a rotation key its interval's slerp arc ([`SlerpArc`]: its
-//! start and its direction scaled by its angle, 32 bytes). Four characters at their own key intervals are four loads and one transpose into
-//! lanes (eight: two); their rotations are then one fixed polynomial per lane
-//! ([`slerp_arcs_lanes`], within 5e-7 rad of the specification's slerp), with no search, square
-//! root or branch per track.
+//! start and its direction scaled by its angle, 32 bytes). Four characters at their own key
+//! intervals are four loads and one transpose into lanes (eight: two); their rotations are
+//! then one fixed polynomial per lane ([`slerp_arcs_lanes`], within 5e-7 rad of the
+//! specification's slerp), with no search, square root or branch per track.
 //! Every other channel (`STEP`, `CUBICSPLINE`, morph weights) keeps the general sampler, one
 //! character at a time.
 //!
