@@ -37,134 +37,72 @@ pub(super) struct Cut {
 /// Cuts the segments with squared speeds `quartics` into pieces whose length error estimates
 /// sum to at most `accuracy / 2` and whose inverses meet `accuracy / 4` at their check nodes.
 ///
-/// First every segment is evaluated whole, four at a time. When their error estimates fit the
-/// budget and every inverse passes, those are the pieces. Otherwise a per-unit tolerance `τ` is
-/// chosen ([`per_unit_tolerance`]) and the segments whose estimate exceeds it (or whose inverse
-/// fails) are bisected until every piece's estimate is at most `τ` times its width.
+/// One pass in order of `u`: every segment is evaluated whole, four at a time, and kept as one
+/// piece when its inverse passes and its estimate fits the budget left ([`Budget`]);
+/// otherwise it is bisected there and then, until every piece's estimate is at most the
+/// segment's per-unit tolerance times its width. Each piece is written once, in place.
 ///
 /// Fails with [`CurveError::LengthOverflow`] when the total length is not finite (a speed or
 /// the sum overflowed; the caller scales a curve far from unit size so this is only a length
 /// beyond the largest `f64`).
 pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, CurveError> {
     let n = quartics.len();
-    let budget = 0.5 * accuracy;
-    let mut cutter = Cutter {
-        quartics,
-        rule: ChebyshevRule::get(),
-        tolerance: Tolerance { quadrature: budget / n as f64, inverse: 0.25 * accuracy },
-        pieces: Vec::with_capacity(n + 1),
-        s: 0.0,
-    };
-    // Each segment's length and error estimate (+∞ where its inverse fails): in one AVX
-    // register a block of four where the processor has AVX, else in two SSE2 registers (the
-    // same bits).
-    let mut whole: Vec<[f64; 2]> = Vec::with_capacity(n);
+    let mut cutter = Cutter::new(quartics, accuracy);
+    // In one AVX register a block of four where the processor has AVX, else in two SSE2
+    // registers (the same bits).
     #[cfg(target_arch = "x86_64")]
     crate::avx::dispatch(
-        (&mut cutter, &mut whole),
+        &mut cutter,
         #[inline(always)]
-        |(c, w)| c.whole_segments::<crate::avx::F64x4>(w),
-        |(c, w)| c.whole_segments::<f64x4>(w),
+        |c| c.whole_segments::<crate::avx::F64x4>(),
+        |c| c.whole_segments::<f64x4>(),
     );
     #[cfg(not(target_arch = "x86_64"))]
-    cutter.whole_segments::<f64x4>(&mut whole);
-    if !cutter.s.is_finite() {
-        let segment = whole.iter().position(|w| !w[0].is_finite()).unwrap_or(0);
+    cutter.whole_segments::<f64x4>();
+    let Cutter { mut pieces, mut seg_first, s: total, .. } = cutter;
+    if !total.is_finite() {
+        // The piece before the first start that is not finite has the length that overflowed.
+        let first = pieces.iter().position(|p| !p.s0.is_finite()).unwrap_or(pieces.len());
+        let segment = (pieces[first - 1].u0 as usize).min(n - 1);
         let magnitude = quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt();
         return Err(CurveError::LengthOverflow { segment, magnitude });
     }
-    let seg_first = match per_unit_tolerance(&whole, budget, n) {
-        None => (0..=n as u32).collect(),
-        Some(tau) => {
-            cutter.tolerance.quadrature = tau;
-            let first = std::mem::replace(&mut cutter.pieces, Vec::with_capacity(n + n / 2 + 1));
-            cutter.s = 0.0;
-            let mut seg_first = Vec::with_capacity(n + 1);
-            for (seg, (&[len, err], piece)) in whole.iter().zip(&first).enumerate() {
-                seg_first.push(cutter.pieces.len() as u32);
-                if err <= tau {
-                    cutter.pieces.push(Piece { s0: cutter.s, ..*piece });
-                    cutter.s += len;
-                } else {
-                    cutter.bisect(Span { seg, ta: 0.0, tb: 1.0, depth: 0 });
-                }
-            }
-            seg_first.push(cutter.pieces.len() as u32);
-            seg_first
-        }
-    };
-    let total = cutter.s;
-    cutter.pieces.push(Piece { s0: total, u0: n as f64, h: [0.0; 6] });
-    Ok(Cut { pieces: cutter.pieces, seg_first, total })
+    seg_first.push(pieces.len() as u32);
+    pieces.push(Piece { s0: total, u0: n as f64, h: [0.0; 6] });
+    Ok(Cut { pieces, seg_first, total })
 }
 
-/// Steps per octave of the per-unit tolerance `τ` (as bits: `2^3 = 8` steps).
-const TOLERANCE_STEP_BITS: u32 = 3;
-
-/// The per-unit tolerance `τ` for bisecting the segments whose `[length, error estimate]` are
-/// `whole` (estimate `+∞` where the inverse failed), or `None` when the whole segments already
-/// fit `budget`.
+/// The length error budget, spent in order of `u`.
 ///
-/// A segment whose estimate `e` is at most `τ` is kept whole; any other is cut into pieces each
-/// within `τ` times its width, so it contributes at most `τ`: the total is at most
-/// `f(τ) = Σ min(e_i, τ)`, which grows with `τ`. `τ` is the largest value on a grid of eight
-/// steps per octave (a float with only three mantissa bits) with `f(τ) <= budget`, found from a
-/// histogram of the estimates on that grid (their exponents and top mantissa bits) in one
-/// pass, and never below `budget / n`, where `f <= budget` holds whatever the estimates. (A
-/// grid of octaves alone can leave `τ` almost half of what the budget allows, and every cut
-/// piece then twice as fine as it needs to be.)
-fn per_unit_tolerance(whole: &[[f64; 2]], budget: f64, n: usize) -> Option<f64> {
-    const OCTAVES: usize = 64;
-    const BINS: usize = OCTAVES << TOLERANCE_STEP_BITS;
-    const SHIFT: u32 = 52 - TOLERANCE_STEP_BITS;
-    let floor = budget / n as f64;
-    // Bin 0 starts at the grid value at or below the floor; 64 octaves above it every estimate
-    // exceeds the budget (n < 2^64), so it is cut whatever `τ`.
-    let origin = (floor.to_bits() >> SHIFT) as i64;
-    let (mut sum, mut count) = ([0.0f64; BINS], [0u32; BINS]);
-    // The estimates below bin 0 (always kept; those beyond the bins and the failed inverses
-    // are always cut).
-    let (mut below, mut below_count) = (0.0, 0u32);
-    // (`total` only decides whether to cut at all.)
-    let (mut total, mut failed) = (0.0, false);
-    for &[_, e] in whole {
-        if e.is_finite() {
-            total += e;
-            match usize::try_from((e.to_bits() >> SHIFT) as i64 - origin) {
-                Ok(bin) if bin < BINS => {
-                    sum[bin] += e;
-                    count[bin] += 1;
-                }
-                Ok(_) => {}
-                Err(_) => {
-                    below += e;
-                    below_count += 1;
-                }
-            }
-        } else {
-            failed = true;
-        }
+/// Segment `i` (from 0) may bring the estimates spent so far up to its allowance
+/// `(i + 1) · share`, `share = budget / n`: a segment kept whole spends its estimate `e`, a cut
+/// one the estimates of its pieces, each at most its width times the segment's per-unit
+/// tolerance `τ = allowance - spent`. The allowance grows by `share` a segment and the spent
+/// never passes it, so the whole curve spends at most the budget. What a segment leaves
+/// unspent is there for the ones after it: a segment whose estimate is several shares is kept
+/// whole when the segments before it left room (with a tolerance of one share for every
+/// segment, `τ` never above `budget / n`, 3–6% more pieces were cut on the benchmark's curve).
+/// Pieces kept at the depth limit may spend more than their tolerance; `τ` stays at least one
+/// share.
+#[derive(Clone, Copy, Debug)]
+struct Budget {
+    /// `budget / n`.
+    share: f64,
+    /// The estimates of the pieces kept so far.
+    spent: f64,
+}
+
+impl Budget {
+    fn new(budget: f64, n: usize) -> Self {
+        Self { share: budget / n as f64, spent: 0.0 }
     }
-    if !failed && total <= budget {
-        return None;
+
+    /// Segment `seg`'s allowance.
+    #[inline]
+    fn allowance(&self, seg: usize) -> f64 {
+        // (Through u32, exact: one conversion instruction, where `usize` takes several.)
+        self.share * f64::from(seg as u32 + 1)
     }
-    // τ = the lower edge of bin b: bins below b are kept (their sums, added from the smallest
-    // up), bins from b up are cut (τ each). The bound grows with b: scan upwards and stop at
-    // the first that does not fit.
-    let (mut kept_sum, mut kept, mut best) = (below, below_count, floor);
-    for b in 1..BINS {
-        kept_sum += sum[b - 1];
-        kept += count[b - 1];
-        let tau = f64::from_bits(((origin + b as i64) as u64) << SHIFT);
-        if tau < floor {
-            continue;
-        }
-        if kept_sum + tau * f64::from(whole.len() as u32 - kept) > budget {
-            break;
-        }
-        best = tau;
-    }
-    Some(best)
 }
 
 /// Pieces side by side, one per lane: the lane's segment's squared-speed coefficients and the
@@ -195,16 +133,46 @@ impl<L: Lanes> Verdict<L> {
     /// Lane by lane (the first `L::LANES` entries).
     #[inline(always)]
     fn outcomes(&self) -> [Outcome; 4] {
-        let (len, err) = (self.len.to_array4(), self.err.to_array4());
-        let h = self.h.map(Lanes::to_array4);
-        std::array::from_fn(|l| Outcome {
-            len: len[l],
-            err: err[l],
-            h: std::array::from_fn(|k| h[k][l]),
+        let lanes = Lanewise::of(self);
+        std::array::from_fn(|l| lanes.outcome(l))
+    }
+}
+
+/// A [`Verdict`]'s lanes as arrays, from which one lane's [`Outcome`] is read at a time (an
+/// array of four outcomes built at once is kept in memory and copied).
+struct Lanewise {
+    len: [f64; 4],
+    err: [f64; 4],
+    h: [[f64; 4]; 6],
+    length_ok: u32,
+    inverse_ok: u32,
+    scaled_ok: u32,
+}
+
+impl Lanewise {
+    #[inline(always)]
+    fn of<L: Lanes>(v: &Verdict<L>) -> Self {
+        Self {
+            len: v.len.to_array4(),
+            err: v.err.to_array4(),
+            h: v.h.map(Lanes::to_array4),
+            length_ok: v.length_ok,
+            inverse_ok: v.inverse_ok,
+            scaled_ok: v.scaled_ok,
+        }
+    }
+
+    /// Lane `l`'s outcome.
+    #[inline(always)]
+    fn outcome(&self, l: usize) -> Outcome {
+        Outcome {
+            len: self.len[l],
+            err: self.err[l],
+            h: std::array::from_fn(|k| self.h[k][l]),
             length_ok: self.length_ok >> l & 1 == 1,
             inverse_ok: self.inverse_ok >> l & 1 == 1,
             scaled_ok: self.scaled_ok >> l & 1 == 1,
-        })
+        }
     }
 }
 
@@ -232,22 +200,36 @@ struct Cutter<'a> {
     quartics: &'a [SpeedQuartic],
     rule: &'static ChebyshevRule,
     tolerance: Tolerance,
+    budget: Budget,
     pieces: Vec<Piece>,
+    /// First piece of each segment settled so far.
+    seg_first: Vec<u32>,
     /// Arc length at the end of the last piece pushed.
     s: f64,
 }
 
-impl Cutter<'_> {
+impl<'a> Cutter<'a> {
+    /// A cutter of `quartics` to `accuracy`, no piece cut yet.
+    fn new(quartics: &'a [SpeedQuartic], accuracy: f64) -> Self {
+        let n = quartics.len();
+        let budget = Budget::new(0.5 * accuracy, n);
+        Cutter {
+            quartics,
+            rule: ChebyshevRule::get(),
+            tolerance: Tolerance { quadrature: budget.share, inverse: 0.25 * accuracy },
+            budget,
+            // (A few segments in a hundred are cut on everyday curves.)
+            pieces: Vec::with_capacity(n + n / 16 + 1),
+            seg_first: Vec::with_capacity(n + 1),
+            s: 0.0,
+        }
+    }
+
     /// Every segment evaluated whole, four at a time in `L`'s lanes (the rest one at a time),
-    /// kept as a piece, its `[length, error estimate]` (+∞ where its inverse fails) pushed to
-    /// `whole`.
+    /// and settled in order ([`Cutter::settle_whole`]).
     #[inline(always)]
-    fn whole_segments<L: Lanes>(&mut self, whole: &mut Vec<[f64; 2]>) {
+    fn whole_segments<L: Lanes>(&mut self) {
         let quartics = self.quartics;
-        let mut keep = |cutter: &mut Cutter, seg: usize, outcome: &Outcome| {
-            cutter.keep(Span { seg, ta: 0.0, tb: 1.0, depth: 0 }, outcome);
-            whole.push([outcome.len, if outcome.inverse_ok { outcome.err } else { f64::INFINITY }]);
-        };
         let mut blocks = quartics.chunks_exact(L::LANES);
         for (b, block) in blocks.by_ref().enumerate() {
             let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
@@ -257,16 +239,31 @@ impl Cutter<'_> {
                 tb: L::splat(1.0),
                 inv_dt: L::splat(1.0),
             };
-            let outcomes = self.evaluate(&segments, true).outcomes();
-            for (lane, outcome) in outcomes.iter().take(L::LANES).enumerate() {
-                keep(self, L::LANES * b + lane, outcome);
+            let lanes = Lanewise::of(&self.evaluate(&segments, true));
+            for lane in 0..L::LANES {
+                self.settle_whole(L::LANES * b + lane, &lanes.outcome(lane));
             }
         }
         let rest = quartics.len() - blocks.remainder().len();
         for (i, q) in blocks.remainder().iter().enumerate() {
             let [outcome, ..] =
                 self.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
-            keep(self, rest + i, &outcome);
+            self.settle_whole(rest + i, &outcome);
+        }
+    }
+
+    /// Keeps segment `seg` as one piece, evaluated whole as `outcome`, when its inverse passes
+    /// and its estimate fits its allowance ([`Budget`]); else bisects it.
+    #[inline]
+    fn settle_whole(&mut self, seg: usize, outcome: &Outcome) {
+        self.seg_first.push(self.pieces.len() as u32);
+        let (allowance, spent) = (self.budget.allowance(seg), self.budget.spent);
+        let span = Span { seg, ta: 0.0, tb: 1.0, depth: 0 };
+        if outcome.inverse_ok && spent + outcome.err <= allowance {
+            self.keep(span, outcome);
+        } else {
+            self.tolerance.quadrature = (allowance - spent).max(self.budget.share);
+            self.bisect(span);
         }
     }
 
@@ -283,13 +280,14 @@ impl Cutter<'_> {
     /// Appends the piece of `span`.
     #[inline]
     fn keep(&mut self, span: Span, outcome: &Outcome) {
-        let Outcome { len, h, inverse_ok, scaled_ok, .. } = *outcome;
+        let Outcome { len, err, h, inverse_ok, scaled_ok, .. } = *outcome;
         // At the depth limit a piece is kept either way; without a usable sextic it is
         // inverted exactly, marked by NaN coefficients.
         let h = if inverse_ok && scaled_ok { h } else { [f64::NAN; 6] };
-        let u0 = span.seg as f64 + span.ta;
+        let u0 = f64::from(span.seg as u32) + span.ta;
         self.pieces.push(Piece { s0: self.s, u0, h });
         self.s += len;
+        self.budget.spent += err;
     }
 
     /// Evaluates both halves of `span` (in two lanes) and settles each, left first.
@@ -477,8 +475,9 @@ mod tests {
     }
 
     fn cutter(quartics: &[SpeedQuartic]) -> Cutter<'_> {
-        let tolerance = Tolerance { quadrature: 1e-9, inverse: 1e-7 };
-        Cutter { quartics, rule: ChebyshevRule::get(), tolerance, pieces: Vec::new(), s: 0.0 }
+        let mut c = Cutter::new(quartics, 4e-7);
+        c.tolerance.quadrature = 1e-9;
+        c
     }
 
     #[test]
@@ -559,24 +558,23 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx_pass_gives_the_bits_of_the_sse2_pass() {
-        // 4k + 3 segments: whole blocks and a remainder.
+        // 4k + 3 segments: whole blocks and a remainder; some cut.
         let quartics: Vec<SpeedQuartic> = quartics().into_iter().cycle().take(4 * 37 + 3).collect();
-        let bits = |c: &Cutter, w: &[[f64; 2]]| {
-            let mut v: Vec<u64> = w.iter().flat_map(|e| e.map(f64::to_bits)).collect();
+        let bits = |c: &Cutter| {
+            let mut v: Vec<u64> = c.seg_first.iter().map(|&i| u64::from(i)).collect();
             for p in &c.pieces {
                 v.extend([p.s0.to_bits(), p.u0.to_bits()]);
                 v.extend(p.h.map(f64::to_bits));
             }
-            v.push(c.s.to_bits());
+            v.extend([c.s.to_bits(), c.budget.spent.to_bits()]);
             v
         };
-        let (mut sse, mut avx) = (cutter(&quartics), cutter(&quartics));
-        let (mut sse_whole, mut avx_whole) = (Vec::new(), Vec::new());
-        sse.whole_segments::<f64x4>(&mut sse_whole);
+        let (mut sse, mut avx) = (Cutter::new(&quartics, 1e-9), Cutter::new(&quartics, 1e-9));
+        sse.whole_segments::<f64x4>();
         let ran = crate::avx::dispatch(
-            (&mut avx, &mut avx_whole),
-            |(c, w)| {
-                c.whole_segments::<crate::avx::F64x4>(w);
+            &mut avx,
+            |c| {
+                c.whole_segments::<crate::avx::F64x4>();
                 true
             },
             |_| false,
@@ -585,57 +583,69 @@ mod tests {
             eprintln!("no AVX on this processor: the SSE2 pass alone runs");
             return;
         }
-        assert_eq!(sse.pieces.len(), quartics.len());
-        assert_eq!(bits(&sse, &sse_whole), bits(&avx, &avx_whole));
+        assert!(sse.pieces.len() > quartics.len(), "{} pieces: none cut", sse.pieces.len());
+        assert_eq!(bits(&sse), bits(&avx));
     }
 
-    /// The error bound `Σ min(e_i, τ)` of keeping the segments within `τ` and cutting the rest.
-    fn bound(whole: &[[f64; 2]], tau: f64) -> f64 {
-        whole.iter().map(|&[_, e]| e.min(tau)).sum()
+    /// Cuts `quartics` to `accuracy` as [`cut`] does, on the SSE2 pass.
+    fn settled(quartics: &[SpeedQuartic], accuracy: f64) -> Cutter<'_> {
+        let mut c = Cutter::new(quartics, accuracy);
+        c.whole_segments::<f64x4>();
+        c
     }
 
     #[test]
-    fn whole_segments_within_the_budget_are_kept() {
-        let whole = vec![[1.0, 1e-4]; 10];
-        assert_eq!(per_unit_tolerance(&whole, 1.001e-3, 10), None);
-        assert!(per_unit_tolerance(&whole, 0.9e-3, 10).is_some());
-        // A failed inverse is cut whatever the budget.
-        let mut failed = whole.clone();
-        failed[3][1] = f64::INFINITY;
-        assert!(per_unit_tolerance(&failed, 1.0, 10).is_some());
+    fn a_segment_spends_what_the_segments_before_it_left() {
+        // Ten segments of constant speed, each settled with its real outcome (no error) except
+        // one, settled as if its estimate were `e`: a budget (half the accuracy) of 2e gives
+        // each segment a share of e / 5.
+        let flat = [SpeedQuartic([1.0, 0.0, 0.0, 0.0, 0.0]); 10];
+        let e = 1e-6;
+        let settle = |at: usize| {
+            let mut c = Cutter::new(&flat, 4.0 * e);
+            let whole = Candidates::<f64> { q: flat[0].0, ta: 0.0, tb: 1.0, inv_dt: 1.0 };
+            let [exact, ..] = c.evaluate(&whole, true).outcomes();
+            assert_eq!((exact.err, exact.inverse_ok), (0.0, true));
+            for seg in 0..flat.len() {
+                c.settle_whole(seg, &Outcome { err: if seg == at { e } else { 0.0 }, ..exact });
+            }
+            c
+        };
+        let c = settle(9);
+        assert_eq!(c.pieces.len(), 10, "after nine segments that spent nothing, e fits");
+        assert_eq!(c.budget.spent, e);
+        let c = settle(0);
+        assert_eq!(c.pieces.len(), 11, "first, e is more than its share: it is cut in two");
+        assert_eq!(c.budget.spent, 0.0);
+        // With four shares unspent before it, its allowance is exactly 5 shares = e.
+        let c = settle(4);
+        assert_eq!((c.pieces.len(), c.budget.spent), (10, e));
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
-        /// Estimates over twenty decades, zeros, and now and then a failed inverse.
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(100))]
+        /// Random smooth curves at accuracies over twelve decades: the estimates spent stay
+        /// within the budget, and the pieces tile every segment in order.
         #[test]
-        fn the_tolerance_is_the_largest_grid_value_within_the_budget(
-            estimates in proptest::collection::vec(
-                proptest::prop_oneof![
-                    1 => proptest::strategy::Just(f64::INFINITY),
-                    1 => proptest::strategy::Just(0.0),
-                    18 => proptest::strategy::Strategy::prop_map(0.0f64..1.0, |r| 10f64.powf(-20.0 * r)),
-                ],
-                1..1400,
-            ),
+        fn the_budget_is_never_overspent(
+            points in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0, -1.0f64..1.0), 2..40),
             decades in 0.0f64..12.0,
         ) {
             use proptest::prelude::*;
-            let whole: Vec<[f64; 2]> = estimates.iter().map(|&e| [1.0, e]).collect();
-            let (n, budget) = (whole.len(), 10f64.powf(-decades));
-            let Some(tau) = per_unit_tolerance(&whole, budget, n) else {
-                prop_assert!(whole.iter().all(|w| w[1].is_finite()) && bound(&whole, f64::INFINITY) <= budget);
-                return Ok(());
-            };
-            let floor = budget / n as f64;
-            prop_assert!(tau >= floor, "{tau:e} below {floor:e}");
-            prop_assert!(bound(&whole, tau) <= budget * (1.0 + 1e-12), "{tau:e}");
-            if tau > floor {
-                let step = 1u64 << (52 - TOLERANCE_STEP_BITS);
-                prop_assert_eq!(tau.to_bits() % step, 0, "{:e} is on the grid", tau);
-                let next = f64::from_bits(tau.to_bits() + step);
-                prop_assert!(bound(&whole, next) > budget, "{tau:e} is not the largest");
+            let d: Vec<DVec3> = points.iter().map(|&(x, y, z)| DVec3::new(x, y, z)).collect();
+            let curve = UniformBSpline::fit(&d).unwrap();
+            let quartics: Vec<SpeedQuartic> = curve.segments().iter().map(SpeedQuartic::new).collect();
+            let accuracy = 10f64.powf(-decades);
+            let c = settled(&quartics, accuracy);
+            // Pieces at the depth limit are kept whatever they spend.
+            let limited = c.pieces.windows(2).any(|w| w[1].u0 - w[0].u0 <= 2f64.powi(-(MAX_DEPTH as i32)));
+            prop_assert!(limited || c.budget.spent <= 0.5 * accuracy * (1.0 + 1e-12),
+                "{:e} spent of {:e}", c.budget.spent, 0.5 * accuracy);
+            prop_assert_eq!(c.seg_first.len(), quartics.len());
+            for (seg, &first) in c.seg_first.iter().enumerate() {
+                prop_assert_eq!(c.pieces[first as usize].u0, seg as f64);
             }
+            prop_assert!(c.pieces.windows(2).all(|w| w[0].u0 < w[1].u0 && w[0].s0 <= w[1].s0));
         }
     }
 }

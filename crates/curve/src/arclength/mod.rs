@@ -6,9 +6,9 @@
 //!    Chebyshev–Lobatto nodes of the piece, and the error estimates of the interpolants
 //!    ([`ChebyshevRule`](crate::quadrature::ChebyshevRule): the last two Chebyshev coefficients)
 //!    of all pieces sum to at most `accuracy / 2`, so the accumulated length has error below
-//!    `accuracy / 2` (as far as the estimates hold). The budget is shared, not split evenly: a
-//!    segment with a larger error keeps it whole when the others leave room (see
-//!    `build::per_unit_tolerance`);
+//!    `accuracy / 2` (as far as the estimates hold). The budget is shared, not split evenly: it
+//!    is spent in order of `u`, and a segment with a larger error keeps it whole when the
+//!    segments before it left room (see `build::Budget`);
 //! 2. the inverse `u(s)` is a monotone sextic in `σ = (s - s0) / L`: through `(0, t0)` and
 //!    `(1, t1)` with the slopes `dt/ds = 1 / |S'|` there, and through the nodes `t_2`, `t_4`
 //!    and `t_6` of the piece (`t = 0.15, 0.5, 0.85`), whose lengths come from the same samples
