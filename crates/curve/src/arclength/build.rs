@@ -218,8 +218,9 @@ impl<'a> Cutter<'a> {
             rule: ChebyshevRule::get(),
             tolerance: Tolerance { quadrature: budget.share, inverse: 0.25 * accuracy },
             budget,
-            // (A few segments in a hundred are cut on everyday curves.)
-            pieces: Vec::with_capacity(n + n / 16 + 1),
+            // (A few segments in a hundred are cut on everyday curves, 15% at 1e-6 on the
+            // benchmark's; beyond that the vector grows.)
+            pieces: Vec::with_capacity(n + n / 4 + 1),
             seg_first: Vec::with_capacity(n + 1),
             s: 0.0,
         }
