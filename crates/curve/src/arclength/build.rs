@@ -8,6 +8,8 @@
 //! evaluated together, in two lanes. The lanes compute the same bits scalar code would (see
 //! [`Lanes`]), so the table does not depend on which lanes evaluated a piece.
 
+use std::ops::RangeInclusive;
+
 use wide::{f64x2, f64x4};
 
 use super::{MAX_DEPTH, Piece, sextic};
@@ -32,34 +34,61 @@ pub(super) struct Cut {
     pub(super) seg_first: Vec<u32>,
     /// The total length.
     pub(super) total: f64,
+    /// The segments' squared speeds.
+    pub(super) quartics: Vec<SpeedQuartic>,
+    /// Within a small factor of the largest squared coefficient of any segment (see
+    /// [`magnitude`]).
+    pub(super) squared: f64,
 }
 
-/// Cuts the segments with squared speeds `quartics` into pieces whose length error estimates
-/// sum to at most `accuracy / 2` and whose inverses meet `accuracy / 4` at their check nodes.
+/// Within a small factor of the largest `|a_k|²` of the segment with squared speed `q`,
+/// whatever the signs.
+#[inline(always)]
+fn magnitude(q: &SpeedQuartic) -> f64 {
+    q.0[0] + q.0[2].abs() + q.0[4]
+}
+
+/// Cuts `n` segments, the squared speed of segment `i` being `quartic(i)`, into pieces whose
+/// length error estimates sum to at most `accuracy / 2` and whose inverses meet `accuracy / 4`
+/// at their check nodes.
 ///
-/// One pass in order of `u`: every segment is evaluated whole, four at a time, and kept as one
-/// piece when its inverse passes and its estimate fits the budget left ([`Budget`]);
-/// otherwise it is bisected there and then, until every piece's estimate is at most the
-/// segment's per-unit tolerance times its width. Each piece is written once, in place.
+/// One pass in order of `u`: every segment's squared speed is computed and the segment
+/// evaluated whole, four at a time (the squared speeds come from the segments' coefficients
+/// in the same loop, so their loads overlap the arithmetic), and kept as one piece when its
+/// inverse passes and its estimate fits the budget left ([`Budget`]); otherwise it is
+/// bisected there and then, until every piece's estimate is at most the segment's per-unit
+/// tolerance times its width. Each piece is written once, in place.
+///
+/// Returns `None`, having stopped early, as soon as a segment's [`magnitude`] is beyond `range`
+/// or NaN, or the largest so far is below it and not 0: the caller measures such a curve again
+/// at a scale (a curve near unit size is never given up; one far from it is given up at its
+/// first segments).
 ///
 /// Fails with [`CurveError::LengthOverflow`] when the total length is not finite (a speed or
 /// the sum overflowed; the caller scales a curve far from unit size so this is only a length
 /// beyond the largest `f64`).
-pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, CurveError> {
-    let n = quartics.len();
-    let mut cutter = Cutter::new(quartics, accuracy);
+pub(super) fn cut(
+    n: usize,
+    quartic: impl Fn(usize) -> SpeedQuartic,
+    accuracy: f64,
+    range: RangeInclusive<f64>,
+) -> Result<Option<Cut>, CurveError> {
+    let mut cutter = Cutter::new(n, accuracy);
     // In one AVX register a block of four where the processor has AVX, else in two SSE2
     // registers (the same bits).
     #[cfg(target_arch = "x86_64")]
-    crate::avx::dispatch(
-        &mut cutter,
+    let done = crate::avx::dispatch(
+        (&mut cutter, quartic),
         #[inline(always)]
-        |c| c.whole_segments::<crate::avx::F64x4>(),
-        |c| c.whole_segments::<f64x4>(),
+        |(c, q)| c.whole_segments::<crate::avx::F64x4>(n, q, &range),
+        |(c, q)| c.whole_segments::<f64x4>(n, q, &range),
     );
     #[cfg(not(target_arch = "x86_64"))]
-    cutter.whole_segments::<f64x4>();
-    let Cutter { mut pieces, mut seg_first, s: total, .. } = cutter;
+    let done = cutter.whole_segments::<f64x4>(n, quartic, &range);
+    if !done {
+        return Ok(None);
+    }
+    let Cutter { mut pieces, mut seg_first, s: total, quartics, squared, .. } = cutter;
     if !total.is_finite() {
         // The piece before the first start that is not finite has the length that overflowed.
         let first = pieces.iter().position(|p| !p.s0.is_finite()).unwrap_or(pieces.len());
@@ -69,7 +98,7 @@ pub(super) fn cut(quartics: &[SpeedQuartic], accuracy: f64) -> Result<Cut, Curve
     }
     seg_first.push(pieces.len() as u32);
     pieces.push(Piece { s0: total, u0: n as f64, h: [0.0; 6] });
-    Ok(Cut { pieces, seg_first, total })
+    Ok(Some(Cut { pieces, seg_first, total, quartics, squared }))
 }
 
 /// The length error budget, spent in order of `u`.
@@ -155,7 +184,14 @@ impl Lanewise {
         Self {
             len: v.len.to_array4(),
             err: v.err.to_array4(),
-            h: v.h.map(Lanes::to_array4),
+            h: [
+                v.h[0].to_array4(),
+                v.h[1].to_array4(),
+                v.h[2].to_array4(),
+                v.h[3].to_array4(),
+                v.h[4].to_array4(),
+                v.h[5].to_array4(),
+            ],
             length_ok: v.length_ok,
             inverse_ok: v.inverse_ok,
             scaled_ok: v.scaled_ok,
@@ -196,8 +232,11 @@ struct Span {
     depth: u32,
 }
 
-struct Cutter<'a> {
-    quartics: &'a [SpeedQuartic],
+struct Cutter {
+    /// The squared speeds of the segments evaluated so far.
+    quartics: Vec<SpeedQuartic>,
+    /// The largest [`magnitude`] so far.
+    squared: f64,
     rule: &'static ChebyshevRule,
     tolerance: Tolerance,
     budget: Budget,
@@ -208,13 +247,13 @@ struct Cutter<'a> {
     s: f64,
 }
 
-impl<'a> Cutter<'a> {
-    /// A cutter of `quartics` to `accuracy`, no piece cut yet.
-    fn new(quartics: &'a [SpeedQuartic], accuracy: f64) -> Self {
-        let n = quartics.len();
+impl Cutter {
+    /// A cutter of `n` segments to `accuracy`, none evaluated yet.
+    fn new(n: usize, accuracy: f64) -> Self {
         let budget = Budget::new(0.5 * accuracy, n);
         Cutter {
-            quartics,
+            quartics: Vec::with_capacity(n),
+            squared: 0.0,
             rule: ChebyshevRule::get(),
             tolerance: Tolerance { quadrature: budget.share, inverse: 0.25 * accuracy },
             budget,
@@ -226,13 +265,31 @@ impl<'a> Cutter<'a> {
         }
     }
 
-    /// Every segment evaluated whole, four at a time in `L`'s lanes (the rest one at a time),
-    /// and settled in order ([`Cutter::settle_whole`]).
+    /// Every segment (`n`, the squared speed of segment `i` being `quartic(i)`) evaluated
+    /// whole, four at a time in `L`'s lanes (the rest one at a time), and settled in order
+    /// ([`Cutter::settle_whole`]). False, stopped early, where [`Cutter::measured`] is.
     #[inline(always)]
-    fn whole_segments<L: Lanes>(&mut self) {
-        let quartics = self.quartics;
-        let mut blocks = quartics.chunks_exact(L::LANES);
-        for (b, block) in blocks.by_ref().enumerate() {
+    fn whole_segments<L: Lanes>(
+        &mut self,
+        n: usize,
+        quartic: impl Fn(usize) -> SpeedQuartic,
+        range: &RangeInclusive<f64>,
+    ) -> bool {
+        let blocks = n / L::LANES;
+        for b in 0..blocks {
+            let first = L::LANES * b;
+            // (A loop, not `from_fn`: a closure left as a call would leave the pass's
+            // arithmetic as calls too, see `dispatch`.)
+            let mut block = [SpeedQuartic([0.0; 5]); 4];
+            for (l, q) in block.iter_mut().take(L::LANES).enumerate() {
+                *q = quartic(first + l);
+            }
+            for q in &block[..L::LANES] {
+                if !self.measured(q, range) {
+                    return false;
+                }
+            }
+            self.quartics.extend_from_slice(&block[..L::LANES]);
             let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
             let segments = Candidates::<L> {
                 q: [coefficient(0), coefficient(1), coefficient(2), coefficient(3), coefficient(4)],
@@ -242,15 +299,30 @@ impl<'a> Cutter<'a> {
             };
             let lanes = Lanewise::of(&self.evaluate(&segments, true));
             for lane in 0..L::LANES {
-                self.settle_whole(L::LANES * b + lane, &lanes.outcome(lane));
+                self.settle_whole(first + lane, &lanes.outcome(lane));
             }
         }
-        let rest = quartics.len() - blocks.remainder().len();
-        for (i, q) in blocks.remainder().iter().enumerate() {
+        for seg in L::LANES * blocks..n {
+            let q = quartic(seg);
+            if !self.measured(&q, range) {
+                return false;
+            }
+            self.quartics.push(q);
             let [outcome, ..] =
                 self.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
-            self.settle_whole(rest + i, &outcome);
+            self.settle_whole(seg, &outcome);
         }
+        true
+    }
+
+    /// Takes `q`'s [`magnitude`] into the largest so far; false where it is beyond `range`
+    /// or NaN (products that overflowed), or where the largest so far is below `range` and not
+    /// 0.
+    #[inline(always)]
+    fn measured(&mut self, q: &SpeedQuartic, range: &RangeInclusive<f64>) -> bool {
+        let m = magnitude(q);
+        self.squared = self.squared.max(m);
+        m <= *range.end() && (self.squared == 0.0 || self.squared >= *range.start())
     }
 
     /// Keeps segment `seg` as one piece, evaluated whole as `outcome`, when its inverse passes
@@ -341,33 +413,34 @@ impl<'a> Cutter<'a> {
         // error's two large lobes (the two outer lobes are a seventh of their size). A NaN
         // fails the comparison, so it is never accepted.
         let scale = dt * inv_len;
-        let sigma = m.partial.map(|p| scale * p);
+        // (Arrays written out and loops, not `map`, `from_fn` or `fold`: inside the AVX pass a
+        // closure left as a call leaves its arithmetic as calls, see `avx::dispatch`.)
+        let [p0, p1, p2, p3, p4] = m.partial;
+        let sigma = [scale * p0, scale * p1, scale * p2, scale * p3, scale * p4];
         // Below a few ulps of the piece's length, as for the length, the check would measure
         // rounding (and refine without end for an accuracy too fine for the curve's size).
         let inverse_tol = s(self.tolerance.inverse).max(s(32.0 * f64::EPSILON) * len);
-        let (through, checks) = ([0, 2, 4], [1, 3]);
-        let (h, monotone) = inverse_sextic(
-            len * c.inv_dt,
-            [f[0], f[CHEB_N]],
-            through.map(|i| (sigma[i], rule.nodes[CHEB_CHECKS[i]])),
-        );
-        let checked = checks.iter().fold(monotone, |ok, &i| {
+        let node = |i: usize| (sigma[i], rule.nodes[CHEB_CHECKS[i]]);
+        let (h, monotone) = inverse_sextic(len * c.inv_dt, [f[0], f[CHEB_N]], [node(0), node(2), node(4)]);
+        let mut checked = monotone;
+        for i in [1, 3] {
             let k = CHEB_CHECKS[i];
             let e = (sextic(&h, sigma[i]) - s(rule.nodes[k])).abs() * f[k];
-            ok.and((dt * e).le(inverse_tol))
-        });
+            checked = checked.and((dt * e).le(inverse_tol));
+        }
         let inverse_ok = tiny.or(length_ok.or(L::mask(inverse_regardless)).and(checked));
         // A piece of no length keeps the identity (its σ is always 0).
         let identity = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         // The sextic in the length from the piece's start, `x = σ len`: coefficient `k` times
         // `dt / len^k`. Those powers overflow on a piece shorter than about 1e-51, which is
         // then inverted exactly, as a piece without a usable sextic is.
-        let mut scale = dt;
-        let h: [L; 6] = std::array::from_fn(|k| {
+        let (mut scale, mut scaled, mut scaled_ok) = (dt, h, L::mask(true));
+        for k in 0..6 {
             scale = scale * inv_len;
-            tiny.select(s(identity[k]), h[k]) * scale
-        });
-        let scaled_ok = h.iter().fold(L::mask(true), |ok, c| ok.and(c.finite()));
+            scaled[k] = tiny.select(s(identity[k]), h[k]) * scale;
+            scaled_ok = scaled_ok.and(scaled[k].finite());
+        }
+        let h = scaled;
         Verdict {
             len,
             err,
@@ -454,8 +527,10 @@ fn inverse_sextic<L: Lanes>(k: L, f: [L; 2], through: [(L, f64); 3]) -> ([L; 6],
         d[0] + s(0.8) * d[1] + s(0.6) * d[2] + s(0.4) * d[3] + s(0.2) * d[4],
         d[0] + d[1] + d[2] + d[3] + d[4] + d[5],
     ];
-    let finite = h.iter().fold(L::mask(true), |ok, c| ok.and(c.finite()));
-    let monotone = bernstein.iter().fold(finite, |ok, &b| ok.and(s(0.0).le(b)));
+    let mut monotone = L::mask(true);
+    for k in 0..6 {
+        monotone = monotone.and(h[k].finite()).and(s(0.0).le(bernstein[k]));
+    }
     (h, monotone)
 }
 
@@ -475,8 +550,8 @@ mod tests {
         UniformBSpline::fit(&d).unwrap().segments().iter().map(SpeedQuartic::new).collect()
     }
 
-    fn cutter(quartics: &[SpeedQuartic]) -> Cutter<'_> {
-        let mut c = Cutter::new(quartics, 4e-7);
+    fn cutter(quartics: &[SpeedQuartic]) -> Cutter {
+        let mut c = Cutter::new(quartics.len(), 4e-7);
         c.tolerance.quadrature = 1e-9;
         c
     }
@@ -570,14 +645,12 @@ mod tests {
             v.extend([c.s.to_bits(), c.budget.spent.to_bits()]);
             v
         };
-        let (mut sse, mut avx) = (Cutter::new(&quartics, 1e-9), Cutter::new(&quartics, 1e-9));
-        sse.whole_segments::<f64x4>();
+        let n = quartics.len();
+        let (mut sse, mut avx) = (Cutter::new(n, 1e-9), Cutter::new(n, 1e-9));
+        assert!(sse.whole_segments::<f64x4>(n, |i| quartics[i], &(0.0..=f64::INFINITY)));
         let ran = crate::avx::dispatch(
             &mut avx,
-            |c| {
-                c.whole_segments::<crate::avx::F64x4>();
-                true
-            },
+            |c| c.whole_segments::<crate::avx::F64x4>(n, |i| quartics[i], &(0.0..=f64::INFINITY)),
             |_| false,
         );
         if !ran {
@@ -589,9 +662,10 @@ mod tests {
     }
 
     /// Cuts `quartics` to `accuracy` as [`cut`] does, on the SSE2 pass.
-    fn settled(quartics: &[SpeedQuartic], accuracy: f64) -> Cutter<'_> {
-        let mut c = Cutter::new(quartics, accuracy);
-        c.whole_segments::<f64x4>();
+    fn settled(quartics: &[SpeedQuartic], accuracy: f64) -> Cutter {
+        let mut c = Cutter::new(quartics.len(), accuracy);
+        assert!(c.whole_segments::<f64x4>(quartics.len(), |i| quartics[i], &(0.0..=f64::INFINITY)));
+        assert_eq!(c.quartics, quartics);
         c
     }
 
@@ -603,7 +677,8 @@ mod tests {
         let flat = [SpeedQuartic([1.0, 0.0, 0.0, 0.0, 0.0]); 10];
         let e = 1e-6;
         let settle = |at: usize| {
-            let mut c = Cutter::new(&flat, 4.0 * e);
+            let mut c = Cutter::new(flat.len(), 4.0 * e);
+            c.quartics = flat.to_vec();
             let whole = Candidates::<f64> { q: flat[0].0, ta: 0.0, tb: 1.0, inv_dt: 1.0 };
             let [exact, ..] = c.evaluate(&whole, true).outcomes();
             assert_eq!((exact.err, exact.inverse_ok), (0.0, true));
@@ -621,6 +696,38 @@ mod tests {
         // With four shares unspent before it, its allowance is exactly 5 shares = e.
         let c = settle(4);
         assert_eq!((c.pieces.len(), c.budget.spent), (10, e));
+    }
+
+    #[test]
+    fn a_curve_far_from_unit_size_is_given_up_at_its_first_segments() {
+        let range = 2f64.powi(-80)..=2f64.powi(80);
+        // `scale` times a unit segment's squared speed, on 100 segments; how many were asked for.
+        let run = |scale: f64, stationary_start: usize| {
+            let asked = std::cell::Cell::new(0);
+            let quartic = |i: usize| {
+                asked.set(asked.get() + 1);
+                let q = if i < stationary_start { [0.0; 5] } else { [1.0, 0.5, 0.2, 0.1, 0.3] };
+                SpeedQuartic(q.map(|c| c * scale))
+            };
+            let cut = cut(100, quartic, 1e-6 * scale.sqrt(), range.clone()).unwrap();
+            (cut.map(|c| (c.pieces.len(), c.quartics.len())), asked.get())
+        };
+        let (unit, asked) = run(1.0, 0);
+        assert_eq!((unit.map(|u| u.1), asked), (Some(100), 100));
+        // Beyond 2^80 (and squares that overflowed to ∞ or NaN): given up in the first block.
+        for scale in [1e30, f64::INFINITY, f64::NAN] {
+            assert!(matches!(run(scale, 0), (None, ..=4)), "{scale:e}");
+        }
+        // Below 2^-80 and not 0; and after a stationary start (squared speeds of exactly 0, as
+        // at a stop) only once the first segment that moves is met.
+        assert!(matches!(run(1e-30, 0), (None, ..=4)));
+        assert!(matches!(run(1e-30, 40), (None, 41..=44)));
+        // A stationary start on a unit curve is measured as it is.
+        let (stationary, asked) = run(1.0, 40);
+        assert_eq!((stationary.map(|c| c.1), asked), (Some(100), 100));
+        // At a scale, only NaN gives up.
+        let cut = cut(3, |_| SpeedQuartic([1e30; 5]), 1.0, 0.0..=f64::INFINITY).unwrap();
+        assert!(cut.is_some());
     }
 
     proptest::proptest! {

@@ -139,40 +139,39 @@ impl ArcLengthTable {
         }
         // Squared speeds are products of the segments' coefficients: far from unit size they
         // overflow or sink into subnormals and lose their precision. Such a curve (its squared
-        // coefficients beyond 2^±80, seen in the pass that computes them) is measured again at
-        // a power-of-two scale `k` that brings its largest coefficient near 1, and its lengths
-        // are scaled back exactly.
-        let mut squared = 0.0f64;
-        let mut quartics: Vec<SpeedQuartic> = curve
-            .segments()
-            .iter()
-            .map(|s| {
-                let q = SpeedQuartic::new(s);
-                // Within a small factor of the largest |a_k|², whatever the signs.
-                squared = squared.max(q.0[0] + q.0[2].abs() + q.0[4]);
-                q
-            })
-            .collect();
+        // coefficients beyond 2^±80, seen in the pass that computes them, which stops there)
+        // is measured again at a power-of-two scale `k` that brings
+        // its largest coefficient near 1, and its lengths are scaled back exactly.
+        let segments = curve.segments();
+        let (n, range) = (segments.len(), 2f64.powi(-80)..=2f64.powi(80));
+        let unit = build::cut(n, |i| SpeedQuartic::new(&segments[i]), accuracy, range.clone())?;
         // (A squared speed of 0 may be a stationary curve or one so small its squares
         // underflow: the scan below tells them apart.)
-        let exponent = if (2f64.powi(-80)..=2f64.powi(80)).contains(&squared) {
-            0
-        } else {
-            let mut largest = 0.0f64;
-            for seg in curve.segments() {
-                for a in &seg[1..] {
-                    for i in 0..V::DIM {
-                        largest = largest.max(a.component(i).to_f64().abs());
+        let (exponent, unit) = match unit {
+            Some(cut) if range.contains(&cut.squared) => (0, Some(cut)),
+            unit => {
+                let mut largest = 0.0f64;
+                for seg in segments {
+                    for a in &seg[1..] {
+                        for i in 0..V::DIM {
+                            largest = largest.max(a.component(i).to_f64().abs());
+                        }
                     }
                 }
+                match largest > 0.0 {
+                    true => ((largest.log2().floor() as i32).clamp(-1022, 1023), None),
+                    false => (0, unit),
+                }
             }
-            if largest > 0.0 { (largest.log2().floor() as i32).clamp(-1022, 1023) } else { 0 }
         };
         let (k, length_scale) = (2f64.powi(-exponent), 2f64.powi(exponent));
-        if exponent != 0 {
-            quartics = curve.segments().iter().map(|s| SpeedQuartic::scaled(s, k)).collect();
-        }
-        let mut cut = build::cut(&quartics, accuracy * k)?;
+        let mut cut = match unit {
+            Some(cut) if exponent == 0 => cut,
+            // Measured at a scale, only a NaN squared speed is given up: a curve that is not
+            // finite.
+            _ => build::cut(n, |i| SpeedQuartic::scaled(&segments[i], k), accuracy * k, 0.0..=f64::INFINITY)?
+                .ok_or(CurveError::LengthOverflow { segment: 0, magnitude: f64::INFINITY })?,
+        };
         if exponent != 0 {
             // The sextics stay in measured lengths (`invert` measures `s - s0` again).
             for p in &mut cut.pieces {
@@ -181,9 +180,9 @@ impl ArcLengthTable {
             cut.total *= length_scale;
             if !cut.total.is_finite() {
                 let first = cut.pieces.iter().position(|p| !p.s0.is_finite()).unwrap_or(1);
-                let segment = (cut.pieces[first.saturating_sub(1)].u0 as usize).min(quartics.len() - 1);
+                let segment = (cut.pieces[first.saturating_sub(1)].u0 as usize).min(n - 1);
                 let magnitude =
-                    quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt() * length_scale;
+                    cut.quartics[segment].0.iter().map(|c| c.abs()).sum::<f64>().sqrt() * length_scale;
                 return Err(CurveError::LengthOverflow { segment, magnitude });
             }
         }
@@ -191,7 +190,7 @@ impl ArcLengthTable {
             closed: curve.is_closed(),
             accuracy,
             total: cut.total,
-            quartics,
+            quartics: cut.quartics,
             length_scale,
             measure: k,
             pieces: cut.pieces,
