@@ -14,8 +14,6 @@
 //! queries) and [`ChebyshevRule`] (9 Chebyshev–Lobatto points, for building tables: one set of
 //! samples gives the length, partial lengths at interior nodes and an error estimate).
 
-use std::sync::LazyLock;
-
 use crate::lanes::Lanes;
 use crate::vector::{Scalar, Vector};
 
@@ -165,15 +163,101 @@ pub struct ChebyshevMoments<L = f64> {
 /// The interior nodes whose partial integrals [`ChebyshevMoments::partial`] holds.
 pub const CHEB_CHECKS: [usize; 5] = [2, 3, 4, 5, 6];
 
-static CHEBYSHEV: LazyLock<ChebyshevRule> = LazyLock::new(ChebyshevRule::build);
+/// The rule, written out: the bits its definition gives (`ChebyshevRule::derive`, on x86-64
+/// with glibc's `cos`; the test `the_written_rule_is_the_derived_one` checks every value).
+/// Constants, not values computed at run time: the table builder's SIMD pass takes them as
+/// operands (no broadcast of a loaded value), and every platform builds the same tables
+/// whatever its `cos`.
+const RULE: ChebyshevRule = ChebyshevRule {
+    nodes: [
+        f64::from_bits(0x0000000000000000),
+        f64::from_bits(0x3fa37ca1866b95d0),
+        f64::from_bits(0x3fc2bec333018866),
+        f64::from_bits(0x3fd3c10eaca8ab4e),
+        f64::from_bits(0x3fdfffffffffffff),
+        f64::from_bits(0x3fe61f78a9abaa58),
+        f64::from_bits(0x3feb504f333f9de6),
+        f64::from_bits(0x3feec835e79946a3),
+        f64::from_bits(0x3ff0000000000000),
+    ],
+    even: [
+        [
+            f64::from_bits(0x3f80410410410432),
+            f64::from_bits(0x3f76795e22347c57),
+            f64::from_bits(0x3f530aeeeebc7a78),
+            f64::from_bits(0x3fc0000000000000),
+            f64::from_bits(0x3fb0000000000000),
+        ],
+        [
+            f64::from_bits(0x3fb2b74aee395b21),
+            f64::from_bits(0x3fa0dfbb156b1036),
+            f64::from_bits(0x3fa68c675fe73d45),
+            f64::from_bits(0xbfc6a09e667f3bcc),
+            f64::from_bits(0xbfc0000000000000),
+        ],
+        [
+            f64::from_bits(0x3fc1e11e11e11e12),
+            f64::from_bits(0x3fb38b02e1d8feb9),
+            f64::from_bits(0x3fa081e962e77558),
+            f64::from_bits(0xbc8a79394c9e8a0a),
+            f64::from_bits(0x3fc0000000000000),
+        ],
+        [
+            f64::from_bits(0x3fc72662a9655a91),
+            f64::from_bits(0x3fa809f826098e28),
+            f64::from_bits(0xbf7c0bc3895617b2),
+            f64::from_bits(0x3fc6a09e667f3bce),
+            f64::from_bits(0xbfc0000000000000),
+        ],
+        [
+            f64::from_bits(0x3fc931931931931a),
+            f64::from_bits(0xbf8e55508653f105),
+            f64::from_bits(0x3f758569ce93d50a),
+            f64::from_bits(0xbfd0000000000000),
+            f64::from_bits(0x3fc0000000000000),
+        ],
+    ],
+    odd: [
+        [
+            f64::from_bits(0x3f80000000000005),
+            f64::from_bits(0x3c74000000000000),
+            f64::from_bits(0x3c6a800000000000),
+            f64::from_bits(0x3fc0000000000000),
+            f64::from_bits(0x3fc0000000000000),
+        ],
+        [
+            f64::from_bits(0x3f9cb7ff9dc73c99),
+            f64::from_bits(0x3fa7174dfa79a0c3),
+            f64::from_bits(0x3fa7ca9850942511),
+            f64::from_bits(0xbfb87de2a6aea962),
+            f64::from_bits(0xbfcd906bcf328d46),
+        ],
+        [
+            f64::from_bits(0x3fb5099deefa50bf),
+            f64::from_bits(0x3fae2b7dddfefa62),
+            f64::from_bits(0x3f9e2b7dddfefa63),
+            f64::from_bits(0xbfc6a09e667f3bce),
+            f64::from_bits(0x3fc6a09e667f3bcb),
+        ],
+        [
+            f64::from_bits(0x3fa3e26fca52ff44),
+            f64::from_bits(0x3fbbdf936c5bebfa),
+            f64::from_bits(0xbf6b0d862d6a14b9),
+            f64::from_bits(0x3fcd906bcf328d44),
+            f64::from_bits(0xbfb87de2a6aea965),
+        ],
+    ],
+};
 
 impl ChebyshevRule {
-    /// The rule (computed once per process).
+    /// The rule.
     pub fn get() -> &'static Self {
-        &CHEBYSHEV
+        &RULE
     }
 
-    fn build() -> Self {
+    /// The rule computed from its definition (what [`RULE`] writes out).
+    #[cfg(test)]
+    fn derive() -> Self {
         let n = CHEB_N as f64;
         let nodes: [f64; CHEB_N + 1] =
             std::array::from_fn(|j| 0.5 * (1.0 - (j as f64 * std::f64::consts::PI / n).cos()));
@@ -275,6 +359,21 @@ fn tail_estimate<L: Lanes>(h: L, t: L) -> L {
 #[cfg(test)]
 mod chebyshev_tests {
     use super::*;
+
+    #[test]
+    fn the_written_rule_is_the_derived_one() {
+        let (written, derived) = (ChebyshevRule::get(), ChebyshevRule::derive());
+        let values = |r: &ChebyshevRule| -> Vec<f64> {
+            r.nodes.iter().chain(r.even.iter().flatten()).chain(r.odd.iter().flatten()).copied().collect()
+        };
+        for (i, (w, d)) in values(written).into_iter().zip(values(&derived)).enumerate() {
+            // To the bit where `cos` rounds as glibc's does; within an ulp elsewhere.
+            let ulps = (w.to_bits() as i64 - d.to_bits() as i64).abs();
+            assert!(w.signum() == d.signum() && ulps <= 1, "value {i}: {w:e} written, {d:e} derived");
+        }
+        #[cfg(all(target_arch = "x86_64", target_env = "gnu"))]
+        assert_eq!(written, &derived);
+    }
 
     #[test]
     fn rule_is_exact_for_polynomials_and_estimates_its_error() {

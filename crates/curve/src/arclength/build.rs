@@ -237,7 +237,6 @@ struct Cutter {
     quartics: Vec<SpeedQuartic>,
     /// The largest [`magnitude`] so far.
     squared: f64,
-    rule: &'static ChebyshevRule,
     tolerance: Tolerance,
     budget: Budget,
     pieces: Vec<Piece>,
@@ -254,7 +253,6 @@ impl Cutter {
         Cutter {
             quartics: Vec::with_capacity(n),
             squared: 0.0,
-            rule: ChebyshevRule::get(),
             tolerance: Tolerance { quadrature: budget.share, inverse: 0.25 * accuracy },
             budget,
             // (A few segments in a hundred are cut on everyday curves, 15% at 1e-6 on the
@@ -385,7 +383,8 @@ impl Cutter {
     /// length is judged against the budget later, or a piece at the depth limit).
     #[inline(always)]
     fn evaluate<L: Lanes>(&self, c: &Candidates<L>, inverse_regardless: bool) -> Verdict<L> {
-        let (rule, s) = (self.rule, L::splat);
+        // (The rule is a constant: its weights and nodes are the pass's operands.)
+        let (rule, s) = (ChebyshevRule::get(), L::splat);
         let (zero, one) = (s(0.0), s(1.0));
         let dt = c.tb - c.ta;
         // The samples in mirrored pairs about the midpoint: Q(±y) = E(y²) ± y O(y²).
