@@ -282,33 +282,45 @@ impl Cutter {
             for (l, q) in block.iter_mut().take(L::LANES).enumerate() {
                 *q = quartic(first + l);
             }
-            for q in &block[..L::LANES] {
-                if !self.measured(q, range) {
-                    return false;
-                }
-            }
-            self.quartics.extend_from_slice(&block[..L::LANES]);
-            let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
-            let segments = Candidates::<L> {
-                q: [coefficient(0), coefficient(1), coefficient(2), coefficient(3), coefficient(4)],
-                ta: L::splat(0.0),
-                tb: L::splat(1.0),
-                inv_dt: L::splat(1.0),
-            };
-            let lanes = Lanewise::of(&self.evaluate(&segments, true));
-            for lane in 0..L::LANES {
-                self.settle_whole(first + lane, &lanes.outcome(lane));
+            if !self.settle_block::<L>(first, &block, range) {
+                return false;
             }
         }
         for seg in L::LANES * blocks..n {
-            let q = quartic(seg);
-            if !self.measured(&q, range) {
+            let block =
+                [quartic(seg), SpeedQuartic([0.0; 5]), SpeedQuartic([0.0; 5]), SpeedQuartic([0.0; 5])];
+            if !self.settle_block::<f64>(seg, &block, range) {
                 return false;
             }
-            self.quartics.push(q);
-            let [outcome, ..] =
-                self.evaluate(&Candidates::<f64> { q: q.0, ta: 0.0, tb: 1.0, inv_dt: 1.0 }, true).outcomes();
-            self.settle_whole(seg, &outcome);
+        }
+        true
+    }
+
+    /// Segments `first..first + L::LANES`, whose squared speeds lead `block`, evaluated whole
+    /// side by side and settled in order; false where [`Cutter::measured`] is.
+    #[inline(always)]
+    fn settle_block<L: Lanes>(
+        &mut self,
+        first: usize,
+        block: &[SpeedQuartic; 4],
+        range: &RangeInclusive<f64>,
+    ) -> bool {
+        for q in &block[..L::LANES] {
+            if !self.measured(q, range) {
+                return false;
+            }
+        }
+        self.quartics.extend_from_slice(&block[..L::LANES]);
+        let coefficient = |k: usize| L::from_fn(|l| block[l].0[k]);
+        let segments = Candidates::<L> {
+            q: [coefficient(0), coefficient(1), coefficient(2), coefficient(3), coefficient(4)],
+            ta: L::splat(0.0),
+            tb: L::splat(1.0),
+            inv_dt: L::splat(1.0),
+        };
+        let lanes = Lanewise::of(&self.evaluate(&segments, true));
+        for lane in 0..L::LANES {
+            self.settle_whole(first + lane, &lanes.outcome(lane));
         }
         true
     }

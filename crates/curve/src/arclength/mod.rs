@@ -140,29 +140,16 @@ impl ArcLengthTable {
         // Squared speeds are products of the segments' coefficients: far from unit size they
         // overflow or sink into subnormals and lose their precision. Such a curve (its squared
         // coefficients beyond 2^±80, seen in the pass that computes them, which stops there)
-        // is measured again at a power-of-two scale `k` that brings
-        // its largest coefficient near 1, and its lengths are scaled back exactly.
+        // is measured again at a power-of-two scale `k` that brings its largest coefficient
+        // near 1, and its lengths are scaled back exactly.
         let segments = curve.segments();
         let (n, range) = (segments.len(), 2f64.powi(-80)..=2f64.powi(80));
         let unit = build::cut(n, |i| SpeedQuartic::new(&segments[i]), accuracy, range.clone())?;
         // (A squared speed of 0 may be a stationary curve or one so small its squares
-        // underflow: the scan below tells them apart.)
-        let (exponent, unit) = match unit {
-            Some(cut) if range.contains(&cut.squared) => (0, Some(cut)),
-            unit => {
-                let mut largest = 0.0f64;
-                for seg in segments {
-                    for a in &seg[1..] {
-                        for i in 0..V::DIM {
-                            largest = largest.max(a.component(i).to_f64().abs());
-                        }
-                    }
-                }
-                match largest > 0.0 {
-                    true => ((largest.log2().floor() as i32).clamp(-1022, 1023), None),
-                    false => (0, unit),
-                }
-            }
+        // underflow: `scale_exponent` tells them apart.)
+        let exponent = match &unit {
+            Some(cut) if range.contains(&cut.squared) => 0,
+            _ => scale_exponent(segments),
         };
         let (k, length_scale) = (2f64.powi(-exponent), 2f64.powi(exponent));
         let mut cut = match unit {
@@ -371,6 +358,20 @@ impl ArcLengthTable {
         }
         i as f64 + t
     }
+}
+
+/// The power-of-two exponent of the largest derivative coefficient of `segments` (0 when all
+/// are 0): the scale a curve far from unit size is measured at.
+fn scale_exponent<V: Vector>(segments: &[[V; 4]]) -> i32 {
+    let mut largest = 0.0f64;
+    for seg in segments {
+        for a in &seg[1..] {
+            for i in 0..V::DIM {
+                largest = largest.max(a.component(i).to_f64().abs());
+            }
+        }
+    }
+    if largest > 0.0 { (largest.log2().floor() as i32).clamp(-1022, 1023) } else { 0 }
 }
 
 /// The bucket of length `s` among `count` buckets of `1 / scale` each, the last one taking
