@@ -5,7 +5,7 @@
 //! serializer.
 //!
 //! `cargo bench --bench fit_file` fits 10^6 rows (about 29 MB); set `KINEMA_FIT_ROWS=10000000`
-//! for the 10^7 rows (290 MB) of issue #15 (about a minute: each run takes seconds). The
+//! for the 10^7 rows (290 MB) of the performance table (about a minute: each run takes seconds). The
 //! files are made in the system's temporary directory and removed after.
 
 use std::fs::File;

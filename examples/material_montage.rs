@@ -3,7 +3,7 @@
 //!
 //! `cargo run --example material_montage -- assets/figures/materials.png`
 //!
-//! The models are read from `../shared/testdata/gltf-skins-materials` beside the repository
+//! The models are read from `assets/models/khronos`
 //! (not shipped with it; their licences are listed there). Each is framed by the viewer's
 //! default orbit over its animated bounds, whatever its scale.
 
@@ -25,7 +25,7 @@ const MODELS: [&str; 9] = [
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::env::args().nth(1).map_or_else(|| PathBuf::from("materials.png"), PathBuf::from);
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata/gltf-skins-materials");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/khronos");
     let (w, h, cols) = (320u32, 240u32, 3u32);
     let mut headless = Headless::new(w, h)?;
     let rows = (MODELS.len() as u32).div_ceil(cols);

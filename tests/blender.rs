@@ -18,11 +18,8 @@ use kinema::gltf::{ExportOptions, KeyInterpolation, export_scene};
 fn blender() -> Option<PathBuf> {
     let found = std::env::var_os("PATH")
         .and_then(|p| std::env::split_paths(&p).map(|d| d.join("blender")).find(|b| b.is_file()));
-    if found.is_none() && std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!(
-            "CI=true but `blender` is not installed (.ci/run installs Debian's blender and python3-numpy)"
-        );
-    }
+    let hint = ".ci/run installs Debian's blender and python3-numpy";
+    kinema_testkit::tool(found.is_some(), "blender", hint);
     found
 }
 

@@ -10,14 +10,8 @@ use glam::{DVec3, Vec3};
 use kinema::anim::{Scene, parse_scene};
 use kinema::gltf::{ClipBinding, Rig, read_gltf};
 
-fn fox() -> Option<std::path::PathBuf> {
-    let p =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
-    if !p.is_file() {
-        assert!(std::env::var("CI").is_err(), "test data missing under CI: {}", p.display());
-        return None;
-    }
-    Some(p)
+fn fox() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/khronos/Fox/glTF-Binary/Fox.glb")
 }
 
 /// A scene of the Fox at scale 0.02 on `path` with `timing`, playing `clip` (RON).
@@ -66,7 +60,7 @@ const UNEVEN: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, position
 
 #[test]
 fn stride_matched_feet_stay_planted_at_any_speed() {
-    let Some(path) = fox() else { return };
+    let path = fox();
     let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
     let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
     let walk = |clip: &str| slip(&rig, foot, &fox_scene(&path, UNEVEN, "KeyedLinear", clip), (0.5, 6.5));
@@ -95,7 +89,7 @@ const WALK_RUN_WALK: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, p
 /// that fits each pace does.
 #[test]
 fn a_walk_run_blend_keeps_the_feet_planted_through_the_crossfade() {
-    let Some(path) = fox() else { return };
+    let path = fox();
     let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
     let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
     let run =
@@ -121,7 +115,7 @@ fn kinema(args: &[&str]) -> std::process::Output {
 /// time its rate gives; bad clips are located errors.
 #[test]
 fn sample_prints_a_characters_joints() {
-    let Some(fox) = fox() else { return };
+    let fox = fox();
     let scene = format!("{}/assets/scenes/fox.ron", env!("CARGO_MANIFEST_DIR"));
     let out = kinema(&["sample", &scene, "--times", "0,1.3", "--joints"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -232,18 +232,9 @@ fn sample_errors_exit_2() {
     );
 }
 
-fn samples(rel: &str) -> Option<String> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata/gltf-samples").join(rel);
-    if p.exists() {
-        return Some(p.display().to_string());
-    }
-    assert!(
-        std::env::var("CI").map_or(true, |v| v != "true"),
-        "glTF samples missing at {} (CI=true)",
-        p.display()
-    );
-    eprintln!("skipping: {} not found", p.display());
-    None
+/// A Khronos sample model under `assets/models/khronos`.
+fn samples(rel: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/khronos").join(rel).display().to_string()
 }
 
 #[test]
@@ -313,7 +304,7 @@ fn export_errors_exit_2_and_write_nothing() {
 
 #[test]
 fn sample_gltf_prints_node_trs_and_weights() {
-    let Some(cube) = samples("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb") else { return };
+    let cube = samples("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb");
     let out = kinema(&["sample", &cube, "--times", "0,1"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -321,7 +312,7 @@ fn sample_gltf_prints_node_trs_and_weights() {
     assert!(!name.is_empty());
     assert_eq!(track[0]["weights"].as_array().unwrap().len(), 2);
     assert_eq!(track[1]["rotation"].as_array().unwrap().len(), 4);
-    let Some(fox) = samples("Fox/glTF-Binary/Fox.glb") else { return };
+    let fox = samples("Fox/glTF-Binary/Fox.glb");
     let all = kinema(&["sample", &fox, "--times", "0.5"]);
     let walk = kinema(&["sample", &fox, "--times", "0.5", "--animation", "Walk"]);
     let one = kinema(&["sample", &fox, "--times", "0.5", "--animation", "1"]);
@@ -336,8 +327,8 @@ fn sample_gltf_prints_node_trs_and_weights() {
 
 #[test]
 fn fit_takes_keys_from_a_gltf_node() {
-    let Some(tri) = samples("AnimatedTriangle/glTF/AnimatedTriangle.gltf") else { return };
-    let Some(box_) = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb") else { return };
+    let tri = samples("AnimatedTriangle/glTF/AnimatedTriangle.gltf");
+    let box_ = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb");
     // AnimatedTriangle only rotates: a clear error. BoxAnimated's node 2 translates.
     let out = kinema(&["fit", "--gltf", &tri, "--node", "0"]);
     assert_eq!(out.status.code(), Some(2));

@@ -110,19 +110,31 @@ fn invalid_scene_reports_every_problem() {
     assert!(err.starts_with(&format!("{}:1:", bad.display())) && err.contains("colour"), "{err}");
 }
 
+/// The first RON scene example of a Markdown file, built.
+fn documented_scene(file: &str) -> Scene {
+    let text = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file)).unwrap();
+    let start =
+        text.find("```ron").unwrap_or_else(|| panic!("{file} has a RON scene example")) + "```ron".len();
+    let end = start + text[start..].find("```").unwrap();
+    let spec = kinema::anim::parse_scene(&text[start..end], file).unwrap_or_else(|e| panic!("{e}"));
+    Scene::build(&spec, file, std::path::Path::new(".")).unwrap_or_else(|e| panic!("{e}"))
+}
+
 #[test]
-fn the_readme_scene_example_is_valid() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let start = readme.find("```ron").expect("README has a RON scene example") + "```ron".len();
-    let end = start + readme[start..].find("```").unwrap();
-    let spec = kinema::anim::parse_scene(&readme[start..end], "README.md").unwrap_or_else(|e| panic!("{e}"));
-    let mut scene =
-        Scene::build(&spec, "README.md", std::path::Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+fn the_documented_scene_examples_are_valid() {
+    // The complete example of the scene format: keyed timing passes each key at its time.
+    let mut scene = documented_scene("docs/scene-format.md");
     let p = poses(&mut scene, 6.0);
     assert!(
         (p[0].translation - glam::DVec3::new(-8.0, 2.0, -2.0)).length() < 1e-9,
         "keyed: at the key at its time"
     );
+    // The README's short one: at constant speed it starts at the first key and returns to it.
+    let mut scene = documented_scene("README.md");
+    for t in [0.0, 12.0] {
+        let p = poses(&mut scene, t);
+        assert!((p[0].translation - glam::DVec3::new(8.0, 2.0, 0.0)).length() < 1e-6, "t = {t}: {p:?}");
+    }
 }
 
 #[test]

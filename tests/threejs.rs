@@ -19,7 +19,7 @@ use kinema::gltf::{ClipBinding, ExportOptions, Rig, export_scene, read_gltf};
 
 #[test]
 fn threejs_replays_every_scene_export_over_two_cycles() {
-    let Some(modules) = common::node::node_modules() else {
+    let Some(modules) = kinema_testkit::node_modules() else {
         eprintln!("three.js not found: skipping the three.js replay (CI installs it)");
         return;
     };
@@ -73,7 +73,7 @@ fn threejs_replays_every_scene_export_over_two_cycles() {
 /// kinema's own posing of the same joints at the same times.
 #[test]
 fn threejs_plays_a_characters_clip_as_kinema_poses_it() {
-    let Some(modules) = common::node::node_modules() else {
+    let Some(modules) = kinema_testkit::node_modules() else {
         eprintln!("three.js not found: skipping the three.js replay (CI installs it)");
         return;
     };
@@ -82,10 +82,6 @@ fn threejs_plays_a_characters_clip_as_kinema_poses_it() {
     let scene = Scene::load(&path).unwrap();
     let ModelSource::File(rel) = &scene.objects[0].model else { panic!("the fox is a model") };
     let model = scene.base_dir.join(rel);
-    if !model.is_file() {
-        assert!(std::env::var("CI").is_err(), "test data missing under CI: {}", model.display());
-        return;
-    }
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     let report = exported.report.clone();
     let glb = std::env::temp_dir().join(format!("kinema-three-fox-{}.glb", std::process::id()));

@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
+    kinema_testkit::ci()
 }
 
 fn kinema() -> Command {
@@ -238,16 +238,9 @@ fn render_errors_exit_2_without_output() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A Khronos sample model under `../shared/testdata/gltf-samples/`, or `None` (the test skips)
-/// when the data is missing outside CI; under CI a missing model fails.
-fn sample_model(rel: &str) -> Option<String> {
-    let path = format!("{}/../shared/testdata/gltf-samples/{rel}", env!("CARGO_MANIFEST_DIR"));
-    if Path::new(&path).is_file() {
-        Some(path)
-    } else {
-        assert!(!ci(), "test data missing under CI: {path}");
-        None
-    }
+/// A Khronos sample model under `assets/models/khronos`.
+fn sample_model(rel: &str) -> String {
+    format!("{}/assets/models/khronos/{rel}", env!("CARGO_MANIFEST_DIR"))
 }
 
 /// `kinema render INPUT -o OUT ARGS...`: exit code, stderr, and the image written (if any).
@@ -260,7 +253,7 @@ fn render_png(input: &str, out: &Path, args: &[&str]) -> (Option<i32>, String, O
 /// located errors for bad values.
 #[test]
 fn render_takes_a_camera_a_background_and_an_animation() {
-    let Some(fox) = sample_model("Fox/glTF-Binary/Fox.glb") else { return };
+    let fox = sample_model("Fox/glTF-Binary/Fox.glb");
     let dir = scratch("look");
     let render = |name: &str, extra: &[&str]| {
         render_png(&fox, &dir.join(name), &[&["--size", "96x72", "--time", "0.3"][..], extra].concat())
@@ -297,7 +290,7 @@ fn render_takes_a_camera_a_background_and_an_animation() {
 
 #[test]
 fn render_looks_through_a_files_own_cameras() {
-    let Some(cameras) = sample_model("Cameras/glTF/Cameras.gltf") else { return };
+    let cameras = sample_model("Cameras/glTF/Cameras.gltf");
     let dir = scratch("cameras");
     let render = |name: &str, extra: &[&str]| {
         render_png(&cameras, &dir.join(name), &[&["--size", "64x64"][..], extra].concat())

@@ -5,8 +5,6 @@
 
 use std::path::PathBuf;
 
-pub mod node;
-
 use glam::{DQuat, DVec3};
 use kinema::anim::{Pose, Scene};
 use kinema::gltf::ExportReport;

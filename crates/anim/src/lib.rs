@@ -65,3 +65,8 @@ pub use shape::Mesh;
 pub use source_patch::{patch_paths, save_patched};
 pub use speed_blend::{BlendClip, PhaseTable, SPEED_WINDOW, blend_weights};
 pub use timing::{TimeCursor, Timing};
+
+// The crate README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -463,7 +463,7 @@ mod tests {
     }
 
     #[test]
-    fn reference_values_from_the_issue() {
+    fn stated_reference_values() {
         let c = UniformBSpline::fit(&seed_open()).unwrap();
         assert!(close(c.position(0.5), DVec3::new(0.375, 1.0, -0.1), 1e-14));
         assert!(close(c.velocity(0.0), DVec3::new(2.0 / 3.0, 2.0, -4.0 / 15.0), 1e-14));

@@ -63,3 +63,8 @@ pub use error::CurveError;
 pub use frame::{Frame, perpendicular};
 pub use rmf::{NormalPieces, RotationMinimizingFrames};
 pub use vector::{Scalar, Vector, Vector3};
+
+// The crate README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

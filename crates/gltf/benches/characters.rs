@@ -15,8 +15,7 @@ use glam::Mat4;
 use kinema_gltf::{CharacterState, JointMatrix, Rig, read_gltf};
 
 fn rig() -> Rig {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
+    let path = kinema_testkit::khronos("Fox/glTF-Binary/Fox.glb");
     Rig::from_gltf(&read_gltf(&path).expect("the Fox test model")).unwrap()
 }
 

@@ -48,3 +48,8 @@ pub use load::{GltfFile, external_files, parse_gltf, read_gltf};
 pub use mesh::{MorphTarget, PrimitiveData, read_primitive};
 pub use root_motion::RootMotion;
 pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, skin_point};
+
+// The crate README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -11,16 +11,12 @@ use kinema_gltf::{
     AnimationSet, ClipBinding, ExportOptions, Property, Rig, Skeleton, export_scene, parse_gltf, read_gltf,
 };
 
-fn data(rel: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata").join(rel);
-    if !p.is_file() {
-        assert!(std::env::var("CI").is_err(), "test data missing under CI: {}", p.display());
-        return None;
-    }
-    Some(p)
+/// A Khronos sample model under `assets/models/khronos`.
+fn data(rel: &str) -> PathBuf {
+    kinema_testkit::khronos(rel)
 }
 
-const FOX: &str = "gltf-samples/Fox/glTF-Binary/Fox.glb";
+const FOX: &str = "Fox/glTF-Binary/Fox.glb";
 
 fn scene_with(model: &Path, scale: f64, clip: &str, timing: &str) -> Scene {
     let ron = format!(
@@ -43,9 +39,7 @@ fn reload(glb: &[u8]) -> (AnimationSet, Skeleton) {
 
 #[test]
 fn every_interpolation_of_a_fixed_rate_clip_is_copied_exactly() {
-    let Some(model) = data("gltf-samples/InterpolationTest/glTF-Binary/InterpolationTest.glb") else {
-        return;
-    };
+    let model = data("InterpolationTest/glTF-Binary/InterpolationTest.glb");
     let source = AnimationSet::from_gltf(&read_gltf(&model).unwrap()).unwrap();
     for clip in &source.clips {
         let rate = 1.3;
@@ -89,7 +83,7 @@ fn every_interpolation_of_a_fixed_rate_clip_is_copied_exactly() {
 
 #[test]
 fn a_stride_matched_fox_exports_skins_and_its_played_clip() {
-    let Some(fox) = data(FOX) else { return };
+    let fox = data(FOX);
     let scene = scene_with(&fox, 0.02, r#"(name: "Walk", rate: MatchSpeed(stride: 2.3))"#, "Keyed");
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     let report = exported.report.clone();
@@ -130,7 +124,7 @@ fn a_stride_matched_fox_exports_skins_and_its_played_clip() {
 
 #[test]
 fn morph_targets_and_their_weights_come_along() {
-    let Some(cube) = data("gltf-samples/AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb") else { return };
+    let cube = data("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb");
     let source = AnimationSet::from_gltf(&read_gltf(&cube).unwrap()).unwrap();
     let scene = scene_with(&cube, 1.0, r#"(name: "0", rate: Fixed(0.5))"#, "Keyed");
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
@@ -153,7 +147,7 @@ fn morph_targets_and_their_weights_come_along() {
 
 #[test]
 fn a_speed_blend_crossfades_in_step_and_exports_within_tolerance() {
-    let Some(fox) = data(FOX) else { return };
+    let fox = data(FOX);
     let clip = r#"(blend: [("Walk", 2.5), ("Run", 6.0)], rate: MatchSpeed())"#;
     let scene = scene_with(&fox, 0.02, clip, "Keyed");
     let rig = Rig::from_gltf(&read_gltf(&fox).unwrap()).unwrap();

@@ -1,4 +1,4 @@
-//! The glTF runtime against the Khronos sample models in `../shared/testdata/gltf-samples`.
+//! The glTF runtime against the Khronos sample models in `assets/models/khronos`.
 //!
 //! The expectations are computed here from the raw JSON and the `.bin` bytes, with the
 //! specification's formulas written out again (Appendix C), independently of the crate's
@@ -11,16 +11,9 @@ use std::path::{Path, PathBuf};
 use kinema_gltf::{AnimationSet, NodePose, read_gltf};
 use serde_json::Value;
 
-fn samples_dir() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata/gltf-samples");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("glTF samples missing: expected them at {} (CI=true, so this fails)", dir.display());
-    }
-    eprintln!("skipping: glTF samples not found at {}", dir.display());
-    None
+/// The folder of the Khronos sample models.
+fn samples_dir() -> PathBuf {
+    kinema_testkit::khronos("")
 }
 
 /// The independent reference: accessor data straight from the JSON and the bytes.
@@ -208,7 +201,7 @@ fn check_model(dir: &Path, model: &str) -> usize {
 
 #[test]
 fn khronos_animations_follow_the_spec() {
-    let Some(dir) = samples_dir() else { return };
+    let dir = samples_dir();
     for model in [
         "InterpolationTest",
         "BoxAnimated",
@@ -229,7 +222,7 @@ fn khronos_animations_follow_the_spec() {
 
 #[test]
 fn interpolation_test_has_all_three_modes() {
-    let Some(dir) = samples_dir() else { return };
+    let dir = samples_dir();
     let g = read_gltf(&dir.join("InterpolationTest/glTF-Binary/InterpolationTest.glb")).unwrap();
     let set = AnimationSet::from_gltf(&g).unwrap();
     use kinema_gltf::Interpolation::*;
@@ -240,7 +233,7 @@ fn interpolation_test_has_all_three_modes() {
 
 #[test]
 fn variants_of_a_model_sample_alike() {
-    let Some(dir) = samples_dir() else { return };
+    let dir = samples_dir();
     for (model, variants) in [
         (
             "BoxAnimated",
@@ -298,7 +291,7 @@ fn variants_of_a_model_sample_alike() {
 
 #[test]
 fn compressed_models_are_refused_by_name() {
-    let Some(dir) = samples_dir() else { return };
+    let dir = samples_dir();
     for (file, ext) in [
         ("Box/glTF-Draco/Box.gltf", "KHR_draco_mesh_compression"),
         ("generated/BoxAnimated.meshopt.glb", "EXT_meshopt_compression"),
@@ -310,7 +303,7 @@ fn compressed_models_are_refused_by_name() {
 
 #[test]
 fn sparse_accessors_read() {
-    let Some(dir) = samples_dir() else { return };
+    let dir = samples_dir();
     let g = read_gltf(&dir.join("SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf")).unwrap();
     let acc = g.document.accessors().find(|a| a.sparse().is_some()).unwrap();
     let v = g.read_floats(&acc);

@@ -14,16 +14,10 @@ use kinema_gltf::{
     AnimationSet, JointMatrix, NodePose, Skeleton, read_gltf, read_influences, read_primitive, skin_point,
 };
 
+/// A Khronos sample model under `assets/models/khronos`.
 fn data(rel: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/testdata").join(rel);
-    if !p.is_file() && std::env::var("CI").is_ok_and(|v| v == "true") {
-        panic!("test data missing under CI: {}", p.display());
-    }
-    p
+    kinema_testkit::khronos(rel)
 }
-
-#[path = "../../../tests/common/node.rs"]
-mod node;
 
 /// Our world-space positions of node `node`'s primitive `(mesh, prim)`, vertices `vertices`,
 /// at time `t`.
@@ -54,27 +48,23 @@ fn ours(
 
 #[test]
 fn skinned_vertices_match_threejs() {
-    let Some(modules) = node::node_modules() else {
+    let Some(modules) = kinema_testkit::node_modules() else {
         eprintln!("three.js not found: skipping");
         return;
     };
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/threejs/skin.mjs");
     let models = [
-        ("gltf-samples/Fox/glTF-Binary/Fox.glb", vec![0, 1, 2]),
-        ("gltf-samples/CesiumMan/glTF-Binary/CesiumMan.glb", vec![0]),
-        ("gltf-samples/RiggedSimple/glTF-Binary/RiggedSimple.glb", vec![0]),
-        ("gltf-samples/SimpleSkin/glTF-Embedded/SimpleSkin.gltf", vec![0]),
-        ("gltf-skins-materials/RiggedFigure/glTF-Binary/RiggedFigure.glb", vec![0]),
-        ("gltf-skins-materials/RecursiveSkeletons/glTF-Binary/RecursiveSkeletons.glb", vec![0]),
+        ("Fox/glTF-Binary/Fox.glb", vec![0, 1, 2]),
+        ("CesiumMan/glTF-Binary/CesiumMan.glb", vec![0]),
+        ("RiggedSimple/glTF-Binary/RiggedSimple.glb", vec![0]),
+        ("SimpleSkin/glTF-Embedded/SimpleSkin.gltf", vec![0]),
+        ("RiggedFigure/glTF-Binary/RiggedFigure.glb", vec![0]),
+        ("RecursiveSkeletons/glTF-Binary/RecursiveSkeletons.glb", vec![0]),
     ];
     // Fractions of each clip (three.js loops a clip past its end; the glTF sampler holds).
     let fractions = [0.0, 0.21, 0.5, 0.93];
     for (rel, clips) in models {
         let path = data(rel);
-        if !path.is_file() {
-            eprintln!("{} missing: skipped", path.display());
-            continue;
-        }
         let set = AnimationSet::from_gltf(&read_gltf(&path).unwrap()).unwrap();
         for clip in clips {
             let c = &set.clips[clip];

@@ -33,7 +33,15 @@ pub mod output;
 pub mod plot;
 pub mod points;
 
-// Compile and run the README's code as a doctest so it cannot rot.
-#[doc = include_str!("../../../README.md")]
+// Compile and run the code of the README and the library guide as doctests so it cannot rot.
+#[doc = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;
+
+#[doc = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/library.md"))]
+#[cfg(doctest)]
+pub struct LibraryGuideDoctests;
+
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct CrateReadmeDoctests;

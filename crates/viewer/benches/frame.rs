@@ -26,10 +26,9 @@ fn swarm(count: u32) -> Content {
 
 /// `count` Foxes walking and running along fox.ron's path (Walk and Run cross-faded by path
 /// speed, stride-matched), each copy a little behind the one before.
-fn foxes(count: u32) -> Option<Content> {
-    let fox = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/testdata/gltf-samples/Fox/glTF-Binary/Fox.glb");
-    fox.is_file().then(|| crowds::content(&crowds::foxes(&fox, count)))
+fn foxes(count: u32) -> Content {
+    let fox = kinema_testkit::khronos("Fox/glTF-Binary/Fox.glb");
+    crowds::content(&crowds::foxes(&fox, count))
 }
 
 /// Times `work` `iters` times; after each, submits what it encoded (or the pending uploads)
@@ -71,7 +70,8 @@ fn frames(c: &mut Criterion) {
         })
     });
     let mut crowd = foxes(1000);
-    if let Some(foxes) = &mut crowd {
+    {
+        let foxes = &mut crowd;
         let mut frame = FrameData::default();
         let mut t = 0.0;
         g.bench_function("build_frame 10^3 Foxes (blend + stride matching, joints, instances)", |b| {
@@ -95,7 +95,8 @@ fn frames(c: &mut Criterion) {
                     })
                 })
             });
-            if let Some(foxes) = &mut crowd {
+            {
+                let foxes = &mut crowd;
                 // Timed: the Foxes' frame and its upload (joints, instances, morph weights);
                 // not timed: the submission of the writes (nothing is drawn: lavapipe takes
                 // seconds over a thousand skinned Foxes).

@@ -24,10 +24,11 @@ use crate::content::{Content, FrameData, Overlays};
 use crate::edit::{Editing, View};
 
 mod editing;
+mod frame;
 use crate::error::ViewerError;
 use crate::gpu::{self, GpuContext};
 use crate::renderer::Renderer;
-use crate::timeline::{EVENT_FLASH, next_mode, timeline_steps, timeline_time};
+use crate::timeline::next_mode;
 use crate::watch::Reload;
 
 /// Settings of `kinema view`.
@@ -94,7 +95,7 @@ struct App {
     labels: Vec<String>,
     report: ViewReport,
     cpu_total: Duration,
-    /// Events crossed recently, with when, lit on the panel for [`EVENT_FLASH`].
+    /// Events crossed recently, with when, lit on the panel for [`crate::timeline::EVENT_FLASH`].
     flashes: Vec<(String, Instant)>,
     /// Scratch for the events of one frame.
     steps: Vec<(f64, f64)>,
@@ -348,188 +349,6 @@ impl App {
                 _ => {}
             },
             _ => {}
-        }
-    }
-
-    fn redraw(&mut self, el: &ActiveEventLoop) {
-        let now = Instant::now();
-        let duration = self.content.duration();
-        let before = self.player.time();
-        if let Some(last) = self.last_instant {
-            self.player.advance((now - last).as_secs_f64());
-        }
-        self.last_instant = Some(now);
-        // Events crossed by playing (not by seeking, which happens elsewhere) light up.
-        timeline_steps(self.loop_mode, before, self.player.time(), duration, &mut self.steps);
-        for &(a, b) in &self.steps {
-            self.content.events_between(a, b, &mut self.crossed, &mut self.labels_now);
-            self.flashes.extend(self.labels_now.drain(..).map(|l| (l, now)));
-        }
-        self.flashes.retain(|(_, at)| now - *at < EVENT_FLASH);
-        if self.flashes.len() > 12 {
-            self.flashes.drain(..self.flashes.len() - 12);
-        }
-        let t = timeline_time(self.loop_mode, self.player.time(), duration);
-        let cpu_start = Instant::now();
-        self.content.build_frame(t, self.overlays, &mut self.frame);
-        self.opts.look.apply(&mut self.frame);
-        let camera = if self.follow_scene_camera {
-            self.frame.camera
-        } else {
-            let (_, r) = self.content.extent();
-            let mut camera = self.orbit.camera(self.frame.camera.fov_deg, r);
-            // An orthographic file camera (`--camera`) stays orthographic; zooming scales it.
-            if let Some(h) = self.frame.camera.ortho {
-                let start = self.content.default_orbit().distance.max(1e-9);
-                camera.ortho = Some(h * self.orbit.distance / start);
-            }
-            camera
-        };
-        if let (Some(e), Some(c)) = (&mut self.editing, self.content.scene_mut()) {
-            e.follow(&c.scene, t);
-        }
-        let Some(g) = &mut self.gfx else { return };
-        let view = View { camera, width: g.config.width, height: g.config.height };
-        if let Some(e) = &self.editing {
-            e.gizmo_lines(&view, &mut self.frame.lines);
-        }
-        self.view = Some(view);
-        g.renderer.prepare(&g.ctx, &self.frame, &camera);
-        let surface_texture = match g.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(s) | wgpu::CurrentSurfaceTexture::Suboptimal(s) => s,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                g.surface.configure(&g.ctx.device, &g.config);
-                return;
-            }
-            _ => return,
-        };
-        let cpu_before_wait = cpu_start.elapsed();
-        let cpu_resume = Instant::now();
-        let view = surface_texture.texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let mut encoder =
-            g.ctx.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        g.renderer.draw(&mut encoder, &view, &self.frame);
-
-        // The timeline panel.
-        let raw = g.egui_state.take_egui_input(&g.window);
-        let mut scrub = None;
-        let mut rate = self.player.rate;
-        let mut playing = self.player.playing;
-        let mut follow = self.follow_scene_camera;
-        let mut overlays = self.overlays;
-        let show = self.show_panel;
-        // Borrowed, not rebuilt: the panel's texts change only when a file is opened.
-        let (status, file, objects) = (&self.status, &self.file_label, &self.labels);
-        let flashes = &self.flashes;
-        let loop_name = self.loop_mode.name();
-        let markers = self.editing.as_ref().and_then(Editing::picked_keys);
-        let mut marker_drag = None;
-        let mut out = g.egui_ctx.run_ui(raw, |ui| {
-            if !show {
-                return;
-            }
-            egui::Panel::bottom("timeline").show(ui, |ui| {
-                ui.horizontal(|ui| {
-                    if ui.button(if playing { "⏸ pause" } else { "▶ play" }).clicked() {
-                        playing = !playing;
-                    }
-                    let mut tt = t;
-                    if ui.add(egui::Slider::new(&mut tt, 0.0..=duration).text("s")).changed() {
-                        scrub = Some(tt);
-                    }
-                    ui.add(egui::Slider::new(&mut rate, 1.0 / 16.0..=16.0).logarithmic(true).text("speed"));
-                    ui.label(format!("loop: {loop_name}"));
-                    ui.checkbox(&mut follow, "scene camera");
-                });
-                if let Some((keys, picked)) = markers {
-                    marker_drag = editing::key_markers(ui, keys, picked);
-                }
-                if !flashes.is_empty() {
-                    ui.horizontal_wrapped(|ui| {
-                        for (label, at) in flashes.iter().rev() {
-                            // Bright when crossed, fading out over the flash.
-                            let fade = 1.0 - (now - *at).as_secs_f32() / EVENT_FLASH.as_secs_f32();
-                            let alpha = (80.0 + 175.0 * fade.clamp(0.0, 1.0)) as u8;
-                            let color = egui::Color32::from_rgba_unmultiplied(255, 210, 60, alpha);
-                            ui.colored_label(color, format!("◆ {label}"));
-                        }
-                    });
-                }
-                ui.horizontal(|ui| {
-                    ui.checkbox(&mut overlays.curve, "curve");
-                    ui.checkbox(&mut overlays.keys, "keys");
-                    ui.checkbox(&mut overlays.control, "control polygon");
-                    ui.checkbox(&mut overlays.frames, "frames");
-                    ui.checkbox(&mut overlays.speed, "speed");
-                    ui.checkbox(&mut overlays.grid, "grid");
-                });
-                ui.label(file);
-                if !status.is_empty() {
-                    ui.colored_label(egui::Color32::from_rgb(255, 110, 90), status);
-                }
-                egui::CollapsingHeader::new(format!("{} objects / animations", objects.len())).show(
-                    ui,
-                    |ui| {
-                        egui::ScrollArea::vertical().max_height(120.0).show(ui, |ui| {
-                            for o in objects.iter().take(500) {
-                                ui.label(o);
-                            }
-                        });
-                    },
-                );
-            });
-        });
-        if let Some(s) = scrub {
-            self.player.seek(s);
-        }
-        self.player.rate = rate;
-        self.player.playing = playing;
-        self.follow_scene_camera = follow;
-        self.overlays = overlays;
-        let mut textures = std::mem::take(&mut out.textures_delta);
-        g.egui_state.handle_platform_output(&g.window, out.platform_output);
-        let jobs = g.egui_ctx.tessellate(out.shapes, out.pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [g.config.width, g.config.height],
-            pixels_per_point: out.pixels_per_point,
-        };
-        for (id, deltas) in textures.set.drain() {
-            for delta in &deltas {
-                g.egui_renderer.update_texture(&g.ctx.device, &g.ctx.queue, id, delta);
-            }
-        }
-        let extra = g.egui_renderer.update_buffers(&g.ctx.device, &g.ctx.queue, &mut encoder, &jobs, &screen);
-        {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations { load: wgpu::LoadOp::Load, store: wgpu::StoreOp::Store },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            g.egui_renderer.render(&mut pass.forget_lifetime(), &jobs, &screen);
-        }
-        for id in textures.free.drain() {
-            g.egui_renderer.free_texture(&id);
-        }
-        g.ctx.queue.submit(extra.into_iter().chain([encoder.finish()]));
-        g.window.pre_present_notify();
-        g.ctx.queue.present(surface_texture);
-        // (After the frame: the markers' drag edits the scene the frame was built from.)
-        self.marker_drag(marker_drag);
-        self.cpu_total += cpu_before_wait + cpu_resume.elapsed();
-        self.report.frames += 1;
-        if self.report.frames == 1 {
-            self.report.time_to_first_frame = self.started.elapsed();
-        }
-        if self.opts.exit_after_frames.is_some_and(|n| self.report.frames >= n) {
-            el.exit();
         }
     }
 }

@@ -56,3 +56,8 @@ pub use look::Look;
 pub use material::{AlphaMode, Material};
 pub use mesh::{Model, Morphs, Vertex, morph_offsets};
 pub use renderer::Renderer;
+
+// The crate README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

@@ -54,7 +54,7 @@ fn a_frame_of_planes_allocates_nothing() {
 
 #[test]
 fn a_frame_of_foxes_allocates_nothing() {
-    let Some(fox) = common::testdata("gltf-samples/Fox/glTF-Binary/Fox.glb") else { return };
+    let fox = common::khronos("Fox/glTF-Binary/Fox.glb");
     let mut c = crowds::content(&crowds::foxes(&fox, 100));
     let mut frame = FrameData::default();
     let times = |k: usize| if k % 5 == 4 { 8.0 - k as f64 * 0.61 % 8.0 } else { k as f64 / 60.0 };

@@ -17,7 +17,7 @@ use kinema_viewer::{
 const SIZE: u32 = 96;
 
 mod common;
-use common::testdata;
+use common::khronos;
 
 fn headless() -> Option<Headless> {
     common::headless(SIZE, SIZE)
@@ -144,9 +144,8 @@ fn emissive_strength_raises_the_emissive_pixels() {
     let four = at(&draw(&mut h, &model(vec![quad(mat(4.0), 0.0)], vec![]), dark), 0.5, 0.5);
     assert!(four[0] > one[0] + 40 && four[1] > one[1], "{one:?} -> {four:?}");
     // The Khronos test model: KHR_materials_emissive_strength is read into the factor.
-    if let Some(p) =
-        testdata("gltf-skins-materials/EmissiveStrengthTest/glTF-Binary/EmissiveStrengthTest.glb")
     {
+        let p = khronos("EmissiveStrengthTest/glTF-Binary/EmissiveStrengthTest.glb");
         let m = Model::load(&p).unwrap();
         let top = m
             .primitives
@@ -222,9 +221,7 @@ fn mirrored_nodes_show_their_front_faces() {
     // Khronos NegativeScaleTest: a board of single-sided quads whose faces show a green check
     // when the winding is right and a red cross when it is not, for nodes scaled by 1 and -1
     // (glTF 2.0 §3.7.4: a negative determinant makes the front faces clockwise).
-    let Some(p) = testdata("gltf-skins-materials/NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb") else {
-        return;
-    };
+    let p = khronos("NegativeScaleTest/glTF-Binary/NegativeScaleTest.glb");
     let Some(mut h) = common::headless(480, 270) else { return };
     let mut c = Content::load(&p).unwrap();
     h.load(&c);
@@ -372,9 +369,7 @@ fn golden_images_of_scenes_and_material_models() {
     h2.load(&c);
     golden("default_scene", &h2.render(&mut c, 1.5, Overlays::default(), None).unwrap());
     for name in ["DamagedHelmet", "MetalRoughSpheresNoTextures", "AlphaBlendModeTest"] {
-        let Some(p) = testdata(&format!("gltf-skins-materials/{name}/glTF-Binary/{name}.glb")) else {
-            continue;
-        };
+        let p = khronos(&format!("{name}/glTF-Binary/{name}.glb"));
         let mut c = Content::load(&p).unwrap();
         h.load(&c);
         golden(name, &h.render(&mut c, 0.0, Overlays::default(), None).unwrap());
@@ -443,7 +438,7 @@ fn bad_textures_warn_once_each_and_fall_back_to_neutral() {
 
 #[test]
 fn a_files_own_cameras_can_be_chosen() {
-    let Some(p) = testdata("gltf-samples/Cameras/glTF/Cameras.gltf") else { return };
+    let p = khronos("Cameras/glTF/Cameras.gltf");
     let mut c = Content::load(&p).unwrap();
     let e = c.set_camera("7").unwrap_err().to_string();
     assert!(e.contains("no camera `7`") && e.contains("has 2: camera0, camera1"), "{e}");

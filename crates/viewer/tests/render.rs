@@ -15,8 +15,8 @@ fn assets() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
 }
 
-fn samples(rel: &str) -> Option<PathBuf> {
-    common::testdata(&format!("gltf-samples/{rel}"))
+fn samples(rel: &str) -> PathBuf {
+    common::khronos(rel)
 }
 
 const NONE: Overlays =
@@ -100,7 +100,8 @@ fn overlays_draw_lines() {
 fn textured_and_vertex_coloured_models_look_right() {
     let Some(mut h) = headless(256, 256) else { return };
     let look = Camera::look_at(Vec3::new(1.2, 1.0, 1.6), Vec3::ZERO, 40.0, 1.0);
-    if let Some(path) = samples("BoxTextured/glTF-Binary/BoxTextured.glb") {
+    {
+        let path = samples("BoxTextured/glTF-Binary/BoxTextured.glb");
         let mut c = Content::load(&path).unwrap();
         h.load(&c);
         let img = h.render(&mut c, 0.0, NONE, Some(look)).unwrap();
@@ -115,7 +116,8 @@ fn textured_and_vertex_coloured_models_look_right() {
         }
         assert!(colours.len() >= 6, "only {} colours: texture missing?", colours.len());
     }
-    if let Some(path) = samples("BoxVertexColors/glTF-Binary/BoxVertexColors.glb") {
+    {
+        let path = samples("BoxVertexColors/glTF-Binary/BoxVertexColors.glb");
         let mut c = Content::load(&path).unwrap();
         h.load(&c);
         let img = h.render(&mut c, 0.0, NONE, Some(look)).unwrap();
@@ -128,7 +130,7 @@ fn textured_and_vertex_coloured_models_look_right() {
 
 #[test]
 fn a_glb_plays_its_own_animation() {
-    let Some(path) = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb") else { return };
+    let path = samples("BoxAnimated/glTF-Binary/BoxAnimated.glb");
     let Some(mut h) = headless(160, 120) else { return };
     let mut c = Content::load(&path).unwrap();
     h.load(&c);
@@ -139,7 +141,7 @@ fn a_glb_plays_its_own_animation() {
 
 #[test]
 fn every_mesh_sample_loads_or_fails_clearly() {
-    let Some(dir) = samples("") else { return };
+    let dir = samples("");
     let mut loaded = 0;
     let mut refused = Vec::new();
     let mut files: Vec<PathBuf> = Vec::new();
@@ -264,7 +266,7 @@ fn skinned_and_morphed_models_match_the_cpu_reference() {
         ("AnimatedMorphCube/glTF-Binary/AnimatedMorphCube.glb", [0.5, 1.5]),
     ];
     for (rel, times) in models {
-        let Some(path) = samples(rel) else { continue };
+        let path = samples(rel);
         let mut content = Content::load(&path).unwrap();
         h.load(&content);
         let rest = silhouette(&h.render(&mut content, 0.0, NO_OVERLAYS, None).unwrap());

@@ -12,7 +12,8 @@ use super::fit::{
     Key, KeyInterpolation, MARGIN, Targets, append, breakpoints, linear_keys, one_hemisphere, rotation_keys,
     times_f32,
 };
-use super::{NodeReport, measure, node, rotation_values, translation_values};
+use super::objects::{measure, rotation_values, translation_values};
+use super::{NodeReport, node};
 use crate::clip::{Channel, Interpolation, Property};
 use crate::error::GltfError;
 

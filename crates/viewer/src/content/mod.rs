@@ -571,17 +571,7 @@ mod tests {
 
     #[test]
     fn live_reload_watches_a_gltfs_external_buffers_and_images() {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/testdata/gltf-samples/BoxTextured/glTF");
-        if !dir.is_dir() {
-            assert!(
-                std::env::var("CI").as_deref() != Ok("true"),
-                "test data missing in CI: {}",
-                dir.display()
-            );
-            eprintln!("skipping: {} missing", dir.display());
-            return;
-        }
+        let dir = kinema_testkit::khronos("BoxTextured/glTF");
         let file = dir.join("BoxTextured.gltf");
         let c = Content::load(&file).unwrap();
         let files = c.source_files();
