@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 use kinema::anim::{
-    Animator, Bank, FrameKind, LoopMode, MotionPath, Orientation, Playback, Pose, Timing, TrackSpec,
+    Animator, Bank, FrameKind, LoopMode, MotionPath, Orientation, Playback, Playhead, Pose, Timing, TrackSpec,
 };
 
 fn main() {
@@ -15,8 +15,8 @@ fn main() {
         (3.0, DVec3::new(6.0, 2.0, 4.0)),
         (4.0, DVec3::new(2.0, 1.0, 6.0)),
     ];
-    let mut animator = Animator::new();
-    let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
+    let mut builder = Animator::builder();
+    let path = builder.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
     let follow = Orientation::Follow {
         up: DVec3::Y,
         frame: FrameKind::RotationMinimizing,
@@ -30,12 +30,14 @@ fn main() {
         // Play once and hold the last pose (the default loops).
         let playback = Playback { mode: LoopMode::Once, ..Playback::default() };
         let spec = TrackSpec { timing, orientation: follow.clone(), playback, ..TrackSpec::default() };
-        animator.add_track(path, &spec, &|_| None).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        builder.add_track(path, &spec, &|_| None).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
+    let animator = builder.build().expect("every LookAt target exists");
+    let mut playhead = Playhead::new(&animator);
     let mut poses = vec![Pose::default(); animator.len()];
     for step in 0..=8 {
         let t = step as f64 * 0.5;
-        animator.poses(t, &mut poses);
+        animator.poses(&mut playhead, t, &mut poses);
         let line: Vec<String> = poses
             .iter()
             .map(|p| {
@@ -49,6 +51,6 @@ fn main() {
         println!("t = {t:.1}  keyed {}  |  constant {}  |  ease {}", line[0], line[1], line[2]);
     }
     // Keyed timing passes every key at its key time.
-    animator.poses(3.0, &mut poses);
+    animator.poses(&mut playhead, 3.0, &mut poses);
     assert!((poses[0].translation - keys[2].1).length() < 1e-9);
 }

@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use glam::{Affine3A, DVec3};
-use kinema::anim::{Animator, MotionPath, Orientation, Playback, Timing, TrackSpec};
+use kinema::anim::{Animator, MotionPath, Orientation, Playback, Playhead, Timing, TrackSpec};
 
 fn main() {
     let keys: Vec<(f64, DVec3)> = (0..=200)
@@ -15,8 +15,8 @@ fn main() {
             (a, DVec3::new(a.cos() * 10.0, (a * 0.3).sin() * 2.0, a.sin() * 10.0))
         })
         .collect();
-    let mut animator = Animator::new();
-    let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
+    let mut builder = Animator::builder();
+    let path = builder.add_path(MotionPath::new(&keys, false, DVec3::Y).expect("valid keys"));
     let n = 100_000;
     for k in 0..n {
         let spec = TrackSpec {
@@ -28,13 +28,15 @@ fn main() {
             scale_keys: Vec::new(),
             roll_keys: Vec::new(),
         };
-        animator.add_track(path, &spec, &|_| None).expect("valid track");
+        builder.add_track(path, &spec, &|_| None).expect("valid track");
     }
+    let animator = builder.build().expect("valid animator");
+    let mut playhead = Playhead::new(&animator);
     let mut out = vec![Affine3A::IDENTITY; n];
     let frames = 30;
     let start = Instant::now();
     for f in 0..frames {
-        animator.evaluate(f as f64 / 60.0, &mut out);
+        animator.evaluate(&mut playhead, f as f64 / 60.0, &mut out);
     }
     let per_frame = start.elapsed().as_secs_f64() / frames as f64;
     println!(

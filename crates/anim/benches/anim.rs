@@ -9,15 +9,19 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::{Affine3A, DVec3};
-use kinema_anim::{Animator, MotionPath, Orientation, Playback, Timing, TrackSpec};
+use kinema_anim::{
+    Animator, AnimatorBuilder, MotionPath, Orientation, Playback, Playhead, Timing, TrackSpec,
+};
 
-fn animator(objects: usize, timing: Timing, orientation: Orientation) -> Animator {
-    animator_with(objects, timing, orientation, false)
+fn animator(objects: usize, timing: Timing, orientation: Orientation) -> (Animator, Playhead) {
+    let a = tracks(objects, timing, orientation, false).build().unwrap();
+    let playhead = Playhead::new(&a);
+    (a, playhead)
 }
 
 /// `scattered`: track `k` gets the offset of a pseudo-random slot (a fixed permutation), so
 /// neighbouring tracks are far apart on the path (no cache locality between them).
-fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scattered: bool) -> Animator {
+fn tracks(objects: usize, timing: Timing, orientation: Orientation, scattered: bool) -> AnimatorBuilder {
     let keys: Vec<(f64, DVec3)> = (0..=1000)
         .map(|i| {
             let x = i as f64;
@@ -31,7 +35,7 @@ fn animator_with(objects: usize, timing: Timing, orientation: Orientation, scatt
             )
         })
         .collect();
-    let mut a = Animator::new();
+    let mut a = Animator::builder();
     let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
     let duration = 100.0;
     for k in 0..objects {
@@ -58,33 +62,34 @@ fn frame(c: &mut Criterion) {
     for n in [10_000, 100_000, 1_000_000] {
         let mut out = vec![Affine3A::IDENTITY; n];
         g.throughput(Throughput::Elements(n as u64));
-        let mut a = animator(n, Timing::ConstantSpeed, Orientation::default());
+        let (a, mut ph) = animator(n, Timing::ConstantSpeed, Orientation::default());
         let mut t = 0.0;
         g.bench_with_input(BenchmarkId::new("constant_speed_follow", n), &n, |b, _| {
             b.iter(|| {
                 t += 1.0 / 60.0;
-                a.evaluate(black_box(t), &mut out)
+                a.evaluate(&mut ph, black_box(t), &mut out)
             })
         });
         let mut t = 0.0;
         g.bench_with_input(BenchmarkId::new("constant_speed_follow_rayon", n), &n, |b, _| {
             b.iter(|| {
                 t += 1.0 / 60.0;
-                a.evaluate_par(black_box(t), &mut out)
+                a.evaluate_par(&mut ph, black_box(t), &mut out)
             })
         });
         if n == 100_000 {
-            let mut a = animator_with(n, Timing::ConstantSpeed, Orientation::default(), true);
+            let a = tracks(n, Timing::ConstantSpeed, Orientation::default(), true).build().unwrap();
+            let mut ph = Playhead::new(&a);
             let mut t = 0.0;
             g.bench_with_input(BenchmarkId::new("constant_speed_follow_scattered", n), &n, |b, _| {
                 b.iter(|| {
                     t += 1.0 / 60.0;
-                    a.evaluate(black_box(t), &mut out)
+                    a.evaluate(&mut ph, black_box(t), &mut out)
                 })
             });
-            let mut a = animator(n, Timing::KeyedLinear, Orientation::default());
+            let (a, mut ph) = animator(n, Timing::KeyedLinear, Orientation::default());
             g.bench_with_input(BenchmarkId::new("keyed_linear_follow", n), &n, |b, _| {
-                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+                b.iter(|| a.evaluate(&mut ph, black_box(0.5), &mut out))
             });
             let bank = Orientation::Follow {
                 up: DVec3::Y,
@@ -93,13 +98,13 @@ fn frame(c: &mut Criterion) {
                 forward: DVec3::Z,
                 model_up: DVec3::Y,
             };
-            let mut a = animator(n, Timing::ConstantSpeed, bank);
+            let (a, mut ph) = animator(n, Timing::ConstantSpeed, bank);
             g.bench_with_input(BenchmarkId::new("constant_speed_follow_banked", n), &n, |b, _| {
-                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+                b.iter(|| a.evaluate(&mut ph, black_box(0.5), &mut out))
             });
-            let mut a = animator(n, Timing::ConstantSpeed, Orientation::Fixed(glam::DQuat::IDENTITY));
+            let (a, mut ph) = animator(n, Timing::ConstantSpeed, Orientation::Fixed(glam::DQuat::IDENTITY));
             g.bench_with_input(BenchmarkId::new("constant_speed_fixed_rotation", n), &n, |b, _| {
-                b.iter(|| a.evaluate(black_box(0.5), &mut out))
+                b.iter(|| a.evaluate(&mut ph, black_box(0.5), &mut out))
             });
         }
     }
@@ -115,12 +120,14 @@ fn riders(c: &mut Criterion) {
     let n = 10_000;
     let mut out = vec![Affine3A::IDENTITY; n];
     g.throughput(Throughput::Elements(n as u64));
-    let mut plain = animator(n, Timing::ConstantSpeed, Orientation::default());
-    g.bench_function("no_parents", |b| b.iter(|| plain.evaluate(black_box(0.5), &mut out)));
-    let mut riding = animator(n, Timing::ConstantSpeed, Orientation::default());
+    let (plain, mut ph) = animator(n, Timing::ConstantSpeed, Orientation::default());
+    g.bench_function("no_parents", |b| b.iter(|| plain.evaluate(&mut ph, black_box(0.5), &mut out)));
+    let mut riding = tracks(n, Timing::ConstantSpeed, Orientation::default(), false);
     let parents: Vec<_> = (0..n).map(|k| (k % 2 == 1).then(|| kinema_anim::TrackId::new(k - 1))).collect();
     riding.set_parents(&parents).unwrap();
-    g.bench_function("half_riding", |b| b.iter(|| riding.evaluate(black_box(0.5), &mut out)));
+    let riding = riding.build().unwrap();
+    let mut ph = Playhead::new(&riding);
+    g.bench_function("half_riding", |b| b.iter(|| riding.evaluate(&mut ph, black_box(0.5), &mut out)));
     g.finish();
 }
 

@@ -1,9 +1,12 @@
 //! Batch evaluation: many objects on shared paths, one pose each per frame.
 //!
-//! Layout in the spirit of ozz-animation's sampling jobs: validated, immutable runtime data
-//! (paths; compact 96-byte tracks pointing into shared tables of time maps and orientations)
-//! separate from the small mutable per-track cache (a [`TimeCursor`] each), so evaluation is
-//! a linear walk over tracks that writes into the caller's slice and never allocates. Steady
+//! Layout in the spirit of ozz-animation's animation and sampling context: an
+//! [`AnimatorBuilder`] validates paths and tracks into an immutable [`Animator`] (paths;
+//! compact 96-byte tracks pointing into shared tables of time maps and orientations), and the
+//! small mutable per-track cache lives apart, in a [`Playhead`] the caller owns (a
+//! [`TimeCursor`] per track and the hierarchy's scratch). Evaluation takes `&self` and a
+//! playhead, so one animator serves any number of playheads and threads; it is a linear walk
+//! over tracks that writes into the caller's slice and never allocates. Steady
 //! forward playback finds each track's interval from its cursor in O(1). The walk goes by
 //! blocks of tracks through short stages (`batch`), so many tracks' dependency chains and
 //! cache misses overlap.
@@ -11,14 +14,17 @@
 use glam::{Affine3A, DMat3, DQuat, DVec3, Vec3A};
 
 mod batch;
+mod builder;
 mod hierarchy;
+mod playhead;
 mod track;
 
-use track::{Kind, NO_PARENT, NO_SCALE_KEYS};
+pub use builder::AnimatorBuilder;
+pub use playhead::Playhead;
+use track::{Kind, NO_PARENT};
 pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 
-use crate::error::Problem;
-use crate::orientation::{FrameKind, OrientMap, PathPoint, TargetRef};
+use crate::orientation::{OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
 use crate::playback::LoopMode;
 use crate::roll_keys::KeyedRoll;
@@ -36,7 +42,8 @@ struct Placed<'a> {
     pos: DVec3,
 }
 
-/// Paths and the tracks that move along them.
+/// Paths and the tracks that move along them: validated, immutable runtime data, built by an
+/// [`AnimatorBuilder`]. Evaluation state lives in a [`Playhead`].
 #[derive(Clone, Debug, Default)]
 pub struct Animator {
     paths: Vec<MotionPath>,
@@ -47,31 +54,17 @@ pub struct Animator {
     orients: Vec<(OrientMap, Option<KeyedRoll>)>,
     /// Validated keyed scales, shared likewise.
     scales: Vec<KeyedScale>,
-    cursors: Vec<TimeCursor>,
-    /// Each track's parent ([`NO_PARENT`] for none; see [`Animator::set_parents`]).
+    /// Each track's parent ([`NO_PARENT`] for none; see [`AnimatorBuilder::set_parents`]).
     parents: Vec<u32>,
     /// The tracks whose pose depends on another's (a parent, a look-at target) and what they
     /// depend on, each after its dependencies: evaluated after the others.
     order: Vec<u32>,
-    /// `order` needs rebuilding (tracks were added since).
-    order_stale: bool,
-    /// Scratch of [`Animator::evaluate`]: the `f64` world poses of the tracks in `order`.
-    world: Vec<Pose>,
-    /// One past the highest track a `LookAt` targets (must not exceed the track count when
-    /// evaluated).
-    targets_end: usize,
 }
 
 impl Animator {
-    /// An empty animator.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Adds a path; returns its handle.
-    pub fn add_path(&mut self, path: MotionPath) -> PathId {
-        self.paths.push(path);
-        PathId(self.paths.len() as u32 - 1)
+    /// A builder: add paths and tracks, then [`build`](AnimatorBuilder::build).
+    pub fn builder() -> AnimatorBuilder {
+        AnimatorBuilder::new()
     }
 
     /// The paths.
@@ -92,89 +85,6 @@ impl Animator {
     /// `true` with no tracks.
     pub fn is_empty(&self) -> bool {
         self.tracks.is_empty()
-    }
-
-    /// Adds a track on path `path`. `resolve` maps the names a `LookAt` orientation targets
-    /// to tracks (a scene's object names; the track may be added later, and must exist
-    /// before the animator is evaluated). Problems are located relative to the track
-    /// (`timing`, `orientation.target`, ...): a caller such as the scene loader prefixes
-    /// its own place.
-    pub fn add_track(
-        &mut self,
-        path: PathId,
-        spec: &TrackSpec,
-        resolve: &dyn Fn(&str) -> Option<TrackId>,
-    ) -> Result<TrackId, Vec<Problem>> {
-        let TrackSpec { timing, orientation, playback, scale, offset, scale_keys, roll_keys } = spec;
-        let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
-        let mut problems = Vec::new();
-        let path = path.index();
-        if path >= self.paths.len() {
-            problems.push(Problem { at: "path".into(), message: format!("no path {path} in this animator") });
-        }
-        if !(playback.speed.is_finite() && playback.offset.is_finite()) {
-            problems
-                .push(Problem { at: "playback".into(), message: "speed and offset must be finite".into() });
-        }
-        if !offset.is_finite() {
-            problems.push(Problem { at: "offset".into(), message: "not finite".into() });
-        }
-        if !scale.is_finite() {
-            problems.push(Problem { at: "scale".into(), message: "not finite".into() });
-        }
-        let timing = timing.build("timing").map_err(|p| problems.extend(p)).ok();
-        let orientation = orientation
-            .build("orientation", &|name| resolve(name).map(TrackId::index))
-            .map_err(|p| problems.extend(p))
-            .ok();
-        let keyed = if scale_keys.is_empty() {
-            None
-        } else if self.scales.len() >= NO_SCALE_KEYS as usize {
-            problems.push(Problem {
-                at: "scale_keys".into(),
-                message: format!("an animator holds at most {NO_SCALE_KEYS} different keyed scales"),
-            });
-            None
-        } else {
-            KeyedScale::new(scale_keys).map_err(|p| problems.extend(p)).ok()
-        };
-        let roll = if roll_keys.is_empty() {
-            None
-        } else {
-            KeyedRoll::new(roll_keys, spec.orientation.model_forward()).map_err(|p| problems.extend(p)).ok()
-        };
-        let (Some(timing), Some(orientation), true) = (timing, orientation, problems.is_empty()) else {
-            return Err(problems);
-        };
-        let scale_keys = keyed.map_or(NO_SCALE_KEYS, |k| intern(&mut self.scales, k) as u16);
-        let index = self.tracks.len();
-        if let OrientMap::LookAt { target: TargetRef::Object(t), .. } = orientation {
-            self.targets_end = self.targets_end.max(t + 1);
-        }
-        self.order_stale = true;
-        let kind = match orientation {
-            // Rolling tracks take the one-track orientation code, which applies the roll.
-            _ if roll.is_some() => Kind::General,
-            OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: None, .. } => Kind::FollowRmf,
-            OrientMap::Follow { frame: FrameKind::RotationMinimizing, bank: Some(_), .. } => {
-                Kind::FollowRmfBank
-            }
-            _ => Kind::General,
-        };
-        let timing = intern(&mut self.timings, timing);
-        let orientation = intern(&mut self.orients, (orientation, roll));
-        self.tracks.push(Track {
-            path: path as u32,
-            timing,
-            orientation,
-            kind,
-            playback,
-            scale,
-            offset: *offset,
-            scale_keys,
-        });
-        self.cursors.push(TimeCursor::default());
-        Ok(TrackId(index as u32))
     }
 
     /// Clip time, `u`, `du/dt` and (where the timing has it) the unit tangent of track `i` at wall
@@ -394,30 +304,18 @@ impl Animator {
         }
     }
 
-    /// Panics unless every `LookAt` target track has been added.
-    fn assert_targets_exist(&self) {
-        assert!(
-            self.targets_end <= self.tracks.len(),
-            "a LookAt orientation targets track {}, but the animator has {} tracks",
-            self.targets_end - 1,
-            self.tracks.len()
-        );
-    }
-
-    /// Every track's pose at wall time `wall`, into `out` (one per track). No allocation.
+    /// Every track's pose at wall time `wall`, into `out` (one per track), advancing
+    /// `playhead`'s cursors. No allocation once the playhead fits this animator.
     ///
     /// # Panics
-    /// If `out.len() != self.len()`, or a `LookAt` target track was never added.
-    pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
+    /// If `out.len() != self.len()`.
+    pub fn poses(&self, playhead: &mut Playhead, wall: f64, out: &mut [Pose]) {
         assert_eq!(out.len(), self.tracks.len(), "poses: one output per track");
-        self.assert_targets_exist();
-        self.refresh_order();
-        let mut cursors = std::mem::take(&mut self.cursors);
+        let (cursors, _) = playhead.fit(self.tracks.len());
         for (i, (o, c)) in out.iter_mut().zip(cursors.iter_mut()).enumerate() {
             *o = self.local_in(i, wall, c, None, &|_| DVec3::ZERO);
         }
-        self.finish_poses(wall, out, &cursors);
-        self.cursors = cursors;
+        self.finish_poses(wall, out, cursors);
     }
 
     /// Every track's transform at wall time `wall`, as `f32` affine matrices. No allocation.
@@ -431,35 +329,28 @@ impl Animator {
     /// [`poses`](Self::poses) to about 1e-6.
     ///
     /// # Panics
-    /// If `out.len() != self.len()`, or a `LookAt` target track was never added.
-    pub fn evaluate(&mut self, wall: f64, out: &mut [Affine3A]) {
+    /// If `out.len() != self.len()`.
+    pub fn evaluate(&self, playhead: &mut Playhead, wall: f64, out: &mut [Affine3A]) {
         assert_eq!(out.len(), self.tracks.len(), "evaluate: one output per track");
-        self.assert_targets_exist();
-        self.refresh_order();
-        let (mut cursors, mut world) = (std::mem::take(&mut self.cursors), std::mem::take(&mut self.world));
-        self.evaluate_blocks(0, wall, out, &mut cursors);
-        self.finish_affines(wall, out, &cursors, &mut world);
-        (self.cursors, self.world) = (cursors, world);
+        let (cursors, world) = playhead.fit(self.tracks.len());
+        self.evaluate_blocks(0, wall, out, cursors);
+        self.finish_affines(wall, out, cursors, world);
     }
 
     /// [`evaluate`](Self::evaluate) split over rayon's thread pool.
     #[cfg(feature = "rayon")]
-    pub fn evaluate_par(&mut self, wall: f64, out: &mut [Affine3A]) {
+    pub fn evaluate_par(&self, playhead: &mut Playhead, wall: f64, out: &mut [Affine3A]) {
         use rayon::prelude::*;
         // Small enough chunks to balance two cores on 10^4 objects, large enough to amortize
         // the scheduling; a whole number of blocks.
         const CHUNK: usize = 16 * batch::BLOCK;
         assert_eq!(out.len(), self.tracks.len(), "evaluate_par: one output per track");
-        self.assert_targets_exist();
-        self.refresh_order();
-        let (mut cursors, mut world) = (std::mem::take(&mut self.cursors), std::mem::take(&mut self.world));
-        let this = &*self;
+        let (cursors, world) = playhead.fit(self.tracks.len());
         out.par_chunks_mut(CHUNK)
             .zip(cursors.par_chunks_mut(CHUNK))
             .enumerate()
-            .for_each(|(chunk, (o, c))| this.evaluate_blocks(chunk * CHUNK, wall, o, c));
-        self.finish_affines(wall, out, &cursors, &mut world);
-        (self.cursors, self.world) = (cursors, world);
+            .for_each(|(chunk, (o, c))| self.evaluate_blocks(chunk * CHUNK, wall, o, c));
+        self.finish_affines(wall, out, cursors, world);
     }
 }
 

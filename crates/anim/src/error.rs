@@ -54,7 +54,7 @@ pub enum AnimError {
     },
 }
 
-/// Why [`Animator::set_parents`](crate::Animator::set_parents) refused a hierarchy.
+/// Why [`AnimatorBuilder::set_parents`](crate::AnimatorBuilder::set_parents) refused a hierarchy.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]
 pub enum AttachError {
     /// Not one entry per track.

@@ -4,8 +4,9 @@
 //! cubic B-spline through the positions (from `kinema-curve`), its arc-length table and
 //! rotation-minimizing frames. Per object, a [`Timing`] maps clip time to the curve parameter
 //! `u`, an [`Orientation`] gives the rotation, and a [`Playback`] maps wall time to clip time.
-//! An [`Animator`] evaluates many objects per frame into a caller's slice without
-//! allocating; a [`Scene`] is the same loaded from RON with a camera and a light.
+//! An [`Animator`], built once by an [`AnimatorBuilder`], evaluates many objects per frame
+//! into a caller's slice without allocating, each player keeping its own [`Playhead`]; a
+//! [`Scene`] is the same loaded from RON with a camera and a light.
 //!
 //! This is the runtime: it reads RON scenes and nothing else. File formats for models and
 //! exports (glTF, JSON, base64 URIs) live in `kinema-gltf`, which builds on the public query
@@ -13,15 +14,17 @@
 //!
 //! ```
 //! use glam::DVec3;
-//! use kinema_anim::{Animator, MotionPath, Pose, Timing, TrackSpec};
+//! use kinema_anim::{Animator, MotionPath, Playhead, Pose, Timing, TrackSpec};
 //!
 //! let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 1.0)), (3.0, DVec3::new(4.0, 1.0, 0.0))];
-//! let mut animator = Animator::new();
-//! let path = animator.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
+//! let mut builder = Animator::builder();
+//! let path = builder.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
 //! let spec = TrackSpec { timing: Timing::Keyed, ..TrackSpec::default() };
-//! animator.add_track(path, &spec, &|_| None).unwrap();
+//! builder.add_track(path, &spec, &|_| None).unwrap();
+//! let animator = builder.build().unwrap(); // immutable: share it across players and threads
+//! let mut playhead = Playhead::new(&animator); // each player's own evaluation state
 //! let mut poses = [Pose::default()];
-//! animator.poses(1.0, &mut poses);
+//! animator.poses(&mut playhead, 1.0, &mut poses);
 //! assert!((poses[0].translation - keys[1].1).length() < 1e-12); // keyed: at D_1 at t_1
 //! ```
 
@@ -44,7 +47,7 @@ mod source_patch;
 pub mod speed_blend;
 mod timing;
 
-pub use animator::{Animator, PathId, Pose, Track, TrackId, TrackSpec};
+pub use animator::{Animator, AnimatorBuilder, PathId, Playhead, Pose, Track, TrackId, TrackSpec};
 pub use atomic::write_atomic_with;
 pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
 
-use crate::animator::{Animator, PathId, Pose, TrackId, TrackSpec};
+use crate::animator::{Animator, PathId, Playhead, Pose, TrackId, TrackSpec};
 use crate::clip_rate::ClipSpec;
 use crate::cycle::{Cycle, cycle_of};
 use crate::error::{AnimError, Problem};
@@ -113,6 +113,9 @@ pub struct Scene {
     pub light: LightSpec,
     /// The motion of every object.
     pub animator: Animator,
+    /// The scene's own playhead, for [`Scene::poses`] and [`Scene::evaluate`] (a player
+    /// with playheads of its own evaluates [`Scene::animator`] with them).
+    playhead: Playhead,
     camera: CameraRig,
     /// The folder model paths are relative to.
     pub base_dir: PathBuf,
@@ -164,7 +167,7 @@ impl Scene {
         // name further down the scene resolves before its track exists.
         let resolve = |n: &str| names.get(n).map(|&k| TrackId::new(k));
         let parents = attach::parents_of(&expanded, &names, &mut problems);
-        let mut animator = Animator::new();
+        let mut builder = Animator::builder();
         let mut objects = Vec::with_capacity(expanded.len());
         // Copies of one scene object share its path (built once).
         let mut built: HashMap<usize, Option<PathId>> = HashMap::new();
@@ -194,7 +197,7 @@ impl Scene {
             };
             let path = *built.entry(*source).or_insert_with(|| {
                 match MotionPath::new(&keys_of(&o.path), o.path.closed, up) {
-                    Ok(path) => Some(animator.add_path(path)),
+                    Ok(path) => Some(builder.add_path(path)),
                     Err(e) => {
                         problems.extend(prefix(&format!("{at}.path"), e));
                         None
@@ -213,7 +216,7 @@ impl Scene {
                     scale_keys: o.scale_keys.clone(),
                     roll_keys: o.roll_keys.clone(),
                 };
-                match animator.add_track(p, &spec, &resolve) {
+                match builder.add_track(p, &spec, &resolve) {
                     Ok(t) => added = Some(t),
                     Err(e) => problems.extend(prefix(at, e)),
                 }
@@ -232,7 +235,7 @@ impl Scene {
             // Where the object passes a key (its time under keyed timing); the key's written
             // time when the track could not be built (its problems are reported already).
             let key_time = |k: usize| match added {
-                Some(t) => animator.clip_time_at_key(t.index(), k),
+                Some(t) => builder.clip_time_at_key(t, k),
                 None => keys[k].time,
             };
             let events = EventTrack::new(&o.events, clip, keys.len(), &key_time).unwrap_or_else(|e| {
@@ -250,7 +253,7 @@ impl Scene {
             });
         }
         if problems.is_empty() {
-            attach::attach(&mut animator, &expanded, &parents, &mut problems);
+            attach::attach(&mut builder, &expanded, &parents, &mut problems);
         }
         let cam = &spec.camera;
         let parent = cam.parent.as_deref().and_then(|n| {
@@ -307,16 +310,41 @@ impl Scene {
             let timing = cam.timing.build("camera.timing").map_err(|e| problems.extend(e)).ok()?;
             Some((path, timing, cam.playback))
         });
-        if !problems.is_empty() {
+        let animator = if problems.is_empty() {
+            builder.build().map_err(|e| problems.extend(prefix("objects", e))).ok()
+        } else {
+            None
+        };
+        let Some(animator) = animator.filter(|_| problems.is_empty()) else {
             return Err(AnimError::Invalid { file: file.to_string(), problems });
-        }
+        };
         let camera = CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg, parent };
-        Ok(Scene { objects, light: spec.light.clone(), animator, camera, base_dir: base_dir.to_path_buf() })
+        let playhead = Playhead::new(&animator);
+        Ok(Scene {
+            objects,
+            light: spec.light.clone(),
+            animator,
+            playhead,
+            camera,
+            base_dir: base_dir.to_path_buf(),
+        })
     }
 
     /// Every object's pose at wall time `wall` into `out` (one per object).
     pub fn poses(&mut self, wall: f64, out: &mut [Pose]) {
-        self.animator.poses(wall, out);
+        self.animator.poses(&mut self.playhead, wall, out);
+    }
+
+    /// Every object's transform at wall time `wall` into `out` (one per object), as `f32`
+    /// affine matrices ([`Animator::evaluate`] with the scene's playhead). No allocation.
+    pub fn evaluate(&mut self, wall: f64, out: &mut [glam::Affine3A]) {
+        self.animator.evaluate(&mut self.playhead, wall, out);
+    }
+
+    /// [`Scene::evaluate`] on rayon's thread pool.
+    #[cfg(feature = "rayon")]
+    pub fn evaluate_par(&mut self, wall: f64, out: &mut [glam::Affine3A]) {
+        self.animator.evaluate_par(&mut self.playhead, wall, out);
     }
 
     /// Appends to `out` every event the objects cross in the step of wall time from `t0` to

@@ -325,13 +325,6 @@ impl<V: Vector> UniformBSpline<V> {
         a2 + a2 + a3.scale(six * t)
     }
 
-    /// `d³S/du³`, constant on each segment (the right-hand value at a knot).
-    #[inline]
-    pub fn jerk(&self, u: V::Scalar) -> V {
-        let (i, _) = self.locate(u);
-        self.segments[i][3].scale(V::Scalar::from_f64(6.0))
-    }
-
     /// Position, velocity and acceleration at `u` with one lookup.
     #[inline]
     pub fn derivatives(&self, u: V::Scalar) -> [V; 3] {

@@ -72,13 +72,6 @@ impl SpeedQuartic {
         (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
     }
 
-    /// `d|C'|²/dt`, the derivative of the squared speed.
-    #[inline]
-    pub fn squared_speed_derivative(&self, t: f64) -> f64 {
-        let [_, q1, q2, q3, q4] = self.0;
-        q1 + t * (2.0 * q2 + t * (3.0 * q3 + t * 4.0 * q4))
-    }
-
     /// `∫_a^b |C'(t)| dt` by the 8-point Gauss–Legendre rule (exact for polynomial integrands
     /// of degree 15; the speed is a square root of a quartic, so this is an approximation
     /// whose error [`SpeedQuartic::integrate`] controls).

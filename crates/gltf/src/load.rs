@@ -191,7 +191,9 @@ pub fn resolve_uri(uri: &str, dir: &Path, file: &str, at: &str) -> Result<PathBu
 
 /// Decodes a `data:` URI's payload (base64 or percent-encoded).
 pub fn decode_data_uri(uri: &str, file: &str, at: &str) -> Result<Vec<u8>, GltfError> {
-    let rest = &uri["data:".len()..];
+    let Some(rest) = uri.strip_prefix("data:") else {
+        return Err(GltfError::invalid(file, at, "not a data URI (it does not start with `data:`)"));
+    };
     let Some((meta, payload)) = rest.split_once(',') else {
         return Err(GltfError::invalid(file, at, "data URI without a `,`"));
     };

@@ -214,3 +214,24 @@ fn truncated_exports_fail_cleanly() {
         }
     }
 }
+
+#[test]
+fn data_uris_are_decoded_or_refused_by_place() {
+    use kinema_gltf::load::decode_data_uri;
+    assert_eq!(
+        decode_data_uri("data:application/octet-stream;base64,AAEC", "f.gltf", "x").unwrap(),
+        [0, 1, 2]
+    );
+    assert_eq!(decode_data_uri("data:,a%20b", "f.gltf", "x").unwrap(), b"a b");
+    for (uri, why) in
+        [("hello", "does not start with `data:`"), ("", "does not start"), ("data:abc", "without a `,`")]
+    {
+        let e = decode_data_uri(uri, "f.gltf", "buffers[0].uri").unwrap_err().to_string();
+        assert!(e.contains("f.gltf") && e.contains("buffers[0].uri") && e.contains(why), "{uri:?}: {e}");
+    }
+    // No string panics: every prefix of a valid URI, and strings cut inside a character.
+    let uri = "data:application/octet-stream;base64,AAECAwQ=é";
+    for cut in (0..=uri.len()).filter(|&c| uri.is_char_boundary(c)) {
+        let _ = decode_data_uri(&uri[..cut], "f.gltf", "x");
+    }
+}

@@ -49,12 +49,6 @@ impl Default for Sky {
 }
 
 impl Sky {
-    /// A sky whose sun is opposite `light_dir` (the direction the key light travels).
-    #[must_use]
-    pub fn with_sun_from(light_dir: Vec3) -> Sky {
-        Sky { sun: (-light_dir).normalize_or(Vec3::Y), ..Sky::default() }
-    }
-
     /// Radiance arriving from direction `d` (unit).
     #[must_use]
     pub fn radiance(&self, d: Vec3) -> Vec3 {

@@ -46,9 +46,11 @@ fn a_frame_of_planes_allocates_nothing() {
     assert!(!frame.instances.is_empty() && !frame.lines.is_empty());
     assert_eq!(n, 0, "allocations in 240 frames of 500 planes");
     // The animator alone.
-    let mut planes = crowds::scene(&text);
+    let planes = crowds::scene(&text);
+    let mut playhead = kinema_anim::Playhead::new(&planes.animator);
     let mut out = vec![Affine3A::IDENTITY; planes.animator.len()];
-    let n = allocations_after_warm_up(1, 240, |k| planes.animator.evaluate(times(k), &mut out));
+    let n =
+        allocations_after_warm_up(1, 240, |k| planes.animator.evaluate(&mut playhead, times(k), &mut out));
     assert_eq!(n, 0, "allocations in 240 animator frames");
 }
 

@@ -195,7 +195,7 @@ mod tests {
     use glam::{DQuat, DVec3};
 
     use super::*;
-    use crate::animator::{Pose, Track, TrackSpec};
+    use crate::animator::{Playhead, Pose, Track, TrackSpec};
     use crate::orientation::{Bank, FrameKind, Orientation, Target};
     use crate::path::MotionPath;
     use crate::playback::{LoopMode, Playback};
@@ -236,7 +236,7 @@ mod tests {
                 (i as f64 * 0.75, DVec3::new(a.cos() * 4.0, (2.0 * a).sin(), a.sin() * 4.0))
             })
             .collect();
-        let mut a = Animator::new();
+        let mut a = Animator::builder();
         let paths = [
             a.add_path(MotionPath::new(&wavy, false, DVec3::Y).unwrap()),
             a.add_path(MotionPath::new(&back, false, DVec3::Z).unwrap()),
@@ -329,17 +329,19 @@ mod tests {
             })
             .unwrap();
         }
+        let a = a.build().unwrap();
+        let mut playhead = Playhead::new(&a);
         let mut poses = vec![Pose::default(); count];
         let mut staged = vec![Affine3A::IDENTITY; count];
         let mut worst = (0.0f32, 0.0f32);
         for step in 0..240 {
             let t = step as f64 * 0.0417 - 0.5;
-            a.poses(t, &mut poses);
-            a.evaluate(t, &mut staged);
+            a.poses(&mut playhead, t, &mut poses);
+            a.evaluate(&mut playhead, t, &mut staged);
             #[cfg(feature = "rayon")]
             {
                 let mut par = vec![Affine3A::IDENTITY; count];
-                a.evaluate_par(t, &mut par);
+                a.evaluate_par(&mut playhead, t, &mut par);
                 assert_eq!(par, staged, "t = {t}");
             }
             for (i, (p, m)) in poses.iter().zip(&staged).enumerate() {
@@ -377,18 +379,20 @@ mod tests {
             (vec![(0.0, DVec3::ZERO), (1e-9, DVec3::Y), (3e9, DVec3::new(0.0, 2.0, 1e-12))], false),
         ];
         for (keys, closed) in cases {
-            let mut a = Animator::new();
+            let mut a = Animator::builder();
             let path = a.add_path(MotionPath::new(&keys, closed, DVec3::Y).unwrap());
             for timing in [Timing::ConstantSpeed, Timing::Keyed] {
                 let spec = TrackSpec { timing, ..TrackSpec::default() };
                 a.add_track(path, &spec, &|_| None).unwrap();
             }
+            let a = a.build().unwrap();
+            let mut playhead = Playhead::new(&a);
             let mut out = vec![Affine3A::IDENTITY; a.len()];
             let mut poses = vec![Pose::default(); a.len()];
             for k in 0..50 {
                 let t = keys[keys.len() - 1].0 * k as f64 / 37.0;
-                a.evaluate(t, &mut out);
-                a.poses(t, &mut poses);
+                a.evaluate(&mut playhead, t, &mut out);
+                a.poses(&mut playhead, t, &mut poses);
                 for (m, p) in out.iter().zip(&poses) {
                     assert!(m.is_finite(), "{keys:?} at {t}: {m:?}");
                     let want = p.to_affine();

@@ -10,45 +10,15 @@
 //! Evaluation first computes every track as if it had no parent (the staged batch), then the
 //! tracks whose pose depends on another's, in [`Animator::order`]: a track comes after its
 //! parent, and after the parent of the track it looks at (whose world position it needs).
-//! Those two kinds of edge must not close a ring; [`Animator::set_parents`] checks.
+//! Those two kinds of edge must not close a ring; [`AnimatorBuilder::set_parents`] checks.
 
 use glam::{Affine3A, DVec3};
 
-use super::{Animator, NO_PARENT, Pose, TrackId};
-use crate::error::AttachError;
+use super::{Animator, NO_PARENT, Pose};
 use crate::orientation::{OrientMap, PathPoint, TargetRef};
 use crate::timing::TimeCursor;
 
 impl Animator {
-    /// Attaches tracks to tracks: `parents[i]` is the track in whose moving frame track `i`'s
-    /// path lies (`None`: the world). Replaces any earlier hierarchy.
-    ///
-    /// # Errors
-    /// Not one entry per track; a parent that is not a track; a cycle (a track its own
-    /// parent or ancestor, or looking at a track that moves in its own frame). The animator
-    /// is unchanged then.
-    pub fn set_parents(&mut self, parents: &[Option<TrackId>]) -> Result<(), AttachError> {
-        let n = self.tracks.len();
-        if parents.len() != n {
-            return Err(AttachError::Count { given: parents.len(), tracks: n });
-        }
-        let mut table = Vec::with_capacity(n);
-        for (track, p) in parents.iter().enumerate() {
-            table.push(match p {
-                Some(p) if p.index() >= n => {
-                    return Err(AttachError::NoTrack { track, parent: p.index(), tracks: n });
-                }
-                Some(p) => p.0,
-                None => NO_PARENT,
-            });
-        }
-        let order = self.order_of(&table).map_err(|tracks| AttachError::Cycle { tracks })?;
-        self.parents = table;
-        self.order = order;
-        self.order_stale = false;
-        Ok(())
-    }
-
     /// The track whose frame track `i` moves in, if any.
     #[inline]
     #[must_use]
@@ -79,7 +49,7 @@ impl Animator {
     /// The tracks evaluation finishes after the staged batch, each after its dependencies: the
     /// tracks with a parent or a look-at rotation, and everything they depend on. `Err`: a
     /// cycle, each track depending on the next.
-    fn order_of(&self, parents: &[u32]) -> Result<Vec<u32>, Vec<usize>> {
+    pub(super) fn order_of(&self, parents: &[u32]) -> Result<Vec<u32>, Vec<usize>> {
         let n = self.tracks.len();
         // 0: not seen, 1: on the stack, 2: placed.
         let mut state = vec![0u8; n];
@@ -116,19 +86,6 @@ impl Animator {
             }
         }
         Ok(order)
-    }
-
-    /// Rebuilds [`Self::order`] after tracks were added (a track added after
-    /// [`Self::set_parents`] has no parent, so it closes no cycle), and sizes the scratch.
-    pub(super) fn refresh_order(&mut self) {
-        if self.order_stale {
-            self.parents.resize(self.tracks.len(), NO_PARENT);
-            // A new track has no parent and nothing depends on its pose yet, so the
-            // hierarchy accepted by `set_parents` stays acyclic.
-            self.order = self.order_of(&self.parents).unwrap_or_default();
-            self.order_stale = false;
-        }
-        self.world.resize(self.tracks.len(), Pose::default());
     }
 
     /// Track `i`'s pose in the frame `frame` of its parent (`None`: the world), searching
@@ -168,7 +125,7 @@ impl Animator {
     #[must_use]
     pub fn local_pose_at(&self, i: usize, wall: f64) -> Pose {
         let frame = self.parent(i).map(|p| self.pose_at(p, wall));
-        self.local_in(i, wall, &mut self.cursors[i].clone(), frame.as_ref(), &|j| self.position(j, wall))
+        self.local_in(i, wall, &mut TimeCursor::default(), frame.as_ref(), &|j| self.position(j, wall))
     }
 
     /// Track `i`'s world pose at wall time `wall`, evaluated alone (its ancestors and look-at
@@ -195,7 +152,7 @@ impl Animator {
         let chain = if n <= SHALLOW { &shallow[..n] } else { &deep[..] };
         let mut world: Option<Pose> = None;
         for &k in chain.iter().rev() {
-            let mut cursor = self.cursors[k];
+            let mut cursor = TimeCursor::default();
             let local = self.local_in(k, wall, &mut cursor, world.as_ref(), &|j| self.position(j, wall));
             world = Some(match &world {
                 Some(p) => local.attached_to(p),
@@ -208,7 +165,7 @@ impl Animator {
     /// The world position of track `i` at wall time `wall` (no cursor state is changed).
     #[must_use]
     pub fn position(&self, i: usize, wall: f64) -> DVec3 {
-        let local = self.position_from(i, wall, self.cursors[i]);
+        let local = self.position_from(i, wall, TimeCursor::default());
         match self.parent(i) {
             Some(p) => self.pose_at(p, wall).frame_point(local),
             None => local,
@@ -258,13 +215,14 @@ mod tests {
     use glam::{Affine3A, DQuat, DVec3};
 
     use super::*;
-    use crate::animator::TrackSpec;
+    use crate::animator::{AnimatorBuilder, Playhead, TrackId, TrackSpec};
+    use crate::error::AttachError;
     use crate::orientation::{Orientation, Target};
     use crate::path::MotionPath;
     use crate::playback::{LoopMode, Playback};
     use crate::timing::Timing;
 
-    fn path(a: &mut Animator, keys: &[(f64, DVec3)], closed: bool) -> crate::PathId {
+    fn path(a: &mut AnimatorBuilder, keys: &[(f64, DVec3)], closed: bool) -> crate::PathId {
         a.add_path(MotionPath::new(keys, closed, DVec3::Y).unwrap())
     }
 
@@ -287,7 +245,7 @@ mod tests {
     fn a_child_rides_in_its_parents_position_and_rotation_not_its_scale() {
         // The parent moves along x at 1 unit/s, turned a quarter turn about y, scaled 3; the
         // child sits at (1, 0, 0) of the parent's frame (a two-key path that does not move).
-        let mut a = Animator::new();
+        let mut a = Animator::builder();
         let line = path(&mut a, &[(0.0, DVec3::ZERO), (4.0, DVec3::new(4.0, 0.0, 0.0))], false);
         let still = path(&mut a, &[(0.0, DVec3::X), (4.0, DVec3::X + DVec3::splat(1e-9))], false);
         let quarter = DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2);
@@ -307,12 +265,14 @@ mod tests {
         let p = a.add_track(line, &parent, &|_| None).unwrap();
         let c = a.add_track(still, &child, &|_| None).unwrap();
         a.set_parents(&[None, Some(p)]).unwrap();
+        let a = a.build().unwrap();
+        let mut playhead = Playhead::new(&a);
         assert_eq!((a.parent(c.index()), a.parent(p.index())), (Some(0), None));
         let mut poses = [Pose::default(); 2];
         let mut affines = [Affine3A::IDENTITY; 2];
         for t in [0.0, 1.0, 2.5, 4.0] {
-            a.poses(t, &mut poses);
-            a.evaluate(t, &mut affines);
+            a.poses(&mut playhead, t, &mut poses);
+            a.evaluate(&mut playhead, t, &mut affines);
             // R_y(90°) takes +x to -z: the child is at (t, 0, -1), turned like the parent.
             let want = DVec3::new(t, 0.0, -1.0);
             assert!((poses[1].translation - want).length() < 1e-8, "t = {t}: {}", poses[1].translation);
@@ -334,7 +294,7 @@ mod tests {
     /// by hand from each track's own local pose.
     #[test]
     fn every_evaluation_composes_the_chain() {
-        let mut a = Animator::new();
+        let mut a = Animator::builder();
         let circle: Vec<(f64, DVec3)> = (0..=4)
             .map(|k| {
                 let th = k as f64 * std::f64::consts::FRAC_PI_2;
@@ -373,15 +333,17 @@ mod tests {
         let l = a.add_track(wiggle, &leaf, &names).unwrap();
         let r = a.add_track(loop_, &root, &names).unwrap();
         a.set_parents(&[None, Some(r), Some(m), None]).unwrap();
+        let a = a.build().unwrap();
+        let mut playhead = Playhead::new(&a);
         let n = a.len();
         let (mut poses, mut affines, mut par) =
             (vec![Pose::default(); n], vec![Affine3A::IDENTITY; n], vec![Affine3A::IDENTITY; n]);
         for step in 0..40 {
             let t = step as f64 * 0.173;
-            a.poses(t, &mut poses);
-            a.evaluate(t, &mut affines);
+            a.poses(&mut playhead, t, &mut poses);
+            a.evaluate(&mut playhead, t, &mut affines);
             #[cfg(feature = "rayon")]
-            a.evaluate_par(t, &mut par);
+            a.evaluate_par(&mut playhead, t, &mut par);
             #[cfg(not(feature = "rayon"))]
             par.copy_from_slice(&affines);
             let local = |k: usize| a.local_pose_at(k, t);
@@ -413,7 +375,7 @@ mod tests {
 
     #[test]
     fn cycles_and_bad_parents_are_refused() {
-        let mut a = Animator::new();
+        let mut a = Animator::builder();
         let p = path(&mut a, &[(0.0, DVec3::ZERO), (1.0, DVec3::X)], false);
         let names = |n: &str| (n == "c").then_some(TrackId::new(2));
         for spec in [
@@ -433,23 +395,25 @@ mod tests {
         assert_eq!(a.set_parents(&[id(2), None, id(0)]), Err(AttachError::Cycle { tracks: vec![0, 2] }));
         // Track 1 looks at c (2), which rides on 1: its rotation needs its own pose first.
         assert_eq!(a.set_parents(&[None, None, id(1)]), Err(AttachError::Cycle { tracks: vec![1] }));
-        // Refused hierarchies leave the animator as it was; a good one is taken.
-        assert_eq!(a.parent(2), None);
+        // Refused hierarchies leave the builder as it was; a good one is taken.
+        assert_eq!(a.clone().build().unwrap().parent(2), None);
         a.set_parents(&[None, id(0), id(0)]).unwrap();
+        let a = a.build().unwrap();
         assert_eq!((a.parent(1), a.parent(2)), (Some(0), Some(0)));
         // Looking at each other is fine (positions do not depend on rotations).
-        let mut b = Animator::new();
+        let mut b = Animator::builder();
         let p = path(&mut b, &[(0.0, DVec3::ZERO), (1.0, DVec3::X)], false);
         let names = |n: &str| Some(TrackId::new(usize::from(n == "b")));
         b.add_track(p, &TrackSpec { orientation: look_at("b"), ..TrackSpec::default() }, &names).unwrap();
         b.add_track(p, &TrackSpec { orientation: look_at("a"), ..TrackSpec::default() }, &names).unwrap();
         b.set_parents(&[None, None]).unwrap();
+        b.build().unwrap();
     }
 
     #[test]
     fn deep_chains_do_not_recurse() {
         // 20 000 tracks, each riding on the previous: evaluation is a walk, not a recursion.
-        let mut a = Animator::new();
+        let mut a = Animator::builder();
         let p = path(&mut a, &[(0.0, DVec3::ZERO), (1.0, DVec3::new(1e-3, 0.0, 0.0))], false);
         let spec = TrackSpec { orientation: Orientation::Fixed(DQuat::IDENTITY), ..TrackSpec::default() };
         let n = 20_000;
@@ -458,8 +422,9 @@ mod tests {
             a.add_track(p, &spec, &|_| None).unwrap();
         }
         a.set_parents(&parents).unwrap();
+        let a = a.build().unwrap();
         let mut out = vec![Pose::default(); n];
-        a.poses(0.5, &mut out);
+        a.poses(&mut Playhead::new(&a), 0.5, &mut out);
         let want = 0.5e-3 * n as f64;
         assert!((out[n - 1].translation.x - want).abs() < 1e-9, "{}", out[n - 1].translation);
         assert!((a.pose_at(n - 1, 0.5).translation.x - want).abs() < 1e-9);

@@ -6,9 +6,9 @@ use crate::timing::Timing;
 #[test]
 fn distance_travelled_counts_laps_legs_and_direction() {
     let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::X * 2.0)];
-    let mut a = Animator::new();
+    let mut a = Animator::builder();
     let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
-    let track = |a: &mut Animator, mode, speed, repeat| {
+    let track = |a: &mut AnimatorBuilder, mode, speed, repeat| {
         let spec = TrackSpec {
             timing: Timing::ConstantSpeed,
             playback: Playback { mode, speed, offset: 0.0, repeat },
@@ -20,6 +20,7 @@ fn distance_travelled_counts_laps_legs_and_direction() {
     let pp = track(&mut a, LoopMode::PingPong, 1.0, None);
     let back = track(&mut a, LoopMode::Loop, -1.0, None);
     let once = track(&mut a, LoopMode::Once, 1.0, None);
+    let a = a.build().unwrap();
     let close = |x: f64, y: f64| (x - y).abs() < 1e-4;
     assert!(close(a.distance_travelled(lp, 0.5), 0.5));
     assert!(close(a.distance_travelled(lp, 2.5), 2.5));
@@ -38,7 +39,7 @@ fn distance_travelled_counts_laps_legs_and_direction() {
 #[test]
 fn typed_handles_forward_targets_and_relative_problems() {
     let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::new(2.0, 1.0, 0.0))];
-    let mut a = Animator::new();
+    let mut a = Animator::builder();
     let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
     let look = TrackSpec {
         orientation: Orientation::LookAt {
@@ -52,16 +53,16 @@ fn typed_handles_forward_targets_and_relative_problems() {
     // The target is named before its track exists: the resolver hands out its future id.
     let first = a.add_track(p, &look, &|n| (n == "later").then_some(TrackId::new(1))).unwrap();
     assert_eq!(first, TrackId::new(0));
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut out = vec![Pose::default(); 1];
-        a.clone().poses(0.5, &mut out);
-    }));
-    let message = *caught.unwrap_err().downcast::<String>().unwrap();
-    assert!(message.contains("targets track 1, but the animator has 1 tracks"), "{message}");
+    // Built before the target is added: refused, naming the track and its target.
+    let missing = a.clone().build().unwrap_err();
+    assert_eq!(missing[0].at, "tracks[0].orientation.target");
+    assert!(missing[0].message.contains("looks at track 1, but the animator has 1 tracks"), "{missing:?}");
     let later = a.add_track(p, &TrackSpec::default(), &|_| None).unwrap();
-    assert_eq!((later, a.look_at_track(0)), (TrackId::new(1), Some(1)));
+    assert_eq!(later, TrackId::new(1));
+    let built = a.clone().build().unwrap(); // now fine
+    assert_eq!(built.look_at_track(0), Some(1));
     let mut out = vec![Pose::default(); 2];
-    a.poses(0.5, &mut out); // now fine
+    built.poses(&mut Playhead::new(&built), 0.5, &mut out);
     // Problems are relative to the track; the caller prefixes its place.
     let bad = TrackSpec { timing: Timing::EaseSineConstant { k1: 0.8, k2: 0.2 }, ..TrackSpec::default() };
     let problems = a.add_track(p, &bad, &|_| None).unwrap_err();
@@ -75,7 +76,7 @@ fn affine_batch_equals_poses() {
     let keys: Vec<(f64, DVec3)> = (0..12)
         .map(|i| (i as f64 * 0.7, DVec3::new((i as f64).sin() * 4.0, i as f64 * 0.3, (i as f64).cos() * 3.0)))
         .collect();
-    let mut a = Animator::new();
+    let mut a = Animator::builder();
     let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
     let follow = Orientation::Follow {
         up: DVec3::Y,
@@ -99,15 +100,56 @@ fn affine_batch_equals_poses() {
         };
         a.add_track(p, &spec, &|_| None).unwrap();
     }
+    let a = a.build().unwrap();
+    // Two playheads of one animator: each keeps its own cursors.
+    let (mut first, mut second) = (Playhead::new(&a), Playhead::default());
     let mut poses = vec![Pose::default(); 3];
     let mut affines = vec![Affine3A::IDENTITY; 3];
     for step in 0..100 {
         let t = step as f64 * 0.09;
-        a.poses(t, &mut poses);
-        a.evaluate(t, &mut affines);
+        a.poses(&mut first, t, &mut poses);
+        a.evaluate(&mut second, t, &mut affines);
         for (p, m) in poses.iter().zip(&affines) {
             let want = p.to_affine();
             assert!(want.abs_diff_eq(*m, 1e-5), "t = {t}: {want:?} vs {m:?}");
         }
     }
+}
+
+#[test]
+fn one_animator_serves_many_playheads_on_many_threads() {
+    let keys: Vec<(f64, DVec3)> =
+        (0..20).map(|i| (i as f64, DVec3::new((i as f64 * 0.6).sin() * 5.0, 0.0, i as f64))).collect();
+    let mut b = Animator::builder();
+    let p = b.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
+    for k in 0..100 {
+        let spec = TrackSpec {
+            timing: Timing::ConstantSpeed,
+            playback: Playback { offset: k as f64 * 0.1, ..Playback::default() },
+            ..TrackSpec::default()
+        };
+        b.add_track(p, &spec, &|_| None).unwrap();
+    }
+    let animator = b.build().unwrap();
+    // A playhead that played forwards, one that jumps around, and a fresh one agree exactly:
+    // the cursors are search hints only.
+    let reference = |t: f64| {
+        let mut out = vec![Affine3A::IDENTITY; animator.len()];
+        animator.evaluate(&mut Playhead::new(&animator), t, &mut out);
+        out
+    };
+    std::thread::scope(|scope| {
+        for thread in 0..3 {
+            let (animator, reference) = (&animator, &reference);
+            scope.spawn(move || {
+                let mut playhead = Playhead::new(animator);
+                let mut out = vec![Affine3A::IDENTITY; animator.len()];
+                for step in 0..60 {
+                    let t = if thread == 1 { ((step * 37) % 60) as f64 * 0.3 } else { step as f64 * 0.3 };
+                    animator.evaluate(&mut playhead, t, &mut out);
+                    assert_eq!(out, reference(t), "thread {thread}, t = {t}");
+                }
+            });
+        }
+    });
 }

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use super::spec::Expanded;
-use crate::animator::{Animator, TrackId};
+use crate::animator::{AnimatorBuilder, TrackId};
 use crate::error::{AttachError, Problem};
 
 /// Object `i`'s parent, by index into `expanded`: `None` without one or when its name is
@@ -38,7 +38,7 @@ pub(super) fn parents_of(
 /// Gives the animator the hierarchy (object `k`'s track is the `k`-th); a cycle is a problem
 /// at the first object of the ring, which it spells out.
 pub(super) fn attach(
-    animator: &mut Animator,
+    animator: &mut AnimatorBuilder,
     expanded: &[Expanded],
     parents: &[Option<usize>],
     problems: &mut Vec<Problem>,

@@ -119,7 +119,7 @@ pub struct ObjectSpec {
     pub events: Vec<EventSpec>,
     /// The object it rides on: its path (and `Follow` frame) is then in that object's moving
     /// frame, its position and rotation (not its scale), to any depth (see
-    /// [`Animator::set_parents`](crate::Animator::set_parents)).
+    /// [`AnimatorBuilder::set_parents`](crate::AnimatorBuilder::set_parents)).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parent: Option<String>,
 }

@@ -437,9 +437,9 @@ impl Content {
                 frame.affines.resize(n, Affine3A::IDENTITY);
                 // Large scenes animate on all cores (rayon); small ones are cheaper on one.
                 if n >= 4096 {
-                    s.scene.animator.evaluate_par(t, &mut frame.affines);
+                    s.scene.evaluate_par(t, &mut frame.affines);
                 } else {
-                    s.scene.animator.evaluate(t, &mut frame.affines);
+                    s.scene.evaluate(t, &mut frame.affines);
                 }
                 for (m, group) in s.groups.iter().enumerate() {
                     let model = &s.models[m];
