@@ -30,7 +30,7 @@ fn main() {
         // Play once and hold the last pose (the default loops).
         let playback = Playback { mode: LoopMode::Once, ..Playback::default() };
         let spec = TrackSpec { timing, orientation: follow.clone(), playback, ..TrackSpec::default() };
-        builder.add_track(path, &spec, &|_| None).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        builder.add_track(path, &spec).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
     let animator = builder.build().expect("every LookAt target exists");
     let mut playhead = Playhead::new(&animator);

@@ -28,7 +28,7 @@ fn main() {
             scale_keys: Vec::new(),
             roll_keys: Vec::new(),
         };
-        builder.add_track(path, &spec, &|_| None).expect("valid track");
+        builder.add_track(path, &spec).expect("valid track");
     }
     let animator = builder.build().expect("valid animator");
     let mut playhead = Playhead::new(&animator);

@@ -30,7 +30,7 @@ fn slip(rig: &Rig, foot: usize, scene: &Scene, (from, to): (f64, f64)) -> f64 {
     let spec = scene.objects[0].clip.clone().unwrap();
     let binding = ClipBinding::bind(rig, &spec, scene, 0).unwrap();
     let mut c = binding.character(rig);
-    let track = scene.objects[0].track.index();
+    let track = scene.objects[0].track;
     let (mut slid, mut moved) = (0.0, 0.0);
     let mut last: Option<(DVec3, DVec3)> = None;
     let steps = ((to - from) / 0.002) as usize;
@@ -62,7 +62,7 @@ const UNEVEN: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, position
 fn stride_matched_feet_stay_planted_at_any_speed() {
     let path = fox();
     let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
-    let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
+    let foot = rig.animations().node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
     let walk = |clip: &str| slip(&rig, foot, &fox_scene(&path, UNEVEN, "KeyedLinear", clip), (0.5, 6.5));
     let right = walk(r#"(name: "Walk", rate: MatchSpeed(stride: 2.3))"#);
     let wrong = walk(r#"(name: "Walk", rate: MatchSpeed(stride: 3.45))"#);
@@ -91,7 +91,7 @@ const WALK_RUN_WALK: &str = "(keys: [(time: 0, position: (0, 0, 0)), (time: 3, p
 fn a_walk_run_blend_keeps_the_feet_planted_through_the_crossfade() {
     let path = fox();
     let rig = Rig::from_gltf(&read_gltf(&path).unwrap()).unwrap();
-    let foot = rig.animations.node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
+    let foot = rig.animations().node_names.iter().position(|n| n == "b_LeftFoot02_018").unwrap();
     let run =
         |clip: &str| slip(&rig, foot, &fox_scene(&path, WALK_RUN_WALK, "KeyedLinear", clip), (0.5, 8.5));
     let blend = run(r#"(blend: [("Walk", 3.25), ("Run", 5.2)], rate: MatchSpeed())"#);
@@ -130,7 +130,7 @@ fn sample_prints_a_characters_joints() {
     let mut c = binding.character(&rig);
     binding.set(&scene_, 1.3, &mut c);
     rig.evaluate(&mut c);
-    let hip = rig.animations.node_names.iter().position(|n| n == "b_Hip_01").unwrap();
+    let hip = rig.animations().node_names.iter().position(|n| n == "b_Hip_01").unwrap();
     let got: Vec<f64> =
         joints["b_Hip_01"][1]["rotation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     let want = c.local[hip].rotation.as_dquat().to_array();

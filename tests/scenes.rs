@@ -188,7 +188,7 @@ fn committed_models_are_reproducible() {
             "{name} differs: run `cargo run --example make_models`"
         );
         let g = kinema::gltf::parse_gltf(&committed, name, std::path::Path::new("")).unwrap();
-        assert_eq!(g.document.meshes().count(), 1);
+        assert_eq!(g.document().meshes().count(), 1);
     }
 }
 
@@ -273,7 +273,7 @@ fn poses_at_key_times_and_turns_are_the_limits_beside_them() {
         let scene = Scene::load(&path).unwrap();
         let a = &scene.animator;
         let until = scene.duration();
-        for (i, track) in a.tracks().iter().enumerate() {
+        for (i, (id, track)) in a.track_ids().zip(a.tracks()).enumerate() {
             let p = &a.paths()[track.path()];
             let pb = track.playback();
             let mut times: Vec<f64> = pb.breaks(p.start(), p.end(), until);
@@ -285,9 +285,9 @@ fn poses_at_key_times_and_turns_are_the_limits_beside_them() {
             }));
             let name = &scene.objects[i].name;
             for &t in times.iter().filter(|&&t| t > 1e-3 && t < until - 1e-3) {
-                let here = a.pose_at(i, t);
+                let here = a.pose_at(id, t);
                 for side in [-1e-7, 1e-7] {
-                    let near = a.pose_at(i, t + side);
+                    let near = a.pose_at(id, t + side);
                     if (near.translation - here.translation).length() > 1e-4 {
                         continue; // an open loop restarting: the jump is the motion
                     }

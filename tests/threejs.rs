@@ -87,8 +87,8 @@ fn threejs_plays_a_characters_clip_as_kinema_poses_it() {
     let glb = std::env::temp_dir().join(format!("kinema-three-fox-{}.glb", std::process::id()));
     std::fs::write(&glb, exported.glb()).unwrap();
     let rig = Rig::from_gltf(&read_gltf(&model).unwrap()).unwrap();
-    let joints: Vec<u32> = rig.skeleton.skins[0].joints.clone();
-    let names: Vec<&str> = joints.iter().map(|&j| rig.animations.node_names[j as usize].as_str()).collect();
+    let joints: Vec<u32> = rig.skeleton().skins[0].joints.clone();
+    let names: Vec<&str> = joints.iter().map(|&j| rig.animations().node_names[j as usize].as_str()).collect();
     let n = 64;
     let times: Vec<f64> = (0..n).map(|k| 2.0 * report.duration * (k as f64 + 0.37) / n as f64).collect();
     let time_list = times.iter().map(|t| format!("{t}")).collect::<Vec<_>>().join(",");

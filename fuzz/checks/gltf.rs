@@ -17,7 +17,7 @@ pub fn check(data: &[u8]) {
             assert!(p.weights.iter().all(|w| w.is_finite()));
         }
     }
-    for acc in file.document.accessors() {
+    for acc in file.document().accessors() {
         let _ = file.read_floats(&acc);
     }
     // Skeletons: world and skinning matrices of the sampled poses.
@@ -32,7 +32,7 @@ pub fn check(data: &[u8]) {
     // Characters four to a quad: every clip (up to eight), each blended with the next, every
     // other one in place, forward, back and past the end.
     if let Ok(rig) = Rig::from_gltf(&file) {
-        let n = rig.animations.clips.len();
+        let n = rig.animations().clips.len();
         let mut chars: Vec<_> = (0..n.min(8))
             .map(|c| {
                 let mut ch = rig.character(c, 0.0);

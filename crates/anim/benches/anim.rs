@@ -51,7 +51,7 @@ fn tracks(objects: usize, timing: Timing, orientation: Orientation, scattered: b
             scale_keys: Vec::new(),
             roll_keys: Vec::new(),
         };
-        a.add_track(p, &spec, &|_| None).unwrap();
+        a.add_track(p, &spec).unwrap();
     }
     a
 }
@@ -123,7 +123,8 @@ fn riders(c: &mut Criterion) {
     let (plain, mut ph) = animator(n, Timing::ConstantSpeed, Orientation::default());
     g.bench_function("no_parents", |b| b.iter(|| plain.evaluate(&mut ph, black_box(0.5), &mut out)));
     let mut riding = tracks(n, Timing::ConstantSpeed, Orientation::default(), false);
-    let parents: Vec<_> = (0..n).map(|k| (k % 2 == 1).then(|| kinema_anim::TrackId::new(k - 1))).collect();
+    let ids = riding.track_ids();
+    let parents: Vec<_> = ids.iter().enumerate().map(|(k, _)| (k % 2 == 1).then(|| ids[k - 1])).collect();
     riding.set_parents(&parents).unwrap();
     let riding = riding.build().unwrap();
     let mut ph = Playhead::new(&riding);

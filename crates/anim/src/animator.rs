@@ -77,6 +77,11 @@ impl Animator {
         &self.tracks
     }
 
+    /// The tracks' handles, in order (the `k`-th is the `k`-th track added).
+    pub fn track_ids(&self) -> impl ExactSizeIterator<Item = TrackId> + use<> {
+        (0..self.tracks.len() as u32).map(TrackId)
+    }
+
     /// Number of tracks.
     pub fn len(&self) -> usize {
         self.tracks.len()
@@ -129,9 +134,10 @@ impl Animator {
         self.roll_at(track, clip).map_or(rotation, |roll| rotation * roll)
     }
 
-    /// Track `i`'s scale at clip time `clip` (constant and keyed; see [`Track::scale`]).
+    /// `track`'s scale at clip time `clip` (constant and keyed; see [`Track::scale`]).
     #[must_use]
-    pub fn scale_at_clip(&self, i: usize, clip: f64) -> DVec3 {
+    pub fn scale_at_clip(&self, track: TrackId, clip: f64) -> DVec3 {
+        let i = track.index();
         self.scale_of(&self.tracks[i], clip)
     }
 
@@ -150,9 +156,10 @@ impl Animator {
         &self.orients[track.orientation as usize].0
     }
 
-    /// Whether track `i` rolls by keys on top of its orientation.
+    /// Whether `track` rolls by keys on top of its orientation.
     #[must_use]
-    pub fn rolls(&self, i: usize) -> bool {
+    pub fn rolls(&self, track: TrackId) -> bool {
+        let i = track.index();
         self.orients[self.tracks[i].orientation as usize].1.is_some()
     }
 
@@ -163,35 +170,38 @@ impl Animator {
         self.path_of(track).curve().position(u) + track.offset
     }
 
-    /// Track `i` at clip time `clip` with the clip advancing `slope` clip seconds per wall
+    /// `track` at clip time `clip` with the clip advancing `slope` clip seconds per wall
     /// second: position, velocity per wall second and rotation. `positions` gives the other
     /// tracks' positions (for `LookAt` an object). What an exporter samples between the
     /// [`Playback::breaks`](crate::Playback::breaks) of the track.
     #[must_use]
     pub fn at_clip(
         &self,
-        i: usize,
+        track: TrackId,
         clip: f64,
         slope: f64,
-        positions: &dyn Fn(usize) -> DVec3,
+        positions: &dyn Fn(TrackId) -> DVec3,
     ) -> (DVec3, DVec3, DQuat) {
+        let i = track.index();
         let track = &self.tracks[i];
         let path = self.path_of(track);
         let (u, du) = self.timing_of(track).eval(path, clip, &mut TimeCursor::default());
         let pos = path.curve().position(u) + track.offset;
         let vel = path.curve().velocity(u) * (du * slope);
         let at = PathPoint { t: clip, u, du_dt: du * track.playback.speed.abs(), pos, tangent_hint: None };
-        let rot = self.rolled(track, clip, self.orient_of(track).eval(path, at, positions));
+        let rot =
+            self.rolled(track, clip, self.orient_of(track).eval(path, at, &|j| positions(TrackId(j as u32))));
         (pos, vel, rot)
     }
 
-    /// How far track `i` has moved along its path by wall time `wall`: the path length
+    /// How far `track` has moved along its path by wall time `wall`: the path length
     /// covered, counting every lap and both legs of a ping-pong (it only grows while the
     /// track moves, whichever way). Before an endless loop's offset it is negative (the
     /// motion is periodic); a held track has covered what it played. What a walk cycle's
     /// phase follows ([`ClipRate::MatchSpeed`](crate::ClipRate::MatchSpeed)).
     #[must_use]
-    pub fn distance_travelled(&self, i: usize, wall: f64) -> f64 {
+    pub fn distance_travelled(&self, track: TrackId, wall: f64) -> f64 {
+        let i = track.index();
         let track = &self.tracks[i];
         let path = self.path_of(track);
         let pb = &track.playback;
@@ -223,12 +233,13 @@ impl Animator {
         legs * total + if backward { total - s } else { s }
     }
 
-    /// The first clip time at which track `i` reaches key `k` of its path (`u = k`): the
+    /// The first clip time at which `track` reaches key `k` of its path (`u = k`): the
     /// key's own time under the keyed timings; under the arc-length timings, where the object
     /// passes the key at another time, found by a scan of 256 steps and bisection to
     /// `1e-12` of the clip. `k` past the last key answers the clip's end.
     #[must_use]
-    pub fn clip_time_at_key(&self, i: usize, k: usize) -> f64 {
+    pub fn clip_time_at_key(&self, track: TrackId, k: usize) -> f64 {
+        let i = track.index();
         let track = &self.tracks[i];
         let path = self.path_of(track);
         let times = path.times();
@@ -237,15 +248,16 @@ impl Animator {
         if matches!(timing, TimeMap::Keyed | TimeMap::KeyedLinear) || k == 0 {
             return keyed;
         }
-        self.clip_time_at_u(i, k as f64)
+        self.clip_time_at_u(TrackId(i as u32), k as f64)
     }
 
-    /// The first clip time at which track `i` reaches curve parameter `u` (where a viewer's
+    /// The first clip time at which `track` reaches curve parameter `u` (where a viewer's
     /// click on the curve puts a new key, so the motion around it keeps its timing): a scan of
     /// 256 steps and bisection to `1e-12` of the clip. `u` past the curve's end answers the
     /// clip's end.
     #[must_use]
-    pub fn clip_time_at_u(&self, i: usize, target: f64) -> f64 {
+    pub fn clip_time_at_u(&self, track: TrackId, target: f64) -> f64 {
+        let i = track.index();
         let track = &self.tracks[i];
         let path = self.path_of(track);
         let timing = self.timing_of(track);
@@ -262,17 +274,18 @@ impl Animator {
         hi
     }
 
-    /// Track `i`'s position and velocity (per clip second) at clip time `clip` in
+    /// `track`'s position and velocity (per clip second) at clip time `clip` in
     /// `[path.start(), path.end()]`, ignoring playback: what a speed overlay plots.
-    pub fn motion_at_clip(&self, i: usize, clip: f64) -> (DVec3, DVec3) {
-        let (p, v, _) = self.at_clip(i, clip, 1.0, &|j| self.position(j, clip));
+    pub fn motion_at_clip(&self, track: TrackId, clip: f64) -> (DVec3, DVec3) {
+        let (p, v, _) = self.at_clip(track, clip, 1.0, &|j| self.position(j, clip));
         (p, v)
     }
 
-    /// Whether track `i`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or
+    /// Whether `track`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or
     /// `Keyed` with evenly spaced key times), so its translation is a cubic in time there.
     #[must_use]
-    pub fn piecewise_linear_u(&self, i: usize) -> bool {
+    pub fn piecewise_linear_u(&self, track: TrackId) -> bool {
+        let i = track.index();
         let track = &self.tracks[i];
         let times = self.path_of(track).times();
         match self.timing_of(track) {
@@ -285,19 +298,25 @@ impl Animator {
         }
     }
 
-    /// Track `i`'s constant rotation, if its orientation is `Fixed` (and it does not roll).
+    /// `track`'s constant rotation, if its orientation is `Fixed` (and it does not roll).
     #[must_use]
-    pub fn fixed_rotation(&self, i: usize) -> Option<DQuat> {
+    pub fn fixed_rotation(&self, track: TrackId) -> Option<DQuat> {
+        let i = track.index();
         match *self.orient_of(&self.tracks[i]) {
-            OrientMap::Fixed(q) if !self.rolls(i) => Some(q),
+            OrientMap::Fixed(q) if !self.rolls(track) => Some(q),
             _ => None,
         }
     }
 
-    /// The track whose position track `i`'s rotation looks at (`LookAt` an object), if any:
-    /// that track's wraps and turns are kinks of track `i`'s rotation.
+    /// The track whose position `track`'s rotation looks at (`LookAt` an object), if any:
+    /// that track's wraps and turns are kinks of `track`'s rotation.
     #[must_use]
-    pub fn look_at_track(&self, i: usize) -> Option<usize> {
+    pub fn look_at_track(&self, track: TrackId) -> Option<TrackId> {
+        self.look_at_index(track.index()).map(|t| TrackId(t as u32))
+    }
+
+    /// [`Animator::look_at_track`] by index.
+    pub(crate) fn look_at_index(&self, i: usize) -> Option<usize> {
         match *self.orient_of(&self.tracks[i]) {
             OrientMap::LookAt { target: TargetRef::Object(t), .. } => Some(t),
             _ => None,

@@ -20,7 +20,7 @@
 //! let mut builder = Animator::builder();
 //! let path = builder.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
 //! let spec = TrackSpec { timing: Timing::Keyed, ..TrackSpec::default() };
-//! builder.add_track(path, &spec, &|_| None).unwrap();
+//! builder.add_track(path, &spec).unwrap();
 //! let animator = builder.build().unwrap(); // immutable: share it across players and threads
 //! let mut playhead = Playhead::new(&animator); // each player's own evaluation state
 //! let mut poses = [Pose::default()];

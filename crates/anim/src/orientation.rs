@@ -96,8 +96,12 @@ impl BankRule {
 pub enum Target {
     /// A fixed point.
     Point(DVec3),
-    /// Another object of the scene, by name.
+    /// Another object of the scene, by name (a scene resolves it to the object's track).
     Object(String),
+    /// Another track of the animator, by handle: how code names a target (scene files name
+    /// objects).
+    #[serde(skip)]
+    Track(crate::TrackId),
 }
 
 /// How an object is oriented.
@@ -215,12 +219,9 @@ impl Orientation {
         }
     }
 
-    /// Validates; `resolve` maps object names to indices.
-    pub(crate) fn build(
-        &self,
-        at: &str,
-        resolve: &dyn Fn(&str) -> Option<usize>,
-    ) -> Result<OrientMap, Vec<Problem>> {
+    /// Validates. A `LookAt` target names a track by handle; an object name left unresolved
+    /// (no such object in the scene) is a problem.
+    pub(crate) fn build(&self, at: &str) -> Result<OrientMap, Vec<Problem>> {
         let mut problems = Vec::new();
         let map = match self {
             Orientation::Fixed(q) => OrientMap::Fixed(unit_quat(*q, at.to_string(), &mut problems)),
@@ -272,16 +273,14 @@ impl Orientation {
                 let model_t = model_basis(*forward, *model_up, at, &mut problems);
                 let target = match target {
                     Target::Point(p) => TargetRef::Point(*p),
-                    Target::Object(name) => match resolve(name) {
-                        Some(i) => TargetRef::Object(i),
-                        None => {
-                            problems.push(Problem {
-                                at: format!("{at}.target"),
-                                message: format!("no object named `{name}`"),
-                            });
-                            TargetRef::Point(DVec3::ZERO)
-                        }
-                    },
+                    Target::Track(t) => TargetRef::Object(t.index()),
+                    Target::Object(name) => {
+                        problems.push(Problem {
+                            at: format!("{at}.target"),
+                            message: format!("no object named `{name}`"),
+                        });
+                        TargetRef::Point(DVec3::ZERO)
+                    }
                 };
                 OrientMap::LookAt { target, up: up.normalize_or(DVec3::Y), model_t }
             }
@@ -424,7 +423,7 @@ mod tests {
     #[test]
     fn follow_maps_forward_to_the_tangent_and_up_to_the_normal() {
         let p = keys_path();
-        let m = Orientation::default().build("o", &|_| None).unwrap();
+        let m = Orientation::default().build("o").unwrap();
         for k in 0..=30 {
             let u = k as f64 * 0.1;
             let q = m.eval(
@@ -445,7 +444,7 @@ mod tests {
     fn vertical_tangent_and_look_at_stay_finite() {
         let k = [(0.0, DVec3::ZERO), (1.0, DVec3::Y), (2.0, DVec3::Y * 2.0)];
         let p = MotionPath::new(&k, false, DVec3::Y).unwrap();
-        let m = Orientation::default().build("o", &|_| None).unwrap();
+        let m = Orientation::default().build("o").unwrap();
         let q =
             m.eval(&p, PathPoint { t: 0.0, u: 1.0, du_dt: 1.0, pos: DVec3::Y, tangent_hint: None }, &|_| {
                 DVec3::ZERO
@@ -457,7 +456,7 @@ mod tests {
             forward: DVec3::Z,
             model_up: DVec3::Y,
         };
-        let m = look.build("o", &|_| None).unwrap();
+        let m = look.build("o").unwrap();
         let q = m.eval(
             &p,
             PathPoint { t: 0.0, u: 0.5, du_dt: 1.0, pos: DVec3::ZERO, tangent_hint: None },
@@ -479,7 +478,7 @@ mod tests {
         let keys = vec![(0.0, DQuat::IDENTITY), (1.0, -q1), (2.0, DQuat::from_rotation_y(2.0))];
         let p = keys_path();
         for smooth in [false, true] {
-            let m = Orientation::Keyed { keys: keys.clone(), smooth }.build("o", &|_| None).unwrap();
+            let m = Orientation::Keyed { keys: keys.clone(), smooth }.build("o").unwrap();
             let at = |t: f64| {
                 m.eval(&p, PathPoint { t, u: 0.0, du_dt: 0.0, pos: DVec3::ZERO, tangent_hint: None }, &|_| {
                     DVec3::ZERO
@@ -506,15 +505,13 @@ mod tests {
             forward: DVec3::Z,
             model_up: DVec3::Z * 2.0,
         };
-        assert!(
-            o.build("objects[0].orientation", &|_| None).unwrap_err()[0].message.contains("not parallel")
-        );
+        assert!(o.build("objects[0].orientation").unwrap_err()[0].message.contains("not parallel"));
         let o = Orientation::LookAt {
             target: Target::Object("nope".into()),
             up: DVec3::Y,
             forward: DVec3::Z,
             model_up: DVec3::Y,
         };
-        assert_eq!(o.build("o", &|_| None).unwrap_err()[0].to_string(), "o.target: no object named `nope`");
+        assert_eq!(o.build("o").unwrap_err()[0].to_string(), "o.target: no object named `nope`");
     }
 }

@@ -207,16 +207,24 @@ impl Scene {
             // The track added for this object, when its path and track are valid.
             let mut added = None;
             if let Some(p) = path {
+                // A look-at target named in the scene becomes its object's track.
+                let mut orientation = o.orientation.clone();
+                if let Orientation::LookAt { target, .. } = &mut orientation
+                    && let Target::Object(name) = target
+                    && let Some(t) = resolve(name)
+                {
+                    *target = Target::Track(t);
+                }
                 let spec = TrackSpec {
                     timing: o.timing.clone(),
-                    orientation: o.orientation.clone(),
+                    orientation,
                     playback: o.playback,
                     scale: DVec3::splat(o.scale),
                     offset: *offset,
                     scale_keys: o.scale_keys.clone(),
                     roll_keys: o.roll_keys.clone(),
                 };
-                match builder.add_track(p, &spec, &resolve) {
+                match builder.add_track(p, &spec) {
                     Ok(t) => added = Some(t),
                     Err(e) => problems.extend(prefix(at, e)),
                 }
@@ -266,6 +274,14 @@ impl Scene {
         });
         let target = match &cam.target {
             Target::Point(p) => CameraTarget::Point(*p),
+            Target::Track(t) if t.index() < objects.len() => CameraTarget::Object(*t),
+            Target::Track(t) => {
+                problems.push(Problem {
+                    at: "camera.target".into(),
+                    message: format!("no track {} (the scene has {} objects)", t.index(), objects.len()),
+                });
+                CameraTarget::Point(DVec3::ZERO)
+            }
             Target::Object(n) => match resolve(n) {
                 Some(t) => CameraTarget::Object(t),
                 None => {
@@ -392,12 +408,12 @@ impl Scene {
             None => self.camera.position,
         };
         let eye = match self.camera.parent {
-            Some(p) => self.animator.pose_at(p.index(), wall).frame_point(eye),
+            Some(p) => self.animator.pose_at(p, wall).frame_point(eye),
             None => eye,
         };
         let target = match self.camera.target {
             CameraTarget::Point(p) => p,
-            CameraTarget::Object(t) => self.animator.position(t.index(), wall),
+            CameraTarget::Object(t) => self.animator.position(t, wall),
         };
         CameraPose { eye, target, fov_deg: self.camera.fov_deg }
     }
@@ -429,21 +445,21 @@ impl Scene {
             out.extend(playback.breaks(path.start(), path.end(), until));
         }
         if let CameraTarget::Object(i) = self.camera.target {
-            self.track_breaks(i.index(), until, &mut out);
+            self.track_breaks(i, until, &mut out);
         }
         if let Some(p) = self.camera.parent {
-            self.track_breaks(p.index(), until, &mut out);
+            self.track_breaks(p, until, &mut out);
         }
         out
     }
 
     /// Appends the wraps, turns and stops within `[0, until]` of track `i` and of every track
     /// it rides on (each a kink of its world motion).
-    pub fn track_breaks(&self, i: usize, until: f64, out: &mut Vec<f64>) {
+    pub fn track_breaks(&self, track: TrackId, until: f64, out: &mut Vec<f64>) {
         let a = &self.animator;
-        let mut next = Some(i);
+        let mut next = Some(track);
         while let Some(k) = next {
-            let t = &a.tracks()[k];
+            let t = &a.tracks()[k.index()];
             let p = &a.paths()[t.path()];
             out.extend(t.playback().breaks(p.start(), p.end(), until));
             next = a.parent(k);

@@ -20,7 +20,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::animator::Animator;
+use crate::animator::{Animator, TrackId};
 
 /// Half-width, seconds, of the window over which the path speed that weights a blend is
 /// averaged.
@@ -72,8 +72,8 @@ impl PhaseTable {
     /// Tabulates the phase of track `track` of `animator` for `rate(averaged speed, speed)`
     /// in cycles per wall second.
     #[must_use]
-    pub fn build(animator: &Animator, track: usize, rate: &dyn Fn(f64, f64) -> f64) -> PhaseTable {
-        let tr = &animator.tracks()[track];
+    pub fn build(animator: &Animator, track: TrackId, rate: &dyn Fn(f64, f64) -> f64) -> PhaseTable {
+        let tr = &animator.tracks()[track.index()];
         let path = &animator.paths()[tr.path()];
         let pb = tr.playback();
         let (start, end) = (path.start(), path.end());
@@ -171,9 +171,9 @@ impl Animator {
     /// Track `i`'s path speed at wall time `wall` averaged over `± `[`SPEED_WINDOW`]: the
     /// distance covered in the window over its length (what weights a speed blend).
     #[must_use]
-    pub fn averaged_speed(&self, i: usize, wall: f64) -> f64 {
+    pub fn averaged_speed(&self, track: TrackId, wall: f64) -> f64 {
         let h = SPEED_WINDOW;
-        (self.distance_travelled(i, wall + h) - self.distance_travelled(i, wall - h)) / (2.0 * h)
+        (self.distance_travelled(track, wall + h) - self.distance_travelled(track, wall - h)) / (2.0 * h)
     }
 }
 
@@ -210,11 +210,12 @@ mod tests {
             ["(mode: PingPong)", "(mode: Loop, speed: -1.5, offset: 0.7)", "(mode: Once, offset: 1)"]
         {
             let s = scene("Keyed", playback);
-            let table = PhaseTable::build(&s.animator, 0, &|_, v| v / 0.8);
+            let table = PhaseTable::build(&s.animator, TrackId::new(0), &|_, v| v / 0.8);
             for k in -30..200 {
                 let t = k as f64 * 0.073;
-                let want =
-                    (s.animator.distance_travelled(0, t) - s.animator.distance_travelled(0, 0.0)) / 0.8;
+                let want = (s.animator.distance_travelled(TrackId::new(0), t)
+                    - s.animator.distance_travelled(TrackId::new(0), 0.0))
+                    / 0.8;
                 assert!(
                     (table.phase(t) - want).abs() < 1e-3,
                     "{playback} at {t}: {} vs {want}",
@@ -228,10 +229,10 @@ mod tests {
     fn the_table_holds_the_averaged_speed() {
         for playback in ["(mode: PingPong)", "(mode: Once, offset: 1)"] {
             let s = scene("Keyed", playback);
-            let table = PhaseTable::build(&s.animator, 0, &|_, v| v);
+            let table = PhaseTable::build(&s.animator, TrackId::new(0), &|_, v| v);
             for k in 0..300 {
                 let t = -1.0 + k as f64 * 0.0337;
-                let want = s.animator.averaged_speed(0, t);
+                let want = s.animator.averaged_speed(TrackId::new(0), t);
                 let got = table.averaged_speed(t);
                 assert!(
                     (got - want).abs() < 0.02 * want.abs().max(1.0),
@@ -245,15 +246,17 @@ mod tests {
     fn a_speed_dependent_rate_matches_a_fine_quadrature() {
         let s = scene("Keyed", "(mode: Loop)");
         let rate = |vbar: f64, v: f64| v / (0.5 + 0.25 * vbar);
-        let table = PhaseTable::build(&s.animator, 0, &rate);
+        let table = PhaseTable::build(&s.animator, TrackId::new(0), &rate);
         // Reference: the same integral with 100x finer steps, summed directly.
         let n = 400_000;
         let (mut acc, h) = (0.0, 4.0 / n as f64);
         let mut checks = vec![];
         for k in 0..n {
             let (a, b) = (k as f64 * h, (k + 1) as f64 * h);
-            let v = (s.animator.distance_travelled(0, b) - s.animator.distance_travelled(0, a)) / h;
-            let vbar = s.animator.averaged_speed(0, 0.5 * (a + b));
+            let v = (s.animator.distance_travelled(TrackId::new(0), b)
+                - s.animator.distance_travelled(TrackId::new(0), a))
+                / h;
+            let vbar = s.animator.averaged_speed(TrackId::new(0), 0.5 * (a + b));
             acc += rate(vbar, v) * h;
             if (k + 1) % 40_000 == 0 {
                 checks.push((b, acc));

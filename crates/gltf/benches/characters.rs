@@ -8,7 +8,6 @@
 //! `cargo bench -p kinema-gltf --features rayon --bench characters`
 
 use std::hint::black_box;
-use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Mat4;
@@ -20,7 +19,7 @@ fn rig() -> Rig {
 }
 
 fn characters(rig: &Rig, n: usize) -> Vec<CharacterState> {
-    (0..n).map(|k| rig.character(k % rig.animations.clips.len(), k as f64 * 0.618_034 % 3.0)).collect()
+    (0..n).map(|k| rig.character(k % rig.animations().clips.len(), k as f64 * 0.618_034 % 3.0)).collect()
 }
 
 fn bench(c: &mut Criterion) {
@@ -68,24 +67,24 @@ fn bench(c: &mut Criterion) {
         });
         // The plain reference: the same values with a binary search per channel.
         let mut chars = characters(&rig, n);
-        let mut poses = rig.animations.rest.clone();
+        let mut poses = rig.animations().rest.clone();
         let mut world = vec![Mat4::IDENTITY; poses.len()];
-        let joints = rig.skeleton.skins[0].joints.len();
+        let joints = rig.skeleton().skins[0].joints.len();
         let mut skin = vec![Mat4::IDENTITY; joints];
         g.bench_function(format!("{n} foxes, plain binary search, one core"), |b| {
             b.iter(|| {
                 for ch in chars.iter_mut() {
                     ch.time += 1.0 / 60.0;
-                    let clip = &rig.animations.clips[ch.clip];
-                    let t = ch.playback.clip_time(ch.time, clip.start as f64, clip.end as f64);
-                    rig.animations.sample_into(&[ch.clip], t, &mut poses);
+                    let clip = &rig.animations().clips[ch.clip];
+                    let t = ch.playback.clip_time(ch.time, clip.start() as f64, clip.end() as f64);
+                    rig.animations().sample_into(&[ch.clip], t, &mut poses);
                     // Plain 4×4 composition, parents first, then joint × inverse bind.
-                    for &i in &rig.skeleton.order {
+                    for &i in &rig.skeleton().order {
                         let (i, p) = (i as usize, &poses[i as usize]);
                         let m = Mat4::from_scale_rotation_translation(p.scale, p.rotation, p.translation);
-                        world[i] = rig.skeleton.parents[i].map_or(m, |q| world[q as usize] * m);
+                        world[i] = rig.skeleton().parents[i].map_or(m, |q| world[q as usize] * m);
                     }
-                    let s = &rig.skeleton.skins[0];
+                    let s = &rig.skeleton().skins[0];
                     for ((o, &j), b) in skin.iter_mut().zip(&s.joints).zip(&s.inverse_bind) {
                         *o = world[j as usize] * *b;
                     }

@@ -258,7 +258,7 @@ pub(crate) fn copy_model(
     };
     // Images and textures.
     let mut image_map = HashMap::new();
-    for img in g.document.images() {
+    for img in g.document().images() {
         let (bytes, mime) = g.image_bytes(&img)?;
         let view = doc.bytes(&bytes);
         let image = doc.root.push(gj::Image {
@@ -272,7 +272,7 @@ pub(crate) fn copy_model(
         image_map.insert(img.index(), image);
     }
     let mut texture_map = HashMap::new();
-    for tex in g.document.textures() {
+    for tex in g.document().textures() {
         let Some(&source) = image_map.get(&tex.source().index()) else { continue };
         let sampler = *assets.sampler.get_or_insert_with(|| {
             doc.root.push(gj::texture::Sampler {
@@ -293,7 +293,7 @@ pub(crate) fn copy_model(
         texture_map.insert(tex.index(), t);
     }
     let mut material_map = HashMap::new();
-    for mat in g.document.materials() {
+    for mat in g.document().materials() {
         let pbr = mat.pbr_metallic_roughness();
         let mut m = material(
             mat.name().map(str::to_string),
@@ -320,13 +320,13 @@ pub(crate) fn copy_model(
     // The skin each mesh is drawn with (the first node's), for its joint indices' range.
     let skeleton = Skeleton::from_gltf(g)?;
     let mut mesh_joints: HashMap<usize, usize> = HashMap::new();
-    for node in g.document.nodes() {
+    for node in g.document().nodes() {
         if let (Some(m), Some(s)) = (node.mesh(), skeleton.node_skin[node.index()]) {
             mesh_joints.entry(m.index()).or_insert(skeleton.skins[s as usize].joints.len());
         }
     }
     let mut mesh_map = HashMap::new();
-    for m in g.document.meshes() {
+    for m in g.document().meshes() {
         let mut prims = Vec::new();
         for prim in m.primitives() {
             let data = read_primitive(g, m.index(), &prim)?;
@@ -381,7 +381,7 @@ pub(crate) fn copy_model(
         copied.weights = m.weights().map(<[f32]>::to_vec);
         mesh_map.insert(m.index(), doc.root.push(copied));
     }
-    let scene = g.document.default_scene().or_else(|| g.document.scenes().next());
+    let scene = g.document().default_scene().or_else(|| g.document().scenes().next());
     let mut nodes = Vec::new();
     let mut roots = Vec::new();
     let mut file_nodes = Vec::new();
@@ -390,17 +390,17 @@ pub(crate) fn copy_model(
             roots.push(walk(n, &mesh_map, &mut nodes, &mut file_nodes, 0));
         }
     }
-    let mut template_of = vec![None; g.document.nodes().count()];
+    let mut template_of = vec![None; g.document().nodes().count()];
     for (t, &f) in file_nodes.iter().enumerate() {
         template_of[f] = Some(t);
     }
     let mut skins = Vec::new();
-    for (k, skin) in g.document.skins().enumerate() {
+    for (k, skin) in g.document().skins().enumerate() {
         let mut joints = Vec::new();
         for (j, node) in skin.joints().enumerate() {
             let Some(t) = template_of[node.index()] else {
                 return Err(GltfError::invalid(
-                    &g.file,
+                    g.file(),
                     format!("skins[{k}].joints[{j}]"),
                     format!(
                         "node {} is not in the default scene, which is what an export copies",
@@ -419,7 +419,7 @@ pub(crate) fn copy_model(
         });
     }
     let node_skin = file_nodes.iter().map(|&f| skeleton.node_skin[f].map(|s| s as usize)).collect();
-    let file_node_count = g.document.nodes().count();
+    let file_node_count = g.document().nodes().count();
     let m = ModelNodes { nodes, roots, file_nodes, file_node_count, node_skin, skins };
     assets.models.insert(path.to_path_buf(), m.clone());
     Ok(m)

@@ -2,7 +2,7 @@
 //! strides, at which phase at a wall time ([`kinema_anim::speed_blend`] for blends), and the
 //! [`CharacterState`] that plays them.
 
-use kinema_anim::{ClipRate, ClipSpec, LoopMode, PhaseTable, Playback, Scene, blend_weights};
+use kinema_anim::{ClipRate, ClipSpec, LoopMode, PhaseTable, Playback, Scene, TrackId, blend_weights};
 
 use crate::character::{CharacterState, Rig};
 
@@ -29,7 +29,7 @@ pub struct ClipBinding {
     pub clips: Vec<BoundClip>,
     speeds: Vec<f64>,
     rate: ClipRate,
-    track: usize,
+    track: TrackId,
     /// A blend's tabulated phase.
     phase: Option<PhaseTable>,
     /// The factor making a periodic path's period hold a whole number of cycles (strides are
@@ -42,11 +42,11 @@ impl ClipBinding {
     /// the caller to locate): a clip the rig does not have, an in-place clip asked to
     /// measure its stride.
     pub fn bind(rig: &Rig, spec: &ClipSpec, scene: &Scene, object: usize) -> Result<ClipBinding, String> {
-        let track = scene.objects[object].track.index();
-        let scale = scene.animator.tracks()[track].scale().x;
+        let track = scene.objects[object].track;
+        let scale = scene.animator.tracks()[track.index()].scale().x;
         let find = |name: &str| {
-            rig.animations.find(name).ok_or_else(|| {
-                let names: Vec<&str> = rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
+            rig.animations().find(name).ok_or_else(|| {
+                let names: Vec<&str> = rig.animations().clips.iter().map(|c| c.name.as_str()).collect();
                 format!(
                     "no animation `{name}` (has {})",
                     if names.is_empty() { "none".to_string() } else { names.join(", ") }
@@ -54,8 +54,8 @@ impl ClipBinding {
             })
         };
         let duration = |clip: usize| {
-            let c = &rig.animations.clips[clip];
-            (c.end - c.start) as f64
+            let c = &rig.animations().clips[clip];
+            (c.end() - c.start()) as f64
         };
         let mut clips = Vec::new();
         if spec.blend.is_empty() {
@@ -92,7 +92,7 @@ impl ClipBinding {
         // Seamless loops: on a periodic path a speed-matched clip plays a whole number of
         // cycles per period (its strides scaled by at most half a cycle's worth per period),
         // so the clip is where it started when the motion repeats.
-        let tr = &scene.animator.tracks()[track];
+        let tr = &scene.animator.tracks()[track.index()];
         let path = &scene.animator.paths()[tr.path()];
         if let (ClipRate::MatchSpeed { .. }, Some(period)) =
             (spec.rate, tr.playback().period(path.start(), path.end()))

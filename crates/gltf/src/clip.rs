@@ -50,12 +50,10 @@ pub enum Interpolation {
 /// One animated property of one node: key times and values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Channel {
-    /// The target node's index.
-    pub node: usize,
-    /// The property.
-    pub property: Property,
-    /// The interpolation.
-    pub interpolation: Interpolation,
+    node: usize,
+    property: Property,
+    /// How `values` are laid out depends on it (three values a key for cubic splines).
+    interpolation: Interpolation,
     times: Vec<f32>,
     /// Flat values: `width` floats a key, or `3 · width` (in-tangent, value, out-tangent)
     /// for cubic splines.
@@ -102,6 +100,21 @@ impl Channel {
             return Err(format!("output value {i} is not finite"));
         }
         Ok(Channel { node, property, interpolation, times, values, width })
+    }
+
+    /// The target node's index.
+    pub fn node(&self) -> usize {
+        self.node
+    }
+
+    /// The animated property.
+    pub fn property(&self) -> Property {
+        self.property
+    }
+
+    /// The interpolation (which fixes the layout of [`Channel::values`]).
+    pub fn interpolation(&self) -> Interpolation {
+        self.interpolation
     }
 
     /// Key times.
@@ -285,15 +298,27 @@ impl NodePose {
 pub struct Clip {
     /// The animation's name (`animation<INDEX>` when it has none).
     pub name: String,
-    /// The channels.
-    pub channels: Vec<Channel>,
-    /// First key time over all channels.
-    pub start: f32,
-    /// Last key time over all channels.
-    pub end: f32,
+    channels: Vec<Channel>,
+    start: f32,
+    end: f32,
 }
 
 impl Clip {
+    /// The channels.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// First key time over all channels.
+    pub fn start(&self) -> f32 {
+        self.start
+    }
+
+    /// Last key time over all channels.
+    pub fn end(&self) -> f32 {
+        self.end
+    }
+
     /// A clip from channels (at least one).
     pub fn new(name: String, channels: Vec<Channel>) -> Self {
         let start = channels.iter().map(|c| c.times[0]).fold(f32::INFINITY, f32::min);
@@ -326,10 +351,10 @@ impl AnimationSet {
     /// Reads every animation of a loaded file, checking sampler data types and lengths.
     pub fn from_gltf(g: &GltfFile) -> Result<Self, GltfError> {
         use ::gltf::accessor::{DataType, Dimensions};
-        let file = &g.file;
+        let file = g.file();
         let mut node_names = Vec::new();
         let mut rest = Vec::new();
-        for node in g.document.nodes() {
+        for node in g.document().nodes() {
             node_names.push(node.name().map_or_else(|| format!("node{}", node.index()), str::to_string));
             let (t, r, s) = node.transform().decomposed();
             let weights = node
@@ -350,7 +375,7 @@ impl AnimationSet {
             });
         }
         let mut clips = Vec::new();
-        for anim in g.document.animations() {
+        for anim in g.document().animations() {
             let mut channels = Vec::new();
             for ch in anim.channels() {
                 let at = format!("animations[{}].channels[{}]", anim.index(), ch.index());

@@ -35,14 +35,32 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 /// A glTF document with its buffers loaded and validated.
 #[derive(Clone, Debug)]
 pub struct GltfFile {
-    /// The parsed document.
-    pub document: ::gltf::Document,
-    /// Buffer contents, indexed like `document.buffers()`.
-    pub buffers: Vec<Vec<u8>>,
+    document: ::gltf::Document,
+    buffers: Vec<Vec<u8>>,
+    file: String,
+    dir: PathBuf,
+}
+
+impl GltfFile {
+    /// The parsed document, every accessor of which was checked against its buffer.
+    pub fn document(&self) -> &::gltf::Document {
+        &self.document
+    }
+
+    /// Buffer contents, indexed like `document().buffers()`.
+    pub fn buffers(&self) -> &[Vec<u8>] {
+        &self.buffers
+    }
+
     /// The file's name as given (for messages).
-    pub file: String,
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
     /// The folder external resources are read from.
-    pub dir: PathBuf,
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
 }
 
 /// Reads a `.gltf` or `.glb` file and its buffers, validating everything the samplers and

@@ -51,10 +51,10 @@ pub struct MorphTarget {
 pub fn read_primitive(g: &GltfFile, mesh: usize, prim: &gltf::Primitive) -> Result<PrimitiveData, GltfError> {
     let at = format!("meshes[{mesh}].primitives[{}]", prim.index());
     let Some(pos) = prim.get(&gltf::Semantic::Positions) else {
-        return Err(GltfError::invalid(&g.file, at, "has no POSITION"));
+        return Err(GltfError::invalid(g.file(), at, "has no POSITION"));
     };
     if pos.dimensions() != Dimensions::Vec3 {
-        return Err(GltfError::invalid(&g.file, at, "POSITION must be VEC3"));
+        return Err(GltfError::invalid(g.file(), at, "POSITION must be VEC3"));
     }
     let positions: Vec<[f32; 3]> = g.read_floats(&pos).chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
     let n = positions.len();
@@ -120,7 +120,7 @@ mod tests {
     fn reads_the_projects_cube() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/models/cube.glb");
         let g = crate::read_gltf(&path).unwrap();
-        let mesh = g.document.meshes().next().unwrap();
+        let mesh = g.document().meshes().next().unwrap();
         let prim = mesh.primitives().next().unwrap();
         let p = read_primitive(&g, 0, &prim).unwrap();
         assert_eq!(p.mode, Mode::Triangles);

@@ -40,14 +40,14 @@ impl RootMotion {
             d
         };
         let ch = c
-            .channels
+            .channels()
             .iter()
-            .filter(|ch| ch.property == crate::Property::Translation)
-            .min_by_key(|ch| depth(ch.node))?;
+            .filter(|ch| ch.property() == crate::Property::Translation)
+            .min_by_key(|ch| depth(ch.node()))?;
         let (mut a, mut b) = ([0.0f32; 3], [0.0f32; 3]);
-        ch.sample(c.start as f64, &mut a);
-        ch.sample(c.end as f64, &mut b);
-        let parent = parents[ch.node].map_or(Mat4::IDENTITY, |p| world[p as usize]);
+        ch.sample(c.start() as f64, &mut a);
+        ch.sample(c.end() as f64, &mut b);
+        let parent = parents[ch.node()].map_or(Mat4::IDENTITY, |p| world[p as usize]);
         let d = parent.transform_vector3(Vec3::from(b) - Vec3::from(a));
         let horizontal = Vec3::new(d.x, 0.0, d.z);
         let stride = horizontal.length();
@@ -57,6 +57,6 @@ impl RootMotion {
             return None;
         }
         let per_cycle = parent.inverse().transform_vector3(horizontal);
-        per_cycle.is_finite().then_some(RootMotion { node: ch.node, per_cycle, stride })
+        per_cycle.is_finite().then_some(RootMotion { node: ch.node(), per_cycle, stride })
     }
 }

@@ -103,8 +103,8 @@ impl ClipSampler {
         let mut timelines: Vec<&[f32]> = Vec::new();
         let mut general = Vec::new();
         // The last channel of a node's property wins, as in the plain sampler.
-        for (i, ch) in clip.channels.iter().enumerate() {
-            let prop = match ch.property {
+        for (i, ch) in clip.channels().iter().enumerate() {
+            let prop = match ch.property() {
                 Property::Translation => 0,
                 Property::Rotation => 1,
                 Property::Scale => 2,
@@ -113,8 +113,8 @@ impl ClipSampler {
                     continue;
                 }
             };
-            let source = &mut out.sources[ch.node][prop];
-            if ch.interpolation != Interpolation::Linear {
+            let source = &mut out.sources[ch.node()][prop];
+            if ch.interpolation() != Interpolation::Linear {
                 *source = Source::General(general.len() as u32);
                 general.push(i as u32);
                 continue;
@@ -123,7 +123,7 @@ impl ClipSampler {
                 timelines.push(ch.times());
                 timelines.len() - 1
             }) as u32;
-            *source = match ch.property {
+            *source = match ch.property() {
                 Property::Rotation => {
                     out.rotations.push(Track { slot, keys: arc_keys(ch) });
                     Source::Track(out.rotations.len() as u32 - 1)

@@ -58,10 +58,10 @@ pub struct Skeleton {
 impl Skeleton {
     /// Reads and validates the hierarchy and skins of `g`.
     pub fn from_gltf(g: &GltfFile) -> Result<Skeleton, GltfError> {
-        let file = &g.file;
-        let n = g.document.nodes().len();
+        let file = g.file();
+        let n = g.document().nodes().len();
         let mut parents: Vec<Option<u32>> = vec![None; n];
-        for node in g.document.nodes() {
+        for node in g.document().nodes() {
             for c in node.children() {
                 if let Some(p) = parents[c.index()] {
                     return Err(GltfError::invalid(
@@ -100,7 +100,7 @@ impl Skeleton {
             ));
         }
         let mut skins = Vec::new();
-        for skin in g.document.skins() {
+        for skin in g.document().skins() {
             let at = format!("skins[{}]", skin.index());
             let joints: Vec<u32> = skin.joints().map(|j| j.index() as u32).collect();
             if joints.is_empty() || joints.len() > MAX_JOINTS {
@@ -155,7 +155,7 @@ impl Skeleton {
                 skeleton: skin.skeleton().map(|s| s.index() as u32),
             });
         }
-        let node_skin = g.document.nodes().map(|nd| nd.skin().map(|s| s.index() as u32)).collect();
+        let node_skin = g.document().nodes().map(|nd| nd.skin().map(|s| s.index() as u32)).collect();
         Ok(Skeleton { parents, order, skins, node_skin })
     }
 
@@ -241,14 +241,14 @@ pub fn read_influences(
         let vec4 = gltf::accessor::Dimensions::Vec4;
         if j.dimensions() != vec4 || w.dimensions() != vec4 {
             return Err(GltfError::invalid(
-                &g.file,
+                g.file(),
                 format!("{at}.attributes.JOINTS_{set}"),
                 "JOINTS and WEIGHTS must be VEC4",
             ));
         }
         if j.count() != n || w.count() != n {
             return Err(GltfError::invalid(
-                &g.file,
+                g.file(),
                 format!("{at}.attributes.JOINTS_{set}"),
                 "JOINTS/WEIGHTS counts differ from POSITION's",
             ));
@@ -259,7 +259,7 @@ pub fn read_influences(
             let ws = [0, 1, 2, 3].map(|c| wv[4 * k + c]);
             if let Some(bad) = js.iter().zip(&ws).find(|(j, w)| **w != 0.0 && **j as usize >= joint_count) {
                 return Err(GltfError::invalid(
-                    &g.file,
+                    g.file(),
                     format!("{at}.attributes.JOINTS_{set}"),
                     format!("vertex {k} uses joint {} of a skin with {joint_count} joints", bad.0),
                 ));

@@ -49,13 +49,16 @@ fn every_interpolation_of_a_fixed_rate_clip_is_copied_exactly() {
         let report = &exported.report.characters[0];
         assert!(report.exact, "{}: {report:?}", clip.name);
         let (set, _) = reload(&exported.glb());
-        let (start, d) = (clip.start as f64, (clip.end - clip.start) as f64);
-        for ch in &clip.channels {
-            let name = &source.node_names[ch.node];
+        let (start, d) = (clip.start() as f64, (clip.end() - clip.start()) as f64);
+        for ch in clip.channels() {
+            let name = &source.node_names[ch.node()];
             let node = set.node_names.iter().position(|n| n == name).unwrap();
-            let out =
-                set.clips[0].channels.iter().find(|c| c.node == node && c.property == ch.property).unwrap();
-            assert_eq!(out.interpolation, ch.interpolation, "{}", clip.name);
+            let out = set.clips[0]
+                .channels()
+                .iter()
+                .find(|c| c.node() == node && c.property() == ch.property())
+                .unwrap();
+            assert_eq!(out.interpolation(), ch.interpolation(), "{}", clip.name);
             // Key times map to wall w = k d / r + (t - start) / r; keep clear of them (f32
             // rounding moves a step by an ulp) and compare in between.
             let keys: Vec<f64> = ch.times().iter().map(|&t| (t as f64 - start) / rate).collect();
@@ -108,8 +111,8 @@ fn a_stride_matched_fox_exports_skins_and_its_played_clip() {
         binding.set(&scene, w, &mut c);
         rig.evaluate(&mut c);
         set.sample_into(&[0], w, &mut exported_pose);
-        for &j in &rig.skeleton.skins[0].joints {
-            let name = &rig.animations.node_names[j as usize];
+        for &j in &rig.skeleton().skins[0].joints {
+            let name = &rig.animations().node_names[j as usize];
             let node = set.node_names.iter().position(|n| n == name).unwrap();
             let a = angle_between(
                 exported_pose[node].rotation.as_dquat(),
@@ -130,17 +133,17 @@ fn morph_targets_and_their_weights_come_along() {
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     let glb = exported.glb();
     let g = parse_gltf(&glb, "export.glb", Path::new("")).unwrap();
-    let mesh = g.document.meshes().find(|m| m.primitives().any(|p| p.morph_targets().count() > 0)).unwrap();
+    let mesh = g.document().meshes().find(|m| m.primitives().any(|p| p.morph_targets().count() > 0)).unwrap();
     assert_eq!(mesh.primitives().next().unwrap().morph_targets().count(), 2);
     let set = AnimationSet::from_gltf(&g).unwrap();
-    let w = set.clips[0].channels.iter().find(|c| c.property == Property::Weights).unwrap();
-    let src = source.clips[0].channels.iter().find(|c| c.property == Property::Weights).unwrap();
+    let w = set.clips[0].channels().iter().find(|c| c.property() == Property::Weights).unwrap();
+    let src = source.clips[0].channels().iter().find(|c| c.property() == Property::Weights).unwrap();
     let (mut a, mut b) = ([0.0f32; 2], [0.0f32; 2]);
-    let d = (source.clips[0].end - source.clips[0].start) as f64;
+    let d = (source.clips[0].end() - source.clips[0].start()) as f64;
     for k in 0..100 {
         let t = exported.report.duration * (k as f64 + 0.5) / 100.0;
         w.sample(t, &mut a);
-        src.sample(source.clips[0].start as f64 + (t * 0.5 / d).fract() * d, &mut b);
+        src.sample(source.clips[0].start() as f64 + (t * 0.5 / d).fract() * d, &mut b);
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-5), "at {t}: {a:?} vs {b:?}");
     }
 }
@@ -162,8 +165,8 @@ fn a_speed_blend_crossfades_in_step_and_exports_within_tolerance() {
         if layer.weight > 0.0 && layer.weight < 1.0 {
             mixed += 1;
             let frac = |clip: usize, t: f64| {
-                let cl = &rig.animations.clips[clip];
-                (t - cl.start as f64) / (cl.end - cl.start) as f64
+                let cl = &rig.animations().clips[clip];
+                (t - cl.start() as f64) / (cl.end() - cl.start()) as f64
             };
             assert!((frac(c.clip, c.time) - frac(layer.clip, layer.time)).abs() < 1e-9);
         }

@@ -62,9 +62,10 @@ fn round_trip(scene: &mut Scene, options: &ExportOptions, n: usize) -> (f64, f64
             // Exact in the world when its keys are and all it rides on has exact translation
             // keys and a fixed rotation (rotation keys within the angle tolerance swing it).
             let mut exact = report.nodes[i].exact;
-            let mut up = scene.animator.parent(scene.objects[i].track.index());
+            let mut up = scene.animator.parent(scene.objects[i].track);
             while let Some(p) = up {
-                exact &= report.nodes[p].exact && report.nodes[p].rotation_keys == 0;
+                let n = &report.nodes[p.index()];
+                exact &= n.exact && n.rotation_keys == 0;
                 up = scene.animator.parent(p);
             }
             let speed = ((ahead[i].translation - behind[i].translation).length() / (2.0 * h)).min(1e6);
@@ -219,8 +220,8 @@ fn keyed_linear_exports_exact_cubic_splines_with_uneven_tangents() {
     assert_eq!(exported.report.nodes[0].translation_keys, 5, "one key per data point");
     assert_eq!(exported.report.nodes[0].rotation_keys, 0, "a fixed rotation is the node's rotation");
     let set = reload(&exported.glb());
-    let ch = &set.clips[0].channels[0];
-    assert_eq!((ch.property, ch.interpolation), (Property::Translation, Interpolation::CubicSpline));
+    let ch = &set.clips[0].channels()[0];
+    assert_eq!((ch.property(), ch.interpolation()), (Property::Translation, Interpolation::CubicSpline));
     // Keys are the data points D_i, at the key times.
     for (k, key) in spec.objects[0].path.keys.iter().enumerate() {
         assert_eq!(ch.times()[k], key.time as f32);
@@ -240,7 +241,7 @@ fn spec_tangents_differ_across_uneven_intervals() {
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     // Read the raw values: in-tangent, value, out-tangent per key.
     let g = parse_gltf(&exported.glb(), "x", Path::new("")).unwrap();
-    let out = g.document.animations().next().unwrap().channels().next().unwrap().sampler().output();
+    let out = g.document().animations().next().unwrap().channels().next().unwrap().sampler().output();
     let v = g.read_floats(&out);
     let tin = DVec3::new(v[9] as f64, v[10] as f64, v[11] as f64);
     let tout = DVec3::new(v[15] as f64, v[16] as f64, v[17] as f64);
@@ -255,7 +256,7 @@ fn closed_loops_repeat_the_first_pose_at_the_seam() {
     let scene = Scene::load(&path).unwrap();
     let exported = export_scene(&scene, &ExportOptions::default()).unwrap();
     let g = parse_gltf(&exported.glb(), "x", Path::new("")).unwrap();
-    let ch = g.document.animations().next().unwrap().channels().next().unwrap();
+    let ch = g.document().animations().next().unwrap().channels().next().unwrap();
     let v = g.read_floats(&ch.sampler().output());
     let n = v.len() / 9;
     let key = |k: usize, part: usize| {
@@ -304,7 +305,7 @@ fn rotations_are_unit_and_in_one_hemisphere() {
         let scene = Scene::load(&path).unwrap();
         let e = export_scene(&scene, &ExportOptions::default()).unwrap();
         let g = parse_gltf(&e.glb(), "x", Path::new("")).unwrap();
-        for ch in g.document.animations().flat_map(|a| a.channels().collect::<Vec<_>>()) {
+        for ch in g.document().animations().flat_map(|a| a.channels().collect::<Vec<_>>()) {
             if ch.target().property() != gltf::animation::Property::Rotation {
                 continue;
             }
@@ -360,7 +361,7 @@ fn model_files_are_copied_into_the_export() {
     let scene = Scene::build(&spec, "models.ron", &dir).unwrap();
     let e = export_scene(&scene, &ExportOptions::default()).unwrap();
     let g = parse_gltf(&e.glb(), "models.glb", Path::new("")).unwrap();
-    let doc = &g.document;
+    let doc = g.document();
     // The box's texture and the truck's meshes came along; the truck's meshes are shared by
     // both truck objects.
     assert!(doc.images().count() >= 2, "images: {}", doc.images().count());

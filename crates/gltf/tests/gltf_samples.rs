@@ -227,7 +227,7 @@ fn interpolation_test_has_all_three_modes() {
     let set = AnimationSet::from_gltf(&g).unwrap();
     use kinema_gltf::Interpolation::*;
     for mode in [Step, Linear, CubicSpline] {
-        assert!(set.clips.iter().flat_map(|c| &c.channels).any(|c| c.interpolation == mode), "{mode:?}");
+        assert!(set.clips.iter().flat_map(|c| c.channels()).any(|c| c.interpolation() == mode), "{mode:?}");
     }
 }
 
@@ -305,7 +305,7 @@ fn compressed_models_are_refused_by_name() {
 fn sparse_accessors_read() {
     let dir = samples_dir();
     let g = read_gltf(&dir.join("SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf")).unwrap();
-    let acc = g.document.accessors().find(|a| a.sparse().is_some()).unwrap();
+    let acc = g.document().accessors().find(|a| a.sparse().is_some()).unwrap();
     let v = g.read_floats(&acc);
     let raw = Raw::open(&dir.join("SimpleSparseAccessor/glTF/SimpleSparseAccessor.gltf"));
     let (base, _) = raw.floats(acc.index());

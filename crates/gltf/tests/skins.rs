@@ -39,7 +39,7 @@ fn ours(
     let skin = skeleton.node_skin[node].expect("a skinned node") as usize;
     let mut matrices = vec![JointMatrix::IDENTITY; skeleton.skins[skin].joints.len()];
     skeleton.skinning_matrices(skin, &world, &mut matrices);
-    let m = g.document.meshes().nth(mesh).unwrap();
+    let m = g.document().meshes().nth(mesh).unwrap();
     let p = m.primitives().nth(prim).unwrap();
     let data = read_primitive(&g, mesh, &p).unwrap();
     let influences = read_influences(&g, mesh, &p, matrices.len()).unwrap();
@@ -69,7 +69,7 @@ fn skinned_vertices_match_threejs() {
         for clip in clips {
             let c = &set.clips[clip];
             let times: Vec<f64> =
-                fractions.iter().map(|f| c.start as f64 + f * (c.end - c.start) as f64).collect();
+                fractions.iter().map(|f| c.start() as f64 + f * (c.end() - c.start()) as f64).collect();
             let list = times.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
             let run = Command::new("node")
                 .arg(&script)

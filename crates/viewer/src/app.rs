@@ -204,10 +204,10 @@ impl App {
             Content::Scene(s) => s.descriptions().to_vec(),
             Content::Gltf(gc) => gc
                 .rig
-                .animations
+                .animations()
                 .clips
                 .iter()
-                .map(|c| format!("animation `{}`: {:.2} s", c.name, c.end))
+                .map(|c| format!("animation `{}`: {:.2} s", c.name, c.end()))
                 .collect(),
         };
     }

@@ -193,14 +193,14 @@ impl Model {
 
     /// The model of a loaded glTF file.
     pub fn from_gltf(g: &GltfFile) -> Result<Model, ViewerError> {
-        let file = &g.file;
+        let file = g.file().to_string();
         let invalid = |at: String, m: String| {
             ViewerError::Gltf(kinema_gltf::GltfError::Invalid { file: file.clone(), at, message: m })
         };
         let mut images = Vec::new();
         let mut notes = Vec::new();
-        let mut image_of_gltf = vec![None; g.document.images().len()];
-        for img in g.document.images() {
+        let mut image_of_gltf = vec![None; g.document().images().len()];
+        for img in g.document().images() {
             match decode_image(g, &img) {
                 Ok(decoded) => {
                     image_of_gltf[img.index()] = Some(images.len());
@@ -216,10 +216,10 @@ impl Model {
             }
         }
         let materials: Vec<Material> =
-            g.document.materials().map(|m| Material::from_gltf(&m, &image_of_gltf)).collect();
+            g.document().materials().map(|m| Material::from_gltf(&m, &image_of_gltf)).collect();
         // A mesh's joint indices must fit every skin it is bound with.
-        let mut mesh_joints: Vec<Option<usize>> = vec![None; g.document.meshes().len()];
-        for node in g.document.nodes() {
+        let mut mesh_joints: Vec<Option<usize>> = vec![None; g.document().meshes().len()];
+        for node in g.document().nodes() {
             if let (Some(m), Some(skin)) = (node.mesh(), node.skin()) {
                 let n = skin.joints().len();
                 let e = &mut mesh_joints[m.index()];
@@ -228,7 +228,7 @@ impl Model {
         }
         let mut primitives = Vec::new();
         let mut mesh_prims: Vec<Vec<usize>> = Vec::new();
-        for mesh in g.document.meshes() {
+        for mesh in g.document().meshes() {
             let mut list = Vec::new();
             for prim in mesh.primitives() {
                 let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
@@ -319,7 +319,7 @@ impl Model {
             mesh_prims.push(list);
         }
         let mut nodes = Vec::new();
-        for node in g.document.nodes() {
+        for node in g.document().nodes() {
             let (t, r, s) = node.transform().decomposed();
             nodes.push(ModelNode {
                 name: node.name().map_or_else(|| format!("node{}", node.index()), str::to_string),
@@ -334,14 +334,14 @@ impl Model {
                 skin: node.skin().filter(|_| node.mesh().is_some()).map(|s| s.index()),
             });
         }
-        for node in g.document.nodes() {
+        for node in g.document().nodes() {
             for c in node.children() {
                 nodes[c.index()].parent = Some(node.index());
             }
         }
         let mut order = Vec::new();
         let mut seen = vec![false; nodes.len()];
-        if let Some(scene) = g.document.default_scene().or_else(|| g.document.scenes().next()) {
+        if let Some(scene) = g.document().default_scene().or_else(|| g.document().scenes().next()) {
             let mut stack: Vec<gltf::Node> = scene.nodes().collect();
             stack.reverse();
             while let Some(n) = stack.pop() {
@@ -358,7 +358,7 @@ impl Model {
             }
         }
         let name =
-            Path::new(file).file_name().map_or_else(|| file.clone(), |n| n.to_string_lossy().into_owned());
+            Path::new(&file).file_name().map_or_else(|| file.clone(), |n| n.to_string_lossy().into_owned());
         Ok(Model { name, primitives, nodes, order, images, notes })
     }
 

@@ -66,7 +66,7 @@ fn a_frame_of_foxes_allocates_nothing() {
     // The rig alone: every Fox at its own time in one of the three clips.
     let rig = Rig::from_gltf(&read_gltf(&fox).unwrap()).unwrap();
     let mut chars: Vec<_> =
-        (0..64).map(|k| rig.character(k % rig.animations.clips.len(), k as f64 * 0.618 % 3.0)).collect();
+        (0..64).map(|k| rig.character(k % rig.animations().clips.len(), k as f64 * 0.618 % 3.0)).collect();
     let n = allocations_after_warm_up(1, 240, |_| {
         for ch in &mut chars {
             ch.time += 1.0 / 60.0;

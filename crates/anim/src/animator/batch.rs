@@ -288,7 +288,7 @@ mod tests {
                 model_up: DVec3::Y,
             },
             Orientation::LookAt {
-                target: Target::Object("first".into()),
+                target: Target::Track(crate::TrackId::new(0)),
                 up: DVec3::Y,
                 forward: DVec3::Z,
                 model_up: DVec3::Y,
@@ -324,10 +324,7 @@ mod tests {
                     Vec::new()
                 },
             };
-            a.add_track(paths[k % paths.len()], &spec, &|name| {
-                (name == "first").then_some(crate::TrackId::new(0))
-            })
-            .unwrap();
+            a.add_track(paths[k % paths.len()], &spec).unwrap();
         }
         let a = a.build().unwrap();
         let mut playhead = Playhead::new(&a);
@@ -383,7 +380,7 @@ mod tests {
             let path = a.add_path(MotionPath::new(&keys, closed, DVec3::Y).unwrap());
             for timing in [Timing::ConstantSpeed, Timing::Keyed] {
                 let spec = TrackSpec { timing, ..TrackSpec::default() };
-                a.add_track(path, &spec, &|_| None).unwrap();
+                a.add_track(path, &spec).unwrap();
             }
             let a = a.build().unwrap();
             let mut playhead = Playhead::new(&a);

@@ -2,8 +2,6 @@
 //! between tracks (a `LookAt` target, a parent) are checked when the animator is built, and
 //! the result is immutable.
 
-use glam::DVec3;
-
 use super::track::{Kind, NO_PARENT, NO_SCALE_KEYS};
 use super::{Animator, PathId, Track, TrackId, TrackSpec, intern};
 use crate::error::{AttachError, Problem};
@@ -22,7 +20,7 @@ use crate::scale_keys::KeyedScale;
 /// let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::new(2.0, 1.0, 0.0))];
 /// let mut builder = Animator::builder();
 /// let path = builder.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
-/// builder.add_track(path, &TrackSpec::default(), &|_| None).unwrap();
+/// builder.add_track(path, &TrackSpec::default()).unwrap();
 /// let animator = builder.build().unwrap();
 /// let mut playhead = Playhead::new(&animator); // one per player; the animator is shared
 /// let mut poses = [Pose::default()];
@@ -51,6 +49,11 @@ impl AnimatorBuilder {
         &self.animator.paths
     }
 
+    /// The handles of the tracks added, in order.
+    pub fn track_ids(&self) -> Vec<TrackId> {
+        (0..self.animator.tracks.len() as u32).map(TrackId).collect()
+    }
+
     /// Number of tracks added.
     pub fn len(&self) -> usize {
         self.animator.tracks.len()
@@ -61,19 +64,15 @@ impl AnimatorBuilder {
         self.animator.tracks.is_empty()
     }
 
-    /// Adds a track on path `path`. `resolve` maps the names a `LookAt` orientation targets
-    /// to tracks (a scene's object names; the track may be added later: [`build`](Self::build)
-    /// checks that it was). Problems are located relative to the track
-    /// (`timing`, `orientation.target`, ...): a caller such as the scene loader prefixes
-    /// its own place.
-    pub fn add_track(
-        &mut self,
-        path: PathId,
-        spec: &TrackSpec,
-        resolve: &dyn Fn(&str) -> Option<TrackId>,
-    ) -> Result<TrackId, Vec<Problem>> {
+    /// Adds a track on path `path`. A `LookAt` orientation names the track it looks at as
+    /// [`Target::Track`](crate::Target::Track) (the track may be added later:
+    /// [`build`](Self::build) checks that it was); names (`Target::Object`) are a scene's, which
+    /// resolves them before it adds its tracks. Problems are located relative to the track
+    /// (`timing`, `orientation.target`, ...): a caller such as the scene loader prefixes its own
+    /// place.
+    pub fn add_track(&mut self, path: PathId, spec: &TrackSpec) -> Result<TrackId, Vec<Problem>> {
         let TrackSpec { timing, orientation, playback, scale, offset, scale_keys, roll_keys } = spec;
-        let (playback, scale) = (*playback, if *scale == DVec3::ZERO { DVec3::ONE } else { *scale });
+        let (playback, scale) = (*playback, *scale);
         let mut problems = Vec::new();
         let path = path.index();
         if path >= self.animator.paths.len() {
@@ -90,10 +89,7 @@ impl AnimatorBuilder {
             problems.push(Problem { at: "scale".into(), message: "not finite".into() });
         }
         let timing = timing.build("timing").map_err(|p| problems.extend(p)).ok();
-        let orientation = orientation
-            .build("orientation", &|name| resolve(name).map(TrackId::index))
-            .map_err(|p| problems.extend(p))
-            .ok();
+        let orientation = orientation.build("orientation").map_err(|p| problems.extend(p)).ok();
         let keyed = if scale_keys.is_empty() {
             None
         } else if self.animator.scales.len() >= NO_SCALE_KEYS as usize {
@@ -170,15 +166,15 @@ impl AnimatorBuilder {
     /// The track whose position track `i`'s rotation looks at (see
     /// [`Animator::look_at_track`]).
     #[must_use]
-    pub fn look_at_track(&self, i: usize) -> Option<usize> {
-        self.animator.look_at_track(i)
+    pub fn look_at_track(&self, track: TrackId) -> Option<TrackId> {
+        self.animator.look_at_track(track)
     }
 
     /// The first clip time at which track `track` reaches key `k` of its path (see
     /// [`Animator::clip_time_at_key`]): what a scene needs of a track while it is built.
     #[must_use]
     pub fn clip_time_at_key(&self, track: TrackId, k: usize) -> f64 {
-        self.animator.clip_time_at_key(track.index(), k)
+        self.animator.clip_time_at_key(track, k)
     }
 
     /// The animator: every track a `LookAt` orientation targets must have been added.
@@ -190,7 +186,7 @@ impl AnimatorBuilder {
         let mut animator = self.animator;
         let n = animator.tracks.len();
         let problems: Vec<Problem> = (0..n)
-            .filter_map(|i| match animator.look_at_track(i) {
+            .filter_map(|i| match animator.look_at_index(i) {
                 Some(t) if t >= n => Some(Problem {
                     at: format!("tracks[{i}].orientation.target"),
                     message: format!("looks at track {t}, but the animator has {n} tracks"),

@@ -14,24 +14,56 @@
 
 use glam::{Affine3A, DVec3};
 
-use super::{Animator, NO_PARENT, Pose};
+use super::{Animator, NO_PARENT, Pose, TrackId};
 use crate::orientation::{OrientMap, PathPoint, TargetRef};
 use crate::timing::TimeCursor;
 
 impl Animator {
+    /// The track whose frame `track` moves in, if any.
+    #[inline]
+    #[must_use]
+    pub fn parent(&self, track: TrackId) -> Option<TrackId> {
+        self.parent_of(track.index()).map(|p| TrackId(p as u32))
+    }
+
+    /// `track`'s pose in its parent's frame at wall time `wall` (the world's, without a
+    /// parent): what a node hierarchy keys. No cursor state is changed.
+    #[must_use]
+    pub fn local_pose_at(&self, track: TrackId, wall: f64) -> Pose {
+        self.local_pose(track.index(), wall)
+    }
+
+    /// `track`'s world pose at wall time `wall`, evaluated alone (its ancestors and look-at
+    /// targets as needed); no cursor state is changed.
+    #[must_use]
+    pub fn pose_at(&self, track: TrackId, wall: f64) -> Pose {
+        self.world_pose(track.index(), wall)
+    }
+
+    /// The world position of `track` at wall time `wall` (no cursor state is changed).
+    #[must_use]
+    pub fn position(&self, track: TrackId, wall: f64) -> DVec3 {
+        self.world_position(track.index(), wall)
+    }
+
     /// The track whose frame track `i` moves in, if any.
     #[inline]
     #[must_use]
-    pub fn parent(&self, i: usize) -> Option<usize> {
+    pub(crate) fn parent_of(&self, i: usize) -> Option<usize> {
         match self.parents.get(i) {
             Some(&p) if p != NO_PARENT => Some(p as usize),
             _ => None,
         }
     }
 
-    /// Whether track `i` looks at a target (`LookAt`: its rotation needs its world position).
+    /// Whether `track` looks at a target (`LookAt`: its rotation needs its world position).
     #[must_use]
-    pub fn looks_at_target(&self, i: usize) -> bool {
+    pub fn looks_at_target(&self, track: TrackId) -> bool {
+        self.looks_at_index(track.index())
+    }
+
+    /// [`Animator::looks_at_target`] by index.
+    pub(crate) fn looks_at_index(&self, i: usize) -> bool {
         matches!(self.orient_of(&self.tracks[i]), OrientMap::LookAt { .. })
     }
 
@@ -56,7 +88,7 @@ impl Animator {
         let mut order = Vec::new();
         let mut stack: Vec<(usize, usize)> = Vec::new();
         for seed in 0..n {
-            let needed = parents.get(seed).is_some_and(|&p| p != NO_PARENT) || self.looks_at_target(seed);
+            let needed = parents.get(seed).is_some_and(|&p| p != NO_PARENT) || self.looks_at_index(seed);
             if !needed || state[seed] != 0 {
                 continue;
             }
@@ -123,15 +155,15 @@ impl Animator {
     /// Track `i`'s pose in its parent's frame at wall time `wall` (the world's, without a
     /// parent): what a node hierarchy keys. No cursor state is changed.
     #[must_use]
-    pub fn local_pose_at(&self, i: usize, wall: f64) -> Pose {
-        let frame = self.parent(i).map(|p| self.pose_at(p, wall));
-        self.local_in(i, wall, &mut TimeCursor::default(), frame.as_ref(), &|j| self.position(j, wall))
+    pub(crate) fn local_pose(&self, i: usize, wall: f64) -> Pose {
+        let frame = self.parent_of(i).map(|p| self.world_pose(p, wall));
+        self.local_in(i, wall, &mut TimeCursor::default(), frame.as_ref(), &|j| self.world_position(j, wall))
     }
 
     /// Track `i`'s world pose at wall time `wall`, evaluated alone (its ancestors and look-at
     /// targets as needed); no cursor state is changed.
     #[must_use]
-    pub fn pose_at(&self, i: usize, wall: f64) -> Pose {
+    pub(crate) fn world_pose(&self, i: usize, wall: f64) -> Pose {
         // The chain from `i` up to its root, on the stack for the usual shallow hierarchies
         // (a per-frame query, for a riding camera), on the heap past 16 deep.
         const SHALLOW: usize = 16;
@@ -147,13 +179,14 @@ impl Animator {
                 deep.push(k);
             }
             n += 1;
-            next = self.parent(k);
+            next = self.parent_of(k);
         }
         let chain = if n <= SHALLOW { &shallow[..n] } else { &deep[..] };
         let mut world: Option<Pose> = None;
         for &k in chain.iter().rev() {
             let mut cursor = TimeCursor::default();
-            let local = self.local_in(k, wall, &mut cursor, world.as_ref(), &|j| self.position(j, wall));
+            let local =
+                self.local_in(k, wall, &mut cursor, world.as_ref(), &|j| self.world_position(j, wall));
             world = Some(match &world {
                 Some(p) => local.attached_to(p),
                 None => local,
@@ -164,10 +197,10 @@ impl Animator {
 
     /// The world position of track `i` at wall time `wall` (no cursor state is changed).
     #[must_use]
-    pub fn position(&self, i: usize, wall: f64) -> DVec3 {
+    pub(crate) fn world_position(&self, i: usize, wall: f64) -> DVec3 {
         let local = self.position_from(i, wall, TimeCursor::default());
-        match self.parent(i) {
-            Some(p) => self.pose_at(p, wall).frame_point(local),
+        match self.parent_of(i) {
+            Some(p) => self.world_pose(p, wall).frame_point(local),
             None => local,
         }
     }
@@ -175,10 +208,10 @@ impl Animator {
     /// Track `k`'s world pose, with `world` holding the final world poses of what it depends
     /// on (its parent, its look-at target's parent: earlier in [`Self::order`]).
     fn world_in(&self, k: usize, wall: f64, cursors: &[TimeCursor], world: &[Pose]) -> Pose {
-        let frame = self.parent(k).map(|p| world[p]);
+        let frame = self.parent_of(k).map(|p| world[p]);
         let at = |j: usize| {
             let local = self.position_from(j, wall, cursors[j]);
-            self.parent(j).map_or(local, |p| world[p].frame_point(local))
+            self.parent_of(j).map_or(local, |p| world[p].frame_point(local))
         };
         let local = self.local_in(k, wall, &mut cursors[k].clone(), frame.as_ref(), &at);
         frame.map_or(local, |f| local.attached_to(&f))
@@ -232,9 +265,9 @@ mod tests {
         (a - b).length().min((a + b).length()) < 1e-9
     }
 
-    fn look_at(name: &str) -> Orientation {
+    fn look_at(track: usize) -> Orientation {
         Orientation::LookAt {
-            target: Target::Object(name.into()),
+            target: Target::Track(TrackId::new(track)),
             up: DVec3::Y,
             forward: DVec3::Z,
             model_up: DVec3::Y,
@@ -262,12 +295,12 @@ mod tests {
             scale: DVec3::splat(0.5),
             ..TrackSpec::default()
         };
-        let p = a.add_track(line, &parent, &|_| None).unwrap();
-        let c = a.add_track(still, &child, &|_| None).unwrap();
+        let p = a.add_track(line, &parent).unwrap();
+        let c = a.add_track(still, &child).unwrap();
         a.set_parents(&[None, Some(p)]).unwrap();
         let a = a.build().unwrap();
         let mut playhead = Playhead::new(&a);
-        assert_eq!((a.parent(c.index()), a.parent(p.index())), (Some(0), None));
+        assert_eq!((a.parent(c), a.parent(p)), (Some(p), None));
         let mut poses = [Pose::default(); 2];
         let mut affines = [Affine3A::IDENTITY; 2];
         for t in [0.0, 1.0, 2.5, 4.0] {
@@ -281,9 +314,9 @@ mod tests {
             let m = affines[1];
             assert!((m.translation.as_dvec3() - want).length() < 1e-5);
             assert!((m.matrix3.x_axis.as_dvec3() - DVec3::new(0.0, 0.0, -0.5)).length() < 1e-6);
-            let alone = a.pose_at(1, t);
-            assert!((alone.translation - want).length() < 1e-8 && (a.position(1, t) - want).length() < 1e-8);
-            let local = a.local_pose_at(1, t);
+            let alone = a.pose_at(c, t);
+            assert!((alone.translation - want).length() < 1e-8 && (a.position(c, t) - want).length() < 1e-8);
+            let local = a.local_pose_at(c, t);
             assert!((local.translation - DVec3::X).length() < 1e-8);
             assert!(same_rotation(local.rotation, DQuat::IDENTITY));
         }
@@ -325,13 +358,13 @@ mod tests {
         };
         let leaf =
             TrackSpec { playback: Playback { speed: 1.3, ..Playback::default() }, ..TrackSpec::default() };
-        let watcher = TrackSpec { orientation: look_at("leaf"), ..TrackSpec::default() };
-        let names = |n: &str| (n == "leaf").then_some(TrackId::new(2));
+        // The leaf is the third track added.
+        let watcher = TrackSpec { orientation: look_at(2), ..TrackSpec::default() };
         // Added out of order: the look-at first, the root last.
-        let w = a.add_track(wiggle, &watcher, &names).unwrap();
-        let m = a.add_track(wiggle, &mid, &names).unwrap();
-        let l = a.add_track(wiggle, &leaf, &names).unwrap();
-        let r = a.add_track(loop_, &root, &names).unwrap();
+        let w = a.add_track(wiggle, &watcher).unwrap();
+        let m = a.add_track(wiggle, &mid).unwrap();
+        let l = a.add_track(wiggle, &leaf).unwrap();
+        let r = a.add_track(loop_, &root).unwrap();
         a.set_parents(&[None, Some(r), Some(m), None]).unwrap();
         let a = a.build().unwrap();
         let mut playhead = Playhead::new(&a);
@@ -346,11 +379,11 @@ mod tests {
             a.evaluate_par(&mut playhead, t, &mut par);
             #[cfg(not(feature = "rayon"))]
             par.copy_from_slice(&affines);
-            let local = |k: usize| a.local_pose_at(k, t);
-            let world_r = local(r.index());
-            let world_m = local(m.index()).attached_to(&world_r);
-            let world_l = local(l.index()).attached_to(&world_m);
-            let world_w = local(w.index());
+            let local = |k: TrackId| a.local_pose_at(k, t);
+            let world_r = local(r);
+            let world_m = local(m).attached_to(&world_r);
+            let world_l = local(l).attached_to(&world_m);
+            let world_w = local(w);
             // The watcher's forward (+z) points at the leaf's world position.
             let fwd = world_w.rotation * DVec3::Z;
             let to = (world_l.translation - world_w.translation).normalize();
@@ -363,7 +396,7 @@ mod tests {
                     same_rotation(got.rotation, want.rotation),
                     "t = {t}, track {k}: {got:?} vs {want:?}"
                 );
-                let alone = a.pose_at(k, t);
+                let alone = a.pose_at(TrackId::new(k), t);
                 assert!((alone.translation - want.translation).length() < 1e-9);
                 let m = want.to_affine();
                 for out in [&affines, &par] {
@@ -377,13 +410,12 @@ mod tests {
     fn cycles_and_bad_parents_are_refused() {
         let mut a = Animator::builder();
         let p = path(&mut a, &[(0.0, DVec3::ZERO), (1.0, DVec3::X)], false);
-        let names = |n: &str| (n == "c").then_some(TrackId::new(2));
         for spec in [
             TrackSpec::default(),
-            TrackSpec { orientation: look_at("c"), ..TrackSpec::default() },
+            TrackSpec { orientation: look_at(2), ..TrackSpec::default() },
             TrackSpec::default(),
         ] {
-            a.add_track(p, &spec, &names).unwrap();
+            a.add_track(p, &spec).unwrap();
         }
         let id = |k| Some(TrackId::new(k));
         assert_eq!(a.set_parents(&[None]), Err(AttachError::Count { given: 1, tracks: 3 }));
@@ -396,16 +428,15 @@ mod tests {
         // Track 1 looks at c (2), which rides on 1: its rotation needs its own pose first.
         assert_eq!(a.set_parents(&[None, None, id(1)]), Err(AttachError::Cycle { tracks: vec![1] }));
         // Refused hierarchies leave the builder as it was; a good one is taken.
-        assert_eq!(a.clone().build().unwrap().parent(2), None);
+        assert_eq!(a.clone().build().unwrap().parent(TrackId::new(2)), None);
         a.set_parents(&[None, id(0), id(0)]).unwrap();
         let a = a.build().unwrap();
-        assert_eq!((a.parent(1), a.parent(2)), (Some(0), Some(0)));
+        assert_eq!((a.parent(TrackId::new(1)), a.parent(TrackId::new(2))), (id(0), id(0)));
         // Looking at each other is fine (positions do not depend on rotations).
         let mut b = Animator::builder();
         let p = path(&mut b, &[(0.0, DVec3::ZERO), (1.0, DVec3::X)], false);
-        let names = |n: &str| Some(TrackId::new(usize::from(n == "b")));
-        b.add_track(p, &TrackSpec { orientation: look_at("b"), ..TrackSpec::default() }, &names).unwrap();
-        b.add_track(p, &TrackSpec { orientation: look_at("a"), ..TrackSpec::default() }, &names).unwrap();
+        b.add_track(p, &TrackSpec { orientation: look_at(1), ..TrackSpec::default() }).unwrap();
+        b.add_track(p, &TrackSpec { orientation: look_at(0), ..TrackSpec::default() }).unwrap();
         b.set_parents(&[None, None]).unwrap();
         b.build().unwrap();
     }
@@ -419,7 +450,7 @@ mod tests {
         let n = 20_000;
         let parents: Vec<Option<TrackId>> = (0..n).map(|k| (k > 0).then(|| TrackId::new(k - 1))).collect();
         for _ in 0..n {
-            a.add_track(p, &spec, &|_| None).unwrap();
+            a.add_track(p, &spec).unwrap();
         }
         a.set_parents(&parents).unwrap();
         let a = a.build().unwrap();
@@ -427,6 +458,6 @@ mod tests {
         a.poses(&mut Playhead::new(&a), 0.5, &mut out);
         let want = 0.5e-3 * n as f64;
         assert!((out[n - 1].translation.x - want).abs() < 1e-9, "{}", out[n - 1].translation);
-        assert!((a.pose_at(n - 1, 0.5).translation.x - want).abs() < 1e-9);
+        assert!((a.pose_at(TrackId::new(n - 1), 0.5).translation.x - want).abs() < 1e-9);
     }
 }

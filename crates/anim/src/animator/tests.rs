@@ -14,7 +14,7 @@ fn distance_travelled_counts_laps_legs_and_direction() {
             playback: Playback { mode, speed, offset: 0.0, repeat },
             ..TrackSpec::default()
         };
-        a.add_track(p, &spec, &|_| None).unwrap().index()
+        a.add_track(p, &spec).unwrap()
     };
     let lp = track(&mut a, LoopMode::Loop, 1.0, None);
     let pp = track(&mut a, LoopMode::PingPong, 1.0, None);
@@ -41,34 +41,31 @@ fn typed_handles_forward_targets_and_relative_problems() {
     let keys = [(0.0, DVec3::ZERO), (1.0, DVec3::X), (2.0, DVec3::new(2.0, 1.0, 0.0))];
     let mut a = Animator::builder();
     let p = a.add_path(MotionPath::new(&keys, false, DVec3::Y).unwrap());
-    let look = TrackSpec {
-        orientation: Orientation::LookAt {
-            target: Target::Object("later".into()),
-            up: DVec3::Y,
-            forward: DVec3::Z,
-            model_up: DVec3::Y,
-        },
+    let look_at = |target| TrackSpec {
+        orientation: Orientation::LookAt { target, up: DVec3::Y, forward: DVec3::Z, model_up: DVec3::Y },
         ..TrackSpec::default()
     };
-    // The target is named before its track exists: the resolver hands out its future id.
-    let first = a.add_track(p, &look, &|n| (n == "later").then_some(TrackId::new(1))).unwrap();
+    // The target is named before its track exists (a scene's forward reference).
+    let look = look_at(Target::Track(TrackId::new(1)));
+    let first = a.add_track(p, &look).unwrap();
     assert_eq!(first, TrackId::new(0));
     // Built before the target is added: refused, naming the track and its target.
     let missing = a.clone().build().unwrap_err();
     assert_eq!(missing[0].at, "tracks[0].orientation.target");
     assert!(missing[0].message.contains("looks at track 1, but the animator has 1 tracks"), "{missing:?}");
-    let later = a.add_track(p, &TrackSpec::default(), &|_| None).unwrap();
+    let later = a.add_track(p, &TrackSpec::default()).unwrap();
     assert_eq!(later, TrackId::new(1));
     let built = a.clone().build().unwrap(); // now fine
-    assert_eq!(built.look_at_track(0), Some(1));
+    assert_eq!(built.look_at_track(first), Some(later));
     let mut out = vec![Pose::default(); 2];
     built.poses(&mut Playhead::new(&built), 0.5, &mut out);
     // Problems are relative to the track; the caller prefixes its place.
     let bad = TrackSpec { timing: Timing::EaseSineConstant { k1: 0.8, k2: 0.2 }, ..TrackSpec::default() };
-    let problems = a.add_track(p, &bad, &|_| None).unwrap_err();
+    let problems = a.add_track(p, &bad).unwrap_err();
     assert!(problems.iter().all(|q| q.at.starts_with("timing")), "{problems:?}");
-    let unknown = a.add_track(p, &look, &|_| None).unwrap_err();
-    assert_eq!(unknown[0].at, "orientation.target");
+    // A name is a scene's: an animator's track looks at a handle.
+    let unknown = a.add_track(p, &look_at(Target::Object("later".into()))).unwrap_err();
+    assert_eq!(unknown[0].to_string(), "orientation.target: no object named `later`");
 }
 
 #[test]
@@ -98,7 +95,7 @@ fn affine_batch_equals_poses() {
             scale_keys: Vec::new(),
             roll_keys: Vec::new(),
         };
-        a.add_track(p, &spec, &|_| None).unwrap();
+        a.add_track(p, &spec).unwrap();
     }
     let a = a.build().unwrap();
     // Two playheads of one animator: each keeps its own cursors.
@@ -128,7 +125,7 @@ fn one_animator_serves_many_playheads_on_many_threads() {
             playback: Playback { offset: k as f64 * 0.1, ..Playback::default() },
             ..TrackSpec::default()
         };
-        b.add_track(p, &spec, &|_| None).unwrap();
+        b.add_track(p, &spec).unwrap();
     }
     let animator = b.build().unwrap();
     // A playhead that played forwards, one that jumps around, and a fresh one agree exactly:

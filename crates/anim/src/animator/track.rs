@@ -68,8 +68,9 @@ impl Pose {
     }
 }
 
-/// What to add as a track: timing, orientation, playback and scale.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// What to add as a track: timing, orientation, playback and scale. The default is keyed
+/// timing, `Follow` with rotation-minimizing frames, looping playback and unit scale.
+#[derive(Clone, Debug, PartialEq)]
 pub struct TrackSpec {
     /// Time → u.
     pub timing: Timing,
@@ -77,7 +78,7 @@ pub struct TrackSpec {
     pub orientation: Orientation,
     /// Wall time → clip time.
     pub playback: Playback,
-    /// Per-axis scale (zero is replaced by one).
+    /// Per-axis scale.
     pub scale: DVec3,
     /// A constant added to the path's positions: many tracks can share one path shape at
     /// different places (scene copies) without a path each.
@@ -87,6 +88,20 @@ pub struct TrackSpec {
     /// Keyed roll about the model's forward axis over clip time, on top of the orientation
     /// (none: no roll).
     pub roll_keys: Vec<RollKey>,
+}
+
+impl Default for TrackSpec {
+    fn default() -> Self {
+        TrackSpec {
+            timing: Timing::default(),
+            orientation: Orientation::default(),
+            playback: Playback::default(),
+            scale: DVec3::ONE,
+            offset: DVec3::ZERO,
+            scale_keys: Vec::new(),
+            roll_keys: Vec::new(),
+        }
+    }
 }
 
 /// One animated object: which path, how time maps to it, how it turns, how it plays.
@@ -163,16 +178,17 @@ impl PathId {
     }
 }
 
-/// A track of an [`Animator`] (what [`Animator::add_track`] returns). Tracks are numbered
-/// in the order they are added: the `k`-th track added is `TrackId::new(k)`, which is how a
-/// loader refers to a track it has yet to add (a `LookAt` target further down a scene).
+/// A track of an [`Animator`] (what [`AnimatorBuilder::add_track`](super::AnimatorBuilder::add_track)
+/// returns). Tracks are numbered in the order they are added; only the builder hands out
+/// handles, so a handle names a track of the animator it came from (or, for a scene, one
+/// the scene adds further down).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TrackId(pub(super) u32);
 
 impl TrackId {
-    /// The handle of the `index`-th track added.
+    /// The handle of the `index`-th track added (a scene's forward reference).
     #[must_use]
-    pub fn new(index: usize) -> TrackId {
+    pub(crate) fn new(index: usize) -> TrackId {
         TrackId(index as u32)
     }
 

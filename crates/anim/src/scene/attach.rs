@@ -60,7 +60,8 @@ pub(super) fn attach(
             if parents[a] == Some(b) {
                 format!("{} rides on {}", name(a), name(b))
             } else {
-                let target = animator.look_at_track(a).map_or_else(String::new, name);
+                let target =
+                    animator.look_at_track(TrackId::new(a)).map_or_else(String::new, |t| name(t.index()));
                 format!("{} looks at {target}, which rides on {}", name(a), name(b))
             }
         })

@@ -47,9 +47,9 @@ use crate::skin::Skeleton;
 #[derive(Clone, Debug)]
 pub struct Rig {
     /// The hierarchy and skins.
-    pub skeleton: Skeleton,
-    /// The clips and rest poses.
-    pub animations: AnimationSet,
+    skeleton: Skeleton,
+    /// The clips and rest poses (the samplers and binds below are compiled from them).
+    animations: AnimationSet,
     /// Where each skin's matrices start in [`CharacterState::skinning`] (and the total last).
     skin_offsets: Vec<usize>,
     /// Each clip's root motion, if it has any.
@@ -125,6 +125,16 @@ impl CharacterState {
 }
 
 impl Rig {
+    /// The hierarchy and skins.
+    pub fn skeleton(&self) -> &Skeleton {
+        &self.skeleton
+    }
+
+    /// The clips and rest poses.
+    pub fn animations(&self) -> &AnimationSet {
+        &self.animations
+    }
+
     /// The rig of a loaded file.
     pub fn from_gltf(g: &GltfFile) -> Result<Rig, GltfError> {
         let skeleton = Skeleton::from_gltf(g)?;

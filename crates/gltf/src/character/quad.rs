@@ -327,7 +327,7 @@ impl Rig {
         keys.resize(sampler.timeline_count(), LaneKeys::default());
         general.clear();
         general.resize(sampler.general().len(), [Vec4::ZERO; 8]);
-        let root = self.root_motion[index].filter(|_| clip.end > clip.start);
+        let root = self.root_motion[index].filter(|_| clip.end() > clip.start());
         let mut phase = [0.0; 8];
         let n = quad.len();
         for l in 0..L::LANES {
@@ -362,7 +362,7 @@ impl Rig {
             };
             let t = self.locate_lane(index, clip, layer, &playback, KeyLane { keys, general, lane: l });
             if in_place && root.is_some() {
-                let (start, end) = (clip.start as f64, clip.end as f64);
+                let (start, end) = (clip.start() as f64, clip.end() as f64);
                 phase[l] = ((t - start) / (end - start)) as f32;
             }
         }
@@ -388,7 +388,7 @@ impl Rig {
             cursors.clear();
             cursors.resize(sampler.cursor_count(), 0);
         }
-        let t = playback.clip_time(time, clip.start as f64, clip.end as f64);
+        let t = playback.clip_time(time, clip.start() as f64, clip.end() as f64);
         for (slot, k) in keys.iter_mut().enumerate() {
             k.set(lane, sampler.locate(slot, t, &mut cursors[slot]));
         }
@@ -400,10 +400,10 @@ impl Rig {
             *posed_clip = Some(index);
         }
         for (g, &(ch, slot)) in sampler.general().iter().enumerate() {
-            let ch = &clip.channels[ch as usize];
+            let ch = &clip.channels()[ch as usize];
             let cursor = &mut cursors[slot as usize];
-            if ch.property == Property::Weights {
-                if let Some(p) = local.get_mut(ch.node) {
+            if ch.property() == Property::Weights {
+                if let Some(p) = local.get_mut(ch.node()) {
                     p.apply_from(ch, t, cursor);
                 }
             } else {

@@ -47,8 +47,8 @@ fn compiled_matches_plain(rig: &Rig) {
             rig.evaluate(&mut c);
             let clip_t = c.playback.clip_time(
                 t,
-                rig.animations.clips[clip].start as f64,
-                rig.animations.clips[clip].end as f64,
+                rig.animations.clips[clip].start() as f64,
+                rig.animations.clips[clip].end() as f64,
             );
             rig.animations.sample_into(&[clip], clip_t, &mut poses);
             rig.skeleton.world_matrices(&poses, &mut world);

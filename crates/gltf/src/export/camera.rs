@@ -41,7 +41,7 @@ pub(super) fn camera(
         let (eye, rot) = world(w);
         match parent {
             Some(p) => {
-                let f = scene.animator.pose_at(p.index(), w);
+                let f = scene.animator.pose_at(p, w);
                 let back = f.rotation.inverse();
                 (back * (eye - f.translation), (back * rot).normalize())
             }

@@ -97,8 +97,8 @@ type Cached = std::rc::Rc<Vec<f64>>;
 
 /// Every clip's channels repeated at rate `r` over `[0, duration]`.
 fn copy_exactly(rig: &Rig, clip: usize, r: f64, duration: f64) -> Result<Vec<(usize, Channel)>, String> {
-    let c = &rig.animations.clips[clip];
-    let (start, end) = (c.start as f64, c.end as f64);
+    let c = &rig.animations().clips[clip];
+    let (start, end) = (c.start() as f64, c.end() as f64);
     let period = (end - start) / r;
     if !(period.is_finite() && period > 0.0) {
         return Err(format!("clip `{}` has no duration to repeat", c.name));
@@ -107,10 +107,10 @@ fn copy_exactly(rig: &Rig, clip: usize, r: f64, duration: f64) -> Result<Vec<(us
     if cycles > kinema_anim::MAX_LAPS {
         return Err(format!("{cycles} cycles of `{}` in {duration} s: export a shorter duration", c.name));
     }
-    let mut out = Vec::with_capacity(c.channels.len());
-    for ch in &c.channels {
+    let mut out = Vec::with_capacity(c.channels().len());
+    for ch in c.channels() {
         let w = ch.width();
-        let cubic = ch.interpolation == Interpolation::CubicSpline;
+        let cubic = ch.interpolation() == Interpolation::CubicSpline;
         let mut keys: Vec<CopiedKey> = Vec::new();
         let value = |k: usize| -> Vec<f64> { ch.value(k).iter().map(|&x| x as f64).collect() };
         let tangent = |k: usize, slot: usize| -> Vec<f64> {
@@ -165,15 +165,15 @@ fn copy_exactly(rig: &Rig, clip: usize, r: f64, duration: f64) -> Result<Vec<(us
             .map(|x| x as f32)
             .collect();
         let channel = Channel::new(
-            ch.node,
-            ch.property,
-            ch.interpolation,
+            ch.node(),
+            ch.property(),
+            ch.interpolation(),
             fit::increasing_f32(times.iter().copied()),
             values,
             w,
         )
         .map_err(|e| format!("copying clip `{}`: {e}", c.name))?;
-        out.push((ch.node, channel));
+        out.push((ch.node(), channel));
     }
     Ok(out)
 }
@@ -187,7 +187,7 @@ fn value_and_rate(ch: &Channel, t: f64) -> (Vec<f64>, Vec<f64>) {
     let mut d = vec![0.0; w];
     let times = ch.times();
     let inside = times.len() > 1 && t > times[0] as f64 && t < times[times.len() - 1] as f64;
-    if ch.interpolation == Interpolation::CubicSpline && inside {
+    if ch.interpolation() == Interpolation::CubicSpline && inside {
         let k = (times.partition_point(|&x| (x as f64) <= t) - 1).min(times.len() - 2);
         let h = (times[k + 1] - times[k]) as f64;
         let s = (t - times[k] as f64) / h;
@@ -275,8 +275,8 @@ impl Truth<'_> {
 fn animated(rig: &Rig, binding: &ClipBinding) -> Vec<Target> {
     let mut out: Vec<Target> = Vec::new();
     for b in &binding.clips {
-        for ch in &rig.animations.clips[b.clip].channels {
-            let t = Target { node: ch.node, property: ch.property, width: ch.width() };
+        for ch in rig.animations().clips[b.clip].channels() {
+            let t = Target { node: ch.node(), property: ch.property(), width: ch.width() };
             if !out.contains(&t) {
                 out.push(t);
             }
@@ -289,7 +289,7 @@ fn animated(rig: &Rig, binding: &ClipBinding) -> Vec<Target> {
 /// The world scale of each node's parent at rest (how far a local unit reaches in model space).
 fn parent_scales(rig: &Rig) -> Vec<f64> {
     let world = rig.rest_world();
-    rig.skeleton
+    rig.skeleton()
         .parents
         .iter()
         .map(|p| {
@@ -410,7 +410,7 @@ fn measure(
             let p = &c.local[*node];
             v.resize(ch.width(), 0.0);
             ch.sample(t, &mut v);
-            match ch.property {
+            match ch.property() {
                 Property::Translation => {
                     let d = (glam::Vec3::from_slice(&v) - p.translation).length() as f64;
                     max_d = max_d.max(d * scale * parent_scale[*node]);

@@ -214,13 +214,13 @@ impl AnimationWriter {
     /// Every target path of glTF has its own arm; the channel was checked when it was built
     /// ([`Channel::new`] refuses what a player could not read).
     pub(crate) fn add(&mut self, doc: &mut Document, node: Index<gj::Node>, channel: &Channel) {
-        let (ty, path) = match channel.property {
+        let (ty, path) = match channel.property() {
             Property::Translation => (Type::Vec3, GjProperty::Translation),
             Property::Rotation => (Type::Vec4, GjProperty::Rotation),
             Property::Scale => (Type::Vec3, GjProperty::Scale),
             Property::Weights => (Type::Scalar, GjProperty::MorphTargetWeights),
         };
-        let interpolation = match channel.interpolation {
+        let interpolation = match channel.interpolation() {
             Interpolation::CubicSpline => GjInterpolation::CubicSpline,
             Interpolation::Step => GjInterpolation::Step,
             Interpolation::Linear => GjInterpolation::Linear,

@@ -238,8 +238,8 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
     let linear = interpolation == KeyInterpolation::Linear;
     let anim = &scene.animator;
     let info = &scene.objects[object];
-    let i = info.track.index();
-    let track = &anim.tracks()[i];
+    let id = info.track;
+    let track = &anim.tracks()[id.index()];
     let path = &anim.paths()[track.path()];
     let pb = *track.playback();
     let (start, end) = (path.start(), path.end());
@@ -257,19 +257,19 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
     let mut breaks = pb.breaks(start, end, duration);
     // A look-at target's own wraps are kinks of this object's rotation.
     // (Its world position's kinks, that is: the target's and all it rides on.)
-    if let Some(j) = anim.look_at_track(i).filter(|&j| j != i) {
+    if let Some(j) = anim.look_at_track(id).filter(|&j| j != id) {
         scene.track_breaks(j, duration, &mut breaks);
     }
     // A look-at rotation in a parent's frame is the world one turned back by the parent's:
     // the parent's kinks are kinks of it.
-    let look_in_frame = anim.looks_at_target(i) && anim.parent(i).is_some();
-    if let Some(p) = anim.parent(i).filter(|_| look_in_frame) {
+    let look_in_frame = anim.looks_at_target(id) && anim.parent(id).is_some();
+    if let Some(p) = anim.parent(id).filter(|_| look_in_frame) {
         scene.track_breaks(p, duration, &mut breaks);
     }
     let breaks = breakpoints(breaks, duration);
-    let exact = anim.piecewise_linear_u(i) && !linear;
-    let fixed = anim.fixed_rotation(i);
-    let others = |w: f64| move |j: usize| anim.position(j, w);
+    let exact = anim.piecewise_linear_u(id) && !linear;
+    let fixed = anim.fixed_rotation(id);
+    let others = |w: f64| move |j| anim.position(j, w);
     let mut tkeys: Vec<Key<3>> = Vec::new();
     let mut rkeys: Vec<Key<4>> = Vec::new();
     let mut skeys: Vec<Key<3>> = Vec::new();
@@ -298,7 +298,7 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
         cuts.push(wb);
         for sub in cuts.windows(2) {
             let (a, b) = (sub[0], sub[1]);
-            let truth = |w: f64| anim.at_clip(i, clip(w), slope, &others(w));
+            let truth = |w: f64| anim.at_clip(id, clip(w), slope, &others(w));
             // Translation.
             let seg = if slope == 0.0 {
                 let (p, _, _) = truth(a);
@@ -331,7 +331,7 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             };
             append(&mut tkeys, &seg);
             if keyed_scale {
-                let scale = |w: f64| anim.scale_at_clip(i, clip(w));
+                let scale = |w: f64| anim.scale_at_clip(id, clip(w));
                 let seg = if slope == 0.0 {
                     let s = scale(a);
                     vec![k3(a, s, DVec3::ZERO, DVec3::ZERO), k3(b, s, DVec3::ZERO, DVec3::ZERO)]
@@ -343,7 +343,7 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             // Rotation.
             if fixed.is_none() {
                 let rotation = |w: f64| {
-                    if look_in_frame { anim.local_pose_at(i, w).rotation } else { truth(w).2 }
+                    if look_in_frame { anim.local_pose_at(id, w).rotation } else { truth(w).2 }
                 };
                 append(&mut rkeys, &rotation_keys(&rotation, a, b, MARGIN * angle, linear));
             }

@@ -44,7 +44,7 @@ impl Hierarchy {
             object_of_track[o.track.index()] = i;
         }
         let parents: Vec<Option<usize>> =
-            scene.objects.iter().map(|o| anim.parent(o.track.index()).map(|t| object_of_track[t])).collect();
+            scene.objects.iter().map(|o| anim.parent(o.track).map(|t| object_of_track[t.index()])).collect();
         let mut has_riders = vec![false; n];
         for p in parents.iter().flatten() {
             has_riders[*p] = true;

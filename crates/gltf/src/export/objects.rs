@@ -74,7 +74,7 @@ pub(super) fn fit_object(
     };
     // The keys are in the parent's frame (the node hierarchy composes them).
     let truth = |w: f64| {
-        let p = scene.animator.local_pose_at(scene.objects[i].track.index(), w);
+        let p = scene.animator.local_pose_at(scene.objects[i].track, w);
         (p.translation, p.rotation)
     };
     let (max_d, max_a) = measure(&truth, &translation, rotation.as_ref());

@@ -38,8 +38,8 @@ pub(crate) fn gltf_points(file: &Path, node: &str, animation: Option<&str>) -> R
     };
     let channel = clips
         .iter()
-        .flat_map(|&c| &set.clips[c].channels)
-        .find(|ch| ch.node == n && ch.property == Property::Translation)
+        .flat_map(|&c| set.clips[c].channels())
+        .find(|ch| ch.node() == n && ch.property() == Property::Translation)
         .ok_or_else(|| {
             Failure::input(anyhow::anyhow!(
                 "{name}: no animation moves node `{}` (no translation channel)",

@@ -120,7 +120,8 @@ fn sample_joints(
         let rig = Rig::from_gltf(&g).map_err(Failure::input)?;
         let binding = ClipBinding::bind(&rig, spec, scene, i)
             .map_err(|e| Failure::input(anyhow::anyhow!("{at}: {e}")))?;
-        let mut joints: Vec<u32> = rig.skeleton.skins.iter().flat_map(|s| s.joints.iter().copied()).collect();
+        let mut joints: Vec<u32> =
+            rig.skeleton().skins.iter().flat_map(|s| s.joints.iter().copied()).collect();
         joints.sort_unstable();
         joints.dedup();
         let mut state = binding.character(&rig);
@@ -141,7 +142,7 @@ fn sample_joints(
         }
         let mut by_name = serde_json::Map::new();
         for (track, &j) in tracks.into_iter().zip(&joints) {
-            let name = rig.animations.node_names[j as usize].clone();
+            let name = rig.animations().node_names[j as usize].clone();
             by_name
                 .insert(name, serde_json::to_value(track).map_err(|e| Failure { code: 1, error: e.into() })?);
         }

@@ -58,8 +58,8 @@ pub(super) enum Projection {
 /// the clips played, so the framing follows the motion (a walking character, a twisting
 /// column) rather than the bind pose.
 pub(super) fn animated_bounds(model: &Model, rig: &Rig, clips: &[usize]) -> (Vec3, Vec3) {
-    let (set, skeleton) = (&rig.animations, &rig.skeleton);
-    let end = clips.iter().map(|&c| set.clips[c].end as f64).fold(0.0, f64::max);
+    let (set, skeleton) = (&rig.animations(), &rig.skeleton());
+    let end = clips.iter().map(|&c| set.clips[c].end() as f64).fold(0.0, f64::max);
     let mut poses = set.rest.clone();
     let mut world = vec![Mat4::IDENTITY; poses.len()];
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
@@ -119,8 +119,8 @@ impl GltfContent {
             Some(i) => {
                 self.camera = Some(i);
                 // Place it before the first frame (for the window's starting orbit).
-                self.rig.animations.sample_into(&self.clips, 0.0, &mut self.poses);
-                self.rig.skeleton.world_matrices(&self.poses, &mut self.world);
+                self.rig.animations().sample_into(&self.clips, 0.0, &mut self.poses);
+                self.rig.skeleton().world_matrices(&self.poses, &mut self.world);
                 Ok(())
             }
             None => {
@@ -181,17 +181,17 @@ impl GltfContent {
 
     /// The content of a glTF file already read.
     pub fn from_file(g: kinema_gltf::GltfFile) -> Result<GltfContent, ViewerError> {
-        let path = PathBuf::from(&g.file);
+        let path = PathBuf::from(g.file());
         let model = Model::from_gltf(&g)?;
         let rig = Rig::from_gltf(&g)?;
-        let clips = default_clips(&rig.animations);
-        let poses = rig.animations.rest.clone();
+        let clips = default_clips(rig.animations());
+        let poses = rig.animations().rest.clone();
         let morph_offsets = morph_offsets(&[&model]).remove(0);
         let (lo, hi) = animated_bounds(&model, &rig, &clips);
         let center = (lo + hi) * 0.5;
         let radius = ((hi - lo).length() * 0.5).max(1e-3);
         let lights = g
-            .document
+            .document()
             .nodes()
             .filter_map(|node| {
                 let light = node.light()?;
@@ -208,7 +208,7 @@ impl GltfContent {
             })
             .collect();
         let cameras = g
-            .document
+            .document()
             .nodes()
             .filter_map(|node| {
                 let cam = node.camera()?;

@@ -287,8 +287,8 @@ impl Content {
                 Err(ViewerError::Settings("--animation applies to glTF files, not scenes".into()))
             }
             Content::Gltf(g) => {
-                let Some(i) = g.rig.animations.find(key) else {
-                    let names: Vec<&str> = g.rig.animations.clips.iter().map(|c| c.name.as_str()).collect();
+                let Some(i) = g.rig.animations().find(key) else {
+                    let names: Vec<&str> = g.rig.animations().clips.iter().map(|c| c.name.as_str()).collect();
                     return Err(ViewerError::Settings(format!(
                         "{}: no animation `{key}` (has {}: {})",
                         g.file.display(),
@@ -339,7 +339,7 @@ impl Content {
         match self {
             Content::Scene(s) => s.scene.duration().max(1e-3),
             Content::Gltf(g) => {
-                g.rig.animations.clips.iter().map(|c| c.end as f64).fold(0.0, f64::max).max(1e-3)
+                g.rig.animations().clips.iter().map(|c| c.end() as f64).fold(0.0, f64::max).max(1e-3)
             }
         }
     }
@@ -502,14 +502,14 @@ impl Content {
                 }
             }
             Content::Gltf(g) => {
-                g.rig.animations.sample_into(&g.clips, t, &mut g.poses);
-                g.rig.skeleton.world_matrices(&g.poses, &mut g.world);
+                g.rig.animations().sample_into(&g.clips, t, &mut g.poses);
+                g.rig.skeleton().world_matrices(&g.poses, &mut g.world);
                 // Every skin's joint matrices, laid out as the rig's skin ranges.
                 frame.joints.clear();
                 frame.morph_weights.clear();
                 frame.joints.resize(g.rig.joint_count(), JointMatrix::IDENTITY);
-                for s in 0..g.rig.skeleton.skins.len() {
-                    g.rig.skeleton.skinning_matrices(s, &g.world, &mut frame.joints[g.rig.skin_range(s)]);
+                for s in 0..g.rig.skeleton().skins.len() {
+                    g.rig.skeleton().skinning_matrices(s, &g.world, &mut frame.joints[g.rig.skin_range(s)]);
                 }
                 Posed {
                     model_index: 0,

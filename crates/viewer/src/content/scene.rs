@@ -193,7 +193,7 @@ impl SceneContent {
             .zip(&model_of)
             .map(|(o, &m)| {
                 let (lo, hi) = models[m].bounds();
-                let scale = scene.animator.pose_at(o.track.index(), 0.0).scale.max_element() as f32;
+                let scale = scene.animator.pose_at(o.track, 0.0).scale.max_element() as f32;
                 (lo.abs().max(hi.abs())).length() * scale
             })
             .fold(0.0f32, f32::max);
@@ -276,7 +276,7 @@ impl SceneContent {
 
     /// World position of object `i` at time `t`.
     pub fn position(&self, i: usize, t: f64) -> Vec3 {
-        self.scene.animator.position(self.scene.objects[i].track.index(), t).as_vec3()
+        self.scene.animator.position(self.scene.objects[i].track, t).as_vec3()
     }
 }
 
@@ -286,12 +286,12 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
     let anim = &scene.animator;
     let mut overlay: [Vec<LineVertex>; 5] = Default::default();
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    for (i, track) in anim.tracks().iter().enumerate() {
+    for (i, (id, track)) in anim.track_ids().zip(anim.tracks()).enumerate() {
         if i >= MAX_OVERLAY_PATHS {
             break;
         }
         // A rider's path moves with what it rides on: a fixed overlay would misplace it.
-        if anim.parent(i).is_some() {
+        if anim.parent(id).is_some() {
             continue;
         }
         let path = &anim.paths()[track.path()];
@@ -334,7 +334,7 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
         let m = samples.min(4000);
         let speeds: Vec<(Vec3, f32)> = (0..=m)
             .map(|k| {
-                let (p, v) = anim.motion_at_clip(i, t0 + (t1 - t0) * k as f64 / m as f64);
+                let (p, v) = anim.motion_at_clip(id, t0 + (t1 - t0) * k as f64 / m as f64);
                 (p.as_vec3(), v.length() as f32)
             })
             .collect();

@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
 use kinema_anim::{
-    EditError, KeySpec, PathRef, Pose, Problem, Scene, SceneEditor, SceneSpec, parse_scene, save_patched,
+    EditError, KeySpec, PathRef, Pose, Problem, Scene, SceneEditor, SceneSpec, TrackId, parse_scene,
+    save_patched,
 };
 
 mod screen;
@@ -57,7 +58,7 @@ pub struct Editing {
     /// the world, or a parent not in the scene), set by [`Self::follow`].
     frames: Vec<Option<Pose>>,
     /// The track each file object rides on, found by [`Self::follow`] once.
-    parent_tracks: Vec<Option<usize>>,
+    parent_tracks: Vec<Option<TrackId>>,
 }
 
 impl Editing {
@@ -264,7 +265,7 @@ impl Editing {
         let track = scene_track(scene, &self.editor.spec().objects[sel.object].name)
             .ok_or_else(|| none("the object is not in the scene"))?;
         let anim = &scene.animator;
-        let t = &anim.tracks()[track];
+        let t = &anim.tracks()[track.index()];
         let curve = anim.paths()[t.path()].curve();
         let n = curve.segment_count();
         let samples = (n * 32).clamp(2, 40_000);
@@ -314,9 +315,9 @@ impl Editing {
 
 /// The track of the scene object a file object named `name` became (its first copy, `NAME.0`,
 /// when it has copies).
-fn scene_track(scene: &Scene, name: &str) -> Option<usize> {
+fn scene_track(scene: &Scene, name: &str) -> Option<TrackId> {
     let copy0 = format!("{name}.0");
-    scene.objects.iter().find(|o| o.name == name || o.name == copy0).map(|o| o.track.index())
+    scene.objects.iter().find(|o| o.name == name || o.name == copy0).map(|o| o.track)
 }
 
 /// What a key press in edit mode did.
