@@ -26,7 +26,7 @@ pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
 
 use crate::orientation::{OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
-use crate::playback::LoopMode;
+use crate::playback::{LoopMode, Playback};
 use crate::roll_keys::KeyedRoll;
 use crate::scale_keys::KeyedScale;
 use crate::timing::{TimeCursor, TimeMap};
@@ -75,6 +75,22 @@ impl Animator {
     /// The tracks.
     pub fn tracks(&self) -> &[Track] {
         &self.tracks
+    }
+
+    /// How long the animator's motion is before it repeats: the least common multiple of the
+    /// tracks' periods, two laps of a ping-pong, stretched over tracks that stop (see
+    /// [`Cycle`](crate::Cycle)). What a player loops over.
+    #[must_use]
+    pub fn cycle(&self) -> crate::Cycle {
+        crate::cycle::cycle_of(self.cycle_inputs())
+    }
+
+    /// Each track's playback and clip length, the inputs of [`Animator::cycle`].
+    pub(crate) fn cycle_inputs(&self) -> impl Iterator<Item = (Playback, f64)> + '_ {
+        self.tracks.iter().map(|t| {
+            let p = &self.paths[t.path as usize];
+            (t.playback, p.end() - p.start())
+        })
     }
 
     /// The tracks' handles, in order (the `k`-th is the `k`-th track added).

@@ -11,13 +11,16 @@
 //! Instead of one clip, `blend` lists clips by path speed (a walk and a run), cross-faded as
 //! the speed changes, with their phases in step ([`crate::speed_blend`]).
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
+#[cfg(any(feature = "scene", test))]
 use crate::error::Problem;
 use crate::speed_blend::BlendClip;
 
 /// How fast a clip plays.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum ClipRate {
     /// Clip seconds per wall second.
     Fixed(f64),
@@ -26,33 +29,31 @@ pub enum ClipRate {
     /// cycle); an in-place clip needs it given.
     MatchSpeed {
         /// Scene units per clip cycle.
-        #[serde(default)]
+        #[cfg_attr(feature = "serde", serde(default))]
         stride: Option<f64>,
     },
 }
 
 /// A clip of the object's model to play while it moves.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ClipSpec {
     /// The model's animation, by name (or index, as text); empty when `blend` is given.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub name: String,
     /// How fast it plays; default `Fixed(1.0)`.
-    #[serde(default = "fixed_one")]
+    #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::fixed_one"))]
     pub rate: ClipRate,
     /// Clips cross-faded by path speed, each with the speed it plays alone at, speeds
     /// increasing: `[("Walk", 1.5), ("Run", 4.0)]`. Instead of `name`.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub blend: Vec<BlendClip>,
-}
-
-fn fixed_one() -> ClipRate {
-    ClipRate::Fixed(1.0)
 }
 
 impl ClipSpec {
     /// Checks the values (the clip's name is checked against the model by whoever loads it).
+    #[cfg(any(feature = "scene", test))]
     pub(crate) fn problems(&self, at: &str) -> Vec<Problem> {
         let mut out = Vec::new();
         let problem = |at: String, message: String| Problem { at, message };

@@ -21,6 +21,7 @@
 //! of a stopping playback is crossed when the first step leaves the start (a step from before
 //! or at the offset).
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
@@ -32,16 +33,17 @@ pub const MAX_EVENT_LEGS: u64 = 100_000;
 
 /// An event as a scene writes it: `(time: 2.0, name: "land")` at a clip time, or
 /// `(at_key: 3, name: "gate")` at the time of a key of the object's path.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct EventSpec {
     /// The event's name, reported with every crossing.
     pub name: String,
     /// Clip time, seconds (within the path's first and last key times).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     pub time: Option<f64>,
     /// Index of a key of the path: the event sits at that key's time.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
     pub at_key: Option<usize>,
 }
 

@@ -8,9 +8,13 @@
 //! into a caller's slice without allocating, each player keeping its own [`Playhead`]; a
 //! [`Scene`] is the same loaded from RON with a camera and a light.
 //!
-//! This is the runtime: it reads RON scenes and nothing else. File formats for models and
-//! exports (glTF, JSON, base64 URIs) live in `kinema-gltf`, which builds on the public query
-//! API here ([`Animator::at_clip`], [`Playback::breaks`], [`Scene::cycle`], ...).
+//! The crate is two module trees. The runtime (paths, timing, orientation, playback, the
+//! animator, events) reads no files and needs neither RON nor serde: build it with
+//! `default-features = false` (feature `serde` adds serde derives to its spec types).
+//! Authoring, behind the default feature `scene`, holds the RON scene format and its
+//! validation, the path editor, the RON source patcher, atomic file writes and the built-in
+//! meshes. File formats for models and exports (glTF, JSON, base64 URIs) live in
+//! `kinema-gltf`, which builds on the public query API here ([`Animator::at_clip`], [`Playback::breaks`], [`Scene::cycle`], ...).
 //!
 //! ```
 //! use glam::DVec3;
@@ -29,10 +33,10 @@
 //! ```
 
 mod animator;
-mod atomic;
+#[cfg(feature = "scene")]
+mod authoring;
 mod clip_rate;
 mod cycle;
-mod edit;
 mod error;
 mod events;
 mod monotone;
@@ -41,17 +45,27 @@ mod path;
 mod playback;
 mod roll_keys;
 mod scale_keys;
-mod scene;
-mod shape;
-mod source_patch;
+#[cfg(feature = "serde")]
+mod serde_defaults;
 pub mod speed_blend;
 mod timing;
 
 pub use animator::{Animator, AnimatorBuilder, PathId, Playhead, Pose, Track, TrackId, TrackSpec};
-pub use atomic::write_atomic_with;
+#[cfg(feature = "scene")]
+pub use authoring::atomic::write_atomic_with;
+#[cfg(feature = "scene")]
+pub use authoring::edit::{PathRef, SceneEditor};
+#[cfg(feature = "scene")]
+pub use authoring::scene::{
+    CameraPose, CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
+    SceneEvent, SceneSpec, Shape, parse_scene,
+};
+#[cfg(feature = "scene")]
+pub use authoring::shape::Mesh;
+#[cfg(feature = "scene")]
+pub use authoring::source_patch::{patch_paths, save_patched};
 pub use clip_rate::{ClipRate, ClipSpec};
 pub use cycle::{Cycle, MAX_CYCLE};
-pub use edit::{PathRef, SceneEditor};
 pub use error::{AnimError, AttachError, EditError, Problem};
 pub use events::{Crossing, EventKind, EventSpec, EventTrack, MAX_EVENT_LEGS};
 pub use monotone::MonotoneCubic;
@@ -60,12 +74,6 @@ pub use path::{MAX_COORDINATE, MotionPath};
 pub use playback::{LoopMode, MAX_LAPS, Playback, Player};
 pub use roll_keys::{KeyedRoll, RollKey};
 pub use scale_keys::{KeyedScale, ScaleKey, ScaleValue};
-pub use scene::{
-    CameraPose, CameraSpec, Copies, KeySpec, LightSpec, ModelSource, ObjectInfo, ObjectSpec, PathSpec, Scene,
-    SceneEvent, SceneSpec, Shape, parse_scene,
-};
-pub use shape::Mesh;
-pub use source_patch::{patch_paths, save_patched};
 pub use speed_blend::{BlendClip, PhaseTable, SPEED_WINDOW, blend_weights};
 pub use timing::{TimeCursor, Timing};
 

@@ -11,20 +11,15 @@
 use glam::{DMat3, DQuat, DVec3, Mat3A};
 use kinema_curve::rotation::slerp;
 use kinema_curve::{UniformBSpline, perpendicular};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
 use crate::path::MotionPath;
 
-fn y() -> DVec3 {
-    DVec3::Y
-}
-fn z() -> DVec3 {
-    DVec3::Z
-}
-
 /// Which frame a following object uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum FrameKind {
     /// Rotation-minimizing frames (no twist about the tangent; the default).
     #[default]
@@ -38,18 +33,15 @@ pub enum FrameKind {
 /// where `a_lat` is the lateral acceleration of the motion ([`GRAVITY`] is `g`), limited to
 /// `max_deg`. The lateral acceleration is averaged over `u ± `[`BANK_WINDOW`] to smooth the
 /// roll.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Bank {
     /// The largest roll, in degrees.
     pub max_deg: f64,
     /// Scale of the physical roll angle (1 = a coordinated turn at g = 9.81).
-    #[serde(default = "one")]
+    #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::one"))]
     pub strength: f64,
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 /// The `g` of banking's coordinated-turn angle `atan(a_lat / g)`, in scene units per second²
@@ -92,7 +84,8 @@ impl BankRule {
 }
 
 /// What a `LookAt` object looks at.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum Target {
     /// A fixed point.
     Point(DVec3),
@@ -100,12 +93,13 @@ pub enum Target {
     Object(String),
     /// Another track of the animator, by handle: how code names a target (scene files name
     /// objects).
-    #[serde(skip)]
+    #[cfg_attr(feature = "serde", serde(skip))]
     Track(crate::TrackId),
 }
 
 /// How an object is oriented.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum Orientation {
     /// A fixed rotation, quaternion `(x, y, z, w)` (normalised on load).
     Fixed(DQuat),
@@ -115,25 +109,25 @@ pub enum Orientation {
         /// Keys with increasing times.
         keys: Vec<(f64, DQuat)>,
         /// Use squad instead of slerp.
-        #[serde(default)]
+        #[cfg_attr(feature = "serde", serde(default))]
         smooth: bool,
     },
     /// Face along the path.
     Follow {
         /// World up, used to seed the frames and where the tangent is vertical.
-        #[serde(default = "y")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::y"))]
         up: DVec3,
         /// Rotation-minimizing (default) or Frenet.
-        #[serde(default)]
+        #[cfg_attr(feature = "serde", serde(default))]
         frame: FrameKind,
         /// Optional banking into turns.
-        #[serde(default)]
+        #[cfg_attr(feature = "serde", serde(default))]
         bank: Option<Bank>,
         /// The model's forward axis (default `+Z`).
-        #[serde(default = "z")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::z"))]
         forward: DVec3,
         /// The model's up axis (default `+Y`).
-        #[serde(default = "y")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::y"))]
         model_up: DVec3,
     },
     /// Face a point or another object (a centre of interest).
@@ -141,13 +135,13 @@ pub enum Orientation {
         /// What to look at.
         target: Target,
         /// World up.
-        #[serde(default = "y")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::y"))]
         up: DVec3,
         /// The model's forward axis (default `+Z`).
-        #[serde(default = "z")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::z"))]
         forward: DVec3,
         /// The model's up axis (default `+Y`).
-        #[serde(default = "y")]
+        #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::y"))]
         model_up: DVec3,
     },
 }

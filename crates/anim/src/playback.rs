@@ -20,10 +20,12 @@
 //! `rem_euclid`, by an error-free product instead of the slow software `fmod`), so
 //! `t = 1e7 s` gives the same pose as `t mod D`.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 /// How a clip repeats.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum LoopMode {
     /// Play once and hold the last pose.
     Once,
@@ -46,25 +48,22 @@ impl LoopMode {
     }
 }
 
-fn one() -> f64 {
-    1.0
-}
-
 /// Playback settings of one animated object.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Playback {
     /// Clip seconds per wall second; negative plays backwards. Default 1.
-    #[serde(default = "one")]
+    #[cfg_attr(feature = "serde", serde(default = "crate::serde_defaults::one"))]
     pub speed: f64,
     /// Wall time at which the clip starts. Default 0.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub offset: f64,
     /// Repeat mode. Default `Loop`.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub mode: LoopMode,
     /// Number of laps (legs for `PingPong`) before holding; `None` repeats forever.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub repeat: Option<u32>,
 }
 

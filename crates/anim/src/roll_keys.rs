@@ -9,14 +9,16 @@
 //! own forward axis `f` (which `R_o` then points along the path, or at the target).
 
 use glam::{DQuat, DVec3};
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
 use crate::monotone::{MonotoneCubic, check_increasing};
 
 /// One roll key as a scene writes it: `(time: 2.0, deg: 90)`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct RollKey {
     /// Clip time, seconds.
     pub time: f64,

@@ -8,14 +8,16 @@
 //! after the last the last's.
 
 use glam::DVec3;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
 use crate::monotone::{MonotoneCubic, check_increasing};
 
 /// A scale value: uniform or per axis.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(untagged))]
 pub enum ScaleValue {
     /// The same on every axis.
     Uniform(f64),
@@ -35,8 +37,9 @@ impl ScaleValue {
 
 /// One scale key as a scene writes it: `(time: 1.0, scale: 2.0)` or
 /// `(time: 1.0, scale: (1, 2, 1))`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct ScaleKey {
     /// Clip time, seconds.
     pub time: f64,

@@ -18,6 +18,7 @@
 //! distance covered on each step is exact, the rate taken at the step's middle) and extends it
 //! by the motion's period, so any wall time is a lookup, scrubbing backwards included.
 
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::animator::{Animator, TrackId};
@@ -29,7 +30,8 @@ pub const SPEED_WINDOW: f64 = 0.2;
 /// One clip of a speed blend: the clip's name and the path speed at which it plays alone
 /// (scene units per second; for `MatchSpeed`, the speed at which its feet do not slide when
 /// it plays at its own rate: its stride over its duration).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub struct BlendClip(pub String, pub f64);
 
 /// Which two clips of a blend play at speed `v`, and the second's weight: `(i, i + 1, w)`
@@ -177,7 +179,7 @@ impl Animator {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "scene"))]
 mod tests {
     use super::*;
     use crate::Scene;

@@ -23,6 +23,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use kinema_curve::LengthCursor;
+#[cfg(feature = "serde")]
 use serde::{Deserialize, Serialize};
 
 use crate::error::Problem;
@@ -30,7 +31,8 @@ use crate::monotone::MonotoneCubic;
 use crate::path::MotionPath;
 
 /// How an object's clip time maps to its path parameter.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(Serialize, Deserialize))]
 pub enum Timing {
     /// Exact keys, monotone C1 `u(t)`.
     #[default]

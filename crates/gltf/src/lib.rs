@@ -15,17 +15,25 @@
 //!   allocating ([`character`]);
 //! - [`read_primitive`] reads a mesh primitive's vertex data, for the viewer and the export
 //!   alike ([`mesh`]);
-//! - [`export`] writes a [`Scene`](kinema_anim::Scene)'s motion: exact cubic splines where
-//!   the format can hold the fitted motion, adaptive keys to a tolerance elsewhere.
+//! - `export` (feature `export`, on by default) writes a scene's motion: exact cubic splines
+//!   where the format can hold the fitted motion, adaptive keys to a tolerance elsewhere;
+//! - `binding` (feature `scene`, which `export` includes) plays a scene object's clip on a
+//!   character, rate-matched to its path.
+//!
+//! Built with `default-features = false` the crate is the runtime alone: reading, sampling,
+//! skeletons and characters, over `kinema-anim`'s runtime (no RON scenes, no export).
 
+#[cfg(feature = "export")]
 mod assets;
 #[cfg(target_arch = "x86_64")]
 mod avx;
+#[cfg(feature = "scene")]
 pub mod binding;
 pub mod character;
 mod check;
 pub mod clip;
 mod error;
+#[cfg(feature = "export")]
 pub mod export;
 pub mod joint_matrix;
 mod lanes;
@@ -35,10 +43,12 @@ pub mod root_motion;
 pub mod sampler;
 pub mod skin;
 
+#[cfg(feature = "scene")]
 pub use binding::{BoundClip, ClipBinding};
 pub use character::{BlendLayer, CharacterState, Rig};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
+#[cfg(feature = "export")]
 pub use export::{
     ExportOptions, ExportReport, Exported, KeyInterpolation, NodeReport, export_scene,
     export_scene_with_progress, shape_glb,
@@ -51,5 +61,5 @@ pub use skin::{MAX_JOINTS, Skeleton, Skin, VertexInfluences, read_influences, sk
 
 // The crate README's example, compiled and run as a doctest.
 #[doc = include_str!("../README.md")]
-#[cfg(doctest)]
+#[cfg(all(doctest, feature = "export"))]
 pub struct ReadmeDoctests;

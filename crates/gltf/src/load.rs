@@ -162,6 +162,7 @@ fn check_glb_header(bytes: &[u8], file: &str) -> Result<(), GltfError> {
 /// Checks a document about to be written, as [`parse_gltf`] checks one read: `json` (the
 /// `gltf` crate's validation and kinema's) and every view and accessor against `bin`, the
 /// one buffer, without copying it.
+#[cfg(feature = "export")]
 pub(crate) fn check_written(json: &[u8], bin: &[u8], file: &str) -> Result<(), GltfError> {
     let gltf = ::gltf::Gltf::from_slice_without_validation(json).map_err(|e| parse_error(file, e))?;
     validate_json(gltf.document.as_json(), file)?;

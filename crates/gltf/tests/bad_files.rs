@@ -4,8 +4,7 @@
 use std::path::Path;
 
 use base64::Engine as _;
-use kinema_anim::Scene;
-use kinema_gltf::{AnimationSet, ExportOptions, NodePose, export_scene, parse_gltf};
+use kinema_gltf::{AnimationSet, NodePose, parse_gltf};
 
 fn data_uri(bytes: &[u8]) -> String {
     format!(
@@ -202,7 +201,10 @@ fn sparse_indices_are_checked() {
 }
 
 #[test]
+#[cfg(feature = "export")]
 fn truncated_exports_fail_cleanly() {
+    use kinema_anim::Scene;
+    use kinema_gltf::{ExportOptions, export_scene};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/scenes/default.ron");
     let glb = export_scene(&Scene::load(&path).unwrap(), &ExportOptions::default()).unwrap().glb();
     for cut in [0, 4, 11, 12, 19, 20, 100, glb.len() / 2, glb.len() - 1] {

@@ -2,6 +2,7 @@
 //! copied exactly where one clip plays at a constant rate and fitted within tolerance where
 //! rate matching or a blend warps it. (three.js replays the Fox's export in the workspace's
 //! `tests/threejs.rs`.)
+#![cfg(feature = "export")]
 
 use std::path::{Path, PathBuf};
 

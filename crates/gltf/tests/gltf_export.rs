@@ -1,4 +1,5 @@
 //! The glTF export against the runtime: every scene round-trips within its tolerances.
+#![cfg(feature = "export")]
 
 use std::path::{Path, PathBuf};
 

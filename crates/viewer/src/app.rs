@@ -243,7 +243,7 @@ impl App {
         surface.configure(&ctx.device, &config);
         let mut renderer = Renderer::new(&ctx, format, config.width, config.height);
         for w in self.content.notes().into_iter().chain(renderer.set_models(&ctx, &self.content.models())) {
-            eprintln!("warning: {w}");
+            log::warn!("{w}");
         }
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(fonts());
@@ -285,13 +285,13 @@ impl App {
                         .into_iter()
                         .chain(g.renderer.set_models(&g.ctx, &self.content.models()))
                     {
-                        eprintln!("warning: {w}");
+                        log::warn!("{w}");
                     }
                     g.window.set_title(&format!("kinema — {}", path.display()));
                 }
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                log::error!("{e}");
                 self.status = format!("{e} (showing the last good version)");
             }
         }
@@ -314,7 +314,7 @@ impl App {
             }
             let t = self.player.time();
             let file = self.opts.file.clone();
-            eprintln!("reloading {} (it or a model it uses changed)", file.display());
+            log::info!("reloading {} (it or a model it uses changed)", file.display());
             self.open(&file);
             self.player.seek(t);
         }

@@ -49,6 +49,12 @@ pub enum ViewerError {
     /// Bad render settings (size, time range, frame rate).
     #[error("{0}")]
     Settings(String),
+    /// A glTF animation was picked for a scene, whose objects' clips are in the scene.
+    #[error("a scene has no glTF animations to pick; its objects' clips are in the scene")]
+    AnimationOfScene,
+    /// A glTF camera was picked for a scene, whose camera is in the scene.
+    #[error("a scene has no glTF cameras to pick; its camera is in the scene")]
+    CameraOfScene,
     /// The file watcher for live reload could not start.
     #[error("cannot watch the files for changes: {0}")]
     Watch(String),

@@ -103,7 +103,7 @@ impl Reload {
         match FileWatcher::new(&content.source_files()) {
             Ok(w) => Reload::Notify(w),
             Err(e) => {
-                eprintln!("warning: {e}; checking {} every 400 ms instead", file.display());
+                log::warn!("{e}; checking {} every 400 ms instead", file.display());
                 Reload::Poll { mtime: mtime(file), last_check: Instant::now() }
             }
         }

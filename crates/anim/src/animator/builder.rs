@@ -85,8 +85,15 @@ impl AnimatorBuilder {
         if !offset.is_finite() {
             problems.push(Problem { at: "offset".into(), message: "not finite".into() });
         }
-        if !scale.is_finite() {
-            problems.push(Problem { at: "scale".into(), message: "not finite".into() });
+        if !(scale.is_finite() && scale.abs().max_element() <= crate::MAX_COORDINATE) {
+            // (Beyond it the `f32` transforms would overflow.)
+            problems.push(Problem {
+                at: "scale".into(),
+                message: format!(
+                    "must be finite and at most {:e} in size, got {scale}",
+                    crate::MAX_COORDINATE
+                ),
+            });
         }
         let timing = timing.build("timing").map_err(|p| problems.extend(p)).ok();
         let orientation = orientation.build("orientation").map_err(|p| problems.extend(p)).ok();

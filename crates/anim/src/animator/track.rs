@@ -188,6 +188,7 @@ pub struct TrackId(pub(super) u32);
 impl TrackId {
     /// The handle of the `index`-th track added (a scene's forward reference).
     #[must_use]
+    #[cfg(any(feature = "scene", test))]
     pub(crate) fn new(index: usize) -> TrackId {
         TrackId(index as u32)
     }

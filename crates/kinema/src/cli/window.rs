@@ -102,6 +102,18 @@ fn parse_size(text: &str) -> Result<(u32, u32), Failure> {
 /// Input errors (bad files, settings) exit 2; missing GPU or display exit 1.
 fn viewer_failure(e: kinema_viewer::ViewerError) -> Failure {
     use kinema_viewer::ViewerError as V;
+    // The library names no flags; the command line says which of its flags was wrong.
+    match e {
+        V::AnimationOfScene => {
+            return Failure::input(anyhow::anyhow!("--animation applies to glTF files, not scenes"));
+        }
+        V::CameraOfScene => {
+            return Failure::input(anyhow::anyhow!(
+                "--camera applies to glTF files; a scene's camera is in the scene"
+            ));
+        }
+        _ => {}
+    }
     let code = match e {
         V::Scene(_) | V::Gltf(_) | V::Settings(_) | V::Image { .. } => 2,
         _ => 1,

@@ -283,9 +283,7 @@ impl Content {
     /// of its own: an error, as for a key the file does not have.
     pub fn set_animation(&mut self, key: &str) -> Result<(), ViewerError> {
         match self {
-            Content::Scene(_) => {
-                Err(ViewerError::Settings("--animation applies to glTF files, not scenes".into()))
-            }
+            Content::Scene(_) => Err(ViewerError::AnimationOfScene),
             Content::Gltf(g) => {
                 let Some(i) = g.rig.animations().find(key) else {
                     let names: Vec<&str> = g.rig.animations().clips.iter().map(|c| c.name.as_str()).collect();
@@ -306,9 +304,7 @@ impl Content {
     /// its own camera: an error, as for a key the file does not have.
     pub fn set_camera(&mut self, key: &str) -> Result<(), ViewerError> {
         match self {
-            Content::Scene(_) => Err(ViewerError::Settings(
-                "--camera applies to glTF files; a scene's camera is in the scene".into(),
-            )),
+            Content::Scene(_) => Err(ViewerError::CameraOfScene),
             Content::Gltf(g) => g.set_camera(key),
         }
     }

@@ -67,10 +67,6 @@ pub struct PathSpec {
     pub closed: bool,
 }
 
-fn one() -> f64 {
-    1.0
-}
-
 /// An animated object.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,7 +77,7 @@ pub struct ObjectSpec {
     #[serde(default)]
     pub model: ModelSource,
     /// Uniform scale; default 1.
-    #[serde(default = "one")]
+    #[serde(default = "crate::serde_defaults::one")]
     pub scale: f64,
     /// Base colour (linear RGB) for built-in shapes; default a per-object hue.
     #[serde(default)]
@@ -258,12 +254,6 @@ fn white() -> Vec3 {
 fn key_intensity() -> f32 {
     3.0
 }
-fn one_f32() -> f32 {
-    1.0
-}
-fn yes() -> bool {
-    true
-}
 
 /// The light: a directional key light (with a shadow), the environment's image-based light,
 /// and the exposure before tone mapping.
@@ -280,13 +270,13 @@ pub struct LightSpec {
     #[serde(default = "key_intensity")]
     pub intensity: f32,
     /// Scale of the environment light (kinema's procedural studio sky); 0 turns it off.
-    #[serde(default = "one_f32")]
+    #[serde(default = "crate::serde_defaults::one_f32")]
     pub environment: f32,
     /// Whether the key light casts shadows (on the objects and the ground).
-    #[serde(default = "yes")]
+    #[serde(default = "crate::serde_defaults::yes")]
     pub shadows: bool,
     /// Exposure multiplier before tone mapping.
-    #[serde(default = "one_f32")]
+    #[serde(default = "crate::serde_defaults::one_f32")]
     pub exposure: f32,
 }
 
@@ -296,9 +286,9 @@ impl Default for LightSpec {
             direction: light_dir(),
             color: white(),
             intensity: key_intensity(),
-            environment: one_f32(),
-            shadows: yes(),
-            exposure: one_f32(),
+            environment: 1.0,
+            shadows: true,
+            exposure: 1.0,
         }
     }
 }

@@ -10,7 +10,7 @@ use std::f32::consts::TAU;
 
 use glam::Vec3;
 
-use crate::scene::Shape;
+use crate::authoring::scene::Shape;
 
 /// An indexed triangle mesh: counter-clockwise front faces, unit normals.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -471,13 +471,8 @@ impl Scene {
     /// tracks that stop. What the export writes and the window's timeline loops over.
     #[must_use]
     pub fn cycle(&self) -> Cycle {
-        let a = &self.animator;
-        let tracks = a.tracks().iter().map(|t| {
-            let p = &a.paths()[t.path()];
-            (*t.playback(), p.end() - p.start())
-        });
         let camera = self.camera.path.as_ref().map(|(p, _, pb)| (*pb, p.end() - p.start()));
-        cycle_of(tracks.chain(camera))
+        cycle_of(self.animator.cycle_inputs().chain(camera))
     }
 
     /// [`Self::cycle`]'s duration, seconds.

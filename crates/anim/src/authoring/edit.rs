@@ -13,8 +13,8 @@
 
 use glam::DVec3;
 
+use crate::authoring::scene::{KeySpec, PathSpec, SceneSpec};
 use crate::error::Problem;
-use crate::scene::{KeySpec, PathSpec, SceneSpec};
 
 /// Which path an edit applies to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -313,7 +313,7 @@ mod tests {
     use std::path::Path;
 
     use super::*;
-    use crate::scene::{Scene, parse_scene};
+    use crate::authoring::scene::{Scene, parse_scene};
 
     const SCENE: &str = r#"(objects: [
         (name: "a", path: (keys: [(time: 0, position: (0, 0, 0)), (time: 1, position: (1, 0, 0)), (time: 2, position: (2, 1, 0))])),

@@ -13,8 +13,8 @@ use std::path::Path;
 
 use glam::DVec3;
 
+use crate::authoring::scene::{KeySpec, PathSpec, SceneSpec, parse_scene};
 use crate::error::EditError;
-use crate::scene::{KeySpec, PathSpec, SceneSpec, parse_scene};
 
 /// A RON value's place in the text.
 #[derive(Debug)]
@@ -363,7 +363,8 @@ pub fn save_patched(
     if std::fs::metadata(path).map_err(write_error)?.permissions().readonly() {
         return Err(EditError::Write { file, message: "the file is read-only".into() });
     }
-    crate::atomic::write_atomic_with(path, &mut |w| w.write_all(text.as_bytes())).map_err(write_error)?;
+    crate::authoring::atomic::write_atomic_with(path, &mut |w| w.write_all(text.as_bytes()))
+        .map_err(write_error)?;
     Ok(text)
 }
 
