@@ -42,14 +42,16 @@
 
 mod arclength;
 #[cfg(target_arch = "x86_64")]
+#[doc(hidden)] // SIMD plumbing shared with kinema-gltf; not part of the API.
 pub mod avx;
 mod bspline;
 mod error;
+#[doc(hidden)] // SIMD plumbing shared with kinema-gltf; not part of the API.
 pub mod f32_lanes;
 mod frame;
 pub mod hermite;
 mod lanes;
-pub mod quadrature;
+mod quadrature;
 mod rmf;
 pub mod rotation;
 pub mod solve;

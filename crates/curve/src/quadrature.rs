@@ -90,10 +90,12 @@ impl SpeedQuartic {
     /// when they differ by at most `tol` (which bounds the error of the coarser value; the
     /// halves are far more accurate). A `tol` below the rounding error of the value is raised
     /// to a few ulps of it; recursion stops at depth 30 in any case.
+    #[cfg(test)]
     pub fn integrate(&self, a: f64, b: f64, tol: f64) -> f64 {
         self.integrate_rec(a, b, self.gauss8(a, b), tol, 0)
     }
 
+    #[cfg(test)]
     fn integrate_rec(&self, a: f64, b: f64, whole: f64, tol: f64, depth: u32) -> f64 {
         let m = 0.5 * (a + b);
         let (l, r) = (self.gauss8(a, m), self.gauss8(m, b));
@@ -304,6 +306,7 @@ impl ChebyshevRule {
     /// The integral, the partial integrals and the error estimate of the samples
     /// `f[j] = f(t_j)`, in one pass (eight independent sums over the mirrored pairs).
     #[inline]
+    #[cfg(test)]
     pub fn apply(&self, f: &[f64; CHEB_N + 1]) -> ChebyshevMoments {
         self.apply_lanes(f)
     }

@@ -29,7 +29,7 @@ pub mod app;
 pub mod camera;
 pub mod content;
 mod deform;
-pub mod edit;
+mod edit;
 pub mod environment;
 mod error;
 pub mod gpu;
@@ -43,7 +43,7 @@ mod pipelines;
 pub mod renderer;
 mod textures;
 mod timeline;
-pub mod watch;
+mod watch;
 
 pub use app::{ViewOptions, run_window};
 pub use camera::{Camera, Orbit};

@@ -144,72 +144,119 @@ struct Variant<'a> {
     samples: u32,
 }
 
+/// The four bind group layouts every pipeline shares a prefix of: globals (group 0), a
+/// material (1), the skinning and morph buffers (2), the environment light and shadow map (3).
+fn bind_group_layouts(device: &wgpu::Device) -> [wgpu::BindGroupLayout; 4] {
+    let globals = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("globals"),
+        entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
+    });
+    let mut material_entries = vec![uniform_entry(0, wgpu::ShaderStages::FRAGMENT)];
+    for k in 0..5 {
+        material_entries.push(texture_entry(1 + 2 * k, wgpu::TextureViewDimension::D2));
+        material_entries.push(sampler_entry(2 + 2 * k));
+    }
+    let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("material"),
+        entries: &material_entries,
+    });
+    let storage = |binding| {
+        layout_entry(
+            binding,
+            wgpu::ShaderStages::VERTEX,
+            wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+        )
+    };
+    let deform = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("deform"),
+        entries: &[storage(0), storage(1), storage(2)],
+    });
+    let lighting = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("lighting"),
+        entries: &[
+            texture_entry(0, wgpu::TextureViewDimension::Cube),
+            sampler_entry(1),
+            texture_entry(2, wgpu::TextureViewDimension::D2),
+            layout_entry(
+                3,
+                wgpu::ShaderStages::FRAGMENT,
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+            ),
+            layout_entry(
+                4,
+                wgpu::ShaderStages::FRAGMENT,
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+            ),
+        ],
+    });
+    [globals, material, deform, lighting]
+}
+
+/// The mesh, ground and line shader modules, each with the shared WGSL it includes.
+fn shader_modules(device: &wgpu::Device) -> [wgpu::ShaderModule; 3] {
+    let shader = |label, source: String| {
+        device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        })
+    };
+    let globals_src = include_str!("shaders/globals.wgsl");
+    let lighting_src = include_str!("shaders/lighting.wgsl");
+    let mesh_shader = shader("mesh", [globals_src, lighting_src, include_str!("shaders/mesh.wgsl")].concat());
+    let ground_shader =
+        shader("ground", [globals_src, lighting_src, include_str!("shaders/ground.wgsl")].concat());
+    let line_shader = shader("line", [globals_src, include_str!("shaders/line.wgsl")].concat());
+    [mesh_shader, ground_shader, line_shader]
+}
+
+/// One render pipeline of the variant `v` for colour targets of `format`.
+fn create_pipeline(device: &wgpu::Device, format: wgpu::TextureFormat, v: &Variant) -> wgpu::RenderPipeline {
+    let targets = [v.color.map(|blend| wgpu::ColorTargetState {
+        format,
+        blend: Some(blend),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(v.label),
+        layout: Some(v.layout),
+        vertex: wgpu::VertexState {
+            module: v.module,
+            entry_point: Some(v.entries.0),
+            compilation_options: Default::default(),
+            buffers: v.buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: v.topology,
+            cull_mode: v.cull,
+            front_face: v.front_face,
+            ..Default::default()
+        },
+        depth_stencil: Some(v.depth.clone()),
+        multisample: wgpu::MultisampleState { count: v.samples, mask: !0, alpha_to_coverage_enabled: false },
+        fragment: v.entries.1.map(|entry| wgpu::FragmentState {
+            module: v.module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            targets: if v.color.is_some() { &targets } else { &[] },
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 impl Pipelines {
     /// Builds everything for colour targets of `format` with `samples` MSAA samples.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Pipelines {
-        let globals = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("globals"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
-        });
-        let mut material_entries = vec![uniform_entry(0, wgpu::ShaderStages::FRAGMENT)];
-        for k in 0..5 {
-            material_entries.push(texture_entry(1 + 2 * k, wgpu::TextureViewDimension::D2));
-            material_entries.push(sampler_entry(2 + 2 * k));
-        }
-        let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material"),
-            entries: &material_entries,
-        });
-        let storage = |binding| {
-            layout_entry(
-                binding,
-                wgpu::ShaderStages::VERTEX,
-                wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: true },
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-            )
-        };
-        let deform = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("deform"),
-            entries: &[storage(0), storage(1), storage(2)],
-        });
-        let lighting = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("lighting"),
-            entries: &[
-                texture_entry(0, wgpu::TextureViewDimension::Cube),
-                sampler_entry(1),
-                texture_entry(2, wgpu::TextureViewDimension::D2),
-                layout_entry(
-                    3,
-                    wgpu::ShaderStages::FRAGMENT,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                ),
-                layout_entry(
-                    4,
-                    wgpu::ShaderStages::FRAGMENT,
-                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                ),
-            ],
-        });
-        let shader = |label, source: String| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            })
-        };
-        let globals_src = include_str!("shaders/globals.wgsl");
-        let lighting_src = include_str!("shaders/lighting.wgsl");
-        let mesh_shader =
-            shader("mesh", [globals_src, lighting_src, include_str!("shaders/mesh.wgsl")].concat());
-        let ground_shader =
-            shader("ground", [globals_src, lighting_src, include_str!("shaders/ground.wgsl")].concat());
-        let line_shader = shader("line", [globals_src, include_str!("shaders/line.wgsl")].concat());
+        let [globals, material, deform, lighting] = bind_group_layouts(device);
+        let [mesh_shader, ground_shader, line_shader] = shader_modules(device);
         let pipeline_layout = |label, groups: &[&wgpu::BindGroupLayout]| {
             let groups: Vec<Option<&wgpu::BindGroupLayout>> = groups.iter().map(|g| Some(*g)).collect();
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -272,43 +319,7 @@ impl Pipelines {
             attributes: &grid_attrs,
         })];
         let no_bias = wgpu::DepthBiasState::default();
-        let make = |v: Variant| {
-            let targets = [v.color.map(|blend| wgpu::ColorTargetState {
-                format,
-                blend: Some(blend),
-                write_mask: wgpu::ColorWrites::ALL,
-            })];
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(v.label),
-                layout: Some(v.layout),
-                vertex: wgpu::VertexState {
-                    module: v.module,
-                    entry_point: Some(v.entries.0),
-                    compilation_options: Default::default(),
-                    buffers: v.buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: v.topology,
-                    cull_mode: v.cull,
-                    front_face: v.front_face,
-                    ..Default::default()
-                },
-                depth_stencil: Some(v.depth),
-                multisample: wgpu::MultisampleState {
-                    count: v.samples,
-                    mask: !0,
-                    alpha_to_coverage_enabled: false,
-                },
-                fragment: v.entries.1.map(|entry| wgpu::FragmentState {
-                    module: v.module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: if v.color.is_some() { &targets } else { &[] },
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let make = |v: Variant| create_pipeline(device, format, &v);
         let alpha = wgpu::BlendState::ALPHA_BLENDING;
         let solid = |label, entry, cull| Variant {
             label,

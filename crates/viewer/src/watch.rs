@@ -61,11 +61,6 @@ impl FileWatcher {
         Ok(Self { _watcher: watcher, events, files, last_event: None })
     }
 
-    /// The files watched (absolute).
-    pub fn files(&self) -> &HashSet<PathBuf> {
-        &self.files
-    }
-
     /// `true` once after one of the files changed (written, created, renamed over, removed)
     /// and no further event has come for `quiet`. Never blocks.
     pub fn changed(&mut self, quiet: Duration) -> bool {

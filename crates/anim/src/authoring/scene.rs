@@ -121,6 +121,79 @@ pub struct Scene {
     pub base_dir: PathBuf,
 }
 
+/// The scene camera, its parent and target resolved by name (`objects` objects in the scene),
+/// its path fitted: the camera stage of [`Scene::build`].
+fn camera_rig(
+    cam: &CameraSpec,
+    resolve: &dyn Fn(&str) -> Option<TrackId>,
+    objects: usize,
+    problems: &mut Vec<Problem>,
+) -> CameraRig {
+    let parent = cam.parent.as_deref().and_then(|n| {
+        let t = resolve(n);
+        if t.is_none() {
+            problems.push(Problem { at: "camera.parent".into(), message: format!("no object named `{n}`") });
+        }
+        t
+    });
+    let target = match &cam.target {
+        Target::Point(p) => CameraTarget::Point(*p),
+        Target::Track(t) if t.index() < objects => CameraTarget::Object(*t),
+        Target::Track(t) => {
+            problems.push(Problem {
+                at: "camera.target".into(),
+                message: format!("no track {} (the scene has {} objects)", t.index(), objects),
+            });
+            CameraTarget::Point(DVec3::ZERO)
+        }
+        Target::Object(n) => match resolve(n) {
+            Some(t) => CameraTarget::Object(t),
+            None => {
+                problems
+                    .push(Problem { at: "camera.target".into(), message: format!("no object named `{n}`") });
+                CameraTarget::Point(DVec3::ZERO)
+            }
+        },
+    };
+    if !(cam.fov_deg > 1.0 && cam.fov_deg < 179.0) {
+        problems.push(Problem {
+            at: "camera.fov_deg".into(),
+            message: format!("must be between 1 and 179, got {}", cam.fov_deg),
+        });
+    }
+    let path = cam.path.as_ref().and_then(|ps| {
+        let path = MotionPath::new(&keys_of(ps), ps.closed, DVec3::Y)
+            .map_err(|e| problems.extend(prefix("camera.path", e)))
+            .ok()?;
+        let timing = cam.timing.build("camera.timing").map_err(|e| problems.extend(e)).ok()?;
+        Some((path, timing, cam.playback))
+    });
+    CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg, parent }
+}
+
+/// The light's problems: the light stage of [`Scene::build`].
+fn light_problems(l: &LightSpec, problems: &mut Vec<Problem>) {
+    for (name, value, positive) in [
+        ("intensity", l.intensity, false),
+        ("environment", l.environment, false),
+        ("exposure", l.exposure, true),
+    ] {
+        if !value.is_finite() || value < 0.0 || (positive && value == 0.0) {
+            let want = if positive { "a positive number" } else { "a number >= 0" };
+            problems.push(Problem {
+                at: format!("light.{name}"),
+                message: format!("must be {want}, got {value}"),
+            });
+        }
+    }
+    if !l.direction.is_finite() || l.direction.length_squared() == 0.0 || !l.color.is_finite() {
+        problems.push(Problem {
+            at: "light".into(),
+            message: "direction must be a non-zero vector and colour finite".into(),
+        });
+    }
+}
+
 fn prefix(at: &str, problems: Vec<Problem>) -> impl Iterator<Item = Problem> + '_ {
     problems.into_iter().map(move |p| Problem { at: format!("{at}.{}", p.at), message: p.message })
 }
@@ -263,69 +336,8 @@ impl Scene {
         if problems.is_empty() {
             attach::attach(&mut builder, &expanded, &parents, &mut problems);
         }
-        let cam = &spec.camera;
-        let parent = cam.parent.as_deref().and_then(|n| {
-            let t = resolve(n);
-            if t.is_none() {
-                problems
-                    .push(Problem { at: "camera.parent".into(), message: format!("no object named `{n}`") });
-            }
-            t
-        });
-        let target = match &cam.target {
-            Target::Point(p) => CameraTarget::Point(*p),
-            Target::Track(t) if t.index() < objects.len() => CameraTarget::Object(*t),
-            Target::Track(t) => {
-                problems.push(Problem {
-                    at: "camera.target".into(),
-                    message: format!("no track {} (the scene has {} objects)", t.index(), objects.len()),
-                });
-                CameraTarget::Point(DVec3::ZERO)
-            }
-            Target::Object(n) => match resolve(n) {
-                Some(t) => CameraTarget::Object(t),
-                None => {
-                    problems.push(Problem {
-                        at: "camera.target".into(),
-                        message: format!("no object named `{n}`"),
-                    });
-                    CameraTarget::Point(DVec3::ZERO)
-                }
-            },
-        };
-        if !(cam.fov_deg > 1.0 && cam.fov_deg < 179.0) {
-            problems.push(Problem {
-                at: "camera.fov_deg".into(),
-                message: format!("must be between 1 and 179, got {}", cam.fov_deg),
-            });
-        }
-        let l = &spec.light;
-        for (name, value, positive) in [
-            ("intensity", l.intensity, false),
-            ("environment", l.environment, false),
-            ("exposure", l.exposure, true),
-        ] {
-            if !value.is_finite() || value < 0.0 || (positive && value == 0.0) {
-                let want = if positive { "a positive number" } else { "a number >= 0" };
-                problems.push(Problem {
-                    at: format!("light.{name}"),
-                    message: format!("must be {want}, got {value}"),
-                });
-            }
-        }
-        if !l.direction.is_finite() || l.direction.length_squared() == 0.0 || !l.color.is_finite() {
-            problems.push(Problem {
-                at: "light".into(),
-                message: "direction must be a non-zero vector and colour finite".into(),
-            });
-        }
-        let path = cam.path.as_ref().and_then(|ps| {
-            let path = MotionPath::new(&keys_of(ps), ps.closed, DVec3::Y)
-                .map_err(|e| problems.extend(prefix("camera.path", e)))
-                .ok()?;
-            let timing = cam.timing.build("camera.timing").map_err(|e| problems.extend(e)).ok()?;
-            Some((path, timing, cam.playback))
-        });
+        let camera = camera_rig(&spec.camera, &resolve, objects.len(), &mut problems);
+        light_problems(&spec.light, &mut problems);
         let animator = if problems.is_empty() {
             builder.build().map_err(|e| problems.extend(prefix("objects", e))).ok()
         } else {
@@ -334,7 +346,6 @@ impl Scene {
         let Some(animator) = animator.filter(|_| problems.is_empty()) else {
             return Err(AnimError::Invalid { file: file.to_string(), problems });
         };
-        let camera = CameraRig { position: cam.position, path, target, fov_deg: cam.fov_deg, parent };
         let playhead = Playhead::new(&animator);
         Ok(Scene {
             objects,

@@ -484,18 +484,7 @@ impl Content {
                 if overlays.grid {
                     frame.grid.extend_from_slice(&s.grid);
                 }
-                let flags = [
-                    overlays.curve && !overlays.speed,
-                    overlays.keys,
-                    overlays.control,
-                    overlays.frames,
-                    overlays.speed,
-                ];
-                for (on, lines) in flags.iter().zip(&s.overlay) {
-                    if *on {
-                        frame.lines.extend_from_slice(lines);
-                    }
-                }
+                s.overlay.append(&overlays, &mut frame.lines);
             }
             Content::Gltf(g) => {
                 g.rig.animations().sample_into(&g.clips, t, &mut g.poses);

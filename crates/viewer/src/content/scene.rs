@@ -25,7 +25,7 @@ pub struct SceneContent {
     /// The tracks (animator outputs) of the objects drawn with each model.
     pub(super) groups: Vec<Vec<usize>>,
     /// Static overlay lines: curve, keys, control polygon, frames, speed.
-    pub(super) overlay: [Vec<LineVertex>; 5],
+    pub(super) overlay: PathOverlays,
     /// The ground grid.
     pub(super) grid: Vec<LineVertex>,
     /// Centre of the paths' bounds.
@@ -280,11 +280,43 @@ impl SceneContent {
     }
 }
 
-/// The static overlay lines of a scene's paths (curve, keys, control polygon, frames, speed)
-/// and the bounds of its curves.
-fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
+/// The static overlay lines of a scene's paths, one set per overlay the viewer can turn on.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PathOverlays {
+    /// The curves (white).
+    pub(crate) curve: Vec<LineVertex>,
+    /// A cross at each key (yellow).
+    pub(crate) keys: Vec<LineVertex>,
+    /// The control polygons (orange).
+    pub(crate) control: Vec<LineVertex>,
+    /// Frames along the curves: tangent, normal, binormal.
+    pub(crate) frames: Vec<LineVertex>,
+    /// The curves coloured by speed.
+    pub(crate) speed: Vec<LineVertex>,
+}
+
+impl PathOverlays {
+    /// Appends the lines the overlay switches `on` turn on (the plain curve gives way to the
+    /// speed-coloured one).
+    pub(crate) fn append(&self, on: &super::Overlays, out: &mut Vec<LineVertex>) {
+        for (show, lines) in [
+            (on.curve && !on.speed, &self.curve),
+            (on.keys, &self.keys),
+            (on.control, &self.control),
+            (on.frames, &self.frames),
+            (on.speed, &self.speed),
+        ] {
+            if show {
+                out.extend_from_slice(lines);
+            }
+        }
+    }
+}
+
+/// The static overlay lines of a scene's paths and the bounds of its curves.
+fn path_overlays(scene: &Scene) -> (PathOverlays, Vec3, Vec3) {
     let anim = &scene.animator;
-    let mut overlay: [Vec<LineVertex>; 5] = Default::default();
+    let mut overlay = PathOverlays::default();
     let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
     for (i, (id, track)) in anim.track_ids().zip(anim.tracks()).enumerate() {
         if i >= MAX_OVERLAY_PATHS {
@@ -303,7 +335,7 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
             .map(|k| curve.position(n as f64 * k as f64 / samples as f64).as_vec3() + shift)
             .collect();
         for w in pts.windows(2) {
-            seg(&mut overlay[0], w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
+            seg(&mut overlay.curve, w[0], w[1], [0.85, 0.85, 0.9, 1.0]);
             lo = lo.min(w[0]);
             hi = hi.max(w[0]);
         }
@@ -311,12 +343,12 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
         for k in 0..=n {
             let d = curve.position(k as f64).as_vec3() + shift;
             for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
-                seg(&mut overlay[1], d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
+                seg(&mut overlay.keys, d - axis * size, d + axis * size, [1.0, 0.85, 0.1, 1.0]);
             }
         }
         let cps = curve.control_points();
         for w in cps.windows(2) {
-            seg(&mut overlay[2], w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
+            seg(&mut overlay.control, w[0].as_vec3() + shift, w[1].as_vec3() + shift, [0.9, 0.45, 0.15, 1.0]);
         }
         let frames = path.frames();
         let count = (n * 4).clamp(4, 4000);
@@ -325,9 +357,9 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
             let f = frames.frame(curve, u);
             let p = curve.position(u).as_vec3() + shift;
             let l = size * 4.0;
-            seg(&mut overlay[3], p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
-            seg(&mut overlay[3], p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
-            seg(&mut overlay[3], p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
+            seg(&mut overlay.frames, p, p + f.tangent.as_vec3() * l, [0.2, 0.4, 1.0, 1.0]);
+            seg(&mut overlay.frames, p, p + f.normal.as_vec3() * l, [0.2, 1.0, 0.3, 1.0]);
+            seg(&mut overlay.frames, p, p + f.binormal.as_vec3() * l, [1.0, 0.25, 0.25, 1.0]);
         }
         // Speed along the path under this object's timing.
         let (t0, t1) = (path.start(), path.end());
@@ -341,7 +373,7 @@ fn path_overlays(scene: &Scene) -> ([Vec<LineVertex>; 5], Vec3, Vec3) {
         let top = speeds.iter().map(|s| s.1).fold(1e-9f32, f32::max);
         for w in speeds.windows(2) {
             let c = ramp(w[0].1 / top);
-            seg(&mut overlay[4], w[0].0, w[1].0, c);
+            seg(&mut overlay.speed, w[0].0, w[1].0, c);
         }
     }
     (overlay, lo, hi)
