@@ -39,7 +39,7 @@ fn slip(rig: &Rig, foot: usize, scene: &Scene, (from, to): (f64, f64)) -> f64 {
         let pose = scene.animator.pose_at(track, t);
         binding.set(scene, t, &mut c);
         rig.evaluate(&mut c);
-        let local = c.world[foot].transform_point3(Vec3::ZERO).as_dvec3();
+        let local = c.world().unwrap()[foot].transform_point3(Vec3::ZERO).as_dvec3();
         let world = pose.translation + pose.rotation * (local * pose.scale);
         let grounded = local.y < 1.0; // model units: the toe within 1 of the ground
         if let Some((lw, lb)) = last
@@ -133,7 +133,7 @@ fn sample_prints_a_characters_joints() {
     let hip = rig.animations().node_names.iter().position(|n| n == "b_Hip_01").unwrap();
     let got: Vec<f64> =
         joints["b_Hip_01"][1]["rotation"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
-    let want = c.local[hip].rotation.as_dquat().to_array();
+    let want = c.local().unwrap()[hip].rotation.as_dquat().to_array();
     assert!(got.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{got:?} vs {want:?}");
     // A clip the model does not have, and an in-place clip asked to measure its stride.
     let dir = std::env::temp_dir().join(format!("kinema-characters-{}", std::process::id()));

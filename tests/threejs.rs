@@ -115,7 +115,7 @@ fn threejs_plays_a_characters_clip_as_kinema_poses_it() {
         rig.evaluate(&mut c);
         for (&j, name) in joints.iter().zip(&names) {
             let pose = &replay["objects"][name][k];
-            let p = &c.local[j as usize];
+            let p = &c.local().unwrap()[j as usize];
             let q = DQuat::from_slice(&v(&pose["rotation"])).normalize();
             worst_a = worst_a.max(angle_between(q, p.rotation.as_dquat().normalize()).to_degrees());
             worst_d = worst_d

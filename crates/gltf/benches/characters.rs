@@ -11,7 +11,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Mat4;
-use kinema_gltf::{CharacterState, JointMatrix, Rig, read_gltf};
+use kinema_gltf::{CharacterState, JointMatrix, Outputs, Rig, read_gltf};
 
 fn rig() -> Rig {
     let path = kinema_testkit::khronos("Fox/glTF-Binary/Fox.glb");
@@ -31,7 +31,7 @@ fn bench(c: &mut Criterion) {
             let mut chars = characters(&rig, n);
             if !world {
                 for ch in &mut chars {
-                    (ch.world, ch.local) = (Vec::new(), Vec::new());
+                    ch.set_outputs(&rig, Outputs::SKINNING);
                 }
             }
             g.bench_function(format!("{n} foxes, cursors, {name}"), |b| {
@@ -40,7 +40,7 @@ fn bench(c: &mut Criterion) {
                         ch.time += 1.0 / 60.0;
                     }
                     evaluate(&rig, &mut chars);
-                    black_box(chars[n / 2].skinning[3]);
+                    black_box(chars[n / 2].skinning()[3]);
                 })
             });
         };
@@ -53,7 +53,7 @@ fn bench(c: &mut Criterion) {
         // joint buffer), nothing stored per character.
         let mut chars = characters(&rig, n);
         for ch in &mut chars {
-            (ch.world, ch.local, ch.skinning) = (Vec::new(), Vec::new(), Vec::new());
+            ch.set_outputs(&rig, Outputs { local: false, world: false, skinning: false });
         }
         let mut flat = vec![JointMatrix::IDENTITY; n * rig.joint_count()];
         g.bench_function(format!("{n} foxes, cursors, skinning into one buffer, one core"), |b| {

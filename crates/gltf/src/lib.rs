@@ -45,7 +45,7 @@ pub mod skin;
 
 #[cfg(feature = "scene")]
 pub use binding::{BoundClip, ClipBinding};
-pub use character::{BlendLayer, CharacterState, Rig};
+pub use character::{BlendLayer, CharacterState, Outputs, Rig};
 pub use clip::{AnimationSet, Channel, Clip, Interpolation, NodePose, Property};
 pub use error::GltfError;
 #[cfg(feature = "export")]

@@ -117,7 +117,7 @@ fn a_stride_matched_fox_exports_skins_and_its_played_clip() {
             let node = set.node_names.iter().position(|n| n == name).unwrap();
             let a = angle_between(
                 exported_pose[node].rotation.as_dquat(),
-                c.local[j as usize].rotation.as_dquat(),
+                c.local().unwrap()[j as usize].rotation.as_dquat(),
             );
             worst = worst.max(a.to_degrees());
         }

@@ -104,16 +104,80 @@ pub struct CharacterState {
     /// The clip `local`'s morph weights were last sampled from: weights that clip does not
     /// animate hold the rest weights and need no reset while it plays.
     posed_clip: Option<usize>,
-    /// Node-local poses (and morph weights) after the last evaluation. Left empty, they are
-    /// not stored and morph weights are not sampled: for a consumer that reads the matrices
-    /// alone, a third less to write per character and frame.
-    pub local: Vec<NodePose>,
-    /// World matrices of every node after the last evaluation. Left empty, they are not
-    /// stored (only the skinning matrices made from them are): for a consumer that draws
-    /// skinned meshes alone, a sixth less to write per character and frame.
-    pub world: Vec<Mat4>,
+    /// Node-local poses (and morph weights), one per node, or empty when
+    /// [`Outputs::local`] is off.
+    local: Vec<NodePose>,
+    /// World matrices, one per node, or empty when [`Outputs::world`] is off.
+    world: Vec<Mat4>,
     /// Every skin's skinning matrices, skin after skin ([`Rig::skin_range`]).
-    pub skinning: Vec<JointMatrix>,
+    skinning: Vec<JointMatrix>,
+}
+
+/// Which of a character's buffers an evaluation stores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    /// Node-local poses and morph weights. Off, morph weights are not sampled: for a consumer
+    /// that reads the matrices alone, a third less to write per character and frame.
+    pub local: bool,
+    /// World matrices of every node. Off, only the skinning matrices made from them are
+    /// stored: for a consumer that draws skinned meshes alone, a sixth less to write.
+    pub world: bool,
+    /// Every skin's skinning matrices. Off, a renderer that writes them straight into its
+    /// joint buffer ([`Rig::evaluate_each_into`]) keeps no copy.
+    pub skinning: bool,
+}
+
+impl Outputs {
+    /// Every buffer.
+    pub const ALL: Outputs = Outputs { local: true, world: true, skinning: true };
+    /// The skinning matrices alone.
+    pub const SKINNING: Outputs = Outputs { local: false, world: false, skinning: true };
+}
+
+impl Default for Outputs {
+    fn default() -> Self {
+        Outputs::ALL
+    }
+}
+
+impl CharacterState {
+    /// Node-local poses (and morph weights) after the last evaluation, one per node, when
+    /// stored ([`Outputs::local`]).
+    pub fn local(&self) -> Option<&[NodePose]> {
+        self.outputs().local.then_some(&self.local[..])
+    }
+
+    /// World matrices of every node after the last evaluation, when stored
+    /// ([`Outputs::world`]).
+    pub fn world(&self) -> Option<&[Mat4]> {
+        self.outputs().world.then_some(&self.world[..])
+    }
+
+    /// Every skin's skinning matrices after the last evaluation, skin after skin
+    /// ([`Rig::skin_range`]): `W(joint) · inverse bind` as 3×4 rows, for the GPU. Empty
+    /// when [`Outputs::skinning`] is off.
+    pub fn skinning(&self) -> &[JointMatrix] {
+        &self.skinning
+    }
+
+    /// Which buffers the character stores.
+    pub fn outputs(&self) -> Outputs {
+        Outputs {
+            local: !self.local.is_empty(),
+            world: !self.world.is_empty(),
+            skinning: !self.skinning.is_empty(),
+        }
+    }
+
+    /// Stores the buffers `outputs` names from the next evaluation on (sized for `rig`'s
+    /// nodes; allocates only when one is turned on).
+    pub fn set_outputs(&mut self, rig: &Rig, outputs: Outputs) {
+        let n = rig.animations.rest.len();
+        self.local = if outputs.local { rig.animations.rest.clone() } else { Vec::new() };
+        self.world = if outputs.world { vec![Mat4::IDENTITY; n] } else { Vec::new() };
+        self.skinning =
+            if outputs.skinning { vec![JointMatrix::IDENTITY; rig.joint_count()] } else { Vec::new() };
+    }
 }
 
 impl CharacterState {

@@ -255,7 +255,7 @@ impl Truth<'_> {
         self.rig.evaluate(&mut c);
         let mut v = Vec::new();
         for t in self.targets {
-            let p = &c.local[t.node];
+            let p = &c.local().expect("made with every output")[t.node];
             match t.property {
                 Property::Translation => v.extend(p.translation.to_array().map(f64::from)),
                 Property::Scale => v.extend(p.scale.to_array().map(f64::from)),
@@ -407,7 +407,7 @@ fn measure(
             let t = a + 0.5 * (b - a);
             binding.set(scene, t, &mut c);
             rig.evaluate(&mut c);
-            let p = &c.local[*node];
+            let p = &c.local().expect("made with every output")[*node];
             v.resize(ch.width(), 0.0);
             ch.sample(t, &mut v);
             match ch.property() {

@@ -131,7 +131,7 @@ fn sample_joints(
             binding.set(scene, t, &mut state);
             rig.evaluate(&mut state);
             for (track, &j) in tracks.iter_mut().zip(&joints) {
-                let p = &state.local[j as usize];
+                let p = &state.local().expect("made with every output")[j as usize];
                 track.push(SampledPose {
                     time: t,
                     translation: p.translation.as_dvec3().to_array(),

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use kinema_anim::{ModelSource, Scene};
-use kinema_gltf::{CharacterState, ClipBinding, JointMatrix, Rig, read_gltf};
+use kinema_gltf::{CharacterState, ClipBinding, JointMatrix, Outputs, Rig, read_gltf};
 
 use super::posed::Posed;
 use super::{FrameData, LineVertex, MAX_OVERLAY_PATHS, grid_lines, ramp, seg};
@@ -160,16 +160,17 @@ impl SceneContent {
             let binding = ClipBinding::bind(rig, spec, &scene, i)
                 .map_err(|e| ViewerError::Settings(format!("{at}: {e}")))?;
             let mut state = binding.character(rig);
-            if models[m].nodes.iter().all(|n| n.primitives.is_empty() || n.skin.is_some()) {
-                // Only skinned meshes, placed by their joints: no world matrix is read.
-                state.world = Vec::new();
-            }
-            if models[m].primitives.iter().all(|p| p.morphs.is_none()) {
-                // No morph targets: no local pose (the weights' home) is read either.
-                state.local = Vec::new();
-            }
-            // The joint matrices go straight into each frame's buffer.
-            state.skinning = Vec::new();
+            state.set_outputs(
+                rig,
+                Outputs {
+                    // Only skinned meshes, placed by their joints: no world matrix is read.
+                    world: !models[m].nodes.iter().all(|n| n.primitives.is_empty() || n.skin.is_some()),
+                    // No morph targets: no local pose (the weights' home) is read either.
+                    local: !models[m].primitives.iter().all(|p| p.morphs.is_none()),
+                    // The joint matrices go straight into each frame's buffer.
+                    skinning: false,
+                },
+            );
             characters.push(Character { object: i, model: m, binding, state, joint_base: 0 });
         }
         let rest_world = models
@@ -247,8 +248,8 @@ impl SceneContent {
                 model: &self.models[ch.model],
                 morph_offsets: &self.morph_offsets[ch.model],
                 rig,
-                local: &ch.state.local,
-                world: &ch.state.world,
+                local: ch.state.local().unwrap_or(&[]),
+                world: ch.state.world().unwrap_or(&[]),
                 joint_base: ch.joint_base,
                 object: Mat4::from(frame.affines[track]),
             }
