@@ -5,7 +5,7 @@
 //! polygon, frames, speed), `G` grid, `C` scene camera / orbit, `H` panel, `Esc` quit. Mouse:
 //! left drag orbits, right or middle drag pans, the wheel zooms (switching to the orbit
 //! camera). Dropping a `.ron` or `.glb`/`.gltf` file opens it; the open file and every model
-//! file a scene references are watched (`notify`, see [`crate::watch`]) and reloaded when one
+//! file a scene references are watched (`notify`, in the `watch` module) and reloaded when one
 //! changes, keeping the last good content and showing the error.
 
 use std::path::{Path, PathBuf};

@@ -166,7 +166,7 @@ impl Track {
     }
 }
 
-/// A path of an [`Animator`] (what [`Animator::add_path`] returns).
+/// A path of an [`Animator`] (what [`AnimatorBuilder::add_path`](super::AnimatorBuilder::add_path) returns).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PathId(pub(super) u32);
 
