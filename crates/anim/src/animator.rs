@@ -22,7 +22,7 @@ mod track;
 pub use builder::AnimatorBuilder;
 pub use playhead::Playhead;
 use track::{Kind, NO_PARENT};
-pub use track::{PathId, Pose, Track, TrackId, TrackSpec};
+pub use track::{Motion, PathId, Pose, Track, TrackId, TrackSpec};
 
 use crate::orientation::{OrientMap, PathPoint, TargetRef};
 use crate::path::MotionPath;
@@ -197,7 +197,7 @@ impl Animator {
         clip: f64,
         slope: f64,
         positions: &dyn Fn(TrackId) -> DVec3,
-    ) -> (DVec3, DVec3, DQuat) {
+    ) -> Motion {
         let i = track.index();
         let track = &self.tracks[i];
         let path = self.path_of(track);
@@ -207,7 +207,7 @@ impl Animator {
         let at = PathPoint { t: clip, u, du_dt: du * track.playback.speed.abs(), pos, tangent_hint: None };
         let rot =
             self.rolled(track, clip, self.orient_of(track).eval(path, at, &|j| positions(TrackId(j as u32))));
-        (pos, vel, rot)
+        Motion { position: pos, velocity: vel, rotation: rot }
     }
 
     /// How far `track` has moved along its path by wall time `wall`: the path length
@@ -290,11 +290,10 @@ impl Animator {
         hi
     }
 
-    /// `track`'s position and velocity (per clip second) at clip time `clip` in
-    /// `[path.start(), path.end()]`, ignoring playback: what a speed overlay plots.
-    pub fn motion_at_clip(&self, track: TrackId, clip: f64) -> (DVec3, DVec3) {
-        let (p, v, _) = self.at_clip(track, clip, 1.0, &|j| self.position(j, clip));
-        (p, v)
+    /// `track`'s motion at clip time `clip` in `[path.start(), path.end()]`, ignoring
+    /// playback (velocity per clip second): what a speed overlay plots.
+    pub fn motion_at_clip(&self, track: TrackId, clip: f64) -> Motion {
+        self.at_clip(track, clip, 1.0, &|j| self.position(j, clip))
     }
 
     /// Whether `track`'s `u` is linear in clip time on each key interval (`KeyedLinear`, or

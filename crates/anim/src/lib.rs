@@ -50,7 +50,7 @@ mod serde_defaults;
 pub mod speed_blend;
 mod timing;
 
-pub use animator::{Animator, AnimatorBuilder, PathId, Playhead, Pose, Track, TrackId, TrackSpec};
+pub use animator::{Animator, AnimatorBuilder, Motion, PathId, Playhead, Pose, Track, TrackId, TrackSpec};
 #[cfg(feature = "scene")]
 pub use authoring::atomic::write_atomic_with;
 #[cfg(feature = "scene")]

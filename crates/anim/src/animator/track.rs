@@ -68,6 +68,18 @@ impl Pose {
     }
 }
 
+/// Where a track is at a clip time, how fast it moves and how it is turned: what
+/// [`Animator::at_clip`] samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    /// Position in the parent's frame (the world's without a parent).
+    pub position: DVec3,
+    /// Velocity per wall second (per clip second from [`Animator::motion_at_clip`]).
+    pub velocity: DVec3,
+    /// Rotation, the keyed roll applied.
+    pub rotation: DQuat,
+}
+
 /// What to add as a track: timing, orientation, playback and scale. The default is keyed
 /// timing, `Follow` with rotation-minimizing frames, looping playback and unit scale.
 #[derive(Clone, Debug, PartialEq)]

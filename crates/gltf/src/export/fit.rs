@@ -301,10 +301,10 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             let truth = |w: f64| anim.at_clip(id, clip(w), slope, &others(w));
             // Translation.
             let seg = if slope == 0.0 {
-                let (p, _, _) = truth(a);
+                let p = truth(a).position;
                 vec![k3(a, p, DVec3::ZERO, DVec3::ZERO), k3(b, p, DVec3::ZERO, DVec3::ZERO)]
             } else if linear {
-                linear_keys(&|w| truth(w).0, a, b, MARGIN * tol)
+                linear_keys(&|w| truth(w).position, a, b, MARGIN * tol)
             } else if exact {
                 // u linear on this key interval: evaluate the segment with its own du/dt
                 // at both ends (one-sided at the key).
@@ -321,8 +321,8 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             } else {
                 hermite_keys(
                     &|w| {
-                        let (p, v, _) = truth(w);
-                        (p, v)
+                        let m = truth(w);
+                        (m.position, m.velocity)
                     },
                     a,
                     b,
@@ -343,7 +343,7 @@ pub(crate) fn object_keys(scene: &Scene, object: usize, targets: Targets) -> Res
             // Rotation.
             if fixed.is_none() {
                 let rotation = |w: f64| {
-                    if look_in_frame { anim.local_pose_at(id, w).rotation } else { truth(w).2 }
+                    if look_in_frame { anim.local_pose_at(id, w).rotation } else { truth(w).rotation }
                 };
                 append(&mut rkeys, &rotation_keys(&rotation, a, b, MARGIN * angle, linear));
             }

@@ -367,7 +367,8 @@ fn path_overlays(scene: &Scene) -> (PathOverlays, Vec3, Vec3) {
         let m = samples.min(4000);
         let speeds: Vec<(Vec3, f32)> = (0..=m)
             .map(|k| {
-                let (p, v) = anim.motion_at_clip(id, t0 + (t1 - t0) * k as f64 / m as f64);
+                let motion = anim.motion_at_clip(id, t0 + (t1 - t0) * k as f64 / m as f64);
+                let (p, v) = (motion.position, motion.velocity);
                 (p.as_vec3(), v.length() as f32)
             })
             .collect();
