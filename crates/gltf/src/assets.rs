@@ -256,6 +256,60 @@ pub(crate) fn copy_model(
             &owned
         }
     };
+    let material_map = copy_materials(doc, assets, g)?;
+    let skeleton = Skeleton::from_gltf(g)?;
+    let mesh_map = copy_meshes(doc, g, &skeleton, &material_map)?;
+    let scene = g.document().default_scene().or_else(|| g.document().scenes().next());
+    let mut nodes = Vec::new();
+    let mut roots = Vec::new();
+    let mut file_nodes = Vec::new();
+    if let Some(scene) = scene {
+        for n in scene.nodes() {
+            roots.push(walk(n, &mesh_map, &mut nodes, &mut file_nodes, 0));
+        }
+    }
+    let mut template_of = vec![None; g.document().nodes().count()];
+    for (t, &f) in file_nodes.iter().enumerate() {
+        template_of[f] = Some(t);
+    }
+    let mut skins = Vec::new();
+    for (k, skin) in g.document().skins().enumerate() {
+        let mut joints = Vec::new();
+        for (j, node) in skin.joints().enumerate() {
+            let Some(t) = template_of[node.index()] else {
+                return Err(GltfError::invalid(
+                    g.file(),
+                    format!("skins[{k}].joints[{j}]"),
+                    format!(
+                        "node {} is not in the default scene, which is what an export copies",
+                        node.index()
+                    ),
+                ));
+            };
+            joints.push(t);
+        }
+        let ibm: Vec<f32> = skeleton.skins[k].inverse_bind.iter().flat_map(|m| m.to_cols_array()).collect();
+        skins.push(SkinTemplate {
+            name: skin.name().map(str::to_string),
+            joints,
+            inverse_bind: Some(doc.floats(&ibm, Type::Mat4, None, false)),
+            skeleton: skin.skeleton().and_then(|n| template_of[n.index()]),
+        });
+    }
+    let node_skin = file_nodes.iter().map(|&f| skeleton.node_skin[f].map(|s| s as usize)).collect();
+    let file_node_count = g.document().nodes().count();
+    let m = ModelNodes { nodes, roots, file_nodes, file_node_count, node_skin, skins };
+    assets.models.insert(path.to_path_buf(), m.clone());
+    Ok(m)
+}
+
+/// Copies a file's images (embedded), textures (with one shared sampler) and materials into
+/// `doc`; returns the copied material of each of the file's materials.
+fn copy_materials(
+    doc: &mut Document,
+    assets: &mut Assets,
+    g: &GltfFile,
+) -> Result<HashMap<usize, Index<gj::Material>>, GltfError> {
     // Images and textures.
     let mut image_map = HashMap::new();
     for img in g.document().images() {
@@ -317,8 +371,19 @@ pub(crate) fn copy_model(
             material_map.insert(idx, copied);
         }
     }
+    Ok(material_map)
+}
+
+/// Copies a file's meshes into `doc` (every attribute, joints and weights within the range of
+/// the skin each is drawn with, morph targets, default weights, indices, materials mapped by
+/// `materials`); returns the copied mesh of each of the file's meshes.
+fn copy_meshes(
+    doc: &mut Document,
+    g: &GltfFile,
+    skeleton: &Skeleton,
+    materials: &HashMap<usize, Index<gj::Material>>,
+) -> Result<HashMap<usize, Index<gj::Mesh>>, GltfError> {
     // The skin each mesh is drawn with (the first node's), for its joint indices' range.
-    let skeleton = Skeleton::from_gltf(g)?;
     let mut mesh_joints: HashMap<usize, usize> = HashMap::new();
     for node in g.document().nodes() {
         if let (Some(m), Some(s)) = (node.mesh(), skeleton.node_skin[node.index()]) {
@@ -371,7 +436,7 @@ pub(crate) fn copy_model(
             }
             let mut p =
                 primitive(attributes, data.indices.as_ref().map(|idx| doc.indices(idx, n)), None, data.mode);
-            p.material = data.material.and_then(|i| material_map.get(&i).copied());
+            p.material = data.material.and_then(|i| materials.get(&i).copied());
             if !data.targets.is_empty() {
                 p.targets = Some(data.targets.iter().map(|t| morph_target(doc, t, n)).collect());
             }
@@ -381,48 +446,7 @@ pub(crate) fn copy_model(
         copied.weights = m.weights().map(<[f32]>::to_vec);
         mesh_map.insert(m.index(), doc.root.push(copied));
     }
-    let scene = g.document().default_scene().or_else(|| g.document().scenes().next());
-    let mut nodes = Vec::new();
-    let mut roots = Vec::new();
-    let mut file_nodes = Vec::new();
-    if let Some(scene) = scene {
-        for n in scene.nodes() {
-            roots.push(walk(n, &mesh_map, &mut nodes, &mut file_nodes, 0));
-        }
-    }
-    let mut template_of = vec![None; g.document().nodes().count()];
-    for (t, &f) in file_nodes.iter().enumerate() {
-        template_of[f] = Some(t);
-    }
-    let mut skins = Vec::new();
-    for (k, skin) in g.document().skins().enumerate() {
-        let mut joints = Vec::new();
-        for (j, node) in skin.joints().enumerate() {
-            let Some(t) = template_of[node.index()] else {
-                return Err(GltfError::invalid(
-                    g.file(),
-                    format!("skins[{k}].joints[{j}]"),
-                    format!(
-                        "node {} is not in the default scene, which is what an export copies",
-                        node.index()
-                    ),
-                ));
-            };
-            joints.push(t);
-        }
-        let ibm: Vec<f32> = skeleton.skins[k].inverse_bind.iter().flat_map(|m| m.to_cols_array()).collect();
-        skins.push(SkinTemplate {
-            name: skin.name().map(str::to_string),
-            joints,
-            inverse_bind: Some(doc.floats(&ibm, Type::Mat4, None, false)),
-            skeleton: skin.skeleton().and_then(|n| template_of[n.index()]),
-        });
-    }
-    let node_skin = file_nodes.iter().map(|&f| skeleton.node_skin[f].map(|s| s as usize)).collect();
-    let file_node_count = g.document().nodes().count();
-    let m = ModelNodes { nodes, roots, file_nodes, file_node_count, node_skin, skins };
-    assets.models.insert(path.to_path_buf(), m.clone());
-    Ok(m)
+    Ok(mesh_map)
 }
 
 /// Copies `node` and (to a depth of 64) its children as templates; returns its index.
