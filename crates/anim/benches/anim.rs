@@ -123,7 +123,7 @@ fn riders(c: &mut Criterion) {
     let (plain, mut ph) = animator(n, Timing::ConstantSpeed, Orientation::default());
     g.bench_function("no_parents", |b| b.iter(|| plain.evaluate(&mut ph, black_box(0.5), &mut out)));
     let mut riding = tracks(n, Timing::ConstantSpeed, Orientation::default(), false);
-    let ids = riding.track_ids();
+    let ids: Vec<_> = riding.track_ids().collect();
     let parents: Vec<_> = ids.iter().enumerate().map(|(k, _)| (k % 2 == 1).then(|| ids[k - 1])).collect();
     riding.set_parents(&parents).unwrap();
     let riding = riding.build().unwrap();

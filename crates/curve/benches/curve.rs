@@ -9,29 +9,9 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use glam::{DVec3, Vec3A};
 use kinema_curve::{ArcLengthTable, LengthCursor, UniformBSpline, solve};
 
-/// `|C'(t)|²` of one segment as a quartic in `t`, from its Horner coefficients: written here
-/// again, apart from the crate's own, so the reference depends on nothing it measures.
-struct SpeedQuartic([f64; 5]);
-
-impl SpeedQuartic {
-    fn new(seg: &[DVec3; 4]) -> Self {
-        let [_, a1, a2, a3] = *seg;
-        Self([
-            a1.dot(a1),
-            4.0 * a1.dot(a2),
-            4.0 * a2.dot(a2) + 6.0 * a1.dot(a3),
-            12.0 * a2.dot(a3),
-            9.0 * a3.dot(a3),
-        ])
-    }
-
-    /// `|C'(t)|`.
-    #[inline]
-    fn speed(&self, t: f64) -> f64 {
-        let [q0, q1, q2, q3, q4] = self.0;
-        (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
-    }
-}
+#[path = "../tests/common/speed_quartic.rs"]
+mod speed_quartic;
+use speed_quartic::SpeedQuartic;
 
 fn data(n: usize) -> Vec<DVec3> {
     (0..n)

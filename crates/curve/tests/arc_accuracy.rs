@@ -5,60 +5,39 @@
 use glam::DVec3;
 use kinema_curve::{ArcLengthTable, UniformBSpline};
 
-/// `|C'(t)|²` of one segment as a quartic in `t`, from its Horner coefficients: written here
-/// again, apart from the crate's own, so the reference depends on nothing it measures.
-struct SpeedQuartic([f64; 5]);
+mod common;
+use common::speed_quartic::SpeedQuartic;
 
-impl SpeedQuartic {
-    fn new(seg: &[DVec3; 4]) -> Self {
-        let [_, a1, a2, a3] = *seg;
-        Self([
-            a1.dot(a1),
-            4.0 * a1.dot(a2),
-            4.0 * a2.dot(a2) + 6.0 * a1.dot(a3),
-            12.0 * a2.dot(a3),
-            9.0 * a3.dot(a3),
-        ])
+/// `∫_a^b |C'|` by the 5-point Gauss–Legendre rule, halves compared with the whole and
+/// bisected until they agree within `tol` (or at a few ulps of the value, or 40 deep).
+fn integrate(q: &SpeedQuartic, a: f64, b: f64, tol: f64) -> f64 {
+    fn gl5(q: &SpeedQuartic, a: f64, b: f64) -> f64 {
+        const X: [f64; 5] = [
+            0.0,
+            -0.538_469_310_105_683,
+            0.538_469_310_105_683,
+            -0.906_179_845_938_664,
+            0.906_179_845_938_664,
+        ];
+        const W: [f64; 5] = [
+            0.568_888_888_888_889,
+            0.478_628_670_499_366,
+            0.478_628_670_499_366,
+            0.236_926_885_056_189,
+            0.236_926_885_056_189,
+        ];
+        let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
+        h * X.iter().zip(W).map(|(&x, w)| w * q.speed(m + h * x)).sum::<f64>()
     }
-
-    /// `|C'(t)|`.
-    #[inline]
-    fn speed(&self, t: f64) -> f64 {
-        let [q0, q1, q2, q3, q4] = self.0;
-        (q0 + t * (q1 + t * (q2 + t * (q3 + t * q4)))).max(0.0).sqrt()
-    }
-
-    /// `∫_a^b |C'|` by the 5-point Gauss–Legendre rule, halves compared with the whole and
-    /// bisected until they agree within `tol` (or at a few ulps of the value, or 40 deep).
-    fn integrate(&self, a: f64, b: f64, tol: f64) -> f64 {
-        fn gl5(q: &SpeedQuartic, a: f64, b: f64) -> f64 {
-            const X: [f64; 5] = [
-                0.0,
-                -0.538_469_310_105_683,
-                0.538_469_310_105_683,
-                -0.906_179_845_938_664,
-                0.906_179_845_938_664,
-            ];
-            const W: [f64; 5] = [
-                0.568_888_888_888_889,
-                0.478_628_670_499_366,
-                0.478_628_670_499_366,
-                0.236_926_885_056_189,
-                0.236_926_885_056_189,
-            ];
-            let (m, h) = (0.5 * (a + b), 0.5 * (b - a));
-            h * X.iter().zip(W).map(|(&x, w)| w * q.speed(m + h * x)).sum::<f64>()
+    fn rec(q: &SpeedQuartic, a: f64, b: f64, whole: f64, tol: f64, depth: u32) -> f64 {
+        let m = 0.5 * (a + b);
+        let (l, r) = (gl5(q, a, m), gl5(q, m, b));
+        if (l + r - whole).abs() <= tol.max(8.0 * f64::EPSILON * (l + r).abs()) || depth >= 40 {
+            return l + r;
         }
-        fn rec(q: &SpeedQuartic, a: f64, b: f64, whole: f64, tol: f64, depth: u32) -> f64 {
-            let m = 0.5 * (a + b);
-            let (l, r) = (gl5(q, a, m), gl5(q, m, b));
-            if (l + r - whole).abs() <= tol.max(8.0 * f64::EPSILON * (l + r).abs()) || depth >= 40 {
-                return l + r;
-            }
-            rec(q, a, m, l, 0.5 * tol, depth + 1) + rec(q, m, b, r, 0.5 * tol, depth + 1)
-        }
-        rec(self, a, b, gl5(self, a, b), tol, 0)
+        rec(q, a, m, l, 0.5 * tol, depth + 1) + rec(q, m, b, r, 0.5 * tol, depth + 1)
     }
+    rec(q, a, b, gl5(q, a, b), tol, 0)
 }
 
 /// `∫_0^t |C'|`, integrated adaptively to 1e-14 in parts cut at the segment's sharpest dip
@@ -82,7 +61,7 @@ fn reference(q: &SpeedQuartic, t: f64) -> f64 {
         (0..4)
             .map(|k| {
                 let h = (hi - lo) / 4.0;
-                q.integrate(lo + h * k as f64, lo + h * (k + 1) as f64, 1e-12)
+                integrate(q, lo + h * k as f64, lo + h * (k + 1) as f64, 1e-12)
             })
             .sum()
     };

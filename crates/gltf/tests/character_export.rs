@@ -4,7 +4,7 @@
 //! `tests/threejs.rs`.)
 #![cfg(feature = "export")]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use kinema_anim::{Scene, parse_scene};
 use kinema_curve::rotation::angle_between;
@@ -12,10 +12,7 @@ use kinema_gltf::{
     AnimationSet, ClipBinding, ExportOptions, Property, Rig, Skeleton, export_scene, parse_gltf, read_gltf,
 };
 
-/// A Khronos sample model under `assets/models/khronos`.
-fn data(rel: &str) -> PathBuf {
-    kinema_testkit::khronos(rel)
-}
+use kinema_testkit::khronos as data;
 
 const FOX: &str = "Fox/glTF-Binary/Fox.glb";
 

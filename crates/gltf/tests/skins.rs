@@ -6,7 +6,7 @@
 //! three.js comes from npm (`$TMPDIR/kinema-ci-node/node_modules`, or `KINEMA_NODE_MODULES`);
 //! without it the test is skipped, except under CI (`CI=true`) where it fails.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use glam::{Mat4, Vec3};
@@ -14,10 +14,7 @@ use kinema_gltf::{
     AnimationSet, JointMatrix, NodePose, Skeleton, read_gltf, read_influences, read_primitive, skin_point,
 };
 
-/// A Khronos sample model under `assets/models/khronos`.
-fn data(rel: &str) -> PathBuf {
-    kinema_testkit::khronos(rel)
-}
+use kinema_testkit::khronos as data;
 
 /// Our world-space positions of node `node`'s primitive `(mesh, prim)`, vertices `vertices`,
 /// at time `t`.

@@ -7,9 +7,13 @@
 
 use std::path::{Path, PathBuf};
 
-/// The repository's root folder.
+/// The repository's root folder (resolved once).
 pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("the repository root")
+    static ROOT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ROOT.get_or_init(|| {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().expect("the repository root")
+    })
+    .clone()
 }
 
 /// A committed Khronos sample model, `REL` under `assets/models/khronos` (`""` for the folder).

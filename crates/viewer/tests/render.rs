@@ -15,9 +15,7 @@ fn assets() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets")
 }
 
-fn samples(rel: &str) -> PathBuf {
-    common::khronos(rel)
-}
+use common::khronos as samples;
 
 const NONE: Overlays =
     Overlays { curve: false, keys: false, control: false, frames: false, speed: false, grid: false };

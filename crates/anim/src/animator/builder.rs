@@ -50,8 +50,8 @@ impl AnimatorBuilder {
     }
 
     /// The handles of the tracks added, in order.
-    pub fn track_ids(&self) -> Vec<TrackId> {
-        (0..self.animator.tracks.len() as u32).map(TrackId).collect()
+    pub fn track_ids(&self) -> impl ExactSizeIterator<Item = TrackId> + use<> {
+        self.animator.track_ids()
     }
 
     /// Number of tracks added.

@@ -1,8 +1,6 @@
 //! Helpers the viewer's test files share: a headless renderer (skipped without an adapter,
 //! an error in CI) and the test models in the repository.
 
-use std::path::PathBuf;
-
 use kinema_viewer::{Headless, ViewerError};
 
 /// A `w × h` headless renderer, or `None` (with a message) when no adapter is found outside CI.
@@ -18,7 +16,4 @@ pub fn headless(w: u32, h: u32) -> Option<Headless> {
     }
 }
 
-/// A Khronos sample model (or their folder, for `""`) under `assets/models/khronos`.
-pub fn khronos(rel: &str) -> PathBuf {
-    kinema_testkit::khronos(rel)
-}
+pub use kinema_testkit::khronos;

@@ -1,0 +1,3 @@
+//! What the curve tests share.
+
+pub mod speed_quartic;
